@@ -1,0 +1,1 @@
+"""The central executive: world memory, problems from memory, planning, dispatch, monitoring."""

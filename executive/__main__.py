@@ -1,0 +1,7 @@
+"""``python -m executive`` runs the groundsym command line."""
+
+import sys
+
+from executive.cli import main
+
+sys.exit(main())

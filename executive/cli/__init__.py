@@ -1,0 +1,66 @@
+"""The ``groundsym`` command line: one subcommand per stage of the pipeline.
+
+``main(argv) -> int`` is the composition root. Each subcommand lives in its own module
+of this package with a ``register(subparsers)`` function; a handler takes the parsed
+arguments and returns the exit code. A :class:`groundsym.errors.GroundsymError` becomes
+its message on stderr and the exit code of its kind (see :mod:`groundsym.errors`);
+never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+from groundsym import __version__
+from groundsym.errors import GroundsymError
+
+from . import corpus, grounding, memory, pddl, planning, run, simulation
+
+Handler = Callable[[argparse.Namespace], int]
+
+#: Modules that add subcommands, in the order of the pipeline.
+COMMAND_MODULES = (memory, corpus, grounding, pddl, planning, simulation, run)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the parser of every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="groundsym",
+        description=(
+            "Learn grounded location symbols (fridge, table, ...) from a robot's experience "
+            "and common sense, plan with them in PDDL, and act in a PyBullet kitchen."
+        ),
+        epilog=(
+            "exit codes: 0 ok, 1 internal error, 2 input error, 3 unsolvable, 4 timeout, "
+            "5 planner error, 6 execution failed, 7 world error"
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"groundsym {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for module in COMMAND_MODULES:
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with argv (default: sys.argv[1:]) and return the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handler: Handler | None = getattr(args, "handler", None)
+    if handler is None:
+        parser.print_help()
+        return 2
+    try:
+        return handler(args)
+    except GroundsymError as exc:
+        print(f"groundsym {args.command}: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print(f"groundsym {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

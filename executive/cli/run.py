@@ -1,0 +1,10 @@
+"""Subcommands of the run stage."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def register(subparsers: Any) -> None:
+    """Add this stage's subcommands to the groundsym parser."""
+    del subparsers

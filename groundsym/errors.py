@@ -1,0 +1,159 @@
+"""The one exception tree of groundsym.
+
+Every failure a user can cause or meet is a :class:`GroundsymError`; the command
+line prints its message (never a traceback) and exits with the code of its kind:
+
+====  ==========================================================
+code  kind
+====  ==========================================================
+0     success
+1     unexpected internal error (a bug: please report it)
+2     input error: a bad file, option, value or name
+3     unsolvable: the planner proved there is no plan
+4     timeout: the planner or an episode ran out of time
+5     planner error: the planner crashed or gave an invalid plan
+6     execution failed: an episode ended without reaching its goal
+7     world error: the simulator or robot could not be used
+====  ==========================================================
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from pathlib import Path
+
+
+class GroundsymError(Exception):
+    """Base class of every error groundsym raises on purpose."""
+
+    exit_code: int = 1
+
+
+class InputError(GroundsymError):
+    """A file, option, value or name given by the user is not valid."""
+
+    exit_code = 2
+
+
+class ObservationError(InputError, ValueError):
+    """An observation has a bad label, mean, covariance, action or time."""
+
+
+class SourceError(InputError):
+    """An error at a place in a text file: ``file:line:col: message`` plus the line and a caret."""
+
+    def __init__(
+        self,
+        message: str,
+        path: str | Path | None = None,
+        line: int | None = None,
+        column: int | None = None,
+        source_line: str | None = None,
+    ) -> None:
+        self.message = message
+        self.path = None if path is None else str(path)
+        self.line = line
+        self.column = column
+        self.source_line = source_line
+        super().__init__(self._render())
+
+    def _render(self) -> str:
+        where = self.path if self.path is not None else "<input>"
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.column is not None:
+                where += f":{self.column}"
+        text = f"{where}: {self.message}"
+        if self.source_line is not None:
+            shown = self.source_line.rstrip("\n").expandtabs(1)
+            text += f"\n    {shown}"
+            if self.column is not None:
+                text += "\n    " + " " * max(self.column - 1, 0) + "^"
+        return text
+
+
+class ParseError(SourceError):
+    """A PDDL file (or other structured text) does not follow its grammar."""
+
+
+class SemanticError(SourceError):
+    """A PDDL file parses but names something undeclared, with a wrong arity, twice, ..."""
+
+
+class RecordError(SourceError):
+    """A record (a JSON line, a corpus line) in a stream is malformed."""
+
+
+class CorpusError(InputError):
+    """A corpus file cannot be read to its end (truncated or corrupt gzip, unreadable file)."""
+
+
+class MemoryFileError(InputError):
+    """A long-term memory file is corrupt, locked, or not a groundsym memory."""
+
+
+class KnowledgeBaseError(InputError):
+    """A knowledge base file is malformed, or lacks an object or location asked for."""
+
+
+class UnknownNameError(InputError, KeyError):
+    """A name (location, symbol, class, object, task, ...) is not known."""
+
+    def __init__(self, kind: str, name: str, known: Iterable[str]) -> None:
+        self.kind = kind
+        self.name = name
+        self.known = tuple(sorted(set(known)))
+        super().__init__(unknown_message(kind, name, self.known))
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class SamplingError(GroundsymError):
+    """No sample from a region was accepted within the allowed number of attempts."""
+
+    exit_code = 6
+
+
+class PlanningError(GroundsymError):
+    """The planner did not return a valid plan."""
+
+    exit_code = 5
+
+
+class UnsolvableError(PlanningError):
+    """The planner proved that the problem has no plan."""
+
+    exit_code = 3
+
+
+class PlannerTimeoutError(PlanningError):
+    """The planner ran out of its time limit."""
+
+    exit_code = 4
+
+
+class ExecutionError(GroundsymError):
+    """An episode ended without reaching its goal."""
+
+    exit_code = 6
+
+
+class WorldError(GroundsymError):
+    """The world (simulator or robot) could not be set up or used."""
+
+    exit_code = 7
+
+
+def unknown_message(kind: str, name: str, known: Iterable[str]) -> str:
+    """Return "unknown KIND 'name' (known: a, b). Did you mean 'x'?" for a name not in known."""
+    options = sorted(set(known))
+    text = f"unknown {kind} {name!r}"
+    if options:
+        shown = ", ".join(options[:20]) + (", ..." if len(options) > 20 else "")
+        text += f" (known: {shown})"
+    close = difflib.get_close_matches(name, options, n=1)
+    if close:
+        text += f". Did you mean {close[0]!r}?"
+    return text

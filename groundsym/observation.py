@@ -1,0 +1,148 @@
+"""Observations: where an object of a class was seen, picked up or put down."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from groundsym.errors import ObservationError
+
+#: The actions an observation can come from.
+ACTIONS: Final = ("seen", "pickup", "putdown")
+#: The actions whose positions are support locations (paper Section IV-A).
+SUPPORT_ACTIONS: Final = frozenset({"pickup", "putdown"})
+
+
+def readonly(values: ArrayLike, shape: tuple[int, ...], what: str) -> NDArray[np.float64]:
+    """Return a read-only float64 copy of values, checked for shape and finiteness."""
+    try:
+        array = np.array(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ObservationError(f"{what} must be numbers, got {values!r}") from exc
+    if array.shape != shape:
+        raise ObservationError(f"{what} must have shape {shape}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ObservationError(f"{what} must be finite, got {array.tolist()}")
+    array.setflags(write=False)
+    return array
+
+
+def check_covariance(cov: NDArray[np.float64], what: str = "covariance") -> None:
+    """Raise ObservationError unless cov is symmetric positive-definite."""
+    if not np.allclose(cov, cov.T, rtol=1e-9, atol=1e-12):
+        raise ObservationError(f"{what} must be symmetric, got {cov.tolist()}")
+    try:
+        np.linalg.cholesky(cov)
+    except np.linalg.LinAlgError:
+        raise ObservationError(
+            f"{what} must be positive-definite (m², all eigenvalues > 0), "
+            f"got eigenvalues {np.linalg.eigvalsh(cov).tolist()}"
+        ) from None
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Observation:
+    """One observation of an object: class label, position Gaussian (m, m²), action, task, time.
+
+    ``mean`` is a read-only (3,) array in the world frame (z up, metres); ``cov`` a
+    read-only (3, 3) symmetric positive-definite covariance in m². ``object`` names the
+    instance (``milk-1``) and defaults to the label.
+    """
+
+    label: str
+    mean: NDArray[np.float64]
+    cov: NDArray[np.float64]
+    action: str = "seen"
+    task: str | None = None
+    time: float | None = None
+    object: str = field(default="")
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.label, str) or not self.label.strip():
+            raise ObservationError(f"label must be a non-empty string, got {self.label!r}")
+        object.__setattr__(self, "mean", readonly(self.mean, (3,), "mean"))
+        object.__setattr__(self, "cov", readonly(self.cov, (3, 3), "cov"))
+        check_covariance(self.cov, "cov")
+        if self.action not in ACTIONS:
+            raise ObservationError(
+                f"action must be one of {', '.join(ACTIONS)}, got {self.action!r}"
+            )
+        if self.time is not None and (
+            not isinstance(self.time, int | float) or not math.isfinite(self.time)
+        ):
+            raise ObservationError(f"time must be a finite number of seconds, got {self.time!r}")
+        if not self.object:
+            object.__setattr__(self, "object", self.label)
+
+    @property
+    def is_support(self) -> bool:
+        """Return True for pickup and putdown observations (support locations)."""
+        return self.action in SUPPORT_ACTIONS
+
+    @classmethod
+    def isotropic(
+        cls,
+        label: str,
+        mean: ArrayLike,
+        sigma: float,
+        action: str = "seen",
+        task: str | None = None,
+        time: float | None = None,
+        object: str = "",
+    ) -> Observation:
+        """Return an observation whose covariance is sigma² · I (sigma in metres)."""
+        if not isinstance(sigma, int | float) or not math.isfinite(sigma) or sigma <= 0:
+            raise ObservationError(f"sigma must be a positive number of metres, got {sigma!r}")
+        return cls(
+            label, np.asarray(mean), np.eye(3) * float(sigma) ** 2, action, task, time, object
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the JSON Lines record of this observation."""
+        record: dict[str, Any] = {
+            "label": self.label,
+            "object": self.object,
+            "mean": self.mean.tolist(),
+            "cov": self.cov.tolist(),
+            "action": self.action,
+        }
+        if self.task is not None:
+            record["task"] = self.task
+        if self.time is not None:
+            record["time"] = self.time
+        return record
+
+    @classmethod
+    def from_json(cls, record: Any) -> Observation:
+        """Return the observation of a JSON Lines record; raise ObservationError if it is bad."""
+        if not isinstance(record, dict):
+            raise ObservationError(f"expected a JSON object, got {type(record).__name__}")
+        known = {"label", "object", "mean", "cov", "sigma", "action", "task", "time"}
+        extra = sorted(set(record) - known)
+        if extra:
+            raise ObservationError(
+                f"unknown field {extra[0]!r} (known: {', '.join(sorted(known))})"
+            )
+        if "label" not in record or "mean" not in record:
+            raise ObservationError("an observation needs 'label' and 'mean'")
+        if ("cov" in record) == ("sigma" in record):
+            raise ObservationError("an observation needs exactly one of 'cov' and 'sigma'")
+        task = record.get("task")
+        if task is not None and not isinstance(task, str):
+            raise ObservationError(f"task must be a string, got {task!r}")
+        name = record.get("object", "")
+        if not isinstance(name, str):
+            raise ObservationError(f"object must be a string, got {name!r}")
+        action = record.get("action", "seen")
+        time = record.get("time")
+        if isinstance(time, bool):
+            raise ObservationError(f"time must be a number, got {time!r}")
+        if "sigma" in record:
+            return cls.isotropic(
+                record["label"], record["mean"], record["sigma"], action, task, time, name
+            )
+        return cls(record["label"], record["mean"], record["cov"], action, task, time, name)
