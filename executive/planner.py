@@ -1,0 +1,724 @@
+"""Planning with Fast Downward, through unified-planning or straight to its components.
+
+Two backends give the same answers (every plan is checked with unified-planning's
+``PlanValidator`` against the task as unified-planning reads it):
+
+``"unified-planning"`` (the default of :func:`plan`)
+    ``OneshotPlanner(name="fast-downward")`` (``lama-first``), or ``fast-downward-opt``
+    (A* with LM-cut) with a plan-length metric when the problem has none, so that
+    optimality is reported. Each call writes the task, starts Fast Downward's driver,
+    which starts the translator and the search: about 0.2 s for a small kitchen.
+
+``"direct"`` (the backend for replanning)
+    A :class:`Planner` keeps one translator process warm (Fast Downward's own
+    translator, imported once) and hands its SAS+ task to the search binary on a pipe,
+    with the same search configuration as the aliases above. The domain as
+    unified-planning reads it is kept between calls, so validation costs only the
+    problem. The translator process is killed when it runs out of time and restarted
+    on the next call, so the time limit holds for translation as well as for search.
+
+Outcomes are distinct: ``solved``, ``unsolvable``, ``timeout`` and ``error``, each with a
+message; :meth:`PlanResult.raise_for_status` turns the last three into
+:class:`~groundsym.errors.UnsolvableError`, :class:`~groundsym.errors.PlannerTimeoutError`
+and :class:`~groundsym.errors.PlanningError`. Steps come back in the original names of
+the domain and problem (through the PDDL layer's name map).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import io
+import json
+import math
+import os
+import re
+import select
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final, Literal
+
+from groundsym.errors import PlannerTimeoutError, PlanningError, UnsolvableError
+
+Status = Literal["solved", "unsolvable", "timeout", "error"]
+Backend = Literal["unified-planning", "direct"]
+
+#: The backends a :class:`Planner` can use.
+BACKENDS: Final = ("unified-planning", "direct")
+
+#: Fast Downward's lama-first alias: the search ``fast-downward`` runs by default.
+SATISFICING_SEARCH: Final = (
+    "let(hlm,eval_modify_costs(landmark_sum(lm_factory=lm_reasonable_orders_hps(lm_rhw()),"
+    "pref=false),cost_type=one),let(hff,eval_modify_costs(ff(),cost_type=one),"
+    "lazy_greedy([hff,hlm],preferred=[hff,hlm],cost_type=one,reopen_closed=false)))"
+)
+#: The search of ``fast-downward-opt``: A* with the LM-cut heuristic (optimal).
+OPTIMAL_SEARCH: Final = "astar(lmcut())"
+
+# Fast Downward's exit codes (driver/returncodes.py of Fast Downward).
+_FD_SOLVED = frozenset({0, 1, 2, 3})
+_FD_UNSOLVABLE = frozenset({10, 11})
+_FD_INCOMPLETE = frozenset({12, 13})
+_FD_OUT_OF_TIME = frozenset({21, 23, 24})
+_FD_OUT_OF_MEMORY = frozenset({20, 22})
+_TRANSLATE_INPUT_ERROR = 31
+
+
+@dataclass(frozen=True, slots=True)
+class PlanStep:
+    """One ground action of a plan: the action's name and its arguments."""
+
+    action: str
+    args: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.action, str) or not self.action:
+            raise ValueError(f"a plan step needs an action name, got {self.action!r}")
+        object.__setattr__(self, "args", tuple(self.args))
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.action, *self.args)) + ")"
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    """What the planner did: status, steps (original names), message, wall time (s), optimality.
+
+    ``cost`` is the plan's cost (its length for unit-cost tasks) or None when unknown;
+    ``unit_cost`` says whether every action costs 1; ``engine`` names the planner used.
+    """
+
+    status: Status
+    steps: tuple[PlanStep, ...] = ()
+    message: str = ""
+    seconds: float = 0.0
+    optimal: bool = False
+    cost: float | None = None
+    unit_cost: bool = True
+    engine: str = ""
+    warnings: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        if self.status not in ("solved", "unsolvable", "timeout", "error"):
+            raise ValueError(
+                f"status must be solved, unsolvable, timeout or error, got {self.status!r}"
+            )
+        if self.status != "solved" and self.steps:
+            raise ValueError(f"a {self.status} result has no steps")
+        object.__setattr__(self, "steps", tuple(self.steps))
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+
+    @property
+    def solved(self) -> bool:
+        """Return True when a valid plan was found."""
+        return self.status == "solved"
+
+    def raise_for_status(self) -> PlanResult:
+        """Return self when solved; raise UnsolvableError, PlannerTimeoutError or PlanningError."""
+        if self.status == "solved":
+            return self
+        if self.status == "unsolvable":
+            raise UnsolvableError(self.message)
+        if self.status == "timeout":
+            raise PlannerTimeoutError(self.message)
+        raise PlanningError(self.message)
+
+    def to_text(self) -> str:
+        """Return the plan in the standard plan-file format: one ``(action arg ...)`` a line."""
+        if self.status != "solved":
+            raise PlanningError(f"no plan to write: {self.message}")
+        lines = [str(step) for step in self.steps]
+        cost = len(self.steps) if self.cost is None else self.cost
+        shown = int(cost) if float(cost).is_integer() else cost
+        lines.append(f"; cost = {shown} ({'unit' if self.unit_cost else 'general'} cost)")
+        return "\n".join(lines) + "\n"
+
+
+def read_plan(text: str) -> tuple[PlanStep, ...]:
+    """Return the steps of a plan file's text (``(action arg ...)`` lines; ``;`` comments)."""
+    steps = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split(";", 1)[0].strip()
+        if not line:
+            continue
+        if not (line.startswith("(") and line.endswith(")")):
+            raise PlanningError(
+                f"plan line {number}: expected '(action arg ...)', got {raw.strip()!r}"
+            )
+        words = line[1:-1].split()
+        if not words:
+            raise PlanningError(f"plan line {number}: an empty step '()'")
+        steps.append(PlanStep(words[0].lower(), tuple(word.lower() for word in words[1:])))
+    return tuple(steps)
+
+
+# ---------------------------------------------------------------------------------------
+# The PDDL layer's task: planner-side text plus the map back to the original names.
+
+
+Renamer = Callable[[PlanStep], PlanStep]
+
+
+def _identity(step: PlanStep) -> PlanStep:
+    return step
+
+
+def _planner_task(domain: Any, problem: Any) -> tuple[str, str, Renamer, tuple[str, ...]]:
+    """Return (domain text, problem text, step renamer, warnings) the planner should get."""
+    pddl: Any = importlib.import_module("groundsym.pddl")
+    task = pddl.for_planner(domain, problem)
+    names = task.names
+    warnings = tuple(str(w) for w in getattr(task, "warnings", ()) or ())
+
+    def rename(step: PlanStep) -> PlanStep:
+        return PlanStep(names.action(step.action), tuple(names.object(a) for a in step.args))
+
+    return task.domain_text, task.problem_text, rename, warnings
+
+
+# ---------------------------------------------------------------------------------------
+# unified-planning helpers (imported lazily: importing the executive stays light).
+
+
+def _quiet_environment() -> Any:
+    """Return unified-planning's environment with its credits banner switched off."""
+    from unified_planning.shortcuts import get_environment
+
+    environment = get_environment()
+    environment.credits_stream = None
+    return environment
+
+
+class _Reader:
+    """unified-planning's PDDL reader, keeping the last domain it parsed.
+
+    Parsing the domain is most of the reader's time; for replanning the domain does not
+    change, so its parse tree is kept (the reader's own parse step, reused as it is).
+    """
+
+    def __init__(self) -> None:
+        from unified_planning.io import PDDLReader
+
+        _quiet_environment()
+        self._reader = PDDLReader()
+        self._domain_text: str | None = None
+        self._domain_tree: Any = None
+
+    def read(self, domain_text: str, problem_text: str) -> Any:
+        """Return unified-planning's problem for the two texts."""
+        reader = self._reader
+        parse_problem = getattr(reader, "_parse_problem", None)
+        grammar = getattr(reader, "_pp_domain", None), getattr(reader, "_pp_problem", None)
+        if parse_problem is None or None in grammar:  # another version of the reader
+            return reader.parse_problem_string(domain_text, problem_text)
+        from unified_planning.io.pddl_reader import parse_string
+
+        domain_str = domain_text.replace("\t", " ").lower()
+        if domain_str != self._domain_text:
+            self._domain_tree = parse_string(grammar[0], domain_str, parse_all=True)
+            self._domain_text = domain_str
+        problem_str = problem_text.replace("\t", " ").lower()
+        problem_tree = parse_string(grammar[1], problem_str, parse_all=True)
+        return parse_problem(self._domain_tree, domain_str, problem_tree, problem_str)
+
+
+def _validate(problem: Any, up_plan: Any) -> str | None:
+    """Return None when up_plan is valid for problem, else the validator's reason."""
+    from unified_planning.engines import ValidationResultStatus
+    from unified_planning.shortcuts import PlanValidator
+
+    with PlanValidator(problem_kind=problem.kind, plan_kind=up_plan.kind) as validator:
+        result = validator.validate(problem, up_plan)
+    if result.status == ValidationResultStatus.VALID:
+        return None
+    reason = getattr(result, "reason", None)
+    detail = getattr(result, "inapplicable_action", None)
+    text = str(getattr(reason, "name", None) or reason or "invalid")
+    if detail is not None:
+        text += f" at {detail}"
+    return text
+
+
+def _steps_of(up_plan: Any) -> tuple[PlanStep, ...]:
+    """Return the steps of a unified-planning sequential plan (planner-side names)."""
+    steps = []
+    for instance in up_plan.actions:
+        args = []
+        for parameter in instance.actual_parameters:
+            args.append(parameter.object().name if parameter.is_object_exp() else str(parameter))
+        steps.append(PlanStep(instance.action.name, tuple(args)))
+    return tuple(steps)
+
+
+def _up_plan(problem: Any, steps: tuple[PlanStep, ...]) -> Any:
+    """Return the unified-planning plan of steps (planner-side names) for problem."""
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    instances = []
+    for step in steps:
+        if not problem.has_action(step.action):
+            raise PlanningError(f"the plan names an unknown action {step.action!r}")
+        action = problem.action(step.action)
+        for arg in step.args:
+            if not problem.has_object(arg):
+                raise PlanningError(f"the plan names an unknown object {arg!r} in {step}")
+        objects = [problem.object(arg) for arg in step.args]
+        instances.append(ActionInstance(action, objects))
+    return SequentialPlan(instances)
+
+
+def _has_action_costs(problem: Any) -> bool:
+    from unified_planning.model.metrics import MinimizeActionCosts
+
+    return any(isinstance(metric, MinimizeActionCosts) for metric in problem.quality_metrics)
+
+
+def _cost_of(problem: Any, steps: tuple[PlanStep, ...]) -> float | None:
+    """Return the plan's cost under the problem's action costs (None if not constant)."""
+    from unified_planning.model.metrics import MinimizeActionCosts
+
+    metrics = [m for m in problem.quality_metrics if isinstance(m, MinimizeActionCosts)]
+    if not metrics:
+        return float(len(steps))
+    metric = metrics[0]
+    total = 0.0
+    for step in steps:
+        cost = metric.get_action_cost(problem.action(step.action))
+        if cost is None:
+            continue
+        cost = cost.simplify()
+        if not (cost.is_int_constant() or cost.is_real_constant()):
+            return None
+        total += float(cost.constant_value())
+    return total
+
+
+# ---------------------------------------------------------------------------------------
+# The warm translator: Fast Downward's translator in a process of its own.
+
+
+def _translator_worker() -> None:  # pragma: no cover - runs in the translator process
+    """Serve translation requests (one JSON line each) on stdin; answer on the saved stdout."""
+    channel = os.fdopen(os.dup(1), "w", encoding="utf-8")
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    # Imported by name: Fast Downward's translator ships without type information.
+    normalize = importlib.import_module("fast_downward.translate.normalize")
+    pddl_parser = importlib.import_module("fast_downward.translate.pddl_parser")
+    fd_options = importlib.import_module("fast_downward.translate.options")
+    pddl_to_sas = importlib.import_module("fast_downward.translate.main").pddl_to_sas
+    lisp_parser = importlib.import_module("fast_downward.translate.pddl_parser.lisp_parser")
+    parsing_functions = importlib.import_module(
+        "fast_downward.translate.pddl_parser.parsing_functions"
+    )
+
+    fd_options.set_options(["domain.pddl", "problem.pddl"])
+    channel.write(json.dumps({"ready": True}) + "\n")
+    channel.flush()
+    for line in sys.stdin:
+        request = json.loads(line)
+        log = io.StringIO()
+        answer: dict[str, Any]
+        try:
+            with contextlib.redirect_stdout(log):
+                domain = lisp_parser.parse_nested_list(io.StringIO(request["domain"]))
+                problem = lisp_parser.parse_nested_list(io.StringIO(request["problem"]))
+                task = parsing_functions.parse_task(domain, problem)
+                normalize.normalize(task)
+                sas_task = pddl_to_sas(task)
+            sas = io.StringIO()
+            sas_task.output(sas)
+            answer = {"ok": True, "sas": sas.getvalue()}
+        except pddl_parser.ParseError as exc:
+            answer = {"ok": False, "code": _TRANSLATE_INPUT_ERROR, "message": str(exc)}
+        except (Exception, SystemExit) as exc:  # the translator exits on some bad input
+            message = str(exc) or type(exc).__name__
+            answer = {"ok": False, "code": 30, "message": message, "log": log.getvalue()[-2000:]}
+        channel.write(json.dumps(answer) + "\n")
+        channel.flush()
+
+
+class _Translator:
+    """A warm Fast Downward translator process: text in, SAS+ task out, within a deadline."""
+
+    def __init__(self) -> None:
+        self._process: subprocess.Popen[bytes] | None = None
+        self._buffer = b""
+
+    def _start(self, deadline: float) -> subprocess.Popen[bytes]:
+        code = "from executive.planner import _translator_worker; _translator_worker()"
+        process = subprocess.Popen(
+            [sys.executable, "-c", code],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        self._process, self._buffer = process, b""
+        self._read_line(deadline)  # the ready line
+        return process
+
+    def _read_line(self, deadline: float) -> dict[str, Any]:
+        process = self._process
+        assert process is not None and process.stdout is not None
+        descriptor = process.stdout.fileno()
+        while b"\n" not in self._buffer:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                self.close()
+                raise TimeoutError
+            ready, _, _ = select.select([descriptor], [], [], left)
+            if not ready:
+                continue
+            chunk = os.read(descriptor, 1 << 20)
+            if not chunk:
+                self.close()
+                raise PlanningError("Fast Downward's translator process ended unexpectedly")
+            self._buffer += chunk
+        line, self._buffer = self._buffer.split(b"\n", 1)
+        answer: dict[str, Any] = json.loads(line)
+        return answer
+
+    def translate(self, domain_text: str, problem_text: str, deadline: float) -> dict[str, Any]:
+        """Return the translator's answer ({"ok", "sas"|"code","message"}); TimeoutError if late."""
+        process = self._process
+        if process is None or process.poll() is not None:
+            process = self._start(deadline)
+        assert process.stdin is not None
+        request = json.dumps({"domain": domain_text, "problem": problem_text}) + "\n"
+        try:
+            process.stdin.write(request.encode("utf-8"))
+            process.stdin.flush()
+        except BrokenPipeError:
+            self.close()
+            raise PlanningError("Fast Downward's translator process ended unexpectedly") from None
+        return self._read_line(deadline)
+
+    def close(self) -> None:
+        """Stop the translator process, if one runs."""
+        process, self._process = self._process, None
+        if process is None:
+            return
+        with contextlib.suppress(OSError):
+            if process.stdin is not None:
+                process.stdin.close()
+        if process.poll() is None:
+            process.kill()
+        process.wait()
+        if process.stdout is not None:
+            process.stdout.close()
+
+
+def search_binary() -> Path:
+    """Return the path of Fast Downward's search binary shipped with up-fast-downward."""
+    import up_fast_downward
+
+    base = Path(up_fast_downward.__file__).parent / "downward" / "builds" / "release" / "bin"
+    binary = base / ("downward.exe" if os.name == "nt" else "downward")
+    if not binary.exists():
+        raise PlanningError(
+            f"Fast Downward's search binary is missing (expected {binary}); "
+            "reinstall up-fast-downward"
+        )
+    return binary
+
+
+def driver_script() -> Path:
+    """Return the path of Fast Downward's own driver script (fast-downward.py)."""
+    import up_fast_downward
+
+    return Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"
+
+
+def _cpu_limit(seconds: int) -> Callable[[], None]:
+    def apply() -> None:  # pragma: no cover - runs in the child
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
+
+    return apply
+
+
+_COST_LINE = re.compile(r";\s*cost\s*=\s*([0-9.eE+-]+)\s*\((\w+) cost\)")
+
+
+# ---------------------------------------------------------------------------------------
+# The planner.
+
+
+class Planner:
+    """A reusable Fast Downward planner; keep one for replanning (see the module docstring).
+
+    ``optimal`` asks for an optimal plan (A* with LM-cut; plan length unless the task
+    has action costs); ``timeout`` (s) bounds each call, translation and search
+    together; ``backend`` is ``"unified-planning"`` or ``"direct"``; ``validate``
+    checks every plan with unified-planning's PlanValidator (on by default).
+    """
+
+    def __init__(
+        self,
+        *,
+        optimal: bool = False,
+        timeout: float = 30.0,
+        backend: Backend = "unified-planning",
+        validate: bool = True,
+    ) -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        if not isinstance(timeout, int | float) or not math.isfinite(timeout) or timeout <= 0:
+            raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
+        self.optimal = optimal
+        self.timeout = float(timeout)
+        self.backend: Backend = backend
+        self.validate = validate
+        self._reader: _Reader | None = None
+        self._translator: _Translator | None = None
+
+    @property
+    def engine(self) -> str:
+        """Return the name of the engine this planner runs."""
+        name = "fast-downward-opt" if self.optimal else "fast-downward"
+        return name if self.backend == "unified-planning" else f"{name} (direct)"
+
+    def __enter__(self) -> Planner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the warm translator process, if any."""
+        if self._translator is not None:
+            self._translator.close()
+            self._translator = None
+
+    def warm_up(self) -> None:
+        """Start what the backend keeps between calls (the translator process, the reader)."""
+        self._reader = self._reader or _Reader()
+        if self.backend == "direct":
+            self._translator = self._translator or _Translator()
+            if self._translator._process is None:
+                self._translator._start(time.monotonic() + max(self.timeout, 10.0))
+
+    def solve(self, domain: Any, problem: Any, *, timeout: float | None = None) -> PlanResult:
+        """Return the result of planning for a parsed domain and problem (original names)."""
+        start = time.monotonic()
+        domain_text, problem_text, rename, warnings = _planner_task(domain, problem)
+        budget = (self.timeout if timeout is None else timeout) - (time.monotonic() - start)
+        result = self.solve_text(domain_text, problem_text, timeout=max(budget, 1e-3))
+        steps = tuple(rename(step) for step in result.steps)
+        return _replace(
+            result,
+            steps=steps,
+            seconds=time.monotonic() - start,
+            warnings=warnings + result.warnings,
+        )
+
+    def solve_text(
+        self, domain_text: str, problem_text: str, *, timeout: float | None = None
+    ) -> PlanResult:
+        """Return the result of planning for PDDL texts that unified-planning can read."""
+        limit = self.timeout if timeout is None else float(timeout)
+        start = time.monotonic()
+        try:
+            if self.backend == "direct":
+                result = self._solve_direct(domain_text, problem_text, start + limit, limit)
+            else:
+                result = self._solve_up(domain_text, problem_text, limit)
+        except TimeoutError:
+            result = PlanResult("timeout", message=_timeout_message(limit), engine=self.engine)
+        return _replace(result, seconds=time.monotonic() - start)
+
+    # -- unified-planning's OneshotPlanner ------------------------------------------------
+
+    def _read(self, domain_text: str, problem_text: str) -> Any:
+        self._reader = self._reader or _Reader()
+        try:
+            return self._reader.read(domain_text, problem_text)
+        except Exception as exc:  # the reader raises many kinds of exception
+            raise _ReadError(str(exc).strip() or type(exc).__name__) from exc
+
+    def _solve_up(self, domain_text: str, problem_text: str, limit: float) -> PlanResult:
+        from unified_planning.engines import PlanGenerationResultStatus as Up
+        from unified_planning.shortcuts import MinimizeSequentialPlanLength, OneshotPlanner
+
+        try:
+            problem = self._read(domain_text, problem_text)
+        except _ReadError as exc:
+            return PlanResult("error", message=_read_message(exc), engine=self.engine)
+        seconds = max(1, math.ceil(limit))
+        if self.optimal:
+            if not problem.quality_metrics:
+                problem.add_quality_metric(MinimizeSequentialPlanLength())
+            planner = OneshotPlanner(name="fast-downward-opt")
+            # The optimal engine takes no parameters; its driver still honours the limit.
+            planner._fd_search_time_limit = f"{seconds}s"
+        else:
+            planner = OneshotPlanner(
+                name="fast-downward", params={"fast_downward_search_time_limit": f"{seconds}s"}
+            )
+        with planner:
+            answer = planner.solve(problem, timeout=limit)
+        status = answer.status
+        if status in (Up.SOLVED_SATISFICING, Up.SOLVED_OPTIMALLY):
+            steps = _steps_of(answer.plan)
+            if self.validate:
+                reason = _validate(problem, answer.plan)
+                if reason is not None:
+                    return PlanResult("error", message=_invalid_message(reason), engine=self.engine)
+            return PlanResult(
+                "solved",
+                steps,
+                message=f"found a plan of {len(steps)} steps",
+                optimal=status == Up.SOLVED_OPTIMALLY,
+                cost=_cost_of(problem, steps),
+                unit_cost=not _has_action_costs(problem),
+                engine=self.engine,
+            )
+        if status == Up.UNSOLVABLE_PROVEN:
+            return PlanResult("unsolvable", message=_UNSOLVABLE, engine=self.engine)
+        if status == Up.UNSOLVABLE_INCOMPLETELY:
+            return PlanResult("unsolvable", message=_INCOMPLETE, engine=self.engine)
+        if status == Up.TIMEOUT:
+            return PlanResult("timeout", message=_timeout_message(limit), engine=self.engine)
+        log = "".join(str(m.message) for m in answer.log_messages or ())
+        if status == Up.MEMOUT:
+            return PlanResult("error", message=_MEMOUT, engine=self.engine)
+        return PlanResult("error", message=_crash_message(status.name, log), engine=self.engine)
+
+    # -- the warm translator and the search binary ---------------------------------------
+
+    def _solve_direct(
+        self, domain_text: str, problem_text: str, deadline: float, limit: float
+    ) -> PlanResult:
+        self._translator = self._translator or _Translator()
+        answer = self._translator.translate(domain_text, problem_text, deadline)
+        if not answer["ok"]:
+            message = str(answer.get("message", "")).strip()
+            return PlanResult(
+                "error",
+                message=f"Fast Downward's translator rejected the task: {message}",
+                engine=self.engine,
+            )
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise TimeoutError
+        search = OPTIMAL_SEARCH if self.optimal else SATISFICING_SEARCH
+        with tempfile.TemporaryDirectory(prefix="groundsym-plan-") as folder:
+            plan_file = Path(folder) / "plan"
+            try:
+                run = subprocess.run(
+                    [str(search_binary()), "--search", search, "--internal-plan-file", plan_file],
+                    input=answer["sas"].encode("utf-8"),
+                    capture_output=True,
+                    cwd=folder,
+                    timeout=left,
+                    preexec_fn=_cpu_limit(max(1, math.ceil(left))) if os.name == "posix" else None,
+                    check=False,
+                )
+            except subprocess.TimeoutExpired:
+                raise TimeoutError from None
+            code = run.returncode
+            plan_text = plan_file.read_text(encoding="utf-8") if plan_file.exists() else None
+        if code in _FD_SOLVED and plan_text is not None:
+            steps = read_plan(plan_text)
+            match = _COST_LINE.search(plan_text)
+            cost = float(match.group(1)) if match else float(len(steps))
+            unit = match.group(2) == "unit" if match else True
+            if self.validate:
+                try:
+                    problem = self._read(domain_text, problem_text)
+                except _ReadError as exc:
+                    return PlanResult("error", message=_read_message(exc), engine=self.engine)
+                reason = _validate(problem, _up_plan(problem, steps))
+                if reason is not None:
+                    return PlanResult("error", message=_invalid_message(reason), engine=self.engine)
+            return PlanResult(
+                "solved",
+                steps,
+                message=f"found a plan of {len(steps)} steps",
+                optimal=self.optimal,
+                cost=cost,
+                unit_cost=unit,
+                engine=self.engine,
+            )
+        if code in _FD_UNSOLVABLE:
+            return PlanResult("unsolvable", message=_UNSOLVABLE, engine=self.engine)
+        if code in _FD_INCOMPLETE:
+            message = _UNSOLVABLE if self.optimal else _INCOMPLETE
+            return PlanResult("unsolvable", message=message, engine=self.engine)
+        if code in _FD_OUT_OF_TIME or code == -24:  # -24: killed by SIGXCPU
+            return PlanResult("timeout", message=_timeout_message(limit), engine=self.engine)
+        if code in _FD_OUT_OF_MEMORY:
+            return PlanResult("error", message=_MEMOUT, engine=self.engine)
+        log = run.stdout.decode("utf-8", "replace") + run.stderr.decode("utf-8", "replace")
+        return PlanResult(
+            "error", message=_crash_message(f"exit code {code}", log), engine=self.engine
+        )
+
+
+class _ReadError(Exception):
+    """unified-planning's reader could not read the planner-side task."""
+
+
+_UNSOLVABLE = "the problem has no plan: Fast Downward proved the goal unreachable"
+_INCOMPLETE = (
+    "the problem has no plan: Fast Downward searched every reachable state it considers "
+    "without reaching the goal (use --optimal for a complete search)"
+)
+_MEMOUT = "Fast Downward ran out of memory; simplify the problem or give it more memory"
+
+
+def _timeout_message(limit: float) -> str:
+    return f"no plan within the time limit of {limit:g} s; raise --timeout or simplify the problem"
+
+
+def _read_message(exc: Exception) -> str:
+    return f"unified-planning cannot read the task: {exc}"
+
+
+def _invalid_message(reason: str) -> str:
+    return f"Fast Downward returned a plan that unified-planning's validator rejects ({reason})"
+
+
+def _crash_message(what: str, log: str) -> str:
+    lines = [line for line in log.strip().splitlines() if line.strip()]
+    tail = "; ".join(lines[-3:]) if lines else "no output"
+    return f"Fast Downward failed ({what}): {tail}"
+
+
+def _replace(result: PlanResult, **changes: Any) -> PlanResult:
+    import dataclasses
+
+    return dataclasses.replace(result, **changes)
+
+
+def plan(
+    domain: Any,
+    problem: Any,
+    *,
+    optimal: bool = False,
+    timeout: float = 30.0,
+    backend: Backend = "unified-planning",
+) -> PlanResult:
+    """Return the result of planning once for a parsed domain and problem (original names)."""
+    with Planner(optimal=optimal, timeout=timeout, backend=backend) as planner:
+        return planner.solve(domain, problem)
+
+
+def plan_text(
+    domain_text: str,
+    problem_text: str,
+    *,
+    optimal: bool = False,
+    timeout: float = 30.0,
+    backend: Backend = "unified-planning",
+) -> PlanResult:
+    """Return the result of planning once for PDDL texts unified-planning can read."""
+    with Planner(optimal=optimal, timeout=timeout, backend=backend) as planner:
+        return planner.solve_text(domain_text, problem_text)
