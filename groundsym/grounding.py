@@ -1,0 +1,421 @@
+"""Grounding: name the clusters of support locations with common sense (paper Section IV).
+
+For each cluster of a spatial generalization query and each symbol s of the location set L,
+a linear opinion pool over the cluster's members gives
+
+    P(s | cluster) = Σ_o w_o · P_L(s | label_o) / Σ_o w_o
+
+with P_L eq. 6 restricted to L and w_o the member's weight in memory. Members the
+knowledge base knows nothing about (no row, or a row that sums to 0 over L) give no
+opinion and are left out of both sums. Negative evidence falls out of the pool: a cluster
+full of cups is unlikely to be the fridge.
+
+The binding is an optimal assignment on the matrix (one symbol per cluster, one cluster
+per symbol) maximising the summed probability (``scipy.optimize.linear_sum_assignment``),
+keeping only pairs whose probability is at least :data:`BIND_THRESHOLD`; other clusters
+stay unnamed. The binding is a prior: a bound symbol whose :func:`margins` value is below
+:data:`CONFIRM_MARGIN` is worth a teacher's answer (``groundsym symbols confirm``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Final, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from groundsym.errors import InputError, KnowledgeBaseError, UnknownNameError
+from groundsym.gaussian import Cluster
+from groundsym.symbols import (
+    Answer,
+    LocationSymbol,
+    SymbolTable,
+    UnnamedCluster,
+)
+
+if TYPE_CHECKING:
+    from groundsym.knowledge import KnowledgeBase
+    from groundsym.ontology import Ontology
+
+#: Smallest pooled probability a binding may have. A cluster whose assigned symbol is less
+#: likely than this stays unnamed; 0.1 is about chance level over Table I's eleven locations
+#: (1/11 ≈ 0.09), so a binding below it carries no evidence.
+BIND_THRESHOLD: Final = 0.1
+#: A bound symbol whose margin (see :func:`margins`) is below this value is uncertain, and
+#: ``symbols confirm`` asks the teacher about it.
+CONFIRM_MARGIN: Final = 0.15
+#: Default maximum deviation (m) of the spatial generalization (the paper's M = 400 mm).
+MAX_DEVIATION: Final = 0.4
+#: Default function of a location the knowledge base has no preposition statistics for.
+DEFAULT_FUNCTION: Final = "on"
+
+#: P_L rows: object class -> {location: P_L(location | class)} over the location set L.
+Rows = Mapping[str, Mapping[str, float]]
+
+
+class ClusterSource(Protocol):
+    """What grounding needs of a spatial memory: its generalization query."""
+
+    def query(
+        self,
+        classes: Sequence[str] | None = None,
+        method: str = "runnalls",
+        clusters: int | None = None,
+        max_deviation: float | None = None,
+        kind: str = "support",
+        ontology: Any = None,
+    ) -> list[Cluster]:
+        """Return the clusters of the memory's mixture of the given kind."""
+        ...
+
+
+class GroundingError(InputError):
+    """The grounding cannot be computed from the inputs given (no clusters, empty L, ...)."""
+
+
+def check_locations(locations: Sequence[str]) -> tuple[str, ...]:
+    """Return locations as a tuple; GroundingError if empty, duplicated or not lower-case."""
+    names = tuple(locations)
+    if not names:
+        raise GroundingError("expected at least one location to ground, got none")
+    for name in names:
+        if not name or name != name.lower() or not name[0].isalpha() or " " in name:
+            raise GroundingError(
+                f"expected lower-case PDDL location names, got {name!r}; "
+                "write names like 'fridge' or 'shelf-2'"
+            )
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise GroundingError(f"location {twice[0]!r} is given twice")
+    return names
+
+
+def opinion_pool(
+    members: Mapping[str, float], rows: Rows, locations: Sequence[str]
+) -> dict[str, float]:
+    """Return P(s | cluster) for each s of locations: the members' weighted mean of P_L(s | o).
+
+    Members without a row in rows, or whose row sums to 0 over locations, are left out;
+    when no member gives an opinion every probability is 0.
+    """
+    total = 0.0
+    pooled = np.zeros(len(locations))
+    for label, weight in members.items():
+        row = rows.get(label)
+        if row is None or weight <= 0:
+            continue
+        values = np.array([float(row.get(s, 0.0)) for s in locations])
+        mass = float(values.sum())
+        if mass <= 0:
+            continue
+        pooled += weight * values / mass
+        total += weight
+    if total > 0:
+        pooled /= total
+    return {s: float(p) for s, p in zip(locations, pooled, strict=True)}
+
+
+def probability_matrix(
+    clusters: Sequence[Cluster], rows: Rows, locations: Sequence[str]
+) -> NDArray[np.float64]:
+    """Return the (clusters, locations) matrix of P(s | cluster) by the opinion pool."""
+    matrix = np.zeros((len(clusters), len(locations)))
+    for i, cluster in enumerate(clusters):
+        pooled = opinion_pool(cluster.members, rows, locations)
+        matrix[i] = [pooled[s] for s in locations]
+    return matrix
+
+
+def assign(
+    matrix: NDArray[np.float64],
+    threshold: float = BIND_THRESHOLD,
+    yes: Iterable[tuple[int, int]] = (),
+    no: Iterable[tuple[int, int]] = (),
+) -> dict[int, int]:
+    """Return the binding {cluster index: symbol index} of the optimal assignment on matrix.
+
+    Maximises the summed probability with one symbol per cluster and one cluster per symbol;
+    pairs below threshold are dropped. ``yes`` pairs (a teacher's confirmations) are always
+    bound, ``no`` pairs never.
+    """
+    probs = np.asarray(matrix, dtype=np.float64)
+    if probs.ndim != 2:
+        raise ValueError(f"matrix must be 2-D, got shape {probs.shape}")
+    n_clusters, n_symbols = probs.shape
+    if n_clusters == 0 or n_symbols == 0:
+        return {}
+    forced = {(int(c), int(s)) for c, s in yes}
+    banned = {(int(c), int(s)) for c, s in no}
+    allowed = probs >= threshold
+    for c, s in banned:
+        allowed[c, s] = False
+    for c, s in forced:
+        allowed[c, :] = False
+        allowed[:, s] = False
+    for c, s in forced:
+        allowed[c, s] = True
+    # A confirmed pair scores more than any sum of probabilities; a pair that is not allowed
+    # scores far below anything allowed; one extra "unnamed" column per cluster scores 0, so
+    # a cluster stays unnamed rather than take a pair that is not allowed.
+    bonus = 2.0 + n_symbols
+    score = np.where(allowed, probs, -bonus * (n_clusters + n_symbols))
+    for c, s in forced:
+        score[c, s] = bonus
+    score = np.hstack([score, np.zeros((n_clusters, n_clusters))])
+    rows, cols = linear_sum_assignment(score, maximize=True)
+    binding = {}
+    for c, s in zip(rows.tolist(), cols.tolist(), strict=True):
+        if s < n_symbols and allowed[c, s]:
+            binding[c] = s
+    return binding
+
+
+def margins(matrix: NDArray[np.float64], binding: Mapping[int, int]) -> dict[int, float]:
+    """Return each bound cluster's margin: P(s|c) minus its runner-up's probability.
+
+    The runner-up of a binding (c, s) is the strongest competitor either for the cluster
+    (another symbol s' for c) or for the symbol (another cluster c' for s), so a small
+    margin says that the teacher should be asked.
+    """
+    probs = np.asarray(matrix, dtype=np.float64)
+    result = {}
+    for c, s in binding.items():
+        others = [probs[c, j] for j in range(probs.shape[1]) if j != s]
+        others += [probs[i, s] for i in range(probs.shape[0]) if i != c]
+        runner_up = max(others) if others else 0.0
+        result[c] = float(probs[c, s] - runner_up)
+    return result
+
+
+def cluster_ids(n: int) -> list[str]:
+    """Return the ids c0, c1, ... of n clusters."""
+    return [f"c{i}" for i in range(n)]
+
+
+def bind(
+    clusters: Sequence[Cluster],
+    locations: Sequence[str],
+    rows: Rows,
+    functions: Mapping[str, str] | None = None,
+    *,
+    threshold: float = BIND_THRESHOLD,
+    ids: Sequence[str] | None = None,
+    answers: Sequence[Answer] = (),
+    like: Mapping[str, str] | None = None,
+) -> SymbolTable:
+    """Return the symbol table binding locations to clusters by opinion pool and assignment.
+
+    ``rows`` holds P_L(s | class) for the member classes over ``locations``; ``functions``
+    the function of each location ("in" | "on", default :data:`DEFAULT_FUNCTION`);
+    ``answers`` earlier teacher answers the binding must respect.
+    """
+    names = check_locations(locations)
+    ids = list(ids) if ids is not None else cluster_ids(len(clusters))
+    if len(ids) != len(clusters):
+        raise ValueError(f"expected {len(clusters)} cluster ids, got {len(ids)}")
+    matrix = probability_matrix(clusters, rows, names)
+    return bind_matrix(
+        clusters,
+        matrix,
+        names,
+        functions,
+        threshold=threshold,
+        ids=ids,
+        answers=answers,
+        like=like,
+    )
+
+
+def bind_matrix(
+    clusters: Sequence[Cluster],
+    matrix: NDArray[np.float64],
+    locations: Sequence[str],
+    functions: Mapping[str, str] | None = None,
+    *,
+    threshold: float = BIND_THRESHOLD,
+    ids: Sequence[str] | None = None,
+    answers: Sequence[Answer] = (),
+    like: Mapping[str, str] | None = None,
+) -> SymbolTable:
+    """Return the symbol table of the optimal assignment on a given probability matrix."""
+    names = tuple(locations)
+    ids = list(ids) if ids is not None else cluster_ids(len(clusters))
+    functions = dict(functions or {})
+    index_of_cluster = {cid: i for i, cid in enumerate(ids)}
+    index_of_symbol = {s: j for j, s in enumerate(names)}
+    yes: list[tuple[int, int]] = []
+    no: list[tuple[int, int]] = []
+    for answer in answers:
+        ci = index_of_cluster.get(answer.cluster)
+        si = index_of_symbol.get(answer.symbol)
+        if ci is None or si is None:
+            continue  # about a cluster or symbol that is no longer in the table
+        (yes if answer.answer else no).append((ci, si))
+    binding = assign(matrix, threshold, yes, no)
+    symbols = []
+    unnamed = []
+    for i, cluster in enumerate(clusters):
+        if i in binding:
+            s = names[binding[i]]
+            symbols.append(
+                LocationSymbol.from_cluster(
+                    s,
+                    cluster,
+                    float(np.clip(matrix[i, binding[i]], 0.0, 1.0)),
+                    functions.get(s, DEFAULT_FUNCTION),
+                    ids[i],
+                )
+            )
+        else:
+            best = float(np.clip(matrix[i].max(), 0.0, 1.0)) if names else 0.0
+            unnamed.append(UnnamedCluster.from_cluster(cluster, best, ids[i]))
+    table_matrix = {
+        ids[i]: {s: float(matrix[i, j]) for j, s in enumerate(names)} for i in range(len(clusters))
+    }
+    return SymbolTable(
+        tuple(symbols),
+        tuple(unnamed),
+        table_matrix,
+        names,
+        dict(like or {}),
+        tuple(answers),
+        threshold,
+        {s: functions.get(s, DEFAULT_FUNCTION) for s in names},
+    )
+
+
+def table_matrix(table: SymbolTable) -> tuple[list[str], NDArray[np.float64]]:
+    """Return (cluster ids, matrix (clusters, table.locations)) of the table's probabilities."""
+    ids = [r.cluster for r in table.regions()]
+    matrix = np.array(
+        [[table.matrix.get(cid, {}).get(s, 0.0) for s in table.locations] for cid in ids]
+    ).reshape(len(ids), len(table.locations))
+    return ids, matrix
+
+
+def uncertain(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> list[str]:
+    """Return the ids of the bound clusters whose margin is below margin and unconfirmed."""
+    ids, matrix = table_matrix(table)
+    index = {cid: i for i, cid in enumerate(ids)}
+    where = {s: j for j, s in enumerate(table.locations)}
+    binding = {index[s.cluster]: where[s.name] for s in table.symbols if s.name in where}
+    confirmed = {(a.cluster, a.symbol) for a in table.answers if a.answer}
+    result = []
+    for c, value in margins(matrix, binding).items():
+        name = table.locations[binding[c]]
+        if value < margin and (ids[c], name) not in confirmed:
+            result.append(ids[c])
+    return result
+
+
+def kb_rows(
+    kb: KnowledgeBase,
+    labels: Iterable[str],
+    locations: Sequence[str],
+    like: Mapping[str, str] | None = None,
+    ontology: Ontology | None = None,
+) -> Rows:
+    """Return P_L rows over locations for each label the knowledge base can answer.
+
+    A location in ``like`` borrows the column of the location it maps to (eq. 6 with that
+    column counted once more); a location the knowledge base has no column for and no
+    ``like`` for gets 0. Labels the knowledge base does not know are left out.
+    """
+    like = dict(like or {})
+    known = set(kb.location_names())
+    base = [like.get(s, s) for s in locations]
+    asked = sorted({b for b in base if b in known})
+    rows: dict[str, dict[str, float]] = {}
+    if not asked:
+        return rows
+    for label in sorted(set(labels)):
+        try:
+            if ontology is not None:
+                answer = kb.answer(label, asked, ontology)
+                probabilities = dict(answer.probabilities)
+            else:
+                probabilities = kb.p_restricted(label, asked)
+        except (KnowledgeBaseError, UnknownNameError, KeyError):
+            continue
+        values = [float(probabilities.get(b, 0.0)) if b in known else 0.0 for b in base]
+        total = sum(values)
+        if total <= 0:
+            continue
+        rows[label] = {s: v / total for s, v in zip(locations, values, strict=True)}
+    return rows
+
+
+def kb_functions(
+    kb: KnowledgeBase, locations: Sequence[str], like: Mapping[str, str] | None = None
+) -> dict[str, str]:
+    """Return the function ("in" | "on") of each location from the preposition statistics."""
+    like = dict(like or {})
+    known = set(kb.location_names())
+    result: dict[str, str] = {}
+    for s in locations:
+        base = like.get(s, s)
+        result[s] = kb.function(base) if base in known else DEFAULT_FUNCTION
+    return result
+
+
+def ground(
+    memory: ClusterSource,
+    kb: KnowledgeBase,
+    locations: Sequence[str] | None = None,
+    method: str = "runnalls",
+    max_deviation: float | None = MAX_DEVIATION,
+    clusters: int | None = None,
+    include_seen: bool = False,
+    *,
+    threshold: float = BIND_THRESHOLD,
+    like: Mapping[str, str] | None = None,
+    ontology: Ontology | None = None,
+    answers: Sequence[Answer] = (),
+    functions: Mapping[str, str] | None = None,
+) -> SymbolTable:
+    """Return the symbol table grounding locations (default: all of kb's) in memory.
+
+    Clusters come from ``memory.query`` over the support locations (pickup and putdown;
+    with ``include_seen`` also the seen positions), at ``clusters`` K or ``max_deviation``
+    M (m); they are ordered by weight, heaviest first, and numbered c0, c1, ...
+    """
+    names = check_locations(tuple(locations) if locations is not None else kb.location_names())
+    found = query_clusters(memory, method, max_deviation, clusters, include_seen, ontology)
+    if not found:
+        raise GroundingError(
+            "expected support locations in memory, found none; add pickup or putdown "
+            "observations with `groundsym memory add`"
+        )
+    labels = {label for c in found for label in c.members}
+    rows = kb_rows(kb, labels, names, like, ontology)
+    given = dict(kb_functions(kb, names, like))
+    given.update(functions or {})
+    return bind(found, names, rows, given, threshold=threshold, answers=answers, like=like)
+
+
+def query_clusters(
+    memory: ClusterSource,
+    method: str = "runnalls",
+    max_deviation: float | None = MAX_DEVIATION,
+    clusters: int | None = None,
+    include_seen: bool = False,
+    ontology: Ontology | None = None,
+) -> list[Cluster]:
+    """Return the memory's clusters of support locations, heaviest first."""
+    if clusters is None and max_deviation is None:
+        max_deviation = MAX_DEVIATION
+    kind = "all" if include_seen else "support"
+    query: Callable[..., list[Cluster]] = memory.query
+    options: dict[str, Any] = {
+        "method": method,
+        "clusters": clusters,
+        "max_deviation": max_deviation,
+        "kind": kind,
+    }
+    if ontology is not None:
+        options["ontology"] = ontology
+    found = list(query(None, **options))
+    found.sort(key=lambda c: -c.weight)
+    return found

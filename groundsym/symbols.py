@@ -1,0 +1,565 @@
+"""Grounded location symbols: a name bound to a region of support locations.
+
+A :class:`LocationSymbol` is a PDDL location constant (``fridge``) grounded in space: the
+Gaussian components of the cluster it was bound to (its *region*), the probability of the
+binding, and its *function* (``in`` — a container that must be open to put things in —
+or ``on`` — a surface). A :class:`SymbolTable` holds every symbol, the clusters that stayed
+unnamed, the full probability matrix and the teacher's answers; it is what
+``symbols.json`` stores and what every later stage reads.
+
+Region membership tests a position against the region as a whole — the moment-preserving
+merge of its components, widened by :data:`REGION_TOLERANCE` — at the χ² quantile
+:data:`MEMBERSHIP_QUANTILE` (3 degrees of freedom), not against the centimetre-wide
+components: a putdown 20 cm from earlier ones on the same table is still on the table.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import gammaincinv
+
+from groundsym.errors import SamplingError, SourceError, UnknownNameError
+from groundsym.gaussian import Cluster, frozen_array, moment_merge
+
+#: The functions a location can have: put things ``in`` it (a container) or ``on`` it.
+FUNCTIONS: Final = ("in", "on")
+#: Default χ² quantile of region membership: a position belongs to a region when its squared
+#: Mahalanobis distance to the region's merged Gaussian is at most χ²₃(0.99) ≈ 11.34
+#: (3.37 standard deviations).
+MEMBERSHIP_QUANTILE: Final = 0.99
+#: Standard deviation (m) added isotropically to a region's merged covariance before a
+#: membership test: a floor on the region's spread, because a table top is flat (its height
+#: varies by millimetres across putdowns) while the perceived centre of an object on it sits
+#: a few centimetres higher or lower depending on the object's size.
+REGION_TOLERANCE: Final = 0.03
+#: Default bound on the number of samples :func:`sample_pose` draws before giving up.
+SAMPLE_ATTEMPTS: Final = 100
+#: The name :meth:`SymbolTable.locate` returns for a position no region contains.
+UNKNOWN: Final = "unknown"
+
+
+class SymbolFileError(SourceError):
+    """A symbols file is not valid JSON or does not follow the symbols.json format."""
+
+
+def chi2_quantile(quantile: float, dof: int = 3) -> float:
+    """Return the χ² quantile with dof degrees of freedom (χ²ₖ(q) = 2·P⁻¹(k/2, q))."""
+    if not 0.0 < quantile < 1.0:
+        raise ValueError(f"quantile must be in (0, 1), got {quantile}")
+    return float(2.0 * gammaincinv(dof / 2.0, quantile))
+
+
+def _positive_weights(weights: NDArray[np.float64]) -> None:
+    if np.any(weights <= 0):
+        raise ValueError(f"region weights must be positive, got {weights.tolist()}")
+
+
+def _frozen_members(members: Mapping[str, float]) -> Mapping[str, float]:
+    clean: dict[str, float] = {}
+    for label, weight in members.items():
+        if not isinstance(label, str) or not label:
+            raise ValueError(f"member labels must be non-empty strings, got {label!r}")
+        value = float(weight)
+        if not math.isfinite(value) or value < 0:
+            raise ValueError(f"member weight of {label!r} must be >= 0, got {weight!r}")
+        clean[label] = value
+    return MappingProxyType(clean)
+
+
+class _RegionMixin:
+    """Membership, distance and sampling shared by named and unnamed regions."""
+
+    __slots__ = ()
+    weights: NDArray[np.float64]
+    means: NDArray[np.float64]
+    covs: NDArray[np.float64]
+    mean: NDArray[np.float64]
+    cov: NDArray[np.float64]
+
+    @property
+    def region(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Return the region's components as (weights (n,), means (n, 3), covs (n, 3, 3))."""
+        return self.weights, self.means, self.covs
+
+    @property
+    def weight(self) -> float:
+        """Return the total memory weight of the region's components."""
+        return float(np.sum(self.weights))
+
+    def mahalanobis(self, position: ArrayLike, tolerance: float = REGION_TOLERANCE) -> float:
+        """Return the Mahalanobis distance of position (3,) to the region's merged Gaussian.
+
+        The merged covariance is widened by ``tolerance``² · I (m²), see
+        :data:`REGION_TOLERANCE`.
+        """
+        point = np.asarray(position, dtype=np.float64)
+        if point.shape != (3,):
+            raise ValueError(f"position must have shape (3,), got {point.shape}")
+        cov = self.cov + (tolerance**2) * np.eye(3)
+        diff = point - self.mean
+        return float(math.sqrt(max(float(diff @ np.linalg.solve(cov, diff)), 0.0)))
+
+    def contains(
+        self,
+        position: ArrayLike,
+        quantile: float = MEMBERSHIP_QUANTILE,
+        tolerance: float = REGION_TOLERANCE,
+    ) -> bool:
+        """Return True when position lies inside the region at the χ² quantile (3 dof)."""
+        return self.mahalanobis(position, tolerance) ** 2 <= chi2_quantile(quantile)
+
+    def sample(self, rng: np.random.Generator, n: int = 1) -> NDArray[np.float64]:
+        """Return n positions (n, 3) drawn from the region's mixture of components."""
+        if n < 0:
+            raise ValueError(f"n must be >= 0, got {n}")
+        share = self.weights / np.sum(self.weights)
+        picks = rng.choice(len(share), size=n, p=share)
+        chol = np.linalg.cholesky(self.covs)
+        noise = rng.standard_normal((n, 3))
+        return self.means[picks] + np.einsum("nij,nj->ni", chol[picks], noise)
+
+    def to_cluster(self, members: Mapping[str, float]) -> Cluster:
+        """Return the region as a :class:`groundsym.gaussian.Cluster` with these members."""
+        return Cluster.from_components(self.weights, self.means, self.covs, members)
+
+
+def _region_json(
+    weights: NDArray[np.float64], means: NDArray[np.float64], covs: NDArray[np.float64]
+) -> dict[str, Any]:
+    return {"weights": weights.tolist(), "means": means.tolist(), "covs": covs.tolist()}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class LocationSymbol(_RegionMixin):
+    """A location constant grounded in space: name, binding probability, function, region.
+
+    ``weights`` (n,), ``means`` (n, 3) and ``covs`` (n, 3, 3) are the Gaussian components
+    of the bound cluster (world frame, metres, m²); ``mean`` and ``cov`` their
+    moment-preserving merge. ``members`` maps each object class to its weight in the
+    cluster. ``cluster`` is the cluster's id in the table's matrix.
+    """
+
+    name: str
+    probability: float
+    function: str
+    weights: NDArray[np.float64]
+    means: NDArray[np.float64]
+    covs: NDArray[np.float64]
+    members: Mapping[str, float] = field(default_factory=dict)
+    cluster: str = ""
+    mean: NDArray[np.float64] = field(init=False)
+    cov: NDArray[np.float64] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name or self.name != self.name.lower():
+            raise ValueError(f"a symbol name must be a lower-case PDDL name, got {self.name!r}")
+        if self.name == UNKNOWN:
+            raise ValueError(f"{UNKNOWN!r} is reserved for positions no symbol contains")
+        if self.function not in FUNCTIONS:
+            raise ValueError(
+                f"function of {self.name!r} must be 'in' or 'on', got {self.function!r}"
+            )
+        _init_region(self)
+
+    @classmethod
+    def from_cluster(
+        cls, name: str, cluster: Cluster, probability: float, function: str, cid: str = ""
+    ) -> LocationSymbol:
+        """Return the symbol name bound to cluster with this probability and function."""
+        return cls(
+            name,
+            probability,
+            function,
+            cluster.weights,
+            cluster.means,
+            cluster.covs,
+            cluster.members,
+            cid,
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the symbol as its entry of symbols.json."""
+        return {
+            "name": self.name,
+            "cluster": self.cluster,
+            "probability": self.probability,
+            "function": self.function,
+            "region": _region_json(self.weights, self.means, self.covs),
+            "members": dict(self.members),
+        }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class UnnamedCluster(_RegionMixin):
+    """A cluster no symbol was bound to: its region, members and best pooled probability."""
+
+    probability: float
+    weights: NDArray[np.float64]
+    means: NDArray[np.float64]
+    covs: NDArray[np.float64]
+    members: Mapping[str, float] = field(default_factory=dict)
+    cluster: str = ""
+    mean: NDArray[np.float64] = field(init=False)
+    cov: NDArray[np.float64] = field(init=False)
+
+    def __post_init__(self) -> None:
+        _init_region(self)
+
+    @classmethod
+    def from_cluster(cls, cluster: Cluster, probability: float, cid: str = "") -> UnnamedCluster:
+        """Return the unnamed cluster with its best pooled probability."""
+        return cls(probability, cluster.weights, cluster.means, cluster.covs, cluster.members, cid)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the cluster as its entry of the ``unnamed`` list of symbols.json."""
+        return {
+            "cluster": self.cluster,
+            "probability": self.probability,
+            "region": _region_json(self.weights, self.means, self.covs),
+            "members": dict(self.members),
+        }
+
+
+Region = LocationSymbol | UnnamedCluster
+
+
+def _init_region(region: LocationSymbol | UnnamedCluster) -> None:
+    probability = float(region.probability)
+    if not 0.0 <= probability <= 1.0 + 1e-9:
+        raise ValueError(f"probability must be in [0, 1], got {region.probability!r}")
+    object.__setattr__(region, "probability", probability)
+    weights = frozen_array(region.weights, (None,), "region weights")
+    n = weights.shape[0]
+    if n == 0:
+        raise ValueError("a region holds at least one component")
+    _positive_weights(weights)
+    means = frozen_array(region.means, (n, 3), "region means")
+    covs = frozen_array(region.covs, (n, 3, 3), "region covs")
+    try:
+        np.linalg.cholesky(covs)
+    except np.linalg.LinAlgError:
+        raise ValueError("region covariances must be symmetric positive-definite") from None
+    object.__setattr__(region, "weights", weights)
+    object.__setattr__(region, "means", means)
+    object.__setattr__(region, "covs", covs)
+    object.__setattr__(region, "members", _frozen_members(region.members))
+    if not isinstance(region.cluster, str):
+        raise ValueError(f"cluster id must be a string, got {region.cluster!r}")
+    _, mean, cov = moment_merge(weights, means, covs)
+    mean.setflags(write=False)
+    cov.setflags(write=False)
+    object.__setattr__(region, "mean", mean)
+    object.__setattr__(region, "cov", cov)
+
+
+@dataclass(frozen=True, slots=True)
+class Answer:
+    """A teacher's answer to "is this cluster the SYMBOL?"."""
+
+    cluster: str
+    symbol: str
+    answer: bool
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the answer as its entry of symbols.json's teacher record."""
+        return {"cluster": self.cluster, "symbol": self.symbol, "answer": self.answer}
+
+
+def sample_pose(
+    symbol: Region,
+    rng: np.random.Generator,
+    accept: Callable[[NDArray[np.float64]], bool] | None = None,
+    attempts: int = SAMPLE_ATTEMPTS,
+) -> NDArray[np.float64]:
+    """Return a position (3,) drawn from the symbol's region that accept (if given) accepts.
+
+    Draws at most ``attempts`` samples; raises :class:`SamplingError` when none is accepted.
+    """
+    if attempts < 1:
+        raise ValueError(f"attempts must be >= 1, got {attempts}")
+    draws = symbol.sample(rng, attempts)
+    for draw in draws:
+        draw.setflags(write=False)
+        if accept is None or accept(draw):
+            return draw
+    name = symbol.name if isinstance(symbol, LocationSymbol) else f"cluster {symbol.cluster}"
+    raise SamplingError(
+        f"no pose sampled from the region of {name!r} was accepted in {attempts} attempts; "
+        "free space in that region, loosen the acceptance test, or allow more attempts"
+    )
+
+
+def _frozen_matrix(matrix: Mapping[str, Mapping[str, float]]) -> Mapping[str, Mapping[str, float]]:
+    return MappingProxyType(
+        {
+            str(cid): MappingProxyType({str(s): float(p) for s, p in row.items()})
+            for cid, row in matrix.items()
+        }
+    )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SymbolTable:
+    """The grounded location symbols, the unnamed clusters, the matrix and the teacher's answers.
+
+    ``matrix`` maps each cluster id to P(symbol | cluster) for every symbol of
+    ``locations`` (the set L the binding was made over). ``like`` maps a name the knowledge
+    base has no column for to the symbol whose column it borrows. ``answers`` are the
+    teacher's answers, in the order they were given; ``threshold`` the binding threshold.
+    """
+
+    symbols: tuple[LocationSymbol, ...]
+    unnamed: tuple[UnnamedCluster, ...] = ()
+    matrix: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    locations: tuple[str, ...] = ()
+    like: Mapping[str, str] = field(default_factory=dict)
+    answers: tuple[Answer, ...] = ()
+    threshold: float = 0.1
+    functions: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "symbols", tuple(self.symbols))
+        object.__setattr__(self, "unnamed", tuple(self.unnamed))
+        object.__setattr__(self, "locations", tuple(self.locations))
+        object.__setattr__(self, "answers", tuple(self.answers))
+        object.__setattr__(self, "matrix", _frozen_matrix(self.matrix))
+        object.__setattr__(self, "like", MappingProxyType(dict(self.like)))
+        object.__setattr__(self, "functions", MappingProxyType(dict(self.functions)))
+        names = [s.name for s in self.symbols]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"symbol {twice[0]!r} is bound twice")
+        ids = [r.cluster for r in self.regions() if r.cluster]
+        if len(ids) != len(set(ids)):
+            raise ValueError("cluster ids must be unique")
+        for name, function in self.functions.items():
+            if function not in FUNCTIONS:
+                raise ValueError(f"function of {name!r} must be 'in' or 'on', got {function!r}")
+
+    def names(self) -> tuple[str, ...]:
+        """Return the names of the bound symbols, in table order."""
+        return tuple(s.name for s in self.symbols)
+
+    def get(self, name: str) -> LocationSymbol:
+        """Return the symbol called name; UnknownNameError (with did-you-mean) if none is."""
+        for symbol in self.symbols:
+            if symbol.name == name:
+                return symbol
+        raise UnknownNameError("location symbol", name, self.names())
+
+    def __contains__(self, name: object) -> bool:
+        return any(s.name == name for s in self.symbols)
+
+    def __iter__(self) -> Any:
+        return iter(self.symbols)
+
+    def __len__(self) -> int:
+        return len(self.symbols)
+
+    def regions(self) -> tuple[Region, ...]:
+        """Return every cluster of the table, named ones first."""
+        return (*self.symbols, *self.unnamed)
+
+    def region(self, cid: str) -> Region:
+        """Return the named or unnamed cluster with id cid; UnknownNameError if none has it."""
+        for region in self.regions():
+            if region.cluster == cid:
+                return region
+        raise UnknownNameError("cluster", cid, [r.cluster for r in self.regions()])
+
+    def containing(
+        self,
+        position: ArrayLike,
+        quantile: float = MEMBERSHIP_QUANTILE,
+        tolerance: float = REGION_TOLERANCE,
+    ) -> list[str]:
+        """Return the names of the symbols whose regions contain position, nearest first."""
+        limit = chi2_quantile(quantile)
+        hits = []
+        for symbol in self.symbols:
+            distance = symbol.mahalanobis(position, tolerance)
+            if distance**2 <= limit:
+                hits.append((distance, symbol.name))
+        return [name for _, name in sorted(hits)]
+
+    def locate(
+        self,
+        position: ArrayLike,
+        quantile: float = MEMBERSHIP_QUANTILE,
+        tolerance: float = REGION_TOLERANCE,
+    ) -> str:
+        """Return the symbol whose region contains position (the nearest one), or "unknown"."""
+        hits = self.containing(position, quantile, tolerance)
+        return hits[0] if hits else UNKNOWN
+
+    def function(self, name: str) -> str:
+        """Return the function ("in" | "on") of the symbol or location name."""
+        if name in self:
+            return self.get(name).function
+        if name in self.functions:
+            return self.functions[name]
+        raise UnknownNameError("location symbol", name, self.names())
+
+    def question_count(self) -> int:
+        """Return how many questions the teacher has answered for this table."""
+        return len(self.answers)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the table as the JSON object of symbols.json."""
+        return {
+            "symbols": [s.to_json() for s in self.symbols],
+            "unnamed": [u.to_json() for u in self.unnamed],
+            "matrix": {cid: dict(row) for cid, row in self.matrix.items()},
+            "locations": list(self.locations),
+            "functions": dict(self.functions),
+            "like": dict(self.like),
+            "threshold": self.threshold,
+            "teacher": {
+                "questions": len(self.answers),
+                "answers": [a.to_json() for a in self.answers],
+            },
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write the table to path as symbols.json, atomically (temp file, then rename)."""
+        write_json_atomic(path, self.to_json())
+
+    @classmethod
+    def from_json(cls, data: Any, path: str | Path | None = None) -> SymbolTable:
+        """Return the table of a symbols.json object; SymbolFileError if it is malformed."""
+        return _table_from_json(data, path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> SymbolTable:
+        """Return the table stored in the symbols.json file at path."""
+        file = Path(path)
+        try:
+            text = file.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise SymbolFileError(
+                f"no such symbols file; run `groundsym ground --memory M.db -o {file.name}` first",
+                file,
+            ) from None
+        except OSError as exc:
+            raise SymbolFileError(f"cannot read the symbols file: {exc.strerror}", file) from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            lines = text.splitlines()
+            source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
+            raise SymbolFileError(
+                f"expected JSON: {exc.msg}", file, exc.lineno, exc.colno, source
+            ) from None
+        return _table_from_json(data, file)
+
+
+def write_json_atomic(path: str | Path, data: Any) -> None:
+    """Write data as indented JSON to path via a temp file in the same directory."""
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as stream:
+            json.dump(data, stream, indent=1)
+            stream.write("\n")
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _expect(condition: bool, message: str, path: str | Path | None) -> None:
+    if not condition:
+        raise SymbolFileError(message, path)
+
+
+def _region_from_json(entry: Any, what: str, path: str | Path | None) -> dict[str, Any]:
+    _expect(isinstance(entry, dict), f"expected {what} to be a JSON object", path)
+    region = entry.get("region")
+    _expect(
+        isinstance(region, dict) and {"weights", "means", "covs"} <= set(region),
+        f'expected {what} to have a "region" with "weights", "means" and "covs"',
+        path,
+    )
+    members = entry.get("members", {})
+    _expect(isinstance(members, dict), f'expected the "members" of {what} to be an object', path)
+    return {
+        "probability": entry.get("probability", 0.0),
+        "weights": region["weights"],
+        "means": region["means"],
+        "covs": region["covs"],
+        "members": members,
+        "cluster": str(entry.get("cluster", "")),
+    }
+
+
+def _table_from_json(data: Any, path: str | Path | None) -> SymbolTable:
+    _expect(
+        isinstance(data, dict) and "symbols" in data,
+        'expected a JSON object with a "symbols" list (the symbols.json format)',
+        path,
+    )
+    _expect(isinstance(data["symbols"], list), 'expected "symbols" to be a list', path)
+    unnamed_data = data.get("unnamed", [])
+    _expect(isinstance(unnamed_data, list), 'expected "unnamed" to be a list', path)
+    try:
+        symbols = []
+        for i, entry in enumerate(data["symbols"]):
+            fields = _region_from_json(entry, f"symbol {i + 1}", path)
+            _expect("name" in entry, f'expected symbol {i + 1} to have a "name"', path)
+            fields["cluster"] = fields["cluster"] or f"c{i}"
+            symbols.append(
+                LocationSymbol(name=entry["name"], function=entry.get("function", "on"), **fields)
+            )
+        unnamed = []
+        for j, entry in enumerate(unnamed_data):
+            fields = _region_from_json(entry, f"unnamed cluster {j + 1}", path)
+            fields["cluster"] = fields["cluster"] or f"c{len(symbols) + j}"
+            unnamed.append(UnnamedCluster(**fields))
+        teacher = data.get("teacher", {})
+        _expect(isinstance(teacher, dict), 'expected "teacher" to be an object', path)
+        answers = tuple(
+            Answer(str(a["cluster"]), str(a["symbol"]), bool(a["answer"]))
+            for a in teacher.get("answers", [])
+        )
+        matrix = data.get("matrix", {})
+        _expect(isinstance(matrix, dict), 'expected "matrix" to be an object', path)
+        locations = data.get("locations")
+        if locations is None:
+            locations = sorted(
+                {s for row in matrix.values() for s in row} | {s.name for s in symbols}
+            )
+        return SymbolTable(
+            tuple(symbols),
+            tuple(unnamed),
+            matrix,
+            tuple(locations),
+            data.get("like", {}),
+            answers,
+            float(data.get("threshold", 0.1)),
+            data.get("functions", {}),
+        )
+    except SymbolFileError:
+        raise
+    except (ValueError, TypeError, KeyError) as exc:
+        raise SymbolFileError(f"invalid symbols file: {exc}", path) from None
+
+
+def table_of(
+    symbols: Iterable[LocationSymbol], unnamed: Sequence[UnnamedCluster] = ()
+) -> SymbolTable:
+    """Return a table of these symbols (ids c0, c1, ... where missing), matrix from their P."""
+    named = [s if s.cluster else replace(s, cluster=f"c{i}") for i, s in enumerate(symbols)]
+    matrix = {s.cluster: {s.name: s.probability} for s in named}
+    return SymbolTable(tuple(named), tuple(unnamed), matrix, tuple(s.name for s in named))

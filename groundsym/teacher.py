@@ -1,0 +1,300 @@
+"""Teachers and the active grounding loop: confirm a prior binding with few questions.
+
+The common-sense binding is a prior (paper Section IV-B). :func:`confirm` turns it into
+certainty by asking a :class:`Teacher` "is this cluster the counter?": the clusters whose
+binding is uncertain (margin below :data:`groundsym.grounding.CONFIRM_MARGIN`), and the
+unnamed clusters when some symbol of L is still unbound. With ``order="prior"`` each
+cluster is asked about its currently bound symbol first and then the other symbols by
+decreasing P(s | cluster); ``order="uniform"`` asks in a random order instead (the baseline
+that shows what the prior saves). A "yes" binds the pair for good, a "no" forbids it; after
+every answer the binding is recomputed by the optimal assignment under these constraints,
+and every answer is recorded in the table (``symbols.json``'s ``teacher`` record).
+
+A :class:`TerminalTeacher` asks a person; an :class:`OracleTeacher` answers from
+ground-truth regions (axis-aligned boxes), as a simulator can.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final, Protocol, TextIO
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from groundsym.errors import InputError, SourceError
+from groundsym.gaussian import frozen_array
+from groundsym.grounding import CONFIRM_MARGIN, assign, bind_matrix, table_matrix, uncertain
+from groundsym.symbols import Answer, Region, SymbolTable
+
+#: The orders in which :func:`confirm` can ask about a cluster's candidate symbols.
+ORDERS: Final = ("prior", "uniform")
+#: Default slack (m) by which an :class:`OracleTeacher` widens each ground-truth box: the
+#: perceived centre of an object may sit just outside the volume it is in.
+ORACLE_SLACK: Final = 0.05
+
+
+class TeacherError(InputError):
+    """A teacher could not answer (end of input, bad ground-truth file)."""
+
+
+class GroundTruthError(SourceError):
+    """A ground-truth regions file is not valid JSON or not a map of boxes."""
+
+
+class Teacher(Protocol):
+    """Something that answers "is this cluster the SYMBOL?"."""
+
+    def ask(self, region: Region, symbol: str) -> bool:
+        """Return True when the cluster's region is the place symbol names."""
+        ...
+
+
+def describe(region: Region) -> str:
+    """Return a one-line description of a cluster for a person: id, centre, members."""
+    x, y, z = region.mean.tolist()
+    members = sorted(region.members.items(), key=lambda kv: (-kv[1], kv[0]))
+    shown = ", ".join(f"{label} {weight:.3g}" for label, weight in members[:6])
+    if len(members) > 6:
+        shown += ", ..."
+    return (
+        f"cluster {region.cluster} at ({x:.2f}, {y:.2f}, {z:.2f}) m, "
+        f"{len(region.weights)} components, holding {shown or 'nothing known'}"
+    )
+
+
+class TerminalTeacher:
+    """A person at the terminal: prints the cluster, asks "is this cluster the X? [y/n]"."""
+
+    def __init__(self, stdin: TextIO | None = None, stdout: TextIO | None = None) -> None:
+        self.stdin = stdin if stdin is not None else sys.stdin
+        self.stdout = stdout if stdout is not None else sys.stdout
+        self.questions = 0
+
+    def ask(self, region: Region, symbol: str) -> bool:
+        """Return the person's answer, asking again until it is y(es) or n(o)."""
+        self.questions += 1
+        print(describe(region), file=self.stdout)
+        while True:
+            print(f"is this cluster the {symbol}? [y/n] ", end="", file=self.stdout, flush=True)
+            line = self.stdin.readline()
+            if not line:
+                raise TeacherError(
+                    f"no answer to 'is this cluster the {symbol}?' (end of input); "
+                    "answer y or n, or use --oracle with a ground-truth file"
+                )
+            reply = line.strip().lower()
+            if reply in ("y", "yes"):
+                return True
+            if reply in ("n", "no"):
+                return False
+            print("please answer y or n", file=self.stdout)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Box:
+    """An axis-aligned box (world frame, metres): the true volume of a place."""
+
+    low: NDArray[np.float64]
+    high: NDArray[np.float64]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "low", frozen_array(self.low, (3,), "box low corner"))
+        object.__setattr__(self, "high", frozen_array(self.high, (3,), "box high corner"))
+        if np.any(self.high < self.low):
+            raise ValueError(
+                f"box high corner {self.high.tolist()} must be >= low {self.low.tolist()}"
+            )
+
+    def inside(self, points: ArrayLike, slack: float = 0.0) -> NDArray[np.bool_]:
+        """Return which of points (n, 3) lie in the box widened by slack (m)."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        return np.all((p >= self.low - slack) & (p <= self.high + slack), axis=1)
+
+
+@dataclass
+class OracleTeacher:
+    """A scripted teacher answering from ground-truth places: name -> true box.
+
+    A cluster is a place when most of its weight (its components' means) lies in that
+    place's box widened by ``slack``. Counts its questions in ``questions``.
+    """
+
+    places: Mapping[str, Box]
+    slack: float = ORACLE_SLACK
+    questions: int = field(default=0)
+
+    def truth(self, region: Region) -> str | None:
+        """Return the place holding most of the region's weight, or None."""
+        best, share = None, 0.5
+        total = float(np.sum(region.weights))
+        for name, box in self.places.items():
+            inside = float(np.sum(region.weights[box.inside(region.means, self.slack)]))
+            if inside / total > share:
+                best, share = name, inside / total
+        return best
+
+    def ask(self, region: Region, symbol: str) -> bool:
+        """Return True when the region lies in the true place called symbol."""
+        self.questions += 1
+        return self.truth(region) == symbol
+
+    @classmethod
+    def load(cls, path: str | Path, slack: float = ORACLE_SLACK) -> OracleTeacher:
+        """Return the oracle of a JSON file {"fridge": {"min": [x,y,z], "max": [x,y,z]}, ...}."""
+        file = Path(path)
+        try:
+            text = file.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise GroundTruthError(
+                f"cannot read the ground-truth regions: {exc.strerror}", file
+            ) from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            lines = text.splitlines()
+            source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
+            raise GroundTruthError(
+                f"expected JSON: {exc.msg}", file, exc.lineno, exc.colno, source
+            ) from None
+        return cls(places_from_json(data, file), slack)
+
+
+def places_from_json(data: Any, path: str | Path | None = None) -> dict[str, Box]:
+    """Return the boxes of {"name": {"min": [...], "max": [...]}} (or {"places": {...}})."""
+    if isinstance(data, dict) and isinstance(data.get("places"), dict):
+        data = data["places"]
+    if not isinstance(data, dict) or not data:
+        raise GroundTruthError(
+            'expected a JSON object of places {"fridge": {"min": [x, y, z], '
+            '"max": [x, y, z]}, ...}',
+            path,
+        )
+    places = {}
+    for name, entry in data.items():
+        if not isinstance(entry, dict) or "min" not in entry or "max" not in entry:
+            raise GroundTruthError(
+                f'expected place {name!r} to be {{"min": [x, y, z], "max": [x, y, z]}}', path
+            )
+        try:
+            places[str(name)] = Box(np.asarray(entry["min"]), np.asarray(entry["max"]))
+        except (ValueError, TypeError) as exc:
+            raise GroundTruthError(f"place {name!r}: {exc}", path) from None
+    return places
+
+
+def _clusters(table: SymbolTable) -> list[Any]:
+    return [r.to_cluster(r.members) for r in table.regions()]
+
+
+def confirm(
+    table: SymbolTable,
+    teacher: Teacher,
+    *,
+    margin: float = CONFIRM_MARGIN,
+    order: str = "prior",
+    rng: np.random.Generator | None = None,
+    everything: bool = False,
+    max_questions: int | None = None,
+) -> SymbolTable:
+    """Return the table after asking the teacher about its uncertain clusters.
+
+    ``everything`` asks about every cluster (until every symbol of L is confirmed);
+    ``max_questions`` bounds the number of new questions. ``order`` is "prior" or
+    "uniform" (random, from rng).
+    """
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {', '.join(ORDERS)}, got {order!r}")
+    if order == "uniform" and rng is None:
+        raise ValueError("order='uniform' needs a numpy Generator rng")
+    ids, matrix = table_matrix(table)
+    names = list(table.locations)
+    index = {cid: i for i, cid in enumerate(ids)}
+    where = {s: j for j, s in enumerate(names)}
+    regions = list(table.regions())
+    answers = list(table.answers)
+    yes = {
+        (index[a.cluster], where[a.symbol])
+        for a in answers
+        if a.answer and a.cluster in index and a.symbol in where
+    }
+    no = {
+        (index[a.cluster], where[a.symbol])
+        for a in answers
+        if not a.answer and a.cluster in index and a.symbol in where
+    }
+
+    bound = {index[s.cluster] for s in table.symbols if s.cluster in index}
+    if everything:
+        visit = list(range(len(ids)))
+    else:
+        visit = [index[c] for c in uncertain(table, margin)]
+        visit += [i for i in range(len(ids)) if i not in bound]
+
+    def strength(c: int) -> float:
+        return float(matrix[c].max()) if names else 0.0
+
+    if order == "prior":
+        visit.sort(key=lambda c: (c not in bound, -strength(c)))
+    else:
+        assert rng is not None
+        visit = [visit[k] for k in rng.permutation(len(visit))]
+
+    asked = 0
+    for c in visit:
+        if any(cc == c for cc, _ in yes):
+            continue  # already confirmed
+        done_symbols = {s for _, s in yes}
+        if len(done_symbols) == len(names):
+            break  # every symbol is confirmed: nothing left to learn
+        unbound_only = not everything and c not in bound
+        binding = assign(matrix, table.threshold, yes, no)
+        taken = set(binding.values())
+        candidates = [
+            s
+            for s in range(len(names))
+            if s not in done_symbols and (c, s) not in no and not (unbound_only and s in taken)
+        ]
+        if order == "prior":
+            current = binding.get(c)
+            candidates.sort(key=lambda s: (s != current, -matrix[c, s], names[s]))
+        else:
+            assert rng is not None
+            candidates = [candidates[k] for k in rng.permutation(len(candidates))]
+        for s in candidates:
+            if max_questions is not None and asked >= max_questions:
+                break
+            reply = bool(teacher.ask(regions[c], names[s]))
+            asked += 1
+            answers.append(Answer(ids[c], names[s], reply))
+            if reply:
+                yes.add((c, s))
+                break
+            no.add((c, s))
+        if max_questions is not None and asked >= max_questions:
+            break
+
+    return bind_matrix(
+        _clusters(table),
+        matrix,
+        names,
+        table.functions,
+        threshold=table.threshold,
+        ids=ids,
+        answers=answers,
+        like=table.like,
+    )
+
+
+def binding_of(table: SymbolTable) -> dict[str, str]:
+    """Return {symbol name: cluster id} of the table's binding."""
+    return {s.name: s.cluster for s in table.symbols}
+
+
+def new_questions(before: SymbolTable, after: SymbolTable) -> Sequence[Answer]:
+    """Return the answers after holds that before did not (the questions just asked)."""
+    return after.answers[len(before.answers) :]

@@ -1,0 +1,160 @@
+"""The opinion pool, negative evidence, the optimal assignment and the margin rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from groundsym.gaussian import Cluster
+from groundsym.grounding import (
+    BIND_THRESHOLD,
+    GroundingError,
+    assign,
+    bind,
+    check_locations,
+    kb_functions,
+    kb_rows,
+    margins,
+    opinion_pool,
+    probability_matrix,
+    uncertain,
+)
+from groundsym.knowledge import KnowledgeBase
+from groundsym.symbols import Answer
+
+TABLE_I = KnowledgeBase.default()
+
+
+def cluster_at(x: float, members: dict[str, float], n: int = 3) -> Cluster:
+    means = np.array([[x + 0.05 * i, 0.0, 0.8] for i in range(n)])
+    covs = np.repeat((np.eye(3) * 0.01**2)[None], n, axis=0)
+    return Cluster.from_components(np.ones(n), means, covs, members)
+
+
+def test_fridge_cluster_of_beer_juice_milk_gives_the_papers_053() -> None:
+    locations = TABLE_I.location_names()
+    assert len(locations) == 11
+    rows = kb_rows(TABLE_I, ["beer", "juice", "milk"], locations)
+    pooled = opinion_pool({"beer": 1.0, "juice": 1.0, "milk": 1.0}, rows, locations)
+    by_hand = (0.6045 + 0.6064 + 0.3832) / 3
+    assert pooled["fridge"] == pytest.approx(by_hand, abs=1e-4)
+    assert round(pooled["fridge"], 2) == 0.53
+    assert sum(pooled.values()) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_pool_weights_members_by_their_memory_weight() -> None:
+    rows = {"a": {"x": 0.8, "y": 0.2}, "b": {"x": 0.0, "y": 1.0}}
+    pooled = opinion_pool({"a": 3.0, "b": 1.0}, rows, ["x", "y"])
+    assert pooled == pytest.approx({"x": 0.6, "y": 0.4})
+
+
+def test_pool_restricts_each_row_to_the_locations_asked_eq6() -> None:
+    rows = {"a": {"x": 0.4, "y": 0.4, "z": 0.2}}
+    assert opinion_pool({"a": 1.0}, rows, ["x", "y"]) == pytest.approx({"x": 0.5, "y": 0.5})
+
+
+def test_members_without_knowledge_give_no_opinion() -> None:
+    rows = {"a": {"x": 1.0, "y": 0.0}, "zero": {"x": 0.0, "y": 0.0}}
+    assert opinion_pool({"a": 1.0, "ghost": 5.0, "zero": 2.0}, rows, ["x", "y"]) == {
+        "x": 1.0,
+        "y": 0.0,
+    }
+    assert opinion_pool({"ghost": 1.0}, rows, ["x", "y"]) == {"x": 0.0, "y": 0.0}
+
+
+def test_negative_evidence_a_cluster_of_cups_is_not_the_fridge() -> None:
+    locations = TABLE_I.location_names()
+    rows = kb_rows(TABLE_I, ["cup", "milk"], locations)
+    cups = opinion_pool({"cup": 5.0}, rows, locations)
+    with_milk = opinion_pool({"cup": 5.0, "milk": 1.0}, rows, locations)
+    assert cups["fridge"] < 0.01
+    assert max(cups, key=cups.__getitem__) == "table"
+    # one milk raises the fridge, five cups keep it low
+    assert cups["fridge"] < with_milk["fridge"] < 0.1
+
+
+def test_assignment_is_optimal_not_greedy() -> None:
+    matrix = np.array([[0.5, 0.45], [0.9, 0.2]])
+    # both rows prefer column 0; the optimum gives it to row 1
+    assert assign(matrix) == {0: 1, 1: 0}
+
+
+def test_assignment_drops_pairs_below_the_threshold_and_leaves_clusters_unnamed() -> None:
+    matrix = np.array([[0.9, 0.05], [0.8, 0.09], [0.1, 0.6]])
+    assert assign(matrix, threshold=BIND_THRESHOLD) == {0: 0, 2: 1}
+    assert assign(matrix, threshold=0.0) == {0: 0, 2: 1}
+    assert assign(matrix, threshold=0.95) == {}
+
+
+def test_teacher_answers_constrain_the_assignment() -> None:
+    matrix = np.array([[0.9, 0.1], [0.2, 0.8]])
+    assert assign(matrix, yes=[(0, 1)]) == {0: 1, 1: 0}
+    # without (0, 0) the best is to leave cluster 0 unnamed: 0.8 beats 0.1 + 0.2
+    assert assign(matrix, no=[(0, 0)]) == {1: 1}
+    assert assign(matrix, no=[(0, 0), (1, 1)]) == {0: 1, 1: 0}
+    # a confirmed pair is kept even below the threshold
+    assert assign(matrix, threshold=0.5, yes=[(1, 0)]) == {1: 0}
+
+
+def test_margin_is_to_the_strongest_competitor_for_cluster_or_symbol() -> None:
+    matrix = np.array([[0.6, 0.3], [0.5, 0.1]])
+    binding = assign(matrix)
+    assert binding == {0: 1, 1: 0}  # 0.3 + 0.5 beats 0.6 + 0.1
+    result = margins(matrix, binding)
+    assert result[0] == pytest.approx(0.3 - 0.6)
+    assert result[1] == pytest.approx(0.5 - 0.6)
+
+
+def test_bind_reports_the_full_matrix_and_names_clusters() -> None:
+    fridge = cluster_at(0.0, {"beer": 1.0, "juice": 1.0, "milk": 1.0})
+    table = cluster_at(2.0, {"cup": 2.0, "coffee": 1.0, "bread": 1.0})
+    cups = cluster_at(4.0, {"cup": 1.0})
+    locations = ["fridge", "table"]
+    rows = kb_rows(TABLE_I, ["beer", "juice", "milk", "cup", "coffee", "bread"], locations)
+    result = bind([fridge, table, cups], locations, rows, kb_functions(TABLE_I, locations))
+    assert result.names() == ("fridge", "table")
+    assert result.get("fridge").cluster == "c0"
+    assert result.get("fridge").function == "in"
+    assert result.get("table").function == "on"
+    assert [u.cluster for u in result.unnamed] == ["c2"]
+    assert set(result.matrix) == {"c0", "c1", "c2"}
+    matrix = probability_matrix([fridge, table, cups], rows, locations)
+    assert result.matrix["c2"]["table"] == pytest.approx(matrix[2, 1])
+    assert result.get("fridge").probability == pytest.approx(matrix[0, 0])
+
+
+def test_uncertain_lists_bindings_with_small_margins_until_confirmed() -> None:
+    a = cluster_at(0.0, {"milk": 1.0})  # fridge 0.52 vs table 0.48 over {fridge, table}
+    b = cluster_at(2.0, {"cup": 1.0})
+    locations = ["fridge", "table"]
+    rows = kb_rows(TABLE_I, ["milk", "cup"], locations)
+    result = bind([a, b], locations, rows)
+    assert result.get("fridge").cluster == "c0"
+    assert uncertain(result, margin=0.15) == ["c0"]
+    confirmed = bind([a, b], locations, rows, answers=[Answer("c0", "fridge", True)])
+    assert uncertain(confirmed, margin=0.15) == []
+
+
+def test_borrowed_column_counts_like_its_source() -> None:
+    rows = kb_rows(TABLE_I, ["cereal"], ["shelf", "shelf-2"], like={"shelf-2": "shelf"})
+    assert rows["cereal"] == pytest.approx({"shelf": 0.5, "shelf-2": 0.5})
+    none = kb_rows(TABLE_I, ["cereal"], ["cupboard", "attic"])
+    assert none["cereal"] == pytest.approx({"cupboard": 1.0, "attic": 0.0})
+
+
+@pytest.mark.parametrize(
+    ("locations", "message"),
+    [
+        ([], "expected at least one location to ground, got none"),
+        (
+            ["Fridge"],
+            "expected lower-case PDDL location names, got 'Fridge'; "
+            "write names like 'fridge' or 'shelf-2'",
+        ),
+        (["table", "table"], "location 'table' is given twice"),
+    ],
+)
+def test_bad_location_sets_are_refused(locations: list[str], message: str) -> None:
+    with pytest.raises(GroundingError) as error:
+        check_locations(locations)
+    assert str(error.value) == message
