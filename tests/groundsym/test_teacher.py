@@ -1,0 +1,146 @@
+"""Teachers and the confirm loop: questions in prior order, answers recorded and counted."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from groundsym.gaussian import Cluster
+from groundsym.grounding import bind, kb_functions, kb_rows
+from groundsym.knowledge import KnowledgeBase
+from groundsym.symbols import Answer, SymbolTable
+from groundsym.teacher import (
+    Box,
+    GroundTruthError,
+    OracleTeacher,
+    TeacherError,
+    TerminalTeacher,
+    confirm,
+)
+
+KB = KnowledgeBase.default()
+PLACES = {
+    "fridge": Box(np.array([-0.3, -0.3, 0.5]), np.array([0.3, 0.3, 1.5])),
+    "table": Box(np.array([1.5, -0.5, 0.7]), np.array([2.5, 0.5, 0.9])),
+    "counter": Box(np.array([3.5, -0.5, 0.85]), np.array([4.5, 0.5, 1.0])),
+    "shelf": Box(np.array([6.0, -0.3, 1.4]), np.array([6.8, 0.3, 1.6])),
+}
+
+
+def cluster_in(box: Box, members: dict[str, float], n: int = 4) -> Cluster:
+    rng = np.random.default_rng(len(members) + n)
+    means = rng.uniform(box.low, box.high, size=(n, 3))
+    covs = np.repeat((np.eye(3) * 0.01**2)[None], n, axis=0)
+    return Cluster.from_components(np.ones(n), means, covs, members)
+
+
+def kitchen_table(locations: tuple[str, ...]) -> SymbolTable:
+    clusters = [
+        cluster_in(PLACES["fridge"], {"milk": 2.0, "beer": 1.0, "juice": 1.0}),
+        cluster_in(PLACES["table"], {"cup": 3.0, "coffee": 1.0}),
+        cluster_in(PLACES["counter"], {"bread": 1.0, "pot": 1.0, "dough": 1.0}),
+        cluster_in(PLACES["shelf"], {"cereal": 1.0, "wine": 1.0}),
+    ]
+    labels = {m for c in clusters for m in c.members}
+    return bind(clusters, locations, kb_rows(KB, labels, locations), kb_functions(KB, locations))
+
+
+def test_oracle_answers_from_ground_truth_boxes() -> None:
+    oracle = OracleTeacher(PLACES)
+    table = kitchen_table(("fridge", "table", "counter", "shelf"))
+    fridge = table.region("c0")
+    assert oracle.truth(fridge) == "fridge"
+    assert oracle.ask(fridge, "fridge") is True
+    assert oracle.ask(fridge, "table") is False
+    assert oracle.questions == 2
+
+
+def test_confirm_asks_uncertain_clusters_in_prior_order_and_records_answers() -> None:
+    locations = ("fridge", "table", "counter", "shelf")
+    table = kitchen_table(locations)
+    oracle = OracleTeacher(PLACES)
+    done = confirm(table, oracle, everything=True)
+    assert done.question_count() == oracle.questions
+    assert done.answers[: len(table.answers)] == table.answers
+    truth = {r.cluster: oracle.truth(r) for r in table.regions()}
+    assert {s.name: s.cluster for s in done.symbols} == {
+        name: cid for cid, name in truth.items() if name is not None
+    }
+    # the prior is good here: one question per cluster, and never more than uniform
+    assert oracle.questions == 4
+    uniform = OracleTeacher(PLACES)
+    confirm(table, uniform, everything=True, order="uniform", rng=np.random.default_rng(1))
+    assert uniform.questions >= oracle.questions
+
+
+def test_a_no_moves_the_symbol_to_the_next_best_cluster() -> None:
+    locations = ("fridge", "table", "counter", "shelf")
+    table = kitchen_table(locations)
+    wrong = table.get("counter").cluster
+    answers = (Answer(wrong, "counter", False),)
+    again = bind(
+        [r.to_cluster(r.members) for r in table.regions()],
+        locations,
+        kb_rows(KB, {m for r in table.regions() for m in r.members}, locations),
+        answers=answers,
+    )
+    assert "counter" not in again or again.get("counter").cluster != wrong
+
+
+def test_confirmed_answers_survive_a_save_and_are_not_asked_again(tmp_path: Path) -> None:
+    locations = ("fridge", "table", "counter", "shelf")
+    table = confirm(kitchen_table(locations), OracleTeacher(PLACES), everything=True)
+    table.save(tmp_path / "symbols.json")
+    loaded = SymbolTable.load(tmp_path / "symbols.json")
+    second = OracleTeacher(PLACES)
+    again = confirm(loaded, second, everything=True)
+    assert second.questions == 0
+    assert again.names() == table.names()
+
+
+def test_max_questions_bounds_the_loop() -> None:
+    table = kitchen_table(("fridge", "table", "counter", "shelf"))
+    oracle = OracleTeacher(PLACES)
+    confirm(table, oracle, everything=True, max_questions=2)
+    assert oracle.questions == 2
+
+
+def test_terminal_teacher_asks_until_y_or_n() -> None:
+    table = kitchen_table(("fridge", "table"))
+    out = io.StringIO()
+    teacher = TerminalTeacher(io.StringIO("maybe\ny\n"), out)
+    assert teacher.ask(table.region("c0"), "fridge") is True
+    text = out.getvalue()
+    assert text.startswith("cluster c0 at (")
+    assert "holding milk 2, beer 1, juice 1" in text
+    assert text.count("is this cluster the fridge? [y/n] ") == 2
+    assert "please answer y or n" in text
+    with pytest.raises(TeacherError) as error:
+        TerminalTeacher(io.StringIO(""), io.StringIO()).ask(table.region("c0"), "table")
+    assert str(error.value) == (
+        "no answer to 'is this cluster the table?' (end of input); "
+        "answer y or n, or use --oracle with a ground-truth file"
+    )
+
+
+def test_oracle_file_and_its_errors(tmp_path: Path) -> None:
+    path = tmp_path / "truth.json"
+    path.write_text(json.dumps({"places": {"fridge": {"min": [0, 0, 0], "max": [1, 1, 1]}}}))
+    assert set(OracleTeacher.load(path).places) == {"fridge"}
+    path.write_text(json.dumps({"fridge": {"min": [0, 0, 0]}}))
+    with pytest.raises(GroundTruthError) as error:
+        OracleTeacher.load(path)
+    assert str(error.value) == (
+        f'{path}: expected place \'fridge\' to be {{"min": [x, y, z], "max": [x, y, z]}}'
+    )
+    with pytest.raises(ValueError, match="must be >= low"):
+        Box(np.ones(3), np.zeros(3))
+
+
+def test_uniform_order_needs_a_generator() -> None:
+    with pytest.raises(ValueError, match="needs a numpy Generator"):
+        confirm(kitchen_table(("fridge", "table")), OracleTeacher(PLACES), order="uniform")
