@@ -41,9 +41,12 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Final, Literal
+from typing import TYPE_CHECKING, Any, Final, Literal
 
 from groundsym.errors import PlannerTimeoutError, PlanningError, UnsolvableError
+
+if TYPE_CHECKING:
+    from groundsym.pddl import Domain, Problem
 
 Status = Literal["solved", "unsolvable", "timeout", "error"]
 Backend = Literal["unified-planning", "direct"]
@@ -168,15 +171,16 @@ def _identity(step: PlanStep) -> PlanStep:
     return step
 
 
-def _planner_task(domain: Any, problem: Any) -> tuple[str, str, Renamer, tuple[str, ...]]:
+def _planner_task(domain: Domain, problem: Problem) -> tuple[str, str, Renamer, tuple[str, ...]]:
     """Return (domain text, problem text, step renamer, warnings) the planner should get."""
-    pddl: Any = importlib.import_module("groundsym.pddl")
-    task = pddl.for_planner(domain, problem)
+    from groundsym.pddl import for_planner
+
+    task = for_planner(domain, problem)
     names = task.names
-    warnings = tuple(str(w) for w in getattr(task, "warnings", ()) or ())
+    warnings = tuple(str(w) for w in task.warnings)
 
     def rename(step: PlanStep) -> PlanStep:
-        return PlanStep(names.action(step.action), tuple(names.object(a) for a in step.args))
+        return PlanStep(*names.step(step.action, step.args))
 
     return task.domain_text, task.problem_text, rename, warnings
 
@@ -505,7 +509,9 @@ class Planner:
             if self._translator._process is None:
                 self._translator._start(time.monotonic() + max(self.timeout, 10.0))
 
-    def solve(self, domain: Any, problem: Any, *, timeout: float | None = None) -> PlanResult:
+    def solve(
+        self, domain: Domain, problem: Problem, *, timeout: float | None = None
+    ) -> PlanResult:
         """Return the result of planning for a parsed domain and problem (original names)."""
         start = time.monotonic()
         domain_text, problem_text, rename, warnings = _planner_task(domain, problem)
@@ -699,8 +705,8 @@ def _replace(result: PlanResult, **changes: Any) -> PlanResult:
 
 
 def plan(
-    domain: Any,
-    problem: Any,
+    domain: Domain,
+    problem: Problem,
     *,
     optimal: bool = False,
     timeout: float = 30.0,

@@ -1,0 +1,499 @@
+"""PDDL problems from a world state and a task: the executive's bottom-up path.
+
+:func:`make_problem` turns a :class:`~groundsym.snapshot.WorldState` into a
+:class:`~groundsym.pddl.ast.Problem` for a kitchen-style domain (an ``at`` predicate
+from items to locations, hands with ``holding`` / ``handempty``, containers with
+``open``, and ``accessible`` for every surface and every open container). The goal
+comes from a task:
+
+``set-table``
+    the named items (default: cup, plate, knife, milk, cereal) at the table;
+``stow-away``
+    every item now at the table at its home: the symbol whose region holds that class
+    most in memory, else the knowledge base's most probable location among the domain's
+    symbols other than the place being cleared; every container closed at the end;
+a list of goals
+    atoms such as ``(at cup-1 table)`` or ``(not (open fridge))``.
+
+Names the domain declares as constants (an extended domain's location symbols) are
+never declared again among the problem's objects.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Final, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from groundsym.errors import InputError, UnknownNameError
+from groundsym.pddl.ast import (
+    OBJECT,
+    And,
+    Atom,
+    Domain,
+    Formula,
+    Not,
+    Problem,
+    TypedName,
+)
+from groundsym.snapshot import WorldState
+
+#: The items of the set-table task when none are named.
+SET_TABLE_ITEMS: Final = ("cup", "plate", "knife", "milk", "cereal")
+#: The place the set-table task fills and the stow-away task clears.
+TABLE: Final = "table"
+#: The task templates.
+TASKS: Final = ("set-table", "stow-away")
+
+
+class ProblemError(InputError):
+    """A problem cannot be made: an item or location is missing, a goal is malformed, ..."""
+
+
+class _Cluster(Protocol):
+    @property
+    def weights(self) -> NDArray[np.float64]: ...
+    @property
+    def means(self) -> NDArray[np.float64]: ...
+
+
+class MemoryLike(Protocol):
+    """What the stow-away task needs of a spatial memory."""
+
+    def query(self, classes: Sequence[str] | None = None) -> Sequence[_Cluster]:
+        """Return the clusters of the classes' support mixtures."""
+        ...
+
+
+class SymbolsLike(Protocol):
+    """What problem generation needs of a symbol table."""
+
+    def names(self) -> tuple[str, ...]:
+        """Return the symbols' names."""
+        ...
+
+    def function(self, name: str) -> str:
+        """Return 'in' (container) or 'on' (surface)."""
+        ...
+
+    def locate(self, position: ArrayLike) -> str:
+        """Return the symbol whose region holds position, or 'unknown'."""
+        ...
+
+    def get(self, name: str) -> Any:
+        """Return the symbol called name (with its class ``members`` weights)."""
+        ...
+
+
+class KnowledgeLike(Protocol):
+    """What the stow-away task needs of a knowledge base."""
+
+    def p_restricted(self, obj: str, locations: Sequence[str] | None = None) -> dict[str, float]:
+        """Return P(loc | obj) over locations."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class KitchenSignature:
+    """The names a kitchen-style domain uses for the ideas problem generation needs."""
+
+    at: str
+    item_type: str
+    location_type: str
+    container_type: str | None
+    surface_type: str | None
+    hand_type: str | None
+    holding: str | None
+    handempty: str | None
+    open: str | None
+    accessible: str | None
+
+
+def kitchen_signature(domain: Domain, at: str = "at") -> KitchenSignature:
+    """Return the predicate and type names of a kitchen-style domain; ProblemError if none."""
+    spatial = domain.predicate(at)
+    if spatial is None or spatial.arity != 2:
+        known = ", ".join(p.name for p in domain.predicates) or "none"
+        raise ProblemError(
+            f"domain {domain.name!r} has no spatial predicate ({at} ?item ?location) "
+            f"(predicates: {known}); name it with --at"
+        )
+    item_type, location_type = (p.type for p in spatial.parameters)
+    container_type = surface_type = None
+    try:
+        pddl: Any = importlib.import_module("groundsym.pddl")
+        found = pddl.spatial_signature(domain, at=at)
+        container_type, surface_type = found.container_type, found.surface_type
+    except (AttributeError, InputError):
+        pass
+    opened = _unary(domain, "open")
+    if container_type is None and opened is not None:
+        container_type = opened
+    if surface_type is None and container_type is not None:
+        others = [t for t in domain.subtypes(location_type) if t != container_type]
+        surface_type = others[0] if len(others) == 1 else None
+    holding = domain.predicate("holding")
+    hand_type = holding.parameters[0].type if holding is not None and holding.arity == 2 else None
+    handempty = _unary(domain, "handempty")
+    if hand_type is None:
+        hand_type = handempty
+    return KitchenSignature(
+        at=at,
+        item_type=item_type,
+        location_type=location_type,
+        container_type=container_type,
+        surface_type=surface_type,
+        hand_type=hand_type,
+        holding="holding" if hand_type is not None and holding is not None else None,
+        handempty="handempty" if handempty is not None else None,
+        open="open" if opened is not None else None,
+        accessible="accessible" if _unary(domain, "accessible") is not None else None,
+    )
+
+
+def _unary(domain: Domain, name: str) -> str | None:
+    """Return the parameter type of the unary predicate name, or None when it is not declared."""
+    predicate = domain.predicate(name)
+    if predicate is None or predicate.arity != 1:
+        return None
+    return predicate.parameters[0].type
+
+
+# ---- goals ------------------------------------------------------------------------------
+
+
+_TOKEN = re.compile(r"\(|\)|[^\s()]+")
+
+
+def parse_goal(text: str) -> Formula:
+    """Return the atom or negated atom written as ``(pred arg ...)`` or ``(not (pred arg ...))``."""
+    tokens = _TOKEN.findall(text.lower())
+    if tokens and tokens[0] != "(":
+        tokens = ["(", *tokens, ")"]
+
+    def fail(found: str) -> ProblemError:
+        return ProblemError(
+            f"expected a goal like '(at cup-1 table)' or '(not (open fridge))', got {text!r}"
+            f" ({found})"
+        )
+
+    def literal(index: int) -> tuple[Formula, int]:
+        if index >= len(tokens) or tokens[index] != "(":
+            raise fail("missing '('")
+        if index + 1 >= len(tokens) or tokens[index + 1] in "()":
+            raise fail("missing predicate")
+        head = tokens[index + 1]
+        if head == "not":
+            inner, after = literal(index + 2)
+            if after >= len(tokens) or tokens[after] != ")":
+                raise fail("missing ')'")
+            return Not(inner), after + 1
+        args = []
+        position = index + 2
+        while position < len(tokens) and tokens[position] not in "()":
+            args.append(tokens[position])
+            position += 1
+        if position >= len(tokens) or tokens[position] != ")":
+            raise fail("missing ')'" if position >= len(tokens) else "nested term")
+        try:
+            return Atom(head, tuple(args)), position + 1
+        except ValueError as exc:
+            raise fail(str(exc)) from None
+
+    formula, end = literal(0)
+    if end != len(tokens):
+        raise fail("text after the goal")
+    return formula
+
+
+def _instances(state: WorldState, wanted: str) -> list[str]:
+    """Return the objects named wanted, or else the objects of class wanted (sorted)."""
+    if any(obj.name == wanted for obj in state.objects):
+        return [wanted]
+    return sorted(obj.name for obj in state.objects if obj.cls == wanted)
+
+
+def set_table_goals(
+    state: WorldState,
+    items: Sequence[str] | None = None,
+    *,
+    table: str = TABLE,
+    at: str = "at",
+) -> tuple[Formula, ...]:
+    """Return the goals putting one object of each item (class or object name) at table.
+
+    Of several objects of a class, one already at the table is taken, else the first by
+    name. Named items must be in the state; of the default items, those the state lacks
+    are left out (ProblemError when none is left).
+    """
+    explicit = items is not None
+    wanted = tuple(SET_TABLE_ITEMS if items is None else items)
+    if not wanted:
+        raise ProblemError("set-table needs at least one item, e.g. --item cup")
+    goals: list[Formula] = []
+    chosen: set[str] = set()
+    for item in wanted:
+        candidates = [name for name in _instances(state, item) if name not in chosen]
+        if not candidates:
+            if explicit:
+                raise ProblemError(_missing_item(state, item))
+            continue
+        on_table = [name for name in candidates if state.get(name).at == table]
+        pick = (on_table or candidates)[0]
+        chosen.add(pick)
+        goals.append(Atom(at, (pick, table)))
+    if not goals:
+        raise ProblemError(
+            f"none of the set-table items ({', '.join(wanted)}) is in the world state; "
+            "name the items with --item"
+        )
+    return tuple(goals)
+
+
+def _missing_item(state: WorldState, item: str) -> str:
+    classes = sorted({obj.cls for obj in state.objects})
+    names = sorted(obj.name for obj in state.objects)
+    text = (
+        f"no object or class {item!r} in the world state "
+        f"(classes: {', '.join(classes) or 'none'}; objects: {', '.join(names) or 'none'})"
+    )
+    return text + "; add it to memory or choose another item"
+
+
+def home_of(
+    cls: str,
+    candidates: Sequence[str],
+    *,
+    memory: MemoryLike | None = None,
+    symbols: SymbolsLike | None = None,
+    kb: KnowledgeLike | None = None,
+    members: Mapping[str, Mapping[str, float]] | None = None,
+) -> tuple[str, str]:
+    """Return (home, why) for a class: where memory holds it most, else the KB's best guess.
+
+    Memory's answer is the candidate symbol whose region holds the most weight of the
+    class's support mixture (each component goes to the symbol that locates its mean);
+    without a memory, the symbols' ``members`` weights stand in for it. The knowledge
+    base's answer is its most probable location among the candidates.
+    """
+    if not candidates:
+        raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
+    weight = dict.fromkeys(candidates, 0.0)
+    if memory is not None and symbols is not None:
+        for cluster in memory.query([cls]):
+            for w, mean in zip(np.asarray(cluster.weights), np.asarray(cluster.means), strict=True):
+                place = symbols.locate(mean)
+                if place in weight:
+                    weight[place] += float(w)
+    elif members is not None:
+        for place in candidates:
+            weight[place] += float(members.get(place, {}).get(cls, 0.0))
+    best = max(candidates, key=lambda place: (weight[place], -candidates.index(place)))
+    if weight[best] > 0:
+        return best, f"memory holds {cls} most at {best}"
+    if kb is not None:
+        try:
+            probabilities = kb.p_restricted(cls, list(candidates))
+        except (InputError, KeyError):
+            probabilities = {}
+        if probabilities and max(probabilities.values()) > 0:
+            guess = max(candidates, key=lambda p: (probabilities.get(p, 0.0), -candidates.index(p)))
+            return guess, f"the knowledge base puts {cls} most likely at {guess}"
+    raise ProblemError(
+        f"no home for {cls!r}: memory holds none at {', '.join(candidates)} and the knowledge "
+        "base knows nothing of it; give --memory and --kb, or use --goal"
+    )
+
+
+def stow_away_goals(
+    state: WorldState,
+    locations: Sequence[str],
+    *,
+    memory: MemoryLike | None = None,
+    symbols: SymbolsLike | None = None,
+    kb: KnowledgeLike | None = None,
+    place: str = TABLE,
+    at: str = "at",
+    containers: Iterable[str] = (),
+    open_predicate: str | None = "open",
+) -> tuple[Formula, ...]:
+    """Return the goals putting every item at place at its home, and every container closed."""
+    candidates = [loc for loc in locations if loc != place]
+    members = None
+    if symbols is not None:
+        members = {
+            name: dict(getattr(symbols.get(name), "members", {})) for name in symbols.names()
+        }
+    goals: list[Formula] = []
+    for obj in state.at(place):
+        home, _why = home_of(
+            obj.cls, candidates, memory=memory, symbols=symbols, kb=kb, members=members
+        )
+        goals.append(Atom(at, (obj.name, home)))
+    if not goals:
+        raise ProblemError(f"nothing to stow away: no object is at {place!r} in the world state")
+    if open_predicate is not None:
+        goals.extend(Not(Atom(open_predicate, (c,))) for c in containers)
+    return tuple(goals)
+
+
+# ---- the problem -------------------------------------------------------------------------
+
+
+def _location_kinds(
+    names: Iterable[str],
+    sig: KitchenSignature,
+    domain: Domain,
+    state: WorldState,
+    symbols: SymbolsLike | None,
+    kb: Any,
+) -> dict[str, str]:
+    """Return each location's type: the constant's type, else container or surface."""
+    kinds: dict[str, str] = {}
+    for name in names:
+        constant = domain.constant(name)
+        if constant is not None:
+            kinds[name] = constant.type
+            continue
+        function = None
+        if symbols is not None and name in symbols.names():
+            function = symbols.function(name)
+        elif name in state.open:
+            function = "in"
+        elif kb is not None:
+            try:
+                function = kb.function(name)
+            except (InputError, KeyError):
+                function = None
+        if function == "in" and sig.container_type is not None:
+            kinds[name] = sig.container_type
+        elif sig.surface_type is not None:
+            kinds[name] = sig.surface_type
+        else:
+            kinds[name] = sig.location_type
+    return kinds
+
+
+def make_problem(
+    domain: Domain,
+    state: WorldState,
+    task: str | Sequence[str | Formula],
+    *,
+    memory: MemoryLike | None = None,
+    symbols: SymbolsLike | None = None,
+    kb: KnowledgeLike | None = None,
+    items: Sequence[str] | None = None,
+    name: str | None = None,
+    at: str = "at",
+    place: str = TABLE,
+) -> Problem:
+    """Return the problem of reaching task's goals from state in domain.
+
+    ``task`` is ``"set-table"``, ``"stow-away"`` or a list of goals (strings such as
+    ``"(at cup-1 table)"`` or formulas). The problem's locations are the domain's
+    location constants, the symbols' names, and every place the state and the goals
+    mention; the domain's constants are never declared again.
+    """
+    sig = kitchen_signature(domain, at)
+    constants = {c.name: c for c in domain.constants}
+    location_constants = [
+        c.name for c in domain.constants if domain.is_subtype(c.type, sig.location_type)
+    ]
+    locations: dict[str, None] = dict.fromkeys(location_constants)
+    if symbols is not None:
+        locations.update(dict.fromkeys(symbols.names()))
+    locations.update(dict.fromkeys(obj.at for obj in state.objects if obj.at is not None))
+    locations.update(dict.fromkeys(state.open))
+    kinds_now = _location_kinds(locations, sig, domain, state, symbols, kb)
+    containers = [
+        loc
+        for loc, kind in kinds_now.items()
+        if sig.container_type is not None and domain.is_subtype(kind, sig.container_type)
+    ]
+
+    if isinstance(task, str):
+        if task == "set-table":
+            goals = set_table_goals(state, items, table=place, at=at)
+        elif task == "stow-away":
+            goals = stow_away_goals(
+                state,
+                list(locations),
+                memory=memory,
+                symbols=symbols,
+                kb=kb,
+                place=place,
+                at=at,
+                containers=containers,
+                open_predicate=sig.open,
+            )
+        else:
+            raise UnknownNameError("task", task, TASKS)
+        task_name = task
+    else:
+        goals = tuple(parse_goal(g) if isinstance(g, str) else g for g in task)
+        if not goals:
+            raise ProblemError("no goal given: name a task or at least one --goal")
+        task_name = "goal"
+
+    for goal in goals:
+        atom = goal.arg if isinstance(goal, Not) else goal
+        if isinstance(atom, Atom) and atom.predicate == at and len(atom.args) == 2:
+            target = atom.args[1]
+            if target not in locations:
+                raise UnknownNameError("location", target, locations)
+    kinds = _location_kinds(locations, sig, domain, state, symbols, kb)
+
+    objects: list[TypedName] = []
+    declared: set[str] = set(constants)
+    item_names = [obj.name for obj in state.objects]
+    for obj_name in item_names:
+        if obj_name not in declared:
+            objects.append(TypedName(obj_name, (sig.item_type,)))
+            declared.add(obj_name)
+    for loc, kind in kinds.items():
+        if loc not in declared:
+            objects.append(TypedName(loc, (kind,) if kind != OBJECT or domain.has_typing else ()))
+            declared.add(loc)
+    hand_type = sig.hand_type or OBJECT
+    for hand in state.holding:
+        if hand not in declared:
+            objects.append(TypedName(hand, (hand_type,)))
+            declared.add(hand)
+
+    init: list[Atom] = []
+    for obj in state.objects:
+        if obj.at is not None:
+            init.append(Atom(at, (obj.name, obj.at)))
+    for hand, item in state.holding.items():
+        if item is None:
+            if sig.handempty is not None:
+                init.append(Atom(sig.handempty, (hand,)))
+        elif sig.holding is not None:
+            init.append(Atom(sig.holding, (hand, item)))
+    is_container = {
+        loc: sig.container_type is not None and domain.is_subtype(kind, sig.container_type)
+        for loc, kind in kinds.items()
+    }
+    for loc in kinds:
+        opened = bool(state.open.get(loc, False)) if is_container[loc] else False
+        if opened and sig.open is not None:
+            init.append(Atom(sig.open, (loc,)))
+        if sig.accessible is not None and (opened or not is_container[loc]):
+            init.append(Atom(sig.accessible, (loc,)))
+
+    problem_name = name or f"{task_name}-{domain.name}"
+    try:
+        return Problem(
+            problem_name,
+            domain.name,
+            objects=tuple(objects),
+            init=tuple(init),
+            goal=goals[0] if len(goals) == 1 else And(tuple(goals)),
+        )
+    except ValueError as exc:
+        raise ProblemError(f"cannot make the problem: {exc}") from None
