@@ -1,10 +1,135 @@
-"""Subcommands of the pddl stage."""
+"""Subcommands of the pddl stage: ``groundsym check`` and ``groundsym extend``."""
 
 from __future__ import annotations
 
+import argparse
+import json
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
+
+from groundsym.errors import InputError
 
 
 def register(subparsers: Any) -> None:
     """Add this stage's subcommands to the groundsym parser."""
-    del subparsers
+    p = subparsers.add_parser(
+        "check",
+        help="parse and check a PDDL domain (and problem); print its spatial signature",
+        description=(
+            "Parse a PDDL domain and, if given, a problem; check names, arities and types; "
+            "print the spatial predicate, location type, putdown actions and how containers "
+            "are told from surfaces. Warnings go to stderr."
+        ),
+    )
+    p.add_argument("domain", metavar="DOMAIN", help="the domain file (.pddl)")
+    p.add_argument("problem", metavar="PROBLEM", nargs="?", help="a problem file (.pddl)")
+    p.add_argument("--at", default="at", metavar="PRED", help="the spatial predicate (default: at)")
+    p.set_defaults(handler=check_command)
+
+    p = subparsers.add_parser(
+        "extend",
+        help="add learned location symbols to a domain as typed constants",
+        description=(
+            "Write DOMAIN extended with the symbols of symbols.json as constants: 'in' "
+            "symbols as containers, 'on' symbols as surfaces, where the domain has them."
+        ),
+    )
+    p.add_argument("domain", metavar="DOMAIN", help="the domain file (.pddl)")
+    p.add_argument("--symbols", required=True, metavar="JSON", help="symbols.json")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="the domain to write")
+    p.add_argument("--at", default="at", metavar="PRED", help="the spatial predicate (default: at)")
+    p.set_defaults(handler=extend_command)
+
+
+def _print_warnings(warnings: Any) -> None:
+    for w in warnings:
+        print(w, file=sys.stderr)
+
+
+def check_command(args: argparse.Namespace) -> int:
+    """Check a domain (and problem) and print what was found; return 0."""
+    from groundsym.pddl import load_domain, load_problem, spatial_signature
+
+    domain = load_domain(args.domain)
+    _print_warnings(domain.warnings)
+    print(
+        f"domain {domain.name}: {len(domain.type_names()) - 1} types, "
+        f"{len(domain.constants)} constants, {len(domain.predicates)} predicates, "
+        f"{len(domain.actions)} actions"
+    )
+    signature = spatial_signature(domain, args.at)
+    print(signature.describe())
+    if args.problem is not None:
+        problem = load_problem(args.problem, domain)
+        _print_warnings(problem.warnings)
+        print(
+            f"problem {problem.name}: {len(problem.objects)} objects, "
+            f"{len(problem.init)} init facts, goal " + ("none" if problem.goal is None else "given")
+        )
+    return 0
+
+
+@dataclass(frozen=True, slots=True)
+class _Symbol:
+    name: str
+    function: str
+
+
+def read_symbol_names(path: str | Path) -> list[_Symbol]:
+    """Return the (name, function) of each symbol in a symbols.json file."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(
+            f"{p}: no such file: expected symbols.json from `groundsym ground`"
+        ) from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"{p}: not JSON ({exc}): expected symbols.json") from None
+    if not isinstance(data, dict) or not isinstance(data.get("symbols"), list):
+        raise InputError(
+            f'{p}: expected an object with a "symbols" list, as `groundsym ground` writes'
+        )
+    out = []
+    for i, s in enumerate(data["symbols"]):
+        if not isinstance(s, dict) or not isinstance(s.get("name"), str):
+            raise InputError(
+                f'{p}: symbol {i} has no "name": expected {{"name": ..., "function": ...}}'
+            )
+        out.append(_Symbol(s["name"], str(s.get("function", "on"))))
+    return out
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write text to path through a temporary file in the same directory."""
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def extend_command(args: argparse.Namespace) -> int:
+    """Write the domain extended with the symbols of symbols.json; return 0."""
+    from groundsym.pddl import extend_domain, load_domain, spatial_signature, write_domain
+
+    domain = load_domain(args.domain)
+    _print_warnings(domain.warnings)
+    symbols = read_symbol_names(args.symbols)
+    signature = spatial_signature(domain, args.at)
+    extended = extend_domain(domain, symbols, signature=signature)
+    out = Path(args.output)
+    if not out.parent.is_dir():
+        raise InputError(f"{out}: directory {out.parent} does not exist: create it first")
+    write_atomic(out, write_domain(extended))
+    added = len(extended.constants) - len(domain.constants)
+    print(f"wrote {out}: {added} location constants added to domain {domain.name}")
+    return 0

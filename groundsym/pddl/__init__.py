@@ -1,0 +1,104 @@
+"""PDDL: parse (lark, LALR), check, write, find the spatial signature, extend with symbols.
+
+The public API::
+
+    parse_domain(text, path=None) -> Domain        load_domain(path) -> Domain
+    parse_problem(text, path=None) -> Problem      load_problem(path, domain=None) -> Problem
+    write_domain(Domain) -> str                    write_problem(Problem) -> str
+    spatial_signature(domain, at="at") -> SpatialSignature
+    extend_domain(domain, symbols) -> Domain       drop_constant_objects(problem, domain)
+    for_planner(domain, problem) -> PlannerTask(domain_text, problem_text, names, warnings)
+"""
+
+from .ast import (
+    NOWHERE,
+    OBJECT,
+    Action,
+    And,
+    Atom,
+    Derived,
+    Diagnostic,
+    Domain,
+    Exists,
+    Forall,
+    Formula,
+    Function,
+    FunctionTerm,
+    Imply,
+    Increase,
+    Metric,
+    Not,
+    Number,
+    NumericInit,
+    Operation,
+    Or,
+    PddlValueError,
+    Position,
+    Predicate,
+    Problem,
+    TypedName,
+    When,
+    effect_literals,
+    is_variable,
+    walk,
+)
+from .checks import check_domain, check_problem
+from .compat import NameMap, PlannerTask, UnsupportedFeatureError, for_planner
+from .extend import ExtensionError, constant_type, drop_constant_objects, extend_domain
+from .parser import load_domain, load_problem, parse_domain, parse_problem, read_text
+from .signature import SignatureError, SpatialSignature, spatial_signature
+from .writer import write_domain, write_formula, write_problem
+
+__all__ = [
+    "NOWHERE",
+    "OBJECT",
+    "Action",
+    "And",
+    "Atom",
+    "Derived",
+    "Diagnostic",
+    "Domain",
+    "Exists",
+    "ExtensionError",
+    "Forall",
+    "Formula",
+    "Function",
+    "FunctionTerm",
+    "Imply",
+    "Increase",
+    "Metric",
+    "NameMap",
+    "Not",
+    "Number",
+    "NumericInit",
+    "Operation",
+    "Or",
+    "PddlValueError",
+    "PlannerTask",
+    "Position",
+    "Predicate",
+    "Problem",
+    "SignatureError",
+    "SpatialSignature",
+    "TypedName",
+    "UnsupportedFeatureError",
+    "When",
+    "check_domain",
+    "check_problem",
+    "constant_type",
+    "drop_constant_objects",
+    "effect_literals",
+    "extend_domain",
+    "for_planner",
+    "is_variable",
+    "load_domain",
+    "load_problem",
+    "parse_domain",
+    "parse_problem",
+    "read_text",
+    "spatial_signature",
+    "walk",
+    "write_domain",
+    "write_formula",
+    "write_problem",
+]

@@ -1,0 +1,380 @@
+"""Hand a planner a clean task: what unified-planning's reader takes, with names mapped back.
+
+Fast Downward reads files that unified-planning's PDDL reader rejects. :func:`for_planner`
+rewrites a checked domain and problem so that both read them, and says how to read the
+plan back:
+
+- a predicate named like an action (``open``), or a type named like an object
+  (``hand - hand``) is renamed for the planner; plans need no change (actions and
+  objects keep their names) and :class:`NameMap` maps every renamed name back;
+- a type listed as a subtype of itself is declared once, without the self-reference;
+- objects that re-declare a domain constant are dropped;
+- ``(either a b)`` becomes the nearest common supertype of a and b where that is sound
+  (every object of that supertype is an a or a b), and is refused otherwise;
+- derived predicates are refused: unified-planning cannot plan with them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+
+from groundsym.errors import SourceError
+
+from .ast import (
+    OBJECT,
+    Action,
+    And,
+    Atom,
+    Diagnostic,
+    Domain,
+    Exists,
+    Forall,
+    Formula,
+    Function,
+    Imply,
+    Not,
+    NumericInit,
+    Or,
+    Position,
+    Predicate,
+    Problem,
+    TypedName,
+    When,
+)
+from .writer import write_domain, write_problem
+
+
+class UnsupportedFeatureError(SourceError):
+    """A domain or problem uses what the planner cannot take and cannot be compiled away."""
+
+
+def _frozen(mapping: Mapping[str, str]) -> Mapping[str, str]:
+    return MappingProxyType(dict(mapping))
+
+
+@dataclass(frozen=True, slots=True)
+class NameMap:
+    """Planner-side names -> original names, per kind; a name not listed is unchanged."""
+
+    actions: Mapping[str, str] = field(default_factory=lambda: _frozen({}))
+    predicates: Mapping[str, str] = field(default_factory=lambda: _frozen({}))
+    types: Mapping[str, str] = field(default_factory=lambda: _frozen({}))
+    objects: Mapping[str, str] = field(default_factory=lambda: _frozen({}))
+
+    def action(self, name: str) -> str:
+        """Return the original name of planner-side action name."""
+        return self.actions.get(name.lower(), name.lower())
+
+    def predicate(self, name: str) -> str:
+        """Return the original name of planner-side predicate name."""
+        return self.predicates.get(name.lower(), name.lower())
+
+    def type(self, name: str) -> str:
+        """Return the original name of planner-side type name."""
+        return self.types.get(name.lower(), name.lower())
+
+    def object(self, name: str) -> str:
+        """Return the original name of planner-side object or constant name."""
+        return self.objects.get(name.lower(), name.lower())
+
+    def step(self, action: str, args: Iterable[str]) -> tuple[str, tuple[str, ...]]:
+        """Return a planner-side plan step (action, args) in the original names."""
+        return self.action(action), tuple(self.object(a) for a in args)
+
+    def to_planner(self, kind: str, name: str) -> str:
+        """Return the planner-side name of an original name of kind (actions, objects, ...)."""
+        table: Mapping[str, str] = getattr(self, kind)
+        for planner, original in table.items():
+            if original == name:
+                return planner
+        return name
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerTask:
+    """The texts to give the planner, the trees they were written from, and the name map."""
+
+    domain_text: str
+    problem_text: str
+    names: NameMap
+    warnings: tuple[Diagnostic, ...] = ()
+    domain: Domain | None = field(default=None, compare=False, repr=False)
+    problem: Problem | None = field(default=None, compare=False, repr=False)
+
+
+def _source_line(tree: Domain | Problem, pos: Position) -> str | None:
+    if tree.source is None or pos.line <= 0:
+        return None
+    lines = tree.source.splitlines()
+    return lines[pos.line - 1] if pos.line <= len(lines) else None
+
+
+def _refuse(tree: Domain | Problem, message: str, pos: Position) -> UnsupportedFeatureError:
+    if pos.line <= 0:
+        return UnsupportedFeatureError(message, tree.path)
+    return UnsupportedFeatureError(
+        message, tree.path, pos.line, pos.column, _source_line(tree, pos)
+    )
+
+
+def _fresh(base: str, suffix: str, taken: set[str]) -> str:
+    name = f"{base}-{suffix}"
+    i = 2
+    while name in taken:
+        name = f"{base}-{suffix}{i}"
+        i += 1
+    taken.add(name)
+    return name
+
+
+def _map_formula(
+    f: Formula, atom: Callable[[Atom], Atom], names: Callable[[TypedName], TypedName]
+) -> Formula:
+    if isinstance(f, Atom):
+        return atom(f)
+    if isinstance(f, Not):
+        return replace(f, arg=_map_formula(f.arg, atom, names))
+    if isinstance(f, And | Or):
+        return replace(f, parts=tuple(_map_formula(p, atom, names) for p in f.parts))
+    if isinstance(f, Imply):
+        return replace(
+            f,
+            condition=_map_formula(f.condition, atom, names),
+            consequence=_map_formula(f.consequence, atom, names),
+        )
+    if isinstance(f, Exists | Forall):
+        return replace(
+            f,
+            variables=tuple(names(v) for v in f.variables),
+            body=_map_formula(f.body, atom, names),
+        )
+    if isinstance(f, When):
+        return replace(
+            f,
+            condition=_map_formula(f.condition, atom, names),
+            effect=_map_formula(f.effect, atom, names),
+        )
+    return f  # Increase: nothing to rename
+
+
+class _Rewrite:
+    """Renames predicates and types, and compiles either types, across a domain and problem."""
+
+    def __init__(
+        self,
+        domain: Domain,
+        problem: Problem,
+        predicates: Mapping[str, str],
+        types: Mapping[str, str],
+    ) -> None:
+        self.domain = domain
+        self.problem = problem
+        self.predicates = predicates  # original -> planner
+        self.types = types
+        self.parents = domain.type_parents()
+        objects = [*domain.constants, *problem.objects]
+        self.object_types = {o.name: o.types for o in objects}
+        self.compiled: dict[tuple[str, ...], str] = {}
+        self.warnings: list[Diagnostic] = []
+
+    def _ancestors(self, t: str) -> list[str]:
+        out = [t]
+        while out[-1] != OBJECT:
+            ps = self.parents.get(out[-1], (OBJECT,))
+            out.append(ps[0] if ps else OBJECT)
+            if len(out) > len(self.parents) + 2:
+                break
+        return out
+
+    def _either(self, tn: TypedName, tree: Domain | Problem) -> str:
+        key = tn.types
+        if key in self.compiled:
+            return self.compiled[key]
+        chains = [self._ancestors(t) for t in key]
+        common = [t for t in chains[0] if all(t in c for c in chains[1:])]
+        lca = common[0] if common else OBJECT
+        outside = [
+            name
+            for name, types in self.object_types.items()
+            if lca in self._ancestors(types[0] if types else OBJECT)
+            and not any(m in self._ancestors(types[0] if types else OBJECT) for m in key)
+        ]
+        if outside:
+            raise _refuse(
+                tree,
+                f"cannot compile (either {' '.join(key)}) of {tn.name!r} for the planner: "
+                f"their common supertype {lca!r} also has {outside[0]!r}, which is none of "
+                f"them; declare a type for {' and '.join(key)} alone and use it instead",
+                tn.pos,
+            )
+        self.compiled[key] = lca
+        return lca
+
+    def typed(self, tn: TypedName, tree: Domain | Problem) -> TypedName:
+        types = tn.types
+        if len(types) > 1:
+            types = (self._either(tn, tree),)
+        if any(t in self.types for t in types):
+            types = tuple(self.types.get(t, t) for t in types)
+        return tn if types == tn.types else replace(tn, types=types)
+
+    def atom(self, a: Atom) -> Atom:
+        new = self.predicates.get(a.predicate)
+        return a if new is None else replace(a, predicate=new)
+
+    def formula(self, f: Formula | None, tree: Domain | Problem) -> Formula | None:
+        if f is None:
+            return None
+        return _map_formula(f, self.atom, lambda tn: self.typed(tn, tree))
+
+    def run_domain(self) -> Domain:
+        d = self.domain
+        types: list[TypedName] = []
+        index: dict[str, int] = {}
+        for t in d.types:
+            parent = tuple(p for p in t.types if p != t.name)
+            entry = TypedName(
+                self.types.get(t.name, t.name),
+                tuple(self.types.get(p, p) for p in parent),
+                pos=t.pos,
+            )
+            if t.name in index:
+                if parent:  # a real parent beats a self-reference or no parent
+                    types[index[t.name]] = entry
+                continue
+            index[t.name] = len(types)
+            types.append(entry)
+        predicates = tuple(
+            Predicate(
+                self.predicates.get(p.name, p.name),
+                tuple(self.typed(x, d) for x in p.parameters),
+                pos=p.pos,
+            )
+            for p in d.predicates
+        )
+        functions = tuple(
+            Function(f.name, tuple(self.typed(x, d) for x in f.parameters), f.type, pos=f.pos)
+            for f in d.functions
+        )
+        actions = tuple(
+            Action(
+                a.name,
+                tuple(self.typed(x, d) for x in a.parameters),
+                self.formula(a.precondition, d),
+                self.formula(a.effect, d),
+                pos=a.pos,
+            )
+            for a in d.actions
+        )
+        constants = []
+        for c in d.constants:
+            if c.is_either:
+                raise _refuse(
+                    d, f"constant {c.name!r} has an either type: give it a single type", c.pos
+                )
+            constants.append(self.typed(c, d))
+        return replace(
+            d,
+            types=tuple(types),
+            constants=tuple(constants),
+            predicates=predicates,
+            functions=functions,
+            actions=actions,
+            warnings=(),
+        )
+
+    def run_problem(self) -> Problem:
+        p = self.problem
+        constants = {c.name for c in self.domain.constants}
+        objects = []
+        for o in p.objects:
+            if o.name in constants:
+                continue
+            if o.is_either:
+                raise _refuse(
+                    p, f"object {o.name!r} has an either type: give it a single type", o.pos
+                )
+            objects.append(self.typed(o, p))
+        init: list[Atom | Not | NumericInit] = []
+        for e in p.init:
+            if isinstance(e, Atom):
+                init.append(self.atom(e))
+            elif isinstance(e, Not):
+                continue  # the closed world assumption says so already
+            else:
+                init.append(e)
+        return replace(
+            p,
+            objects=tuple(objects),
+            init=tuple(init),
+            goal=self.formula(p.goal, p),
+            warnings=(),
+        )
+
+
+def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
+    """Return the planner's texts for domain and problem, with the names to map plans back."""
+    if domain.derived:
+        d = domain.derived[0]
+        raise _refuse(
+            domain,
+            f"derived predicate {d.head.name!r}: unified-planning cannot plan with :derived "
+            "predicates; rewrite it into the actions' preconditions, or run Fast Downward "
+            "on the files directly",
+            d.pos,
+        )
+    type_names = set(domain.type_names()) - {OBJECT}
+    predicate_names = {p.name for p in domain.predicates}
+    function_names = {f.name for f in domain.functions}
+    action_names = {a.name for a in domain.actions}
+    object_names = {c.name for c in domain.constants} | {o.name for o in problem.objects}
+    taken = type_names | predicate_names | function_names | action_names | object_names
+    rename_predicates: dict[str, str] = {}
+    for name in sorted(predicate_names):
+        if name in action_names or name in object_names or name in type_names:
+            rename_predicates[name] = _fresh(name, "p", taken)
+    rename_types: dict[str, str] = {}
+    for name in sorted(type_names):
+        if name in object_names or name in action_names:
+            rename_types[name] = _fresh(name, "t", taken)
+    warnings = [*domain.warnings, *problem.warnings]
+    for old, new in rename_predicates.items():
+        warnings.append(
+            Diagnostic(
+                f"predicate {old!r} is called {new!r} in the planner's task (its name is "
+                "also an action's or object's)",
+                domain.path,
+            )
+        )
+    for old, new in rename_types.items():
+        warnings.append(
+            Diagnostic(
+                f"type {old!r} is called {new!r} in the planner's task (its name is also an "
+                "object's or action's)",
+                domain.path,
+            )
+        )
+    rewrite = _Rewrite(domain, problem, rename_predicates, rename_types)
+    new_domain = rewrite.run_domain()
+    new_problem = rewrite.run_problem()
+    for key, lca in rewrite.compiled.items():
+        warnings.append(
+            Diagnostic(
+                f"(either {' '.join(key)}) is given to the planner as its common supertype {lca!r}",
+                domain.path,
+            )
+        )
+    names = NameMap(
+        predicates=_frozen({v: k for k, v in rename_predicates.items()}),
+        types=_frozen({v: k for k, v in rename_types.items()}),
+    )
+    return PlannerTask(
+        write_domain(new_domain),
+        write_problem(new_problem),
+        names,
+        tuple(warnings),
+        new_domain,
+        new_problem,
+    )

@@ -1,0 +1,561 @@
+"""Parse PDDL text into the AST of :mod:`groundsym.pddl.ast`.
+
+One LALR(1) parser with the contextual lexer is built from ``grammar.lark`` on first
+use and kept; a transformer embedded in the parser builds the frozen tree while parsing
+(no intermediate parse tree, no backtracking). Syntax errors become
+:class:`groundsym.errors.ParseError` with ``file:line:col``, the offending line and a
+caret; :func:`parse_domain` and :func:`parse_problem` then run the semantic checks of
+:mod:`groundsym.pddl.checks`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+from groundsym.errors import InputError, ParseError
+
+from .ast import (
+    Action,
+    And,
+    Atom,
+    Derived,
+    Domain,
+    Exists,
+    Forall,
+    Formula,
+    Function,
+    FunctionTerm,
+    Imply,
+    Increase,
+    InitElement,
+    Metric,
+    Not,
+    Number,
+    NumericInit,
+    Operation,
+    Or,
+    Position,
+    Predicate,
+    Problem,
+    TypedName,
+    When,
+)
+
+_GRAMMAR = Path(__file__).with_name("grammar.lark")
+
+# How each terminal is named in messages, in the order they are listed.
+_TERMINALS: dict[str, str] = {
+    "RP": "')'",
+    "LP": "'('",
+    "NAME": "a name",
+    "VARIABLE": "a ?variable",
+    "NUMBER": "a number",
+    "MINUS": "'-'",
+    "EQUALS": "'='",
+    "REQUIREMENT": "a requirement such as :strips",
+    "_DEFINE": "'define'",
+    "_DOMAIN": "'domain'",
+    "_PROBLEM": "'problem'",
+    "_REQUIREMENTS": "':requirements'",
+    "_TYPES": "':types'",
+    "_CONSTANTS": "':constants'",
+    "_PREDICATES": "':predicates'",
+    "_FUNCTIONS": "':functions'",
+    "_ACTION": "':action'",
+    "_DERIVED": "':derived'",
+    "PARAMETERS": "':parameters'",
+    "PRECONDITION": "':precondition'",
+    "EFFECT": "':effect'",
+    "_PDOMAIN": "':domain'",
+    "_OBJECTS": "':objects'",
+    "_INIT": "':init'",
+    "_GOAL": "':goal'",
+    "_METRIC": "':metric'",
+    "OPTIMIZE": "'minimize' or 'maximize'",
+    "_EITHER": "'either'",
+    "_AND": "'and'",
+    "_OR": "'or'",
+    "_NOT": "'not'",
+    "_IMPLY": "'imply'",
+    "_EXISTS": "'exists'",
+    "_FORALL": "'forall'",
+    "_WHEN": "'when'",
+    "_INCREASE": "'increase'",
+    "PLUS": "'+'",
+    "STAR": "'*'",
+    "SLASH": "'/'",
+    "$END": "the end of the file",
+}
+
+
+class _LocatedError(Exception):
+    """A syntax problem found by the transformer, located but not yet tied to a file."""
+
+    def __init__(self, message: str, line: int, column: int) -> None:
+        super().__init__(message)
+        self.message = message
+        self.line = line
+        self.column = column
+
+
+def _p(tok: Token) -> Position:
+    return Position(tok.line or 0, tok.column or 0)
+
+
+def _typed(items: Sequence[Any]) -> tuple[TypedName, ...]:
+    """Pair the names of a flat typed list with the ``- type`` that follows them."""
+    out: list[TypedName] = []
+    pending: list[Token] = []
+    i = 0
+    n = len(items)
+    while i < n:
+        item = items[i]
+        if isinstance(item, Token) and item.type == "MINUS":
+            types = items[i + 1]
+            if not pending:
+                raise _LocatedError("expected a name before '-'", item.line or 0, item.column or 0)
+            for tok in pending:
+                out.append(TypedName(tok.value.lower(), types, pos=_p(tok)))
+            pending = []
+            i += 2
+            continue
+        pending.append(item)
+        i += 1
+    for tok in pending:
+        out.append(TypedName(tok.value.lower(), (), pos=_p(tok)))
+    return tuple(out)
+
+
+def _terms(tokens: Sequence[Token]) -> tuple[tuple[str, ...], tuple[Position, ...]]:
+    return tuple(t.value.lower() for t in tokens), tuple(_p(t) for t in tokens)
+
+
+class _Build(Transformer[Token, Any]):
+    """Builds AST nodes bottom-up while the LALR parser reduces."""
+
+    # ---- shared -----------------------------------------------------------------------
+    def start(self, c: list[Any]) -> Domain | Problem:
+        return c[2]
+
+    def requirements(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("requirements", tuple(t.value.lower() for t in c[1:-1]), _p(c[0]))
+
+    def typed_list(self, c: list[Any]) -> tuple[TypedName, ...]:
+        return _typed(c)
+
+    def type(self, c: list[Any]) -> tuple[str, ...]:
+        return (c[0].value.lower(),)
+
+    def either(self, c: list[Any]) -> tuple[str, ...]:
+        return tuple(t.value.lower() for t in c[1:-1])
+
+    def skeleton(self, c: list[Any]) -> Predicate:
+        return Predicate(c[1].value.lower(), c[2], pos=_p(c[1]))
+
+    # ---- domains ----------------------------------------------------------------------
+    def domain(self, c: list[Any]) -> Domain:
+        name = c[0]
+        sections: dict[str, list[Any]] = {
+            "requirements": [],
+            "types": [],
+            "constants": [],
+            "predicates": [],
+            "functions": [],
+            "actions": [],
+            "derived": [],
+        }
+        for item in c[2:]:
+            if isinstance(item, Action):
+                sections["actions"].append(item)
+            elif isinstance(item, Derived):
+                sections["derived"].append(item)
+            else:
+                sections[item[0]].extend(item[1])
+        return Domain(
+            name.value.lower(),
+            requirements=tuple(sections["requirements"]),
+            types=tuple(sections["types"]),
+            constants=tuple(sections["constants"]),
+            predicates=tuple(sections["predicates"]),
+            functions=tuple(sections["functions"]),
+            actions=tuple(sections["actions"]),
+            derived=tuple(sections["derived"]),
+            pos=_p(name),
+        )
+
+    def types(self, c: list[Any]) -> tuple[str, Any]:
+        return ("types", c[1])
+
+    def constants(self, c: list[Any]) -> tuple[str, Any]:
+        return ("constants", c[1])
+
+    def predicates(self, c: list[Any]) -> tuple[str, Any]:
+        return ("predicates", c[1:-1])
+
+    def functions(self, c: list[Any]) -> tuple[str, Any]:
+        return ("functions", c[1:-1])
+
+    def function_decl(self, c: list[Any]) -> Function:
+        head: Predicate = c[0]
+        kind = c[2].value.lower() if len(c) > 1 else None
+        return Function(head.name, head.parameters, kind, pos=head.pos)
+
+    def action(self, c: list[Any]) -> Action:
+        name = c[1]
+        parts: dict[str, Any] = {}
+        for key, value, tok in c[2:-1]:
+            if key in parts:
+                raise _LocatedError(
+                    f"action {name.value.lower()!r} has a second {tok.value.lower()}",
+                    tok.line,
+                    tok.column,
+                )
+            parts[key] = value
+        return Action(
+            name.value.lower(),
+            parts.get("parameters", ()),
+            parts.get("precondition"),
+            parts.get("effect"),
+            pos=_p(name),
+        )
+
+    def action_part(self, c: list[Any]) -> tuple[str, Any, Token]:
+        key = c[0]
+        if key.type == "PARAMETERS":
+            return ("parameters", c[2], key)
+        if key.type == "PRECONDITION":
+            return ("precondition", c[1], key)
+        return ("effect", c[1], key)
+
+    def empty_precondition(self, c: list[Any]) -> tuple[str, Any, Token]:
+        return ("precondition", And((), pos=_p(c[1])), c[0])
+
+    def empty_effect(self, c: list[Any]) -> tuple[str, Any, Token]:
+        return ("effect", And((), pos=_p(c[1])), c[0])
+
+    def derived(self, c: list[Any]) -> Derived:
+        return Derived(c[1], c[2], pos=_p(c[0]))
+
+    # ---- formulas ---------------------------------------------------------------------
+    def atom(self, c: list[Any]) -> Atom:
+        name = c[1]
+        args, positions = _terms(c[2:-1])
+        return Atom(name.value.lower(), args, pos=_p(name), arg_positions=positions)
+
+    def equality(self, c: list[Any]) -> Atom:
+        args, positions = _terms(c[2:4])
+        return Atom("=", args, pos=_p(c[1]), arg_positions=positions)
+
+    def and_(self, c: list[Any]) -> And:
+        return And(tuple(c[1:-1]), pos=_p(c[0]))
+
+    def or_(self, c: list[Any]) -> Or:
+        return Or(tuple(c[1:-1]), pos=_p(c[0]))
+
+    def not_(self, c: list[Any]) -> Not:
+        return Not(c[1], pos=_p(c[0]))
+
+    def imply(self, c: list[Any]) -> Imply:
+        return Imply(c[1], c[2], pos=_p(c[0]))
+
+    def exists(self, c: list[Any]) -> Exists:
+        return Exists(c[2], c[4], pos=_p(c[0]))
+
+    def forall(self, c: list[Any]) -> Forall:
+        return Forall(c[2], c[4], pos=_p(c[0]))
+
+    def when(self, c: list[Any]) -> When:
+        return When(c[1], c[2], pos=_p(c[0]))
+
+    def increase(self, c: list[Any]) -> Increase:
+        return Increase(c[1], c[2], pos=_p(c[0]))
+
+    def f_head(self, c: list[Any]) -> FunctionTerm:
+        if len(c) == 1:
+            return FunctionTerm(c[0].value.lower(), (), pos=_p(c[0]))
+        args, _ = _terms(c[2:-1])
+        return FunctionTerm(c[1].value.lower(), args, pos=_p(c[1]))
+
+    def number(self, c: list[Any]) -> Number:
+        return Number(c[0].value, pos=_p(c[0]))
+
+    def f_op(self, c: list[Any]) -> Token:
+        return c[0]
+
+    def f_operation(self, c: list[Any]) -> Operation:
+        return Operation(c[1].value, tuple(c[2:-1]), pos=_p(c[1]))
+
+    # ---- problems ---------------------------------------------------------------------
+    def problem(self, c: list[Any]) -> Problem:
+        name = c[0]
+        domain_name: str | None = None
+        domain_pos = Position(0, 0)
+        requirements: list[str] = []
+        objects: list[TypedName] = []
+        init: list[InitElement] = []
+        goal: Formula | None = None
+        metric: Metric | None = None
+        for item in c[2:]:
+            key = item[0]
+            if key == "domain":
+                domain_name, domain_pos = item[1], item[2]
+            elif key == "requirements":
+                requirements.extend(item[1])
+            elif key == "objects":
+                objects.extend(item[1])
+            elif key == "init":
+                init.extend(item[1])
+            elif key == "goal":
+                if goal is not None:
+                    raise _LocatedError("a problem has one :goal; found a second", *item[2])
+                goal = item[1]
+            else:
+                metric = item[1]
+        if domain_name is None:
+            raise _LocatedError(
+                f"problem {name.value.lower()!r} does not name its domain: expected "
+                "(:domain NAME) after (problem NAME)",
+                name.line,
+                name.column,
+            )
+        return Problem(
+            name.value.lower(),
+            domain_name,
+            requirements=tuple(requirements),
+            objects=tuple(objects),
+            init=tuple(init),
+            goal=goal,
+            metric=metric,
+            pos=_p(name),
+            domain_pos=domain_pos,
+        )
+
+    def problem_domain(self, c: list[Any]) -> tuple[str, str, Position]:
+        return ("domain", c[1].value.lower(), _p(c[1]))
+
+    def objects(self, c: list[Any]) -> tuple[str, Any]:
+        return ("objects", c[1])
+
+    def init(self, c: list[Any]) -> tuple[str, Any]:
+        return ("init", c[1:-1])
+
+    def numeric_init(self, c: list[Any]) -> NumericInit:
+        return NumericInit(c[2], Number(c[3].value, pos=_p(c[3])), pos=_p(c[0]))
+
+    def goal(self, c: list[Any]) -> tuple[str, Any, tuple[int, int]]:
+        return ("goal", c[1], (c[0].line, c[0].column))
+
+    def empty_goal(self, c: list[Any]) -> tuple[str, Any, tuple[int, int]]:
+        return ("goal", And((), pos=_p(c[1])), (c[0].line, c[0].column))
+
+    def metric(self, c: list[Any]) -> tuple[str, Metric]:
+        return ("metric", Metric(c[1].value.lower(), c[2], pos=_p(c[0])))
+
+
+@functools.cache
+def _parser() -> Lark:
+    """Return the one LALR parser, built on first use."""
+    return Lark(
+        _GRAMMAR.read_text(encoding="utf-8"),
+        parser="lalr",
+        lexer="contextual",
+        transformer=_Build(),
+        maybe_placeholders=False,
+        cache=False,
+    )
+
+
+def _line(text: str, line: int) -> str | None:
+    lines = text.splitlines()
+    return lines[line - 1] if 0 < line <= len(lines) else None
+
+
+def _describe(expected: set[str] | frozenset[str]) -> str:
+    names = [_TERMINALS.get(t, repr(t)) for t in _TERMINALS if t in expected]
+    names += sorted(repr(t) for t in expected if t not in _TERMINALS)
+    if len(names) == 1:
+        return names[0]
+    return ", ".join(names[:-1]) + " or " + names[-1]
+
+
+def _keyword_spellings(expected: set[str] | frozenset[str]) -> list[str]:
+    return [
+        _TERMINALS[t].strip("'")
+        for t in expected
+        if t in _TERMINALS and _TERMINALS[t].startswith("'") and len(_TERMINALS[t]) > 3
+    ]
+
+
+def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseError:
+    line = getattr(exc, "line", None)
+    column = getattr(exc, "column", None)
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        expected = exc.expected
+        if tok.type == "$END":
+            lines = text.splitlines() or [""]
+            line, column = len(lines), len(lines[-1]) + 1
+            message = f"unexpected end of file: expected {_describe(expected)}"
+            if "RP" in expected:
+                message += " (a parenthesis is not closed)"
+            return ParseError(message, path, line, column, _line(text, line))
+        line, column = tok.line, tok.column
+        found = f"{tok.value!r}"
+        message = f"expected {_describe(expected)}, got {found}"
+        keywords = _keyword_spellings(expected)
+        close = difflib.get_close_matches(tok.value.lower(), keywords, n=1, cutoff=0.75)
+        if close:
+            message += f". Did you mean {close[0]!r}?"
+        elif tok.type == "RP" and "RP" not in expected:
+            message += " (one ')' too many, or something missing before it)"
+    elif isinstance(exc, UnexpectedCharacters):
+        at = exc.pos_in_stream or 0
+        char = text[at] if at < len(text) else ""
+        allowed = set(exc.allowed or ())
+        message = f"unexpected character {char!r}"
+        if allowed:
+            message += f": expected {_describe(allowed)}"
+    else:  # pragma: no cover - lark raises only the two above with LALR
+        message = str(exc)
+    return ParseError(message, path, line, column, None if line is None else _line(text, line))
+
+
+def _parse(text: str, path: str | Path | None) -> Domain | Problem:
+    where = None if path is None else str(path)
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    stripped = text.strip()
+    if not stripped or all(
+        not ln.strip() or ln.lstrip().startswith(";") for ln in stripped.splitlines()
+    ):
+        raise ParseError(
+            "empty file: expected a PDDL domain or problem, '(define (domain NAME) ...)' "
+            "or '(define (problem NAME) ...)'",
+            where,
+            1,
+            1,
+            _line(text, 1),
+        )
+    nul = text.find("\x00")
+    if nul >= 0:
+        line = text.count("\n", 0, nul) + 1
+        column = nul - (text.rfind("\n", 0, nul) + 1) + 1
+        raise ParseError(
+            "binary data (a NUL byte) in a PDDL file: expected text; is this the right file?",
+            where,
+            line,
+            column,
+        )
+    try:
+        tree: Domain | Problem = _parser().parse(text)  # type: ignore[assignment]
+    except UnexpectedInput as exc:
+        raise _syntax_error(exc, text, where) from None
+    except _LocatedError as exc:
+        raise ParseError(exc.message, where, exc.line, exc.column, _line(text, exc.line)) from None
+    except InputError as exc:
+        # a node refused a value (an illegal name the lexer let through)
+        raise ParseError(str(exc), where) from None
+    return tree
+
+
+def parse_domain(text: str, path: str | Path | None = None, *, check: bool = True) -> Domain:
+    """Return the domain written in text (path only names the file in messages).
+
+    With ``check`` (the default) the semantic checks run too: undeclared or duplicate
+    names, arities, unbound variables; tolerated oddities become ``Domain.warnings``.
+    """
+    from .checks import check_domain
+
+    tree = _parse(text, path)
+    where = None if path is None else str(path)
+    if isinstance(tree, Problem):
+        raise ParseError(
+            f"expected a domain, found problem {tree.name!r}: give the domain file here "
+            "and the problem file after it",
+            where,
+            tree.pos.line,
+            tree.pos.column,
+            _line(text, tree.pos.line),
+        )
+    from dataclasses import replace
+
+    tree = replace(tree, path=where, source=text)
+    return check_domain(tree) if check else tree
+
+
+def parse_problem(
+    text: str,
+    path: str | Path | None = None,
+    *,
+    domain: Domain | None = None,
+    check: bool = True,
+) -> Problem:
+    """Return the problem written in text, checked against domain when one is given."""
+    from .checks import check_problem
+
+    tree = _parse(text, path)
+    where = None if path is None else str(path)
+    if isinstance(tree, Domain):
+        raise ParseError(
+            f"expected a problem, found domain {tree.name!r}: give the problem file here",
+            where,
+            tree.pos.line,
+            tree.pos.column,
+            _line(text, tree.pos.line),
+        )
+    from dataclasses import replace
+
+    tree = replace(tree, path=where, source=text)
+    return check_problem(tree, domain) if check else tree
+
+
+def read_text(path: str | Path) -> str:
+    """Return the text of a PDDL file, or raise ParseError for a missing or non-text file."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such file: expected a PDDL file") from None
+    except IsADirectoryError:
+        raise InputError(f"{p}: is a directory: expected a PDDL file") from None
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read: {exc.strerror}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = data[: exc.start]
+        line = before.count(b"\n") + 1
+        column = exc.start - (before.rfind(b"\n") + 1) + 1
+        raise ParseError(
+            f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; "
+            "expected a PDDL domain or problem",
+            str(p),
+            line,
+            column,
+        ) from None
+
+
+def load_domain(path: str | Path) -> Domain:
+    """Return the domain in the file at path, checked."""
+    return parse_domain(read_text(path), path)
+
+
+def load_problem(path: str | Path, domain: Domain | None = None) -> Problem:
+    """Return the problem in the file at path, checked against domain when given."""
+    return parse_problem(read_text(path), path, domain=domain)
+
+
+__all__ = [
+    "load_domain",
+    "load_problem",
+    "parse_domain",
+    "parse_problem",
+    "read_text",
+]
