@@ -1,0 +1,277 @@
+"""The spatial memory: one Gaussian mixture per class and kind (paper Section III-A, eq. 1–4).
+
+Every class keeps two mixtures: *support* (``pickup`` and ``putdown`` observations:
+where objects rest) and *seen* (``seen`` observations). Adding an observation updates
+only the mixture of its class and kind, in this order:
+
+1. **Aging** (eq. 2): every existing component's weight is multiplied by γ.
+2. **Pruning** (eq. 3): components whose weight is now below W_prune are removed.
+3. The observation is added as a component of weight 1 (its mean and covariance).
+4. **Merging** (eq. 4): while some pair has Mahalanobis distance
+   d = √((μᵢ−μⱼ)ᵀ(Σᵢ+Σⱼ)⁻¹(μᵢ−μⱼ)) < D_min, the closest such pair (ties: lowest index)
+   is replaced by its moment-preserving merge (Williams & Maybeck) in the lower slot.
+
+Each component remembers the observations it absorbed (ids, with weights aged like
+the component), so a cluster can tell which classes and objects it holds. Queries
+(Section III-A.3) combine spatial generalization (:func:`groundsym.reduction.reduce_mixture`)
+with ontological generalization (:class:`groundsym.ontology.Ontology`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
+
+from groundsym.errors import InputError, UnknownNameError
+from groundsym.gaussian import Cluster
+from groundsym.mixture import KINDS, ComponentBuffer, Mixture
+from groundsym.observation import Observation
+from groundsym.ontology import Ontology
+from groundsym.reduction import check_stop, reduce_mixture, to_sym6
+
+#: γ: a kitchen object is handled tens of times a day, its places change over weeks.
+DEFAULT_GAMMA: Final = 0.99
+#: W_prune: an observation never confirmed is forgotten after ~460 more of its class.
+DEFAULT_PRUNE_BELOW: Final = 0.01
+#: D_min: repeated placements at one spot merge; spots 10 cm apart stay apart.
+DEFAULT_MERGE_BELOW: Final = 2.0
+
+
+class MemorySettingsError(InputError, ValueError):
+    """A spatial memory setting (γ, W_prune, D_min) is out of range."""
+
+
+@dataclass(frozen=True, slots=True)
+class MemorySettings:
+    """The update parameters of a spatial memory, fixed when the memory is created.
+
+    ``gamma`` (γ, 0 < γ ≤ 1) is the aging factor applied to a mixture's components each
+    time its class gets an observation of that kind. The default 0.99 gives an observation
+    a half-life of about 69 later observations of its class: in a kitchen, where a cup or
+    the milk is handled tens of times a day but the places they go (fridge, table,
+    cupboard) stay the same for weeks, that is days of use, so the memory follows a
+    rearranged kitchen within a week and is not swayed by one odd placement. A place in
+    regular use keeps a weight up to 1/(1−γ) = 100.
+
+    ``prune_below`` (W_prune ≥ 0) removes components whose aged weight drops below it.
+    The default 0.01 forgets a single never-confirmed observation after
+    log(0.01)/log(0.99) ≈ 458 later observations of its class, which bounds the size of
+    the mixture of a class in steady use.
+
+    ``merge_below`` (D_min ≥ 0, the Mahalanobis distance of two components, not squared)
+    merges components closer than it. For two observations of the same spot, d² follows
+    χ²(3), so the default 2.0 merges about three in four repeated placements at one spot,
+    while two spots 10 cm apart seen with 2 cm localization noise (d ≈ 3.5) stay
+    separate components — generalising to places is left to the queries.
+
+    ``MemorySettings(1, 0, 0)`` keeps every observation as its own component.
+    """
+
+    gamma: float = DEFAULT_GAMMA
+    prune_below: float = DEFAULT_PRUNE_BELOW
+    merge_below: float = DEFAULT_MERGE_BELOW
+
+    def __post_init__(self) -> None:
+        for name in ("gamma", "prune_below", "merge_below"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise MemorySettingsError(f"{name} must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise MemorySettingsError(f"{name} must be finite, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        if not 0.0 < self.gamma <= 1.0:
+            raise MemorySettingsError(f"gamma must be in (0, 1] (1 = no aging), got {self.gamma!r}")
+        if self.prune_below < 0.0:
+            raise MemorySettingsError(
+                f"prune_below must be ≥ 0 (0 = never prune), got {self.prune_below!r}"
+            )
+        if self.merge_below < 0.0:
+            raise MemorySettingsError(
+                f"merge_below must be ≥ 0 (0 = never merge), got {self.merge_below!r}"
+            )
+
+
+def check_kind(kind: str) -> str:
+    """Return kind if it is "support" or "seen"; raise UnknownNameError otherwise."""
+    if kind not in KINDS:
+        raise UnknownNameError("mixture kind", kind, KINDS)
+    return kind
+
+
+class SpatialMemory:
+    """Per-class support and seen mixtures, updated by each observation (eq. 1–4)."""
+
+    def __init__(self, settings: MemorySettings | None = None) -> None:
+        self.settings = MemorySettings() if settings is None else settings
+        self._buffers: dict[tuple[str, str], ComponentBuffer] = {}
+        self._objects: list[str] = []
+        self._latest: dict[str, Observation] = {}
+
+    @classmethod
+    def restore(
+        cls,
+        settings: MemorySettings,
+        buffers: dict[tuple[str, str], ComponentBuffer],
+        objects: list[str],
+        latest: dict[str, Observation],
+    ) -> SpatialMemory:
+        """Return a memory holding exactly this state ((kind, label) → buffer; ids 1..n)."""
+        memory = cls(settings)
+        memory._buffers = dict(buffers)
+        memory._objects = list(objects)
+        memory._latest = dict(latest)
+        return memory
+
+    def copy(self) -> SpatialMemory:
+        """Return an independent copy of this memory."""
+        return SpatialMemory.restore(
+            self.settings,
+            {key: b.copy() for key, b in self._buffers.items()},
+            self._objects,
+            self._latest,
+        )
+
+    def add(self, observation: Observation) -> int:
+        """Add one observation (age, prune, add, merge) and return its id (1, 2, ...)."""
+        if not isinstance(observation, Observation):
+            raise InputError(f"expected an Observation, got {type(observation).__name__}")
+        kind = "support" if observation.is_support else "seen"
+        key = (kind, observation.label)
+        buffer = self._buffers.get(key)
+        if buffer is None:
+            buffer = self._buffers[key] = ComponentBuffer()
+        self._objects.append(observation.object)
+        obs_id = len(self._objects)
+        s = self.settings
+        buffer.add(
+            obs_id,
+            observation.mean,
+            to_sym6(observation.cov),
+            s.gamma,
+            s.prune_below,
+            s.merge_below,
+        )
+        self._latest[observation.object] = observation
+        return obs_id
+
+    def add_many(self, observations: Iterable[Observation]) -> int:
+        """Add observations in order and return how many were added."""
+        count = 0
+        for observation in observations:
+            self.add(observation)
+            count += 1
+        return count
+
+    def observation_count(self) -> int:
+        """Return the number of observations ever added."""
+        return len(self._objects)
+
+    def object_of(self, observation_id: int) -> str:
+        """Return the object (instance) name of the observation with this id."""
+        if not 1 <= observation_id <= len(self._objects):
+            raise UnknownNameError("observation id", str(observation_id), ())
+        return self._objects[observation_id - 1]
+
+    def classes(self, kind: str = "support") -> tuple[str, ...]:
+        """Return the sorted labels that have a mixture of this kind ("support" or "seen")."""
+        check_kind(kind)
+        return tuple(sorted(label for k, label in self._buffers if k == kind))
+
+    def mixture(self, label: str, kind: str = "support") -> Mixture:
+        """Return the mixture of a class and kind (empty if the class was never observed)."""
+        check_kind(kind)
+        buffer = self._buffers.get((kind, label))
+        if buffer is None:
+            known = {lab for _, lab in self._buffers}
+            if label not in known:
+                raise UnknownNameError("class", label, known)
+            buffer = ComponentBuffer()
+        return buffer.snapshot(label, kind)
+
+    def buffers(self) -> dict[tuple[str, str], ComponentBuffer]:
+        """Return the live buffers by (kind, label) (for the store; do not modify)."""
+        return self._buffers
+
+    def latest_observations(self) -> dict[str, Observation]:
+        """Return each object's most recently added observation, of any action."""
+        return dict(self._latest)
+
+    def object_weights(self, label: str, kind: str = "support") -> list[dict[str, float]]:
+        """Return, per component of a mixture, the object names it holds with their weights."""
+        result = []
+        for source in self.mixture(label, kind).sources:
+            names: dict[str, float] = {}
+            for obs_id, weight in source.items():
+                name = self._objects[obs_id - 1]
+                names[name] = names.get(name, 0.0) + weight
+            result.append(names)
+        return result
+
+    def resolve(
+        self,
+        classes: Sequence[str] | None,
+        kind: str = "support",
+        ontology: Ontology | None = None,
+    ) -> tuple[str, ...]:
+        """Return the labels a query for classes reads (None = all; nodes = their subtrees)."""
+        present = self.classes(kind)
+        if classes is None:
+            return present
+        if isinstance(classes, str):
+            classes = [classes]
+        tree = Ontology.default() if ontology is None else ontology
+        known = {label for _, label in self._buffers}
+        wanted: set[str] = set()
+        for cls in classes:
+            if cls not in known and cls not in tree:
+                raise UnknownNameError("class", cls, known | set(tree.classes()))
+            wanted.update(tree.expand(cls))
+        return tuple(label for label in present if label in wanted)
+
+    def query(
+        self,
+        classes: Sequence[str] | None = None,
+        method: str = "runnalls",
+        clusters: int | None = None,
+        max_deviation: float | None = None,
+        kind: str = "support",
+        ontology: Ontology | None = None,
+    ) -> list[Cluster]:
+        """Return the clusters of a spatial + ontological generalization query.
+
+        ``classes`` None reads every class of the kind; a class that is a node of the
+        ontology (default: the shipped kitchen ontology) reads itself and all its
+        descendants. The components of those mixtures are reduced together by ``method``
+        down to ``clusters`` or with deviation ≤ ``max_deviation`` metres. Returns [] when
+        the classes have no components.
+        """
+        check_stop(method, clusters, max_deviation)
+        labels = self.resolve(classes, kind, ontology)
+        mixtures = [self.mixture(label, kind) for label in labels]
+        mixtures = [m for m in mixtures if len(m)]
+        if not mixtures:
+            return []
+        weights = np.concatenate([m.weights for m in mixtures])
+        means = np.concatenate([m.means for m in mixtures])
+        covs = np.concatenate([m.covs for m in mixtures])
+        members = [member for m in mixtures for member in m.members()]
+        return reduce_mixture(
+            weights,
+            means,
+            covs,
+            method,
+            clusters=clusters,
+            max_deviation=max_deviation,
+            members=members,
+        )
+
+
+def replay(observations: Iterable[Observation], settings: MemorySettings) -> SpatialMemory:
+    """Return a new memory built by adding the observations in order."""
+    memory = SpatialMemory(settings)
+    memory.add_many(observations)
+    return memory

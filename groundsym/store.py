@@ -1,0 +1,501 @@
+"""The long-term memory: observations and mixtures in an SQLite file, and JSON Lines I/O.
+
+An SQLite memory file (WAL journal, so a second process can read while one writes)
+holds the memory's settings, every observation ever added, and the current state of
+every mixture (exact float64 bytes, so reopening gives identical mixtures). Each
+:meth:`LongTermMemory.add` is one transaction: a crash or an error mid-write loses no
+committed observation and commits nothing of the failed batch. Replaying the stored
+observations rebuilds the mixtures (:meth:`LongTermMemory.replay`).
+
+A file that is not an SQLite database, is an SQLite database of something else, has a
+newer schema, or is corrupt raises :class:`~groundsym.errors.MemoryFileError` and is
+never written to.
+
+Schema (version 1, also in ``PRAGMA user_version``; ``PRAGMA application_id`` marks the
+file as a groundsym memory):
+
+* ``meta(key, value)``: ``format``, ``schema_version``, ``gamma``, ``prune_below``,
+  ``merge_below``, ``observations`` (the count reflected in ``mixtures``).
+* ``observations(id, label, object, action, task, time, mean, cov)``: ids 1, 2, ...;
+  mean and cov as float64 bytes.
+* ``mixtures(kind, label, scale, count, raw, means, covs, source_counts, source_ids,
+  source_weights)``: the components of each mixture (weights = raw · scale).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sqlite3
+import sys
+import tempfile
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Final
+
+import numpy as np
+
+from groundsym.errors import MemoryFileError, ObservationError, RecordError, SourceError
+from groundsym.memory import MemorySettings, SpatialMemory
+from groundsym.mixture import ComponentBuffer
+from groundsym.observation import Observation
+
+#: The schema version this groundsym reads and writes.
+SCHEMA_VERSION: Final = 1
+#: ``PRAGMA application_id`` of a groundsym memory ("GSym").
+APPLICATION_ID: Final = int.from_bytes(b"GSym", "big")
+_FORMAT: Final = "groundsym-memory"
+_HEADER: Final = b"SQLite format 3\x00"
+
+_SCHEMA: Final = """
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE observations (
+    id INTEGER PRIMARY KEY,
+    label TEXT NOT NULL,
+    object TEXT NOT NULL,
+    action TEXT NOT NULL,
+    task TEXT,
+    time REAL,
+    mean BLOB NOT NULL,
+    cov BLOB NOT NULL
+);
+CREATE TABLE mixtures (
+    kind TEXT NOT NULL,
+    label TEXT NOT NULL,
+    scale REAL NOT NULL,
+    count INTEGER NOT NULL,
+    raw BLOB NOT NULL,
+    means BLOB NOT NULL,
+    covs BLOB NOT NULL,
+    source_counts BLOB NOT NULL,
+    source_ids BLOB NOT NULL,
+    source_weights BLOB NOT NULL,
+    PRIMARY KEY (kind, label)
+);
+"""
+
+
+def _way_out(path: Path) -> str:
+    return (
+        f"the file was left untouched; give another --memory path, or move {path} away "
+        f"and rebuild it with `groundsym memory add --memory {path} OBS.jsonl`"
+    )
+
+
+class LongTermMemory:
+    """A spatial memory persisted in an SQLite file; use :func:`open_memory` to get one."""
+
+    def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
+        self.path = path
+        self._db = connection
+        self.settings, self.memory = self._load()
+
+    # ---------------------------------------------------------------- reading
+    def _load(self) -> tuple[MemorySettings, SpatialMemory]:
+        try:
+            self._db.execute("BEGIN")
+            try:
+                meta = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
+                settings = _settings_of(meta, self.path)
+                count = int(meta.get("observations", "-1"))
+                objects = [
+                    row[0]
+                    for row in self._db.execute("SELECT object FROM observations ORDER BY id")
+                ]
+                last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
+                if count != len(objects) or last.fetchone()[0] != count:
+                    raise MemoryFileError(
+                        f"{self.path}: the memory is inconsistent (meta says {count} "
+                        f"observations, the table holds {len(objects)}); {_way_out(self.path)}"
+                    )
+                buffers = {}
+                for row in self._db.execute(
+                    "SELECT kind, label, scale, count, raw, means, covs, source_counts, "
+                    "source_ids, source_weights FROM mixtures ORDER BY kind, label"
+                ):
+                    buffers[(row[0], row[1])] = _buffer_of(row)
+                latest = {}
+                for row in self._db.execute(
+                    "SELECT label, object, action, task, time, mean, cov FROM observations "
+                    "WHERE id IN (SELECT MAX(id) FROM observations GROUP BY object) ORDER BY id"
+                ):
+                    obs = _observation_of(row)
+                    latest[obs.object] = obs
+            finally:
+                self._db.execute("COMMIT")
+        except sqlite3.DatabaseError as exc:
+            raise MemoryFileError(
+                f"{self.path}: cannot read the memory ({exc}); {_way_out(self.path)}"
+            ) from None
+        except (ValueError, TypeError) as exc:
+            raise MemoryFileError(
+                f"{self.path}: the memory holds a malformed record ({exc}); {_way_out(self.path)}"
+            ) from None
+        return settings, SpatialMemory.restore(settings, buffers, objects, latest)
+
+    def observations(self) -> Iterator[Observation]:
+        """Return an iterator over every stored observation, in the order they were added."""
+        rows = self._db.execute(
+            "SELECT label, object, action, task, time, mean, cov FROM observations ORDER BY id"
+        ).fetchall()
+        for row in rows:
+            yield _observation_of(row)
+
+    def replay(self) -> SpatialMemory:
+        """Return a new memory built by replaying every stored observation."""
+        memory = SpatialMemory(self.settings)
+        memory.add_many(self.observations())
+        return memory
+
+    # ---------------------------------------------------------------- writing
+    def add(self, observations: Iterable[Observation]) -> int:
+        """Add observations in one transaction (all or nothing); return how many were added."""
+        batch = list(observations)
+        for item in batch:
+            if not isinstance(item, Observation):
+                raise ObservationError(f"expected an Observation, got {type(item).__name__}")
+        if not batch:
+            return 0
+        memory = self.memory
+        first = memory.observation_count() + 1
+        touched: set[tuple[str, str]] = set()
+        rows = []
+        try:
+            for obs in batch:
+                memory.add(obs)
+                touched.add(("support" if obs.is_support else "seen", obs.label))
+            for offset, obs in enumerate(batch):
+                rows.append(
+                    (
+                        first + offset,
+                        obs.label,
+                        obs.object,
+                        obs.action,
+                        obs.task,
+                        obs.time,
+                        obs.mean.tobytes(),
+                        obs.cov.tobytes(),
+                    )
+                )
+            buffers = memory.buffers()
+            with _transaction(self._db):
+                self._db.executemany(
+                    "INSERT INTO observations VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows
+                )
+                self._db.executemany(
+                    "INSERT OR REPLACE INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    [_row_of(kind, label, buffers[(kind, label)]) for kind, label in touched],
+                )
+                self._db.execute(
+                    "UPDATE meta SET value = ? WHERE key = 'observations'",
+                    (str(memory.observation_count()),),
+                )
+        except BaseException as exc:
+            # Nothing of the batch was committed: put the in-memory mixtures back as well.
+            self.settings, self.memory = self._load()
+            if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
+                raise MemoryFileError(
+                    f"{self.path}: the memory is locked by another writer; nothing was added, "
+                    f"try again when it has finished"
+                ) from None
+            if isinstance(exc, sqlite3.DatabaseError):
+                raise MemoryFileError(
+                    f"{self.path}: cannot write the memory ({exc}); nothing was added"
+                ) from None
+            raise
+        return len(batch)
+
+    def rebuild(self) -> None:
+        """Replace the stored mixtures by those of replaying the stored observations."""
+        memory = self.replay()
+        buffers = memory.buffers()
+        with _transaction(self._db):
+            self._db.execute("DELETE FROM mixtures")
+            self._db.executemany(
+                "INSERT INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [_row_of(kind, label, b) for (kind, label), b in sorted(buffers.items())],
+            )
+        self.memory = memory
+
+    def close(self) -> None:
+        """Close the database connection."""
+        self._db.close()
+
+    def __enter__(self) -> LongTermMemory:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+@contextlib.contextmanager
+def _transaction(db: sqlite3.Connection) -> Iterator[None]:
+    """Run the block in one write transaction: commit on success, roll back on any error."""
+    db.execute("BEGIN IMMEDIATE")
+    try:
+        yield
+    except BaseException:
+        db.execute("ROLLBACK")
+        raise
+    db.execute("COMMIT")
+
+
+def open_memory(
+    path: str | Path, settings: MemorySettings | None = None, *, create: bool = False
+) -> LongTermMemory:
+    """Return the long-term memory in an SQLite file (created with settings if create=True).
+
+    An existing memory keeps the settings it was created with: giving different ones
+    raises MemoryFileError. A missing file without create=True, a file that is not a
+    groundsym memory, a newer schema or a corrupt file raise MemoryFileError; the file
+    is never written to in those cases.
+    """
+    path = Path(path)
+    if not path.exists():
+        if not create:
+            raise MemoryFileError(
+                f"{path}: no such memory file; create it with "
+                f"`groundsym memory add --memory {path} OBS.jsonl`"
+            )
+        _create(path, MemorySettings() if settings is None else settings)
+    _check_header(path)
+    try:
+        db = sqlite3.connect(path, isolation_level=None, timeout=10.0)
+    except sqlite3.Error as exc:
+        raise MemoryFileError(f"{path}: cannot open the memory ({exc})") from None
+    try:
+        version = db.execute("PRAGMA user_version").fetchone()[0]
+        if version > SCHEMA_VERSION:
+            raise MemoryFileError(
+                f"{path}: the memory has schema version {version}, this groundsym reads "
+                f"version {SCHEMA_VERSION}; upgrade groundsym to read it"
+            )
+        if version < SCHEMA_VERSION:
+            raise MemoryFileError(
+                f"{path}: expected a groundsym memory of schema version {SCHEMA_VERSION}, "
+                f"found version {version}; {_way_out(path)}"
+            )
+        tables = {
+            row[0] for row in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+        }
+        if not {"meta", "observations", "mixtures"} <= tables:
+            raise MemoryFileError(
+                f"{path}: expected a groundsym memory (tables meta, observations, mixtures), "
+                f"found tables {', '.join(sorted(tables)) or 'none'}; {_way_out(path)}"
+            )
+        if db.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
+            db.execute("PRAGMA journal_mode = WAL")
+        db.execute("PRAGMA synchronous = FULL")
+        memory = LongTermMemory(path, db)
+    except sqlite3.DatabaseError as exc:
+        db.close()
+        raise MemoryFileError(f"{path}: the memory is corrupt ({exc}); {_way_out(path)}") from None
+    except BaseException:
+        db.close()
+        raise
+    if settings is not None and settings != memory.settings:
+        memory.close()
+        s = memory.settings
+        raise MemoryFileError(
+            f"{path}: the memory was created with gamma={s.gamma:g}, "
+            f"prune_below={s.prune_below:g}, merge_below={s.merge_below:g}, got "
+            f"gamma={settings.gamma:g}, prune_below={settings.prune_below:g}, "
+            f"merge_below={settings.merge_below:g}; a memory's settings cannot change: "
+            f"leave them out, or create a new memory file"
+        )
+    return memory
+
+
+def _check_header(path: Path) -> None:
+    try:
+        with path.open("rb") as handle:
+            header = handle.read(100)
+    except OSError as exc:
+        raise MemoryFileError(f"{path}: cannot read the memory ({exc.strerror or exc})") from None
+    if len(header) < 100 or not header.startswith(_HEADER):
+        raise MemoryFileError(
+            f"{path}: not a groundsym memory (not an SQLite database); {_way_out(path)}"
+        )
+    if int.from_bytes(header[68:72], "big") != APPLICATION_ID:
+        raise MemoryFileError(
+            f"{path}: an SQLite database, but not a groundsym memory; {_way_out(path)}"
+        )
+
+
+def _create(path: Path, settings: MemorySettings) -> None:
+    """Create an empty memory at path, atomically (a temporary file, then a link)."""
+    directory = path.parent if str(path.parent) else Path(".")
+    try:
+        fd, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise MemoryFileError(f"{path}: cannot create the memory ({exc.strerror or exc})") from None
+    os.close(fd)
+    try:
+        db = sqlite3.connect(temp, isolation_level=None)
+        try:
+            db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+            db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            db.execute("PRAGMA journal_mode = WAL")
+            db.executescript("BEGIN;" + _SCHEMA + "COMMIT;")
+            with _transaction(db):
+                db.executemany(
+                    "INSERT INTO meta VALUES (?, ?)",
+                    [
+                        ("format", _FORMAT),
+                        ("schema_version", str(SCHEMA_VERSION)),
+                        ("gamma", repr(settings.gamma)),
+                        ("prune_below", repr(settings.prune_below)),
+                        ("merge_below", repr(settings.merge_below)),
+                        ("observations", "0"),
+                    ],
+                )
+        finally:
+            db.close()
+        try:
+            os.link(temp, path)
+        except FileExistsError:
+            pass  # someone created it meanwhile: open theirs
+        except OSError:
+            if not path.exists():
+                os.replace(temp, path)
+    except sqlite3.Error as exc:
+        raise MemoryFileError(f"{path}: cannot create the memory ({exc})") from None
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temp)
+
+
+def _settings_of(meta: dict[str, str], path: Path) -> MemorySettings:
+    if meta.get("format") != _FORMAT:
+        raise MemoryFileError(f"{path}: not a groundsym memory (no format mark); {_way_out(path)}")
+    try:
+        return MemorySettings(
+            float(meta["gamma"]), float(meta["prune_below"]), float(meta["merge_below"])
+        )
+    except (KeyError, ValueError) as exc:
+        raise MemoryFileError(
+            f"{path}: the memory's settings are missing or malformed ({exc}); {_way_out(path)}"
+        ) from None
+
+
+def _row_of(kind: str, label: str, buffer: ComponentBuffer) -> tuple[Any, ...]:
+    n = buffer.n
+    counts = np.fromiter((len(s) for s in buffer.sources), dtype=np.int64, count=n)
+    total = int(counts.sum())
+    ids = np.empty(total, dtype=np.int64)
+    weights = np.empty(total, dtype=np.float64)
+    at = 0
+    for source in buffer.sources:
+        size = len(source)
+        ids[at : at + size] = list(source.keys())
+        weights[at : at + size] = list(source.values())
+        at += size
+    return (
+        kind,
+        label,
+        buffer.scale,
+        n,
+        buffer.raw[:n].tobytes(),
+        buffer.mu[:n].tobytes(),
+        buffer.c6[:n].tobytes(),
+        counts.tobytes(),
+        ids.tobytes(),
+        weights.tobytes(),
+    )
+
+
+def _buffer_of(row: tuple[Any, ...]) -> ComponentBuffer:
+    n = int(row[3])
+    raw = np.frombuffer(row[4], dtype=np.float64)
+    mu = np.frombuffer(row[5], dtype=np.float64).reshape(n, 3)
+    c6 = np.frombuffer(row[6], dtype=np.float64).reshape(n, 6)
+    counts = np.frombuffer(row[7], dtype=np.int64)
+    ids = np.frombuffer(row[8], dtype=np.int64).tolist()
+    weights = np.frombuffer(row[9], dtype=np.float64).tolist()
+    if len(raw) != n or len(counts) != n or len(ids) != int(counts.sum()) != len(weights):
+        raise ValueError(f"mixture {row[0]}/{row[1]} has inconsistent component arrays")
+    sources = []
+    at = 0
+    for size in counts.tolist():
+        sources.append(dict(zip(ids[at : at + size], weights[at : at + size], strict=True)))
+        at += size
+    return ComponentBuffer.from_arrays(float(row[2]), raw, mu, c6, sources)
+
+
+def _observation_of(row: tuple[Any, ...]) -> Observation:
+    label, name, action, task, time, mean, cov = row
+    return Observation(
+        label,
+        np.frombuffer(mean, dtype=np.float64),
+        np.frombuffer(cov, dtype=np.float64).reshape(3, 3),
+        action,
+        task,
+        time,
+        name,
+    )
+
+
+# ------------------------------------------------------------------- JSON Lines
+
+
+def read_observations(path: str | Path) -> list[Observation]:
+    """Return the observations of a JSON Lines file ("-" = stdin); RecordError at file:line.
+
+    Blank lines are skipped. The first bad line raises, so a caller commits nothing of a
+    bad file.
+    """
+    shown = "<stdin>" if str(path) == "-" else str(path)
+    try:
+        data = sys.stdin.buffer.read() if str(path) == "-" else Path(path).read_bytes()
+    except OSError as exc:
+        raise SourceError(f"cannot read the observations: {exc.strerror or exc}", shown) from None
+    result = []
+    for number, raw in enumerate(data.splitlines(), 1):
+        try:
+            line = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise RecordError(
+                f"the line is not UTF-8 text (byte {exc.start + 1})", shown, number
+            ) from None
+        if not line.strip():
+            continue
+        excerpt = line if len(line) <= 160 else line[:157] + "..."
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError as exc:
+            column = exc.colno if exc.colno <= len(excerpt) else None
+            raise RecordError(
+                f"not a JSON object: {exc.msg}", shown, number, column, excerpt
+            ) from None
+        try:
+            result.append(Observation.from_json(record))
+        except ObservationError as exc:
+            raise RecordError(str(exc), shown, number, None, excerpt) from None
+    return result
+
+
+def write_observations(path: str | Path, observations: Iterable[Observation]) -> int:
+    """Write observations as JSON Lines atomically; return how many were written."""
+    target = Path(path)
+    fd, temp = tempfile.mkstemp(
+        prefix=f".{target.name}.", suffix=".tmp", dir=target.parent if str(target.parent) else "."
+    )
+    count = 0
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            for obs in observations:
+                handle.write(json.dumps(obs.to_json()) + "\n")
+                count += 1
+        os.replace(temp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temp)
+        raise
+    return count
