@@ -1,0 +1,591 @@
+"""The central executive: plan, dispatch each step as a skill, monitor, replan.
+
+Bottom-up, the world memory becomes a PDDL problem (through the problem generator);
+top-down, each plan step becomes a skill in the :class:`~groundsym.world.World`. After
+every step the robot looks, the world memory follows what it saw, and the monitor
+compares the believed state with the state the plan expects (progressed by
+unified-planning's simulator); it also runs the rest of the plan from the believed
+state (the look-ahead), so a displaced object is noticed before the robot reaches for
+it. A discrepancy regenerates the problem from the world memory and replans, with the
+goals fixed when the episode started. Replanning is bounded, and the same discrepancy
+coming back without any goal gained ends the episode (no progress), so an episode
+never loops. An episode that cannot reach its goal ends with a report of what failed
+and why. Every pickup and putdown the robot performs is added to the spatial memory.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from groundsym.errors import ExecutionError
+from groundsym.observation import Observation
+from groundsym.world import Perception, World
+
+from .episode import EpisodeLog, summary_line
+from .monitor import (
+    ActionModel,
+    Discrepancy,
+    Goal,
+    PlanStep,
+    effect_check,
+    fact_text,
+    goals_unmet,
+    look_ahead,
+)
+from .skills import KITCHEN_SKILLS, SkillContext, SkillMap, articulate, run_skill, stands_near
+from .world_memory import WorldMemory
+
+#: How an episode can end.
+STATUSES = (
+    "reached",
+    "unsolvable",
+    "planner-timeout",
+    "planner-error",
+    "replan-bound",
+    "no-progress",
+    "step-bound",
+)
+
+
+class EpisodeFailedError(ExecutionError):
+    """An episode ended without reaching its goal; ``report`` says what failed and why."""
+
+    def __init__(self, report: EpisodeReport) -> None:
+        self.report = report
+        super().__init__(report.message)
+
+
+@dataclass(frozen=True, slots=True)
+class ExecutiveSettings:
+    """Bounds of an episode.
+
+    ``max_replans`` bounds the replans after the first plan; ``no_progress`` ends the
+    episode when the same discrepancy comes back that many times with no goal gained;
+    ``max_steps`` bounds the steps dispatched; ``place_attempts`` the putdown samples.
+    """
+
+    max_replans: int = 10
+    planner_timeout: float = 30.0
+    place_attempts: int = 60
+    no_progress: int = 3
+    max_steps: int = 120
+
+    def __post_init__(self) -> None:
+        for name in ("max_replans", "place_attempts", "no_progress", "max_steps"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < (0 if name == "max_replans" else 1):
+                raise ValueError(f"{name} must be a whole number ≥ 1, got {value!r}")
+        if not self.planner_timeout > 0:
+            raise ValueError(f"planner_timeout must be > 0 s, got {self.planner_timeout!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class Planned:
+    """A plan for the believed state: status, steps, the model that progresses it, message."""
+
+    status: str  # "solved", "unsolvable", "timeout", "error"
+    steps: tuple[PlanStep, ...] = ()
+    model: ActionModel | None = None
+    message: str = ""
+    seconds: float = 0.0
+
+
+class TaskBackend(Protocol):
+    """What the executive needs from problem generation and planning."""
+
+    def goals(self, task: str | Sequence[Goal], memory: WorldMemory) -> tuple[Goal, ...]:
+        """Return the goal literals of a task for the believed state (fixed for the episode)."""
+        ...
+
+    def plan(self, memory: WorldMemory, goals: Sequence[Goal], timeout: float) -> Planned:
+        """Return a plan from the believed state to the goals."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class EpisodeReport:
+    """How an episode ended: status, whether the robot believes it reached its goal, why not."""
+
+    task: str
+    status: str
+    success: bool
+    message: str
+    goals: tuple[Goal, ...]
+    unmet: tuple[Goal, ...]
+    steps: int
+    replans: int
+    plans: int
+    discrepancies: tuple[Discrepancy, ...]
+    wall: float
+    world_time: float
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the report as the ``end`` record of the episode log."""
+        return {
+            "task": self.task,
+            "status": self.status,
+            "success": self.success,
+            "message": self.message,
+            "goals": [fact_text(f, p) for f, p in self.goals],
+            "unmet": [fact_text(f, p) for f, p in self.unmet],
+            "steps": self.steps,
+            "replans": self.replans,
+            "plans": self.plans,
+            "discrepancies": len(self.discrepancies),
+            "wall": round(self.wall, 4),
+            "world_time": round(self.world_time, 3),
+        }
+
+    @property
+    def summary(self) -> str:
+        """Return the one-line summary of the episode."""
+        return summary_line(self.to_json())
+
+
+def _perception_summary(perception: Perception, memory: WorldMemory) -> dict[str, Any]:
+    seen = {}
+    for o in perception.observations:
+        seen[o.object] = memory.symbols.locate(np.asarray(o.mean))
+    return {"seen": seen, "views": len(perception.views)}
+
+
+@dataclass(slots=True)
+class Executive:
+    """Runs episodes in a world: plan, dispatch, monitor, replan (see the module docstring).
+
+    ``learn`` receives the robot's own pickup/putdown observations after every step
+    (e.g. ``LongTermMemory.add``, which commits them); ``progress`` receives one line
+    per event for a person watching.
+    """
+
+    world: World
+    memory: WorldMemory
+    backend: TaskBackend
+    skills: SkillMap = KITCHEN_SKILLS
+    settings: ExecutiveSettings = field(default_factory=ExecutiveSettings)
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    learn: Callable[[Sequence[Observation]], Any] | None = None
+    log: EpisodeLog = field(default_factory=EpisodeLog)
+    progress: Callable[[str], None] | None = None
+    learned: int = 0
+    _looks: int = 0
+
+    def _say(self, text: str) -> None:
+        if self.progress is not None:
+            self.progress(text)
+
+    def _sync(self) -> list[str]:
+        """Follow the hand and the doors (proprioception); return what changed."""
+        changed = []
+        held = self.world.holding()
+        hand = self.memory.hands[0]
+        if self.memory.held.get(hand) != held:
+            old = self.memory.held.get(hand)
+            if held is None and old is not None:
+                self.memory.released(old, None, self.world.time(), hand)
+            elif held is not None:
+                self.memory.picked(held, hand)
+            changed.append(f"hand holds {held or 'nothing'}")
+        changed += [
+            f"{s} is {'open' if self.memory.open[s] else 'closed'}"
+            for s in self.memory.door_states(self.world.articulations())
+        ]
+        return changed
+
+    def _learn(self, observations: Sequence[Observation]) -> None:
+        own = [o for o in observations if o.action in ("pickup", "putdown")]
+        if own and self.learn is not None:
+            self.learn(own)
+            self.learned += len(own)
+
+    def _look(self, target: np.ndarray | None) -> Perception:
+        perception = self.world.perceive(target)
+        self.memory.perceived(perception)
+        return perception
+
+    def _unconfirmed(self, goals: Sequence[Goal]) -> list[tuple[str, str]]:
+        """Return the (object, place) at-goals believed but not seen or placed there."""
+        return [
+            (f[1], f[2])
+            for f, positive in goals
+            if positive
+            and f[0] == "at"
+            and len(f) == 3
+            and self.memory.place_of(f[1]) == f[2]
+            and not self.memory.confirmed(f[1])
+        ]
+
+    def _verify(self, pending: Sequence[tuple[str, str]]) -> None:
+        """Go and look where goal objects are believed but not confirmed to be."""
+        ctx = SkillContext(self.world, self.memory, self.rng, self.settings.place_attempts)
+        for name, place in pending:
+            if self.memory.place_of(name) != place or self.memory.confirmed(name):
+                continue
+            self._looks += 1
+            opened = None
+            if not self.memory.accessible(place):
+                opened = articulate(ctx, place, True).outcome
+            target = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
+            stand = stands_near(self.world, target)[0]
+            moved = self.world.move_to(stand) if self.world.current_stand() != stand else None
+            self._sync()
+            perception = self._look(target)
+            if self.memory.place_of(name) == place and not self.memory.confirmed(name):
+                # Looked at the place and did not see it there.
+                self.memory.missed(name, place)
+            self.log.add(
+                "look",
+                object=name,
+                place=place,
+                stand=stand,
+                opened=None if opened is None else opened.success,
+                moved=None if moved is None else moved.success,
+                perceived=_perception_summary(perception, self.memory),
+                now=self.memory.place_of(name),
+                confirmed=self.memory.confirmed(name),
+                time=self.world.time(),
+            )
+            self._say(
+                f"    look for {name} at {place}: "
+                + (
+                    "seen"
+                    if self.memory.confirmed(name)
+                    else f"not there, now {self.memory.place_of(name)}"
+                )
+            )
+
+    def _target(self, step: PlanStep, position: np.ndarray | None) -> np.ndarray | None:
+        if position is not None:
+            return position
+        skill = self.skills.skills.get(step.action)
+        if skill is None:
+            return None
+        location = skill.arg("location", step.args)
+        if location is None or location not in self.memory.symbol_names():
+            return None
+        return np.asarray(self.memory.symbols.get(location).mean, dtype=np.float64)
+
+    def run(self, task: str | Sequence[Goal], *, name: str | None = None) -> EpisodeReport:
+        """Return the report of one episode towards the task's goals (the log is in self.log)."""
+        started = time.monotonic()
+        t0 = self.world.time()
+        label = name or (task if isinstance(task, str) else "goals")
+        self._sync()
+        self.memory.door_states(self.world.articulations())
+        if self.world.current_stand() is not None:
+            self._look(None)
+        goals = self.backend.goals(task, self.memory)
+        self.log.add(
+            "start",
+            task=label,
+            goals=[fact_text(f, p) for f, p in goals],
+            memory=self.memory.to_json(),
+            time=t0,
+        )
+        self._say(f"{label}: {len(goals)} goal(s): " + " ".join(fact_text(f, p) for f, p in goals))
+        discrepancies: list[Discrepancy] = []
+        seen_signatures: dict[tuple[Any, ...], int] = {}
+        best_unmet = len(goals_unmet(self.memory.facts(), goals))
+        steps_done = 0
+        plans = 0
+        replans = 0
+        status = "reached"
+        message = ""
+
+        while True:
+            believed = self.memory.facts()
+            unmet = goals_unmet(believed, goals)
+            if not unmet:
+                pending = self._unconfirmed(goals)
+                if not pending:
+                    break
+                if self._looks + steps_done >= self.settings.max_steps:
+                    status = "step-bound"
+                    message = f"gave up after {steps_done} steps and {self._looks} looks"
+                    break
+                self._verify(pending)
+                continue
+            if plans > 0:
+                if replans >= self.settings.max_replans:
+                    status = "replan-bound"
+                    message = f"gave up after {replans} replans (the bound)"
+                    break
+                replans += 1
+                why = discrepancies[-1].describe() if discrepancies else "the goal is not reached"
+                self.log.add("replan", replans=replans, why=why, time=self.world.time())
+                self._say(f"  replan {replans}: {why}")
+            planned = self.backend.plan(self.memory, goals, self.settings.planner_timeout)
+            plans += 1
+            self.log.add(
+                "plan",
+                plan=plans,
+                status=planned.status,
+                steps=[str(s) for s in planned.steps],
+                seconds=round(planned.seconds, 4),
+                message=planned.message,
+                state=sorted(fact_text(f) for f in believed),
+            )
+            if planned.status != "solved" or planned.model is None:
+                status = {
+                    "unsolvable": "unsolvable",
+                    "timeout": "planner-timeout",
+                }.get(planned.status, "planner-error")
+                message = f"no plan from the believed state: {planned.message}"
+                break
+            self._say(f"  plan {plans}: {len(planned.steps)} steps ({planned.seconds:.2f} s)")
+            model = planned.model
+            discrepancy = self._execute(planned.steps, model, goals, plans)
+            steps_done = sum(1 for r in self.log.records if r["event"] == "step")
+            if discrepancy is None:
+                continue
+            discrepancies.append(discrepancy)
+            self.log.add("discrepancy", plan=plans, **discrepancy.to_json())
+            now_unmet = len(goals_unmet(self.memory.facts(), goals))
+            if now_unmet < best_unmet:
+                best_unmet = now_unmet
+                seen_signatures.clear()
+            signature = discrepancy.signature()
+            seen_signatures[signature] = seen_signatures.get(signature, 0) + 1
+            if seen_signatures[signature] >= self.settings.no_progress:
+                status = "no-progress"
+                message = (
+                    f"the same discrepancy came back {seen_signatures[signature]} times "
+                    f"with no goal gained ({discrepancy.describe()})"
+                )
+                break
+            if steps_done >= self.settings.max_steps:
+                status = "step-bound"
+                message = f"gave up after {steps_done} steps (the bound)"
+                break
+
+        final = self.memory.facts()
+        unconfirmed = {(("at", o, p), True) for o, p in self._unconfirmed(goals)}
+        unmet = tuple(g for g in goals if g in unconfirmed) + goals_unmet(final, goals)
+        success = status == "reached" and not unmet
+        if not success:
+            missing = ", ".join(fact_text(f, p) for f, p in unmet) or "none"
+            last = f"; last discrepancy: {discrepancies[-1].describe()}" if discrepancies else ""
+            message = f"{message}; goals not reached: {missing}{last}"
+        report = EpisodeReport(
+            task=label,
+            status=status,
+            success=success,
+            message=message,
+            goals=goals,
+            unmet=unmet,
+            steps=sum(1 for r in self.log.records if r["event"] == "step"),
+            replans=replans,
+            plans=plans,
+            discrepancies=tuple(discrepancies),
+            wall=time.monotonic() - started,
+            world_time=self.world.time() - t0,
+        )
+        self.log.add("end", **report.to_json(), learned=self.learned, memory=self.memory.to_json())
+        self._say("  " + report.summary)
+        return report
+
+    def _execute(
+        self,
+        steps: Sequence[PlanStep],
+        model: ActionModel,
+        goals: Sequence[Goal],
+        plan_number: int,
+    ) -> Discrepancy | None:
+        """Run a plan's steps; return the first discrepancy (None when all went as expected)."""
+        ctx = SkillContext(self.world, self.memory, self.rng, self.settings.place_attempts)
+        for index, step in enumerate(steps):
+            before = self.memory.facts()
+            missing, unexpected = model.unsatisfied(before, step)
+            if missing or unexpected:
+                return Discrepancy(
+                    index,
+                    "precondition",
+                    missing,
+                    unexpected,
+                    str(step),
+                    "the step does not apply to the believed state",
+                )
+            skill = self.skills.get(step.action)
+            result = run_skill(ctx, skill, step.args)
+            changes = self._sync()
+            self._learn(result.observations)
+            look_at = self._target(step, result.outcome.position)
+            perception = self._look(look_at)
+            expected = model.apply(before, step) if result.success else before
+            believed = self.memory.facts()
+            record = self.log.add(
+                "step",
+                plan=plan_number,
+                index=index,
+                action=step.action,
+                args=list(step.args),
+                skill=skill.kind.value,
+                success=result.success,
+                reason=None if result.outcome.reason is None else result.outcome.reason.value,
+                message=result.outcome.message,
+                stand=result.stand,
+                candidates=[c.to_json() for c in result.candidates],
+                position=None
+                if result.outcome.position is None
+                else result.outcome.position.tolist(),
+                perceived=[
+                    _perception_summary(p, self.memory) for p in (*result.perceptions, perception)
+                ],
+                changes=changes,
+                time=self.world.time(),
+            )
+            state = "ok" if result.success else f"failed: {record['reason']}: {record['message']}"
+            self._say(f"    {index + 1}. {step} {state}")
+            if not result.success:
+                after = model.apply(before, step)
+                exp_missing = frozenset(f for f in after - believed if f[0] != "accessible")
+                exp_unexpected = frozenset(f for f in believed - after if f[0] != "accessible")
+                return Discrepancy(
+                    index,
+                    "failure",
+                    exp_missing,
+                    exp_unexpected,
+                    str(step),
+                    f"{record['reason']}: {result.outcome.message}",
+                )
+            # The step's own effects must show; other changes matter only where the
+            # look-ahead finds that they break the rest of the plan.
+            found = effect_check(index, str(step), before, expected, believed)
+            if found is not None:
+                return found
+            ahead = look_ahead(model, believed, steps[index + 1 :], index + 1, goals)
+            if ahead is not None:
+                return ahead
+        return None
+
+
+def require_success(report: EpisodeReport) -> EpisodeReport:
+    """Return report when it reached its goal; raise EpisodeFailedError otherwise."""
+    if not report.success:
+        raise EpisodeFailedError(report)
+    return report
+
+
+def goals_of(problem: Any) -> tuple[Goal, ...]:
+    """Return the goal literals of a PDDL problem (a conjunction of atoms and negated atoms)."""
+    from groundsym.pddl.ast import And, Atom, Not
+
+    out: list[Goal] = []
+
+    def walk(formula: Any) -> None:
+        if formula is None:
+            return
+        if isinstance(formula, And):
+            for part in formula.parts:
+                walk(part)
+        elif isinstance(formula, Atom):
+            out.append(((formula.predicate, *formula.args), True))
+        elif isinstance(formula, Not) and isinstance(formula.arg, Atom):
+            out.append(((formula.arg.predicate, *formula.arg.args), False))
+        else:
+            raise ExecutionError(
+                f"the executive monitors goals made of atoms and negated atoms, got {formula!r}"
+            )
+
+    walk(problem.goal)
+    return tuple(out)
+
+
+def goal_texts(goals: Sequence[Goal]) -> list[str]:
+    """Return the goals as PDDL literals (what make_problem takes as a goal list)."""
+    return [fact_text(f, p) for f, p in goals]
+
+
+class PddlBackend:
+    """Problems from the world memory (executive.problems), plans from Fast Downward.
+
+    Holds one :class:`executive.planner.Planner` for the episode's replans; the plan's
+    expected states come from unified-planning's SequentialSimulator on the same task
+    the planner got.
+    """
+
+    def __init__(
+        self,
+        domain: Any,
+        symbols: Any,
+        *,
+        memory: Any = None,
+        kb: Any = None,
+        items: Sequence[str] | None = None,
+        planner: Any = None,
+        backend: str = "unified-planning",
+    ) -> None:
+        from .planner import Planner
+
+        self.domain = domain
+        self.symbols = symbols
+        self.memory = memory
+        self.kb = kb
+        self.items = items
+        self.planner = planner if planner is not None else Planner(backend=backend)  # type: ignore[arg-type]
+        self.problem: Any = None
+
+    def close(self) -> None:
+        """Stop the planner's helper process, if any."""
+        self.planner.close()
+
+    def _problem(self, memory: WorldMemory, task: str | Sequence[str]) -> Any:
+        from .problems import make_problem
+
+        return make_problem(
+            self.domain,
+            memory.to_world_state(),
+            task,
+            memory=self.memory,
+            symbols=self.symbols,
+            kb=self.kb,
+            items=self.items,
+        )
+
+    def goals(self, task: str | Sequence[Goal], memory: WorldMemory) -> tuple[Goal, ...]:
+        """Return the goal literals of the task for the believed state."""
+        if not isinstance(task, str):
+            return tuple(task)
+        return goals_of(self._problem(memory, task))
+
+    def plan(self, memory: WorldMemory, goals: Sequence[Goal], timeout: float) -> Planned:
+        """Return a plan from the believed state to the goals, with its simulator."""
+        problem = self._problem(memory, goal_texts(goals))
+        self.problem = problem
+        result = self.planner.solve(self.domain, problem, timeout=timeout)
+        if not result.solved:
+            return Planned(result.status, (), None, result.message, result.seconds)
+        model = up_model(self.domain, problem)
+        steps = tuple(PlanStep(s.action, tuple(s.args)) for s in result.steps)
+        return Planned("solved", steps, model, result.message, result.seconds)
+
+
+def up_model(domain: Any, problem: Any) -> ActionModel:
+    """Return the state progression of a groundsym domain and problem (via for_planner)."""
+    from unified_planning.io import PDDLReader
+    from unified_planning.shortcuts import get_environment
+
+    from groundsym.pddl import for_planner
+
+    from .monitor import UPActionModel
+
+    get_environment().credits_stream = None
+    task = for_planner(domain, problem)
+    up_problem = PDDLReader().parse_problem_string(task.domain_text, task.problem_text)
+    names = task.names
+
+    def back(kind: str, name: str) -> str:
+        method = getattr(names, kind, None)
+        if method is None:
+            return name
+        return str(method(name))
+
+    actions = {back("action", a.name): a.name for a in up_problem.actions}
+    predicates = {back("predicate", f.name): f.name for f in up_problem.fluents}
+    objects = {back("object", o.name): o.name for o in up_problem.all_objects}
+    return UPActionModel(up_problem, actions=actions, predicates=predicates, objects=objects)

@@ -1,0 +1,374 @@
+"""Which PDDL action is which skill, and the skills that act in a World.
+
+A :class:`SkillMap` says, for each action of a domain, which skill runs it and which
+of the action's parameters is the item, the location and the hand. The map for
+``domains/kitchen.pddl`` ships as :data:`KITCHEN_SKILLS`; a user writes one for another
+domain (in code, or as a TOML table: ``[actions.putdown_to_region] skill = "place"
+item = 1 location = 2``, parameters counted from 0).
+
+The skills ground a plan step in the world: ``pick`` goes to where the item is believed
+to be, looks, and picks it; ``place`` samples candidate positions from the location
+symbol's region, lets the world's placement check move each onto the support below and
+refuse those that collide, float or cannot be reached (a bounded number of attempts),
+and puts the item down at the first accepted one; ``open``/``close`` operate the door
+tied to a container symbol. The world memory follows every action.
+"""
+
+from __future__ import annotations
+
+import enum
+import tomllib
+from collections import Counter
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from groundsym.errors import InputError, SamplingError, UnknownNameError
+from groundsym.observation import Observation
+from groundsym.world import FailureReason, Outcome, Perception, World
+
+from .world_memory import SymbolLike, WorldMemory
+
+
+class SkillMapError(InputError):
+    """A skill map names an unknown skill or a parameter the action does not have."""
+
+
+class SkillKind(enum.Enum):
+    """The skills the executive has."""
+
+    PICK = "pick"
+    PLACE = "place"
+    OPEN = "open"
+    CLOSE = "close"
+    NOTHING = "nothing"  # a purely symbolic action (bookkeeping): no motion
+
+
+@dataclass(frozen=True, slots=True)
+class Skill:
+    """One action's skill and the indices (0-based) of its item, location and hand parameters."""
+
+    kind: SkillKind
+    item: int | None = None
+    location: int | None = None
+    hand: int | None = None
+
+    def __post_init__(self) -> None:
+        for role in ("item", "location", "hand"):
+            value = getattr(self, role)
+            if value is not None and (not isinstance(value, int) or value < 0):
+                raise SkillMapError(f"{role} must be a parameter index ≥ 0, got {value!r}")
+        if self.kind in (SkillKind.PICK, SkillKind.PLACE) and (
+            self.item is None or self.location is None
+        ):
+            raise SkillMapError(f"a {self.kind.value} skill needs an item and a location parameter")
+        if self.kind in (SkillKind.OPEN, SkillKind.CLOSE) and self.location is None:
+            raise SkillMapError(f"an {self.kind.value} skill needs a location parameter")
+
+    def arg(self, role: str, args: tuple[str, ...]) -> str | None:
+        """Return the argument playing role ("item", "location", "hand") in args, or None."""
+        index = getattr(self, role)
+        if index is None:
+            return None
+        if index >= len(args):
+            raise SkillMapError(
+                f"the {role} is parameter {index} but the step has only {len(args)} arguments"
+            )
+        return args[index]
+
+
+@dataclass(frozen=True, slots=True)
+class SkillMap:
+    """Action name -> skill, for one domain."""
+
+    skills: Mapping[str, Skill]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "skills", MappingProxyType(dict(self.skills)))
+
+    def get(self, action: str) -> Skill:
+        """Return the skill of an action; raise UnknownNameError with the known actions."""
+        try:
+            return self.skills[action]
+        except KeyError:
+            raise UnknownNameError("action", action, self.skills) from None
+
+    @classmethod
+    def from_mapping(cls, table: Mapping[str, Any]) -> SkillMap:
+        """Return the skill map of a {action: {skill, item, location, hand}} table."""
+        skills = {}
+        kinds = {k.value: k for k in SkillKind}
+        for action, entry in table.items():
+            if not isinstance(entry, Mapping) or "skill" not in entry:
+                raise SkillMapError(f"action {action!r} needs a table with a 'skill' key")
+            kind = kinds.get(str(entry["skill"]))
+            if kind is None:
+                raise SkillMapError(
+                    f"action {action!r}: unknown skill {entry['skill']!r} "
+                    f"(known: {', '.join(sorted(kinds))})"
+                )
+            extra = sorted(set(entry) - {"skill", "item", "location", "hand"})
+            if extra:
+                raise SkillMapError(f"action {action!r}: unknown key {extra[0]!r}")
+            skills[str(action).lower()] = Skill(
+                kind, entry.get("item"), entry.get("location"), entry.get("hand")
+            )
+        return cls(skills)
+
+    @classmethod
+    def load(cls, path: str | Path) -> SkillMap:
+        """Return the skill map of a TOML file with an [actions] table."""
+        try:
+            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise SkillMapError(f"{path}: cannot read the skill map: {exc}") from None
+        return cls.from_mapping(data.get("actions", {}))
+
+
+#: The skills of domains/kitchen.pddl.
+KITCHEN_SKILLS = SkillMap(
+    {
+        "pickup": Skill(SkillKind.PICK, item=0, location=1, hand=2),
+        "putdown": Skill(SkillKind.PLACE, item=0, location=1, hand=2),
+        "open": Skill(SkillKind.OPEN, location=0, hand=1),
+        "close": Skill(SkillKind.CLOSE, location=0, hand=1),
+    }
+)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Candidate:
+    """A sampled putdown position, where the placement check put it, and whether it passed."""
+
+    sample: NDArray[np.float64]
+    rest: NDArray[np.float64] | None
+    accepted: bool
+    why: str
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the candidate as a JSON object."""
+        return {
+            "sample": [round(float(v), 4) for v in self.sample],
+            "rest": None if self.rest is None else [round(float(v), 4) for v in self.rest],
+            "accepted": self.accepted,
+            "why": self.why,
+        }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SkillResult:
+    """What a skill did: the world's outcome, the robot's own observations, what it saw."""
+
+    outcome: Outcome
+    observations: tuple[Observation, ...] = ()
+    perceptions: tuple[Perception, ...] = ()
+    candidates: tuple[Candidate, ...] = ()
+    stand: str | None = None
+
+    @property
+    def success(self) -> bool:
+        """Return True when the skill succeeded."""
+        return self.outcome.success
+
+
+@dataclass(slots=True)
+class SkillContext:
+    """What skills act with: the world, the world memory, a random generator, the bounds."""
+
+    world: World
+    memory: WorldMemory
+    rng: np.random.Generator
+    place_attempts: int = 60
+    lift: float = 0.04  # candidates are raised this much (m) before looking for the support
+    stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
+    perceived: Callable[[Perception], None] | None = field(default=None)
+
+
+def stands_near(world: World, point: NDArray[np.float64]) -> list[str]:
+    """Return the world's stand names, nearest (in the floor plane) to point first."""
+    stands = list(world.stands())
+    stands.sort(key=lambda s: (float(np.linalg.norm(s.position[:2] - point[:2])), s.name))
+    return [s.name for s in stands]
+
+
+def _go(ctx: SkillContext, stand: str) -> Outcome:
+    if ctx.world.current_stand() == stand:
+        return Outcome.ok()
+    return ctx.world.move_to(stand)
+
+
+def _look(ctx: SkillContext, target: NDArray[np.float64] | None) -> Perception:
+    perception = ctx.world.perceive(target)
+    ctx.memory.perceived(perception)
+    if ctx.perceived is not None:
+        ctx.perceived(perception)
+    return perception
+
+
+RETRY_ELSEWHERE = frozenset({FailureReason.UNREACHABLE, FailureReason.NOT_AT_STAND})
+
+
+def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
+    """Go where the item is believed to be, look, and pick it up."""
+    memory = ctx.memory
+    belief = memory.objects.get(item)
+    symbol: SymbolLike = memory.symbols.get(location)
+    target = np.asarray(symbol.mean, dtype=np.float64)
+    if belief is not None and belief.position is not None and belief.place == location:
+        target = np.asarray(belief.position)
+    perceptions: list[Perception] = []
+    outcome = Outcome.fail(FailureReason.UNREACHABLE, f"no stand reaches {item}")
+    stand = None
+    for stand in stands_near(ctx.world, target)[: ctx.stands_tried]:
+        moved = _go(ctx, stand)
+        if not moved.success:
+            outcome = moved
+            continue
+        perception = _look(ctx, target)
+        perceptions.append(perception)
+        seen = next((o for o in perception.observations if o.object == item), None)
+        if seen is None and memory.place_of(item) != location:
+            # Looked where it should be and it is not there: the world memory moved it.
+            outcome = Outcome.fail(
+                FailureReason.NOT_FOUND,
+                f"{item} is not at {location}: looked and did not see it "
+                f"(now believed at {memory.place_of(item) or 'an unknown place'})",
+            )
+            break
+        outcome = ctx.world.pick(item)
+        if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
+            break
+    if outcome.success:
+        memory.picked(item, hand)
+    elif outcome.reason is FailureReason.NOT_FOUND and memory.place_of(item) == location:
+        memory.missed(item, location)
+    return SkillResult(outcome, outcome.observations, tuple(perceptions), (), stand)
+
+
+def _sample_rest(
+    ctx: SkillContext, item: str, label: str, symbol: SymbolLike
+) -> tuple[NDArray[np.float64] | None, list[Candidate]]:
+    """Return an accepted resting position in the symbol's region (or None) and every candidate."""
+    candidates: list[Candidate] = []
+
+    def accept(sample: NDArray[np.float64]) -> bool:
+        raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, ctx.lift])
+        check = ctx.world.check_placement(label, raised)
+        rest = check.position
+        if not check.ok or rest is None:
+            why = check.reason.value if check.reason is not None else "refused"
+            if not check.supported:
+                why = "not-supported"
+            elif not check.free:
+                why = "occupied"
+            elif not check.reachable:
+                why = "unreachable"
+            candidates.append(Candidate(raised, rest, False, why))
+            return False
+        if not symbol.contains(rest):
+            candidates.append(Candidate(raised, rest, False, "rests outside the region"))
+            return False
+        candidates.append(Candidate(raised, rest, True, "ok"))
+        return True
+
+    from groundsym.symbols import sample_pose
+
+    try:
+        sample_pose(symbol, ctx.rng, accept, attempts=ctx.place_attempts)  # type: ignore[arg-type]
+    except SamplingError:
+        return None, candidates
+    # sample_pose returns the first accepted draw: the last candidate.
+    return candidates[-1].rest, candidates
+
+
+def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
+    """Sample a free, supported, reachable pose in the location's region and put the item there."""
+    memory = ctx.memory
+    if ctx.world.holding() != item:
+        held = ctx.world.holding()
+        return SkillResult(
+            Outcome.fail(
+                FailureReason.HAND_EMPTY if held is None else FailureReason.HAND_FULL,
+                f"cannot put down {item}: the hand holds {held or 'nothing'}",
+            )
+        )
+    symbol: SymbolLike = memory.symbols.get(location)
+    label = memory.objects[item].cls if item in memory.objects else item
+    rest, candidates = _sample_rest(ctx, item, label, symbol)
+    if rest is None:
+        reasons = Counter(c.why for c in candidates)
+        common = ", ".join(f"{why} ×{n}" for why, n in reasons.most_common(3)) or "no candidates"
+        reason = {
+            "occupied": FailureReason.OCCUPIED,
+            "not-supported": FailureReason.NOT_SUPPORTED,
+            "unreachable": FailureReason.UNREACHABLE,
+            "collision": FailureReason.COLLISION,
+        }.get(reasons.most_common(1)[0][0] if reasons else "", FailureReason.UNKNOWN)
+        return SkillResult(
+            Outcome.fail(
+                reason,
+                f"no pose for {item} in the region of {location} was accepted after "
+                f"{len(candidates)} attempts ({common})",
+            ),
+            candidates=tuple(candidates),
+        )
+    outcome = Outcome.fail(FailureReason.UNREACHABLE, f"no stand reaches {location}")
+    stand = None
+    for stand in stands_near(ctx.world, rest)[: ctx.stands_tried]:
+        moved = _go(ctx, stand)
+        if not moved.success:
+            outcome = moved
+            continue
+        outcome = ctx.world.place(rest)
+        if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
+            break
+    if outcome.success:
+        memory.released(
+            item, outcome.position if outcome.position is not None else rest, ctx.world.time(), hand
+        )
+    elif ctx.world.holding() != item:
+        # It left the hand (slipped): where it is now, only looking can tell.
+        memory.released(item, None, ctx.world.time(), hand)
+    return SkillResult(outcome, outcome.observations, (), tuple(candidates), stand)
+
+
+def articulate(ctx: SkillContext, location: str, opening: bool) -> SkillResult:
+    """Open or close the door tied to a container symbol (nothing to do without a door)."""
+    memory = ctx.memory
+    door = memory.doors.get(location)
+    verb = "open" if opening else "close"
+    if door is None:
+        memory.open[location] = opening
+        return SkillResult(Outcome.ok(f"{location} has no door to {verb}"))
+    art = next((a for a in ctx.world.articulations() if a.name == door), None)
+    if art is None:
+        return SkillResult(Outcome.fail(FailureReason.UNKNOWN, f"the world has no {door!r}"))
+    moved = _go(ctx, art.stand)
+    if not moved.success:
+        return SkillResult(moved, stand=art.stand)
+    outcome = ctx.world.open(door) if opening else ctx.world.close(door)
+    if outcome.success:
+        memory.open[location] = opening
+    return SkillResult(outcome, outcome.observations, (), (), art.stand)
+
+
+def run_skill(ctx: SkillContext, skill: Skill, args: tuple[str, ...]) -> SkillResult:
+    """Return the result of running one plan step's skill in the world."""
+    item = skill.arg("item", args)
+    location = skill.arg("location", args)
+    hand = skill.arg("hand", args)
+    if skill.kind in (SkillKind.PICK, SkillKind.PLACE):
+        if item is None or location is None:
+            raise SkillMapError(f"a {skill.kind.value} step needs an item and a location")
+        act = pick if skill.kind is SkillKind.PICK else place
+        return act(ctx, item, location, hand)
+    if skill.kind in (SkillKind.OPEN, SkillKind.CLOSE):
+        if location is None:
+            raise SkillMapError(f"an {skill.kind.value} step needs a location")
+        return articulate(ctx, location, skill.kind is SkillKind.OPEN)
+    return SkillResult(Outcome.ok("symbolic step"))

@@ -1,0 +1,465 @@
+"""The executive's world memory: where each object probably is, which doors are open, the hand.
+
+Each object carries a *belief*: a distribution over the location symbols it may be at.
+Perception sets it (an object seen inside a symbol's region is at that symbol); search
+lowers it (an object not seen where it was believed lowers that belief, but only when
+the place was really in view: a closed door proves nothing); the prior that refills it
+comes from the spatial memory (where objects of the class were put down before) and the
+knowledge base (where text says they are). Bottom-up the world memory becomes the PDDL
+state (:meth:`WorldMemory.facts`, :meth:`WorldMemory.to_world_state`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from groundsym.errors import UnknownNameError
+from groundsym.gaussian import frozen_array
+from groundsym.observation import Observation
+from groundsym.world import Articulation, Perception
+
+#: A ground atom: predicate name followed by its arguments, e.g. ("at", "milk-1", "fridge").
+Fact = tuple[str, ...]
+
+#: How much a belief keeps of its mass at a place searched in vain (the rest moves elsewhere).
+MISS_FACTOR = 0.01
+#: Places holding at least this much of a belief are searched when they come into view.
+SEARCHED_ABOVE = 0.05
+#: Below this probability a place no longer counts for an object.
+NEGLIGIBLE = 1e-6
+#: The share of a prior spread evenly over every place (no place is ever ruled out).
+PRIOR_FLOOR = 0.05
+#: The name of the robot's hand in the kitchen domain.
+DEFAULT_HANDS = ("hand",)
+
+
+class SymbolLike(Protocol):
+    """What the executive needs of a location symbol (groundsym.symbols.LocationSymbol)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def function(self) -> str: ...
+
+    @property
+    def mean(self) -> NDArray[np.float64]: ...
+
+    def contains(self, position: NDArray[np.float64]) -> bool: ...
+
+    def sample(self, rng: np.random.Generator, n: int = 1) -> NDArray[np.float64]: ...
+
+
+class SymbolsLike(Protocol):
+    """What the executive needs of a symbol table (groundsym.symbols.SymbolTable)."""
+
+    def names(self) -> tuple[str, ...]: ...
+
+    def get(self, name: str) -> Any: ...
+
+    def locate(self, position: NDArray[np.float64]) -> str: ...
+
+
+#: A prior over places for a class: class label -> {symbol: weight}.
+Prior = Callable[[str], Mapping[str, float]]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ObjectBelief:
+    """One object: instance name, class, belief over symbols (sums to 1), last known position.
+
+    ``confirmed`` says the most probable place comes from seeing or placing the object
+    there (not from a prior): only a confirmed place counts towards a goal.
+    """
+
+    name: str
+    cls: str
+    belief: Mapping[str, float]
+    position: NDArray[np.float64] | None = None
+    seen_at: float | None = None
+    confirmed: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.cls:
+            raise ValueError(f"an object needs a name and a class, got {self.name!r}, {self.cls!r}")
+        raw = {k: float(v) for k, v in self.belief.items()}
+        if any(not math.isfinite(v) or v < 0 for v in raw.values()):
+            raise ValueError(f"belief of {self.name} must be non-negative numbers, got {raw}")
+        belief = {k: v for k, v in raw.items() if v > NEGLIGIBLE}
+        total = sum(belief.values())
+        if total > 0:
+            belief = {k: v / total for k, v in sorted(belief.items())}
+        object.__setattr__(self, "belief", MappingProxyType(belief))
+        if self.position is not None:
+            object.__setattr__(self, "position", frozen_array(self.position, (3,), "position"))
+
+    @property
+    def place(self) -> str | None:
+        """Return the most probable symbol (ties: alphabetical), or None when nothing is known."""
+        if not self.belief:
+            return None
+        return max(sorted(self.belief), key=lambda k: self.belief[k])
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the belief as a JSON object."""
+        return {
+            "name": self.name,
+            "class": self.cls,
+            "belief": {k: round(v, 6) for k, v in self.belief.items()},
+            "position": None if self.position is None else self.position.tolist(),
+            "confirmed": self.confirmed,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class BeliefChange:
+    """What perception or search changed: an object's place before and after, and why."""
+
+    object: str
+    before: str | None
+    after: str | None
+    why: str  # "seen", "not-seen", "acted", "held", "released"
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the change as a JSON object."""
+        return {"object": self.object, "before": self.before, "after": self.after, "why": self.why}
+
+
+def class_of(name: str) -> str:
+    """Return the class of an instance name: ``milk-1`` -> ``milk`` (else the name itself)."""
+    head, sep, tail = name.rpartition("-")
+    return head if sep and tail.isdigit() and head else name
+
+
+@dataclass(slots=True)
+class WorldMemory:
+    """The executive's working memory of the world (mutable: it follows the episode).
+
+    ``symbols`` are the location symbols; ``prior`` answers where a class is usually
+    found; ``doors`` maps each container symbol to the articulation that closes it
+    (found by geometry) and ``open`` holds what the robot believes of each door.
+    """
+
+    symbols: SymbolsLike
+    prior: Prior | None = None
+    hands: tuple[str, ...] = DEFAULT_HANDS
+    objects: dict[str, ObjectBelief] = field(default_factory=dict)
+    doors: dict[str, str] = field(default_factory=dict)
+    open: dict[str, bool] = field(default_factory=dict)
+    held: dict[str, str | None] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for hand in self.hands:
+            self.held.setdefault(hand, None)
+
+    # -- what the robot knows ------------------------------------------------------------
+
+    def symbol_names(self) -> tuple[str, ...]:
+        """Return the names of the location symbols."""
+        return tuple(self.symbols.names())
+
+    def is_container(self, symbol: str) -> bool:
+        """Return True when symbol is a container (function "in")."""
+        return str(self.symbols.get(symbol).function) == "in"
+
+    def accessible(self, symbol: str) -> bool:
+        """Return True for a surface, an open container, or a container without a door."""
+        if not self.is_container(symbol):
+            return True
+        return symbol not in self.doors or self.open.get(symbol, False)
+
+    def place_of(self, name: str) -> str | None:
+        """Return the symbol the named object is believed at (None when held or unknown)."""
+        if name in self.held.values():
+            return None
+        belief = self.objects.get(name)
+        return None if belief is None else belief.place
+
+    def confirmed(self, name: str) -> bool:
+        """Return True when the object's believed place comes from seeing or placing it."""
+        entry = self.objects.get(name)
+        return entry is not None and entry.confirmed
+
+    def require(self, name: str) -> ObjectBelief:
+        """Return the belief of the named object; raise UnknownNameError if it is not known."""
+        try:
+            return self.objects[name]
+        except KeyError:
+            raise UnknownNameError("object", name, self.objects) from None
+
+    def prior_of(self, cls: str, exclude: Iterable[str] = ()) -> dict[str, float]:
+        """Return the prior belief of a class over the symbols (sums to 1; no place at 0)."""
+        names = [n for n in self.symbol_names() if n not in set(exclude)]
+        raw: Mapping[str, float] = self.prior(cls) if self.prior is not None else {}
+        weights = {n: max(float(raw.get(n, 0.0)), 0.0) for n in names}
+        total = sum(weights.values())
+        if total <= 0:
+            return dict.fromkeys(names, 1.0 / len(names)) if names else {}
+        # A floor keeps every place possible, so that search ends up trying them all.
+        floor = PRIOR_FLOOR / len(names)
+        return {n: (1 - PRIOR_FLOOR) * w / total + floor for n, w in weights.items()}
+
+    # -- setting it up -------------------------------------------------------------------
+
+    def add_object(
+        self,
+        name: str,
+        cls: str | None = None,
+        *,
+        at: str | None = None,
+        position: NDArray[np.float64] | Sequence[float] | None = None,
+        time: float | None = None,
+        confirmed: bool | None = None,
+    ) -> ObjectBelief:
+        """Add (or replace) an object, at a symbol, at a position, or else by the class prior.
+
+        The place is confirmed when it comes from a position (unless ``confirmed`` says
+        otherwise); a place given by name or drawn from the prior is not.
+        """
+        if confirmed is None:
+            confirmed = position is not None
+        cls = cls or class_of(name)
+        pos = None if position is None else np.asarray(position, dtype=np.float64)
+        if at is None and pos is not None:
+            located = self.symbols.locate(pos)
+            at = None if located == "unknown" else located
+        if at is not None:
+            self.symbols.get(at)  # raises UnknownNameError with a suggestion
+            belief: Mapping[str, float] = {at: 1.0}
+        else:
+            belief = self.prior_of(cls)
+            confirmed = False
+        entry = ObjectBelief(name, cls, belief, pos, time, confirmed=confirmed)
+        self.objects[name] = entry
+        return entry
+
+    def tie_doors(self, articulations: Iterable[Articulation], *, reach: float = 1.5) -> None:
+        """Tie each container symbol to the nearest articulation (within reach m) and its state."""
+        arts = list(articulations)
+        for symbol in self.symbol_names():
+            if not self.is_container(symbol) or not arts:
+                continue
+            mean = np.asarray(self.symbols.get(symbol).mean, dtype=np.float64)
+            best = min(arts, key=lambda a: float(np.linalg.norm(a.position - mean)))
+            if float(np.linalg.norm(best.position - mean)) <= reach:
+                self.doors[symbol] = best.name
+                self.open[symbol] = best.is_open
+
+    def door_states(self, articulations: Iterable[Articulation]) -> list[str]:
+        """Update the open/closed belief from the world's articulations; return changed symbols."""
+        by_name = {a.name: a for a in articulations}
+        changed = []
+        for symbol, door in self.doors.items():
+            art = by_name.get(door)
+            if art is not None and self.open.get(symbol) != art.is_open:
+                self.open[symbol] = art.is_open
+                changed.append(symbol)
+        return changed
+
+    # -- updates from acting and perceiving ----------------------------------------------
+
+    def picked(self, name: str, hand: str | None = None) -> BeliefChange:
+        """Record that the hand took the named object."""
+        hand = hand or self.hands[0]
+        before = self.place_of(name)
+        if name not in self.objects:
+            self.add_object(name)
+        self.held[hand] = name
+        return BeliefChange(name, before, None, "held")
+
+    def released(
+        self,
+        name: str,
+        position: NDArray[np.float64] | None,
+        time: float | None,
+        hand: str | None = None,
+    ) -> BeliefChange:
+        """Record that the named object left the hand and rests at position (None: not known)."""
+        for h, held in self.held.items():
+            if held == name and (hand is None or hand == h):
+                self.held[h] = None
+        old = self.objects.get(name)
+        cls = old.cls if old is not None else class_of(name)
+        if position is None:
+            entry = self.add_object(name, cls)
+        else:
+            entry = self.add_object(name, cls, position=position, time=time)
+        return BeliefChange(name, None, entry.place, "released")
+
+    def saw(self, observation: Observation) -> BeliefChange | None:
+        """Update an object's belief from an observation of it; return the change, if any."""
+        name = observation.object
+        if name in self.held.values() and observation.action == "seen":
+            return None  # the robot sees what it holds; the hand says where it is
+        old = self.objects.get(name)
+        before = None if old is None else old.place
+        cls = old.cls if old is not None else observation.label
+        entry = self.add_object(name, cls, position=observation.mean, time=observation.time)
+        if before == entry.place and old is not None and old.belief.get(before or "", 0) > 0.999:
+            return None
+        return BeliefChange(name, before, entry.place, "seen")
+
+    def missed(self, name: str, *places: str) -> BeliefChange:
+        """Lower the belief that the named object is at places (searched in vain); renormalise."""
+        old = self.require(name)
+        belief = dict(old.belief)
+        for place in places:
+            belief[place] = belief.get(place, 0.0) * MISS_FACTOR
+        rest = sum(v for k, v in belief.items() if k not in places)
+        if rest <= NEGLIGIBLE:
+            # Nothing else was believed: refill from the prior, keeping the searched places low.
+            prior = self.prior_of(old.cls, exclude=places)
+            total = sum(prior.values()) or 1.0
+            keep = {p: belief[p] for p in places}
+            belief = {k: (1 - sum(keep.values())) * v / total for k, v in prior.items()}
+            belief.update(keep)
+        self.objects[name] = ObjectBelief(name, old.cls, belief, None, old.seen_at, confirmed=False)
+        return BeliefChange(name, old.place, self.objects[name].place, "not-seen")
+
+    def _hidden(self, place: str) -> bool:
+        return self.is_container(place) and place in self.doors and not self.open.get(place, False)
+
+    def place_in_view(self, place: str, perception: Perception) -> bool:
+        """Return True when the place could be seen: a closed door hides a container's inside."""
+        if self._hidden(place):
+            return False
+        mean = np.asarray(self.symbols.get(place).mean, dtype=np.float64)
+        return perception.covers(mean)
+
+    def perceived(self, perception: Perception) -> list[BeliefChange]:
+        """Update beliefs from a perception: seen objects are where seen; search lowers the rest.
+
+        An object not seen lowers its belief at its believed place only when that place
+        (its region's mean, or the object's last known position there) was really in view.
+        """
+        changes: list[BeliefChange] = []
+        seen: set[str] = set()
+        for observation in perception.observations:
+            seen.add(observation.object)
+            change = self.saw(observation)
+            if change is not None:
+                changes.append(change)
+        for name, entry in list(self.objects.items()):
+            if name in seen or name in self.held.values():
+                continue
+            place = entry.place
+            if place is None:
+                continue
+            looked = []
+            for candidate, p in entry.belief.items():
+                if p < SEARCHED_ABOVE and candidate != place:
+                    continue
+                spot = entry.position if candidate == place else None
+                if spot is None:
+                    if self.place_in_view(candidate, perception):
+                        looked.append(candidate)
+                elif not self._hidden(candidate) and perception.covers(spot):
+                    looked.append(candidate)
+            if looked:
+                changes.append(self.missed(name, *looked))
+        return changes
+
+    # -- towards the planner -------------------------------------------------------------
+
+    def facts(self, at: str = "at") -> frozenset[Fact]:
+        """Return the believed state as ground atoms of the kitchen domain's predicates."""
+        facts: set[Fact] = set()
+        for name in self.objects:
+            place = self.place_of(name)
+            if place is not None:
+                facts.add((at, name, place))
+        for hand, held in self.held.items():
+            facts.add(("holding", hand, held) if held is not None else ("handempty", hand))
+        for symbol in self.symbol_names():
+            if self.is_container(symbol) and self.open.get(symbol, False):
+                facts.add(("open", symbol))
+            if self.accessible(symbol):
+                facts.add(("accessible", symbol))
+        return frozenset(facts)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the world memory as a JSON object (for the episode log)."""
+        return {
+            "objects": [self.objects[n].to_json() for n in sorted(self.objects)],
+            "open": dict(sorted(self.open.items())),
+            "holding": dict(self.held),
+        }
+
+    def to_world_state(self) -> Any:
+        """Return the believed state as a groundsym.snapshot.WorldState (the problem's input)."""
+        from groundsym.snapshot import ObjectState, WorldState
+
+        objects = []
+        for name in sorted(self.objects):
+            entry = self.objects[name]
+            place = self.place_of(name)
+            objects.append(
+                ObjectState(
+                    name=name,
+                    cls=entry.cls,
+                    at=place,
+                    position=entry.position,
+                )
+            )
+        open_ = {
+            s: bool(self.open.get(s, False)) for s in self.symbol_names() if self.is_container(s)
+        }
+        return WorldState(objects=tuple(objects), open=open_, holding=dict(self.held))
+
+
+def memory_prior(
+    memory: Any, symbols: SymbolsLike, kb: Any | None = None, *, memory_share: float = 0.7
+) -> Prior:
+    """Return a prior over symbols per class: memory's support mass per region, mixed with the KB.
+
+    For a class, each symbol gets the share of the class's support components (in the
+    spatial memory) whose means its region contains; the knowledge base's P_L(loc | obj)
+    over the symbols fills in the rest (``memory_share`` weighs the two).
+    """
+    names = tuple(symbols.names())
+
+    def prior(cls: str) -> Mapping[str, float]:
+        from_memory = dict.fromkeys(names, 0.0)
+        try:
+            mixture = memory.mixture(cls) if memory is not None else None
+        except Exception:  # an unknown class has no mixture
+            mixture = None
+        if mixture is not None:
+            weights = np.asarray(getattr(mixture, "weights", []), dtype=np.float64)
+            means = np.asarray(getattr(mixture, "means", []), dtype=np.float64).reshape(-1, 3)
+            for w, m in zip(weights, means, strict=False):
+                place = symbols.locate(m)
+                if place in from_memory:
+                    from_memory[place] += float(w)
+        from_kb = dict.fromkeys(names, 0.0)
+        if kb is not None:
+            try:
+                answer = kb.p_restricted(cls, list(names))
+            except Exception:  # a class the knowledge base does not know
+                answer = {}
+            for k, v in dict(answer).items():
+                if k in from_kb:
+                    from_kb[k] = float(v)
+        total_m = sum(from_memory.values())
+        total_k = sum(from_kb.values())
+        share = memory_share if total_m > 0 else 0.0
+        kb_share = (1 - memory_share) if total_k > 0 else 0.0
+        if share + kb_share == 0:
+            return dict.fromkeys(names, 1.0)
+        return {
+            n: (
+                share * (from_memory[n] / total_m if total_m else 0.0)
+                + kb_share * (from_kb[n] / total_k if total_k else 0.0)
+            )
+            / (share + kb_share)
+            for n in names
+        }
+
+    return prior

@@ -1,0 +1,226 @@
+"""The executive against a scripted world: dispatch, monitoring, look-ahead, replanning, reports."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from scripted_world import Displacement, Failure, ScriptedWorld, at, box_symbols, world
+
+from executive.episode import EpisodeLog
+from executive.executor import (
+    EpisodeFailedError,
+    Executive,
+    ExecutiveSettings,
+    PddlBackend,
+    require_success,
+)
+from executive.planner import Planner
+from executive.world_memory import WorldMemory
+from groundsym.knowledge import KnowledgeBase
+from groundsym.observation import Observation
+from groundsym.pddl import load_domain
+from groundsym.world import FailureReason
+
+DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
+
+
+@pytest.fixture(scope="module")
+def planner() -> Iterator[Planner]:
+    with Planner(backend="direct", timeout=20.0) as p:
+        yield p
+
+
+def prior(cls: str) -> dict[str, float]:
+    """Where the household keeps things (the scripted robot's prior)."""
+    return {
+        "milk": {"fridge": 0.7, "counter": 0.2, "table": 0.1},
+        "plate": {"shelf": 0.6, "counter": 0.3, "table": 0.1},
+        "cup": {"shelf": 0.6, "table": 0.4},
+    }.get(cls, {})
+
+
+def executive(
+    w: ScriptedWorld,
+    planner: Planner,
+    *,
+    believed: dict[str, str] | None = None,
+    settings: ExecutiveSettings | None = None,
+    learned: list[Observation] | None = None,
+) -> Executive:
+    symbols = box_symbols(w.places)
+    wm = WorldMemory(symbols, prior=prior)
+    for name, pos in w.positions.items():
+        if believed is not None and name in believed:
+            wm.add_object(name, at=believed[name])
+        else:
+            wm.add_object(name, position=pos)
+    wm.tie_doors(w.articulations())
+    backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
+    return Executive(
+        w,
+        wm,
+        backend,
+        settings=settings or ExecutiveSettings(),
+        rng=np.random.default_rng(3),
+        learn=None if learned is None else learned.extend,
+    )
+
+
+def test_set_table_reaches_its_goal_in_the_truth(planner: Planner) -> None:
+    w = world({"milk-1": "fridge", "cup-1": "shelf", "plate-1": "counter"})
+    learned: list[Observation] = []
+    ex = executive(w, planner, learned=learned)
+    report = ex.run("set-table")
+    assert report.success and report.status == "reached" and report.replans == 0
+    assert w.truth() == {"milk-1": "table", "cup-1": "table", "plate-1": "table"}
+    # The fridge had to be opened first; every putdown was sampled in the table's region.
+    assert w.trace.index("open fridge-door") < w.trace.index("pick milk-1")
+    steps = ex.log.events("step")
+    assert [s["action"] for s in steps].count("putdown") == 3
+    for s in steps:
+        if s["action"] == "putdown":
+            assert s["candidates"][-1]["accepted"]
+            assert symbols_contain(w, "table", s["position"])
+    # The robot learns from its own actions: three pickups and three putdowns.
+    assert sorted(o.action for o in learned) == ["pickup"] * 3 + ["putdown"] * 3
+    assert ex.learned == 6
+
+
+def symbols_contain(w: ScriptedWorld, name: str, position: list[float]) -> bool:
+    return bool(box_symbols(w.places).get(name).contains(np.array(position)))
+
+
+def test_stow_away_puts_things_home_and_closes_the_doors(planner: Planner) -> None:
+    w = world({"milk-1": "table", "cup-1": "table"})
+    report = executive(w, planner).run("stow-away")
+    assert report.success, report.message
+    truth = w.truth()
+    assert truth["milk-1"] == "fridge"  # the knowledge base's home for milk
+    assert truth["cup-1"] != "table"
+    assert not any(w.doors_open.values())
+    assert ("open", "fridge") in {g[0] for g in report.goals if not g[1]}
+
+
+def test_a_missing_effect_triggers_a_replan(planner: Planner) -> None:
+    # The first putdown reports success, but the cup comes to rest on the counter.
+    w = world(
+        {"cup-1": "shelf"},
+        failures=[
+            Failure(
+                "place", FailureReason.UNKNOWN, silent=True, position=np.array([4.0, 0.2, 0.95])
+            )
+        ],
+    )
+    ex = executive(w, planner)
+    report = ex.run([(("at", "cup-1", "table"), True)])
+    assert report.success and report.replans == 1
+    first = report.discrepancies[0]
+    assert first.kind == "effect"
+    assert first.missing == {("at", "cup-1", "table")}
+    assert first.unexpected == {("at", "cup-1", "counter")}
+    assert w.truth()["cup-1"] == "table"
+    assert [r["event"] for r in ex.log].count("replan") == 1
+
+
+def test_a_displaced_object_is_caught_by_the_look_ahead(planner: Planner) -> None:
+    # After the robot's first action (picking the cup at the counter) a person moves the
+    # plate from the counter to the shelf; the robot sees the counter without it.
+    w = world(
+        {"cup-1": "counter", "plate-1": "counter"},
+        displacements=[Displacement(1, "plate-1", at_place("shelf"))],
+    )
+    ex = executive(w, planner)
+    report = ex.run([(("at", "cup-1", "table"), True), (("at", "plate-1", "table"), True)])
+    assert report.success, report.message
+    first = report.discrepancies[0]
+    assert first.kind == "look-ahead"
+    assert ("at", "plate-1", "counter") in first.missing
+    # Noticed before reaching for it: the robot never tried to pick the plate at the counter.
+    picks = [s for s in ex.log.events("step") if s["action"] == "pickup"]
+    assert [s["args"][:2] for s in picks] == [["cup-1", "counter"], ["plate-1", "shelf"]]
+    assert w.truth() == {"cup-1": "table", "plate-1": "table"}
+
+
+def at_place(name: str) -> np.ndarray:
+    from scripted_world import kitchen_places
+
+    return at(kitchen_places(), name, dx=0.15)
+
+
+def test_search_by_belief_tries_the_next_likely_place(planner: Planner) -> None:
+    # The robot believes the milk is in the fridge; it is on the counter.
+    w = world({"milk-1": "counter"})
+    ex = executive(w, planner, believed={"milk-1": "fridge"})
+    report = ex.run([(("at", "milk-1", "table"), True)])
+    assert report.success, report.message
+    assert report.discrepancies[0].kind in ("look-ahead", "failure")
+    picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
+    assert picks[-1] == "counter"
+    assert "open fridge-door" in w.trace  # it looked inside before believing it empty
+    assert w.truth()["milk-1"] == "table"
+
+
+def test_an_impossible_goal_ends_with_a_report(planner: Planner) -> None:
+    w = world({"cup-1": "shelf"})
+    ex = executive(w, planner)
+    report = ex.run([(("at", "cup-1", "table"), True), (("at", "cup-1", "shelf"), True)])
+    assert not report.success and report.status == "unsolvable"
+    assert report.message.startswith("no plan from the believed state: ")
+    assert report.message.endswith("goals not reached: (at cup-1 table)")
+    assert report.plans == 1 and report.steps == 0
+    with pytest.raises(EpisodeFailedError) as failed:
+        require_success(report)
+    assert failed.value.exit_code == 6
+
+
+def test_the_replan_bound_holds(planner: Planner) -> None:
+    w = world({"cup-1": "shelf"}, failures=[Failure("place", FailureReason.COLLISION, every=True)])
+    settings = ExecutiveSettings(max_replans=2, no_progress=100)
+    report = executive(w, planner, settings=settings).run([(("at", "cup-1", "table"), True)])
+    assert not report.success and report.status == "replan-bound"
+    assert report.replans == 2 and report.plans == 3
+    assert "gave up after 2 replans (the bound)" in report.message
+    assert "collision: scripted failure" in report.message
+
+
+def test_the_same_failure_without_progress_ends_the_episode(planner: Planner) -> None:
+    w = world({"cup-1": "shelf"}, failures=[Failure("place", FailureReason.COLLISION, every=True)])
+    report = executive(w, planner).run([(("at", "cup-1", "table"), True)])
+    assert report.status == "no-progress"
+    assert report.plans == ExecutiveSettings().no_progress
+    assert report.message.startswith("the same discrepancy came back 3 times with no goal gained")
+
+
+def test_a_slip_is_noticed_and_the_object_picked_again(planner: Planner) -> None:
+    # The cup slips from the hand on the way and lands on the counter, out of sight.
+    w = world(
+        {"cup-1": "shelf"},
+        failures=[Failure("place", FailureReason.SLIPPED, position=at_place("counter"))],
+    )
+    ex = executive(w, planner)
+    report = ex.run([(("at", "cup-1", "table"), True)])
+    assert report.success, report.message
+    assert report.discrepancies[0].kind == "failure"
+    assert report.discrepancies[0].missing == {("at", "cup-1", "table")}
+    # It searched by belief (shelf and table first, by the prior) and found it.
+    picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
+    assert picks[0] == "shelf" and picks[-1] == "counter"
+    assert w.truth()["cup-1"] == "table"
+
+
+def test_the_episode_log_round_trips(planner: Planner, tmp_path: Path) -> None:
+    w = world({"cup-1": "shelf"})
+    ex = executive(w, planner)
+    report = ex.run("set-table")
+    path = tmp_path / "ep.jsonl"
+    ex.log.save(path)
+    log = EpisodeLog.load(path)
+    events = [r["event"] for r in log]
+    assert events[0] == "start" and events[-1] == "end" and "plan" in events
+    end: dict[str, Any] = log.records[-1]
+    assert end["success"] is True and end["steps"] == report.steps
+    assert report.summary.startswith("set-table: reached its goal in 2 steps, 0 replans")

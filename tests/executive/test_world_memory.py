@@ -1,0 +1,151 @@
+"""The world memory: beliefs over symbols, search by belief, doors, the hand, PDDL facts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scripted_world import at, box_symbols, kitchen_places, world
+
+from executive.world_memory import (
+    MISS_FACTOR,
+    PRIOR_FLOOR,
+    ObjectBelief,
+    WorldMemory,
+    class_of,
+    memory_prior,
+)
+from groundsym.knowledge import KnowledgeBase
+from groundsym.observation import Observation
+from groundsym.world import Perception
+
+
+def milk_prior(cls: str) -> dict[str, float]:
+    return {"fridge": 0.6, "counter": 0.3, "table": 0.1} if cls == "milk" else {}
+
+
+def test_class_of_strips_the_instance_number() -> None:
+    assert class_of("milk-1") == "milk"
+    assert class_of("ice-cream-12") == "ice-cream"
+    assert class_of("shelf2") == "shelf2"
+
+
+def test_belief_is_normalised_and_validated() -> None:
+    b = ObjectBelief("milk-1", "milk", {"fridge": 3.0, "table": 1.0})
+    assert b.belief == {"fridge": 0.75, "table": 0.25}
+    assert b.place == "fridge"
+    with pytest.raises(ValueError, match="belief of milk-1 must be non-negative"):
+        ObjectBelief("milk-1", "milk", {"fridge": float("nan")})
+    with pytest.raises(ValueError, match="an object needs a name and a class"):
+        ObjectBelief("", "milk", {})
+
+
+def test_an_object_at_a_position_is_at_the_symbol_holding_it() -> None:
+    places = kitchen_places()
+    wm = WorldMemory(box_symbols(places), prior=milk_prior)
+    assert wm.add_object("milk-1", position=at(places, "counter")).place == "counter"
+    # Outside every region: the class prior decides.
+    assert wm.add_object("milk-2", position=[50.0, 50.0, 0.0]).place == "fridge"
+
+
+def test_facts_give_the_pddl_state() -> None:
+    w = world({"milk-1": "fridge", "cup-1": "table"})
+    wm = WorldMemory(box_symbols(w.places))
+    for name, pos in w.positions.items():
+        wm.add_object(name, position=pos)
+    wm.tie_doors(w.articulations())
+    assert wm.doors == {"fridge": "fridge-door", "cupboard": "cupboard-door"}
+    facts = wm.facts()
+    assert ("at", "milk-1", "fridge") in facts and ("at", "cup-1", "table") in facts
+    assert ("handempty", "hand") in facts
+    assert ("accessible", "table") in facts and ("accessible", "fridge") not in facts
+    wm.open["fridge"] = True
+    wm.picked("cup-1")
+    facts = wm.facts()
+    assert ("open", "fridge") in facts and ("accessible", "fridge") in facts
+    assert ("holding", "hand", "cup-1") in facts
+    assert not any(f[0] == "at" and f[1] == "cup-1" for f in facts)
+    state = wm.to_world_state()
+    assert state.holding == {"hand": "cup-1"} and state.open["fridge"] is True
+    assert state.get("cup-1").at is None and state.get("milk-1").at == "fridge"
+
+
+def test_not_seen_where_in_view_moves_the_belief_to_the_next_place() -> None:
+    w = world({"cup-1": "fridge"})
+    wm = WorldMemory(box_symbols(w.places), prior=milk_prior)
+    wm.add_object("milk-1", at="fridge")
+    wm.tie_doors(w.articulations())
+    w.doors_open["fridge-door"] = True
+    wm.open["fridge"] = True
+    w.move_to("fridge-stand")
+    changes = wm.perceived(w.perceive())
+    assert [(c.object, c.before, c.after, c.why) for c in changes] == [
+        ("cup-1", None, "fridge", "seen"),
+        ("milk-1", "fridge", "counter", "not-seen"),
+    ]
+    # All the mass was at the fridge: the prior (without the fridge) refills the rest.
+    belief = wm.objects["milk-1"].belief
+    assert belief["fridge"] == pytest.approx(MISS_FACTOR)
+    floor = PRIOR_FLOOR / 4  # four places left besides the fridge
+    counter = (1 - PRIOR_FLOOR) * 0.75 + floor
+    assert belief["counter"] == pytest.approx((1 - MISS_FACTOR) * counter)
+    assert belief["table"] == pytest.approx((1 - MISS_FACTOR) * ((1 - PRIOR_FLOOR) * 0.25 + floor))
+    assert belief["shelf"] == pytest.approx((1 - MISS_FACTOR) * floor)
+
+
+def test_a_closed_door_proves_nothing() -> None:
+    w = world({})
+    wm = WorldMemory(box_symbols(w.places), prior=milk_prior)
+    wm.add_object("milk-1", at="fridge")
+    wm.tie_doors(w.articulations())
+    w.move_to("fridge-stand")
+    perception = w.perceive()
+    assert perception.views  # the robot looked at the fridge's door
+    assert wm.perceived(perception) == []
+    assert wm.objects["milk-1"].belief == {"fridge": 1.0}
+
+
+def test_a_place_out_of_view_proves_nothing() -> None:
+    w = world({})
+    wm = WorldMemory(box_symbols(w.places), prior=milk_prior)
+    wm.add_object("milk-1", at="counter")
+    w.move_to("table-stand")
+    assert wm.perceived(w.perceive()) == []
+    assert wm.place_of("milk-1") == "counter"
+
+
+def test_seen_objects_follow_their_observation() -> None:
+    places = kitchen_places()
+    wm = WorldMemory(box_symbols(places))
+    wm.add_object("cup-1", at="table")
+    seen = Observation.isotropic("cup", at(places, "shelf"), 0.01, object="cup-1")
+    changes = wm.perceived(Perception((seen,)))
+    assert [(c.before, c.after) for c in changes] == [("table", "shelf")]
+
+
+def test_memory_prior_mixes_memory_and_knowledge_base() -> None:
+    places = kitchen_places()
+    symbols = box_symbols(places)
+
+    class Mixture:
+        weights = np.array([1.0, 1.0, 2.0])
+        means = np.array([at(places, "counter"), at(places, "counter"), at(places, "shelf")])
+
+    class Memory:
+        def mixture(self, label: str) -> Mixture:
+            if label != "cup":
+                raise KeyError(label)
+            return Mixture()
+
+    kb = KnowledgeBase.default()
+    prior = memory_prior(Memory(), symbols, kb, memory_share=0.5)
+    cup = prior("cup")
+    p_kb = kb.p_restricted("cup", list(symbols.names()))
+    total = sum(p_kb.values())
+    # Memory: half the cup's weight on the counter, half on the shelf.
+    assert cup["shelf"] == pytest.approx(0.5 * 0.5 + 0.5 * p_kb["shelf"] / total)
+    assert cup["counter"] == pytest.approx(0.5 * 0.5 + 0.5 * p_kb["counter"] / total)
+    assert cup["table"] == pytest.approx(0.5 * p_kb["table"] / total)
+    assert sum(cup.values()) == pytest.approx(1.0)
+    milk = prior("milk")  # no memory of milk: the knowledge base alone
+    assert max(milk, key=milk.__getitem__) == "fridge"
+    assert sum(milk.values()) == pytest.approx(1.0)
