@@ -19,8 +19,8 @@ stay unnamed. The binding is a prior: a bound symbol whose :func:`margins` value
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, Final, Protocol
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,6 +29,7 @@ from scipy.optimize import linear_sum_assignment
 from groundsym.errors import InputError, KnowledgeBaseError, UnknownNameError
 from groundsym.gaussian import Cluster
 from groundsym.symbols import (
+    NAME,
     Answer,
     LocationSymbol,
     SymbolTable,
@@ -37,6 +38,7 @@ from groundsym.symbols import (
 
 if TYPE_CHECKING:
     from groundsym.knowledge import KnowledgeBase
+    from groundsym.memory import SpatialMemory
     from groundsym.ontology import Ontology
 
 #: Smallest pooled probability a binding may have. A cluster whose assigned symbol is less
@@ -55,22 +57,6 @@ DEFAULT_FUNCTION: Final = "on"
 Rows = Mapping[str, Mapping[str, float]]
 
 
-class ClusterSource(Protocol):
-    """What grounding needs of a spatial memory: its generalization query."""
-
-    def query(
-        self,
-        classes: Sequence[str] | None = None,
-        method: str = "runnalls",
-        clusters: int | None = None,
-        max_deviation: float | None = None,
-        kind: str = "support",
-        ontology: Any = None,
-    ) -> list[Cluster]:
-        """Return the clusters of the memory's mixture of the given kind."""
-        ...
-
-
 class GroundingError(InputError):
     """The grounding cannot be computed from the inputs given (no clusters, empty L, ...)."""
 
@@ -81,7 +67,7 @@ def check_locations(locations: Sequence[str]) -> tuple[str, ...]:
     if not names:
         raise GroundingError("expected at least one location to ground, got none")
     for name in names:
-        if not name or name != name.lower() or not name[0].isalpha() or " " in name:
+        if not isinstance(name, str) or not NAME.match(name):
             raise GroundingError(
                 f"expected lower-case PDDL location names, got {name!r}; "
                 "write names like 'fridge' or 'shelf-2'"
@@ -361,7 +347,7 @@ def kb_functions(
 
 
 def ground(
-    memory: ClusterSource,
+    memory: SpatialMemory,
     kb: KnowledgeBase,
     locations: Sequence[str] | None = None,
     method: str = "runnalls",
@@ -396,26 +382,297 @@ def ground(
 
 
 def query_clusters(
-    memory: ClusterSource,
+    memory: SpatialMemory,
     method: str = "runnalls",
     max_deviation: float | None = MAX_DEVIATION,
     clusters: int | None = None,
     include_seen: bool = False,
     ontology: Ontology | None = None,
 ) -> list[Cluster]:
-    """Return the memory's clusters of support locations, heaviest first."""
+    """Return the memory's clusters of support locations (and seen ones), heaviest first."""
+    from groundsym.reduction import reduce_mixture
+
     if clusters is None and max_deviation is None:
         max_deviation = MAX_DEVIATION
-    kind = "all" if include_seen else "support"
-    query: Callable[..., list[Cluster]] = memory.query
-    options: dict[str, Any] = {
-        "method": method,
-        "clusters": clusters,
-        "max_deviation": max_deviation,
-        "kind": kind,
-    }
-    if ontology is not None:
-        options["ontology"] = ontology
-    found = list(query(None, **options))
+    if not include_seen:
+        found = list(
+            memory.query(
+                None,
+                method=method,
+                clusters=clusters,
+                max_deviation=max_deviation,
+                kind="support",
+                ontology=ontology,
+            )
+        )
+    else:
+        mixtures = [
+            memory.mixture(label, kind)
+            for kind in ("support", "seen")
+            for label in memory.classes(kind)
+        ]
+        mixtures = [m for m in mixtures if len(m)]
+        if not mixtures:
+            return []
+        found = reduce_mixture(
+            np.concatenate([m.weights for m in mixtures]),
+            np.concatenate([m.means for m in mixtures]),
+            np.concatenate([m.covs for m in mixtures]),
+            method,
+            clusters=clusters,
+            max_deviation=max_deviation,
+            members=[member for m in mixtures for member in m.members()],
+        )
     found.sort(key=lambda c: -c.weight)
     return found
+
+
+def table_clusters(table: SymbolTable) -> list[Cluster]:
+    """Return the table's clusters (named first, then unnamed) as Cluster values."""
+    return [r.to_cluster(r.members) for r in table.regions()]
+
+
+def rebind(
+    table: SymbolTable,
+    kb: KnowledgeBase,
+    locations: Sequence[str] | None = None,
+    *,
+    like: Mapping[str, str] | None = None,
+    functions: Mapping[str, str] | None = None,
+    threshold: float | None = None,
+    ontology: Ontology | None = None,
+) -> SymbolTable:
+    """Return the table's clusters bound anew over locations (default: the table's L).
+
+    Keeps the cluster ids and every teacher answer that still applies.
+    """
+    names = check_locations(tuple(locations) if locations is not None else table.locations)
+    like = dict(table.like) | dict(like or {})
+    like = {k: v for k, v in like.items() if k in names}
+    clusters = table_clusters(table)
+    ids = [r.cluster for r in table.regions()]
+    labels = {label for c in clusters for label in c.members}
+    rows = kb_rows(kb, labels, names, like, ontology)
+    given = kb_functions(kb, names, like)
+    given.update({s: f for s, f in table.functions.items() if s in names and s not in like})
+    given.update(functions or {})
+    return bind(
+        clusters,
+        names,
+        rows,
+        given,
+        threshold=table.threshold if threshold is None else threshold,
+        ids=ids,
+        answers=table.answers,
+        like=like,
+    )
+
+
+def add_location(
+    table: SymbolTable,
+    kb: KnowledgeBase,
+    name: str,
+    *,
+    like: str | None = None,
+    function: str | None = None,
+    ontology: Ontology | None = None,
+) -> SymbolTable:
+    """Return the table with name added to L and the binding recomputed.
+
+    A name the knowledge base has no column for borrows the column (and the function) of
+    ``like``; without ``like`` its column is 0, so only a teacher can bind it
+    (``symbols confirm``).
+    """
+    if name in table.locations:
+        raise GroundingError(
+            f"location {name!r} is already in the table's set "
+            f"({', '.join(table.locations)}); choose another name"
+        )
+    known = set(kb.location_names())
+    if like is not None and like not in known:
+        borrowed = table.like.get(like)
+        if borrowed is None:
+            raise UnknownNameError("location to borrow from", like, known)
+        like = borrowed
+    if like is not None and name in known:
+        raise GroundingError(
+            f"location {name!r} has its own column in the knowledge base; add it without --like"
+        )
+    if function is not None and function not in ("in", "on"):
+        raise GroundingError(f"expected function 'in' or 'on', got {function!r}")
+    extra_like = {name: like} if like is not None else {}
+    extra_function = {name: function} if function is not None else {}
+    return rebind(
+        table,
+        kb,
+        (*table.locations, check_locations([name])[0]),
+        like=extra_like,
+        functions=extra_function,
+        ontology=ontology,
+    )
+
+
+def suggest_names(
+    table: SymbolTable, kb: KnowledgeBase, ontology: Ontology | None = None
+) -> list[tuple[str, str, float]]:
+    """Return (cluster id, name, P) offering each unnamed cluster a name not yet in L.
+
+    The pool runs over the knowledge base's whole vocabulary; the names are assigned to the
+    unnamed clusters optimally (one name each), and pairs below the table's threshold are
+    left out.
+    """
+    vocabulary = [s for s in kb.location_names() if s not in table.locations]
+    if not table.unnamed or not vocabulary:
+        return []
+    everything = kb.location_names()
+    clusters = [u.to_cluster(u.members) for u in table.unnamed]
+    labels = {label for c in clusters for label in c.members}
+    rows = kb_rows(kb, labels, everything, ontology=ontology)
+    full = probability_matrix(clusters, rows, everything)
+    columns = [everything.index(s) for s in vocabulary]
+    matrix = full[:, columns]
+    binding = assign(matrix, table.threshold)
+    return [
+        (table.unnamed[c].cluster, vocabulary[s], float(matrix[c, s]))
+        for c, s in sorted(binding.items())
+    ]
+
+
+def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
+    """Return the table as text: symbols with P and margin, unnamed clusters, the matrix."""
+    ids, matrix = table_matrix(table)
+    index = {cid: i for i, cid in enumerate(ids)}
+    where = {s: j for j, s in enumerate(table.locations)}
+    binding = {index[s.cluster]: where[s.name] for s in table.symbols if s.name in where}
+    margin_of = margins(matrix, binding)
+    confirmed = {(a.cluster, a.symbol) for a in table.answers if a.answer}
+
+    def members(region: Any) -> str:
+        items = sorted(region.members.items(), key=lambda kv: (-kv[1], kv[0]))
+        text = ", ".join(f"{label} {weight:.3g}" for label, weight in items[:5])
+        return text + (", ..." if len(items) > 5 else "")
+
+    lines = ["symbol        cluster  P      margin  function  state      members"]
+    for symbol in table.symbols:
+        c = index[symbol.cluster]
+        value = margin_of.get(c, float("nan"))
+        if (symbol.cluster, symbol.name) in confirmed:
+            state = "confirmed"
+        elif value < margin:
+            state = "uncertain"
+        else:
+            state = "prior"
+        lines.append(
+            f"{symbol.name:<13} {symbol.cluster:<8} {symbol.probability:<6.3f} "
+            f"{value:<7.3f} {symbol.function:<9} {state:<10} {members(symbol)}"
+        )
+    if not table.symbols:
+        lines.append("(no symbol bound)")
+    for region in table.unnamed:
+        row = matrix[index[region.cluster]]
+        best = table.locations[int(np.argmax(row))] if len(row) else "-"
+        lines.append(
+            f"{'(unnamed)':<13} {region.cluster:<8} {region.probability:<6.3f} "
+            f"{'-':<7} {'-':<9} {'best ' + best:<10} {members(region)}"
+        )
+    unbound = [s for s in table.locations if s not in table]
+    if unbound:
+        lines.append(f"unbound: {', '.join(unbound)}")
+    lines.append("")
+    lines.append("P(symbol | cluster):")
+    width = max([7, *(len(s) + 1 for s in table.locations)])
+    lines.append("cluster " + "".join(f"{s:>{width}}" for s in table.locations))
+    for i, cid in enumerate(ids):
+        lines.append(f"{cid:<8}" + "".join(f"{p:>{width}.3f}" for p in matrix[i]))
+    yes = sum(1 for a in table.answers if a.answer)
+    lines.append("")
+    lines.append(f"teacher: {len(table.answers)} questions answered ({yes} yes)")
+    return "\n".join(lines)
+
+
+def plot_table(
+    table: SymbolTable,
+    path: str | Any,
+    title: str | None = None,
+    quantile: float | None = None,
+) -> None:
+    """Write a top view (x-y) of the table's regions to a PNG at path, atomically.
+
+    Each cluster's components are drawn as 2-sigma ellipses and its merged Gaussian as a
+    dashed ellipse at the membership quantile, labelled with its name and P.
+    """
+    import os
+    import tempfile
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse
+
+    from groundsym.symbols import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
+
+    def ellipse(ax: Any, mean: Any, cov: Any, scale: float, **style: Any) -> None:
+        values, vectors = np.linalg.eigh(np.asarray(cov)[:2, :2])
+        values = np.clip(values, 1e-12, None)
+        angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
+        width, height = 2 * scale * np.sqrt(values[::-1])
+        ax.add_patch(Ellipse((mean[0], mean[1]), width, height, angle=angle, **style))
+
+    # the x-y shadow of the 3-D membership ellipsoid: the marginal ellipse at the same radius
+    limit = float(np.sqrt(chi2_quantile(quantile or MEMBERSHIP_QUANTILE, 3)))
+    fig, ax = plt.subplots(figsize=(7, 6))
+    colours = plt.get_cmap("tab10")
+    points = []
+    for k, region in enumerate(table.regions()):
+        colour = colours(k % 10) if isinstance(region, LocationSymbol) else "0.5"
+        for mean, cov in zip(region.means, region.covs, strict=True):
+            ellipse(ax, mean, cov, 2.0, fill=False, edgecolor=colour, linewidth=0.8)
+        widened = region.cov + REGION_TOLERANCE**2 * np.eye(3)
+        ellipse(
+            ax,
+            region.mean,
+            widened,
+            limit,
+            fill=False,
+            edgecolor=colour,
+            linestyle="--",
+            linewidth=1.5,
+        )
+        name = region.name if isinstance(region, LocationSymbol) else "(unnamed)"
+        ax.annotate(
+            f"{region.cluster} {name}\nP={region.probability:.2f}",
+            (region.mean[0], region.mean[1]),
+            ha="center",
+            va="center",
+            fontsize=9,
+            color=colour,
+            weight="bold",
+        )
+        points.append(region.means[:, :2])
+        points.append(region.mean[None, :2])
+    if points:
+        stacked = np.vstack(points)
+        low, high = stacked.min(axis=0), stacked.max(axis=0)
+        pad = 0.3 + 0.1 * float(np.max(high - low))
+        ax.set_xlim(low[0] - pad, high[0] + pad)
+        ax.set_ylim(low[1] - pad, high[1] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or "grounded location symbols (top view)")
+    ax.grid(True, linewidth=0.3)
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{target.name}.", suffix=".png", dir=target.parent if str(target.parent) else "."
+    )
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(fig)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -32,6 +33,8 @@ from scipy.special import gammaincinv
 from groundsym.errors import SamplingError, SourceError, UnknownNameError
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
 
+#: A legal location name: a lower-case letter, then letters, digits, '-' or '_'.
+NAME: Final = re.compile(r"[a-z][a-z0-9_-]*\Z")
 #: The functions a location can have: put things ``in`` it (a container) or ``on`` it.
 FUNCTIONS: Final = ("in", "on")
 #: Default χ² quantile of region membership: a position belongs to a region when its squared
@@ -162,7 +165,7 @@ class LocationSymbol(_RegionMixin):
     cov: NDArray[np.float64] = field(init=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name or self.name != self.name.lower():
+        if not isinstance(self.name, str) or not NAME.match(self.name):
             raise ValueError(f"a symbol name must be a lower-case PDDL name, got {self.name!r}")
         if self.name == UNKNOWN:
             raise ValueError(f"{UNKNOWN!r} is reserved for positions no symbol contains")
