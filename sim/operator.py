@@ -1,0 +1,350 @@
+"""Demonstrations by self-observation: a scripted operator commands the robot through chores.
+
+As in the paper (Section III-A), a person commands the robot through everyday tasks and
+the robot records everything it does and sees: every pick and put-down it performs
+itself (``pickup``/``putdown`` observations with label, position and task) and every
+object its head camera sees at each stand (``seen``). The positions therefore carry the
+platform's constraints: only places the robot could reach and see appear in the data.
+
+The operator is the person. It knows the kitchen (it reads the ground truth to tell
+where things are and which places exist) and keeps things where it likes them — its
+placement policy, :data:`HOMES`:
+
+=================================  ========================================
+class                              home (first listed = usual)
+=================================  ========================================
+milk, juice, beer, meat, dough     fridge
+cereal, coffee, bread, wine        cupboard
+cup, plate, bowl                   shelf or table (the shelf twice as often)
+knife                              drawer
+pot                                counter
+=================================  ========================================
+
+An episode is three tasks, each a list of commands "bring X to P":
+
+``breakfast``
+    three to five breakfast things (cereal, milk, juice, bread, coffee, cup, plate,
+    bowl, knife — whatever the kitchen has) are brought to the table;
+``tidying``
+    everything not at one of its homes is put back at a home;
+``shopping``
+    one to three groceries that have a home in the fridge or cupboard are "bought":
+    the operator asks for each to be put in its home again via the counter (the robot
+    carries it to the counter, where the shopping is unpacked, then puts it away).
+
+For each command the robot goes to the object's stand, opens the door or drawer if
+needed, picks the object, closes the door behind it, goes to the target's stand,
+opens, puts the object at a free spot the operator picks in the target place (the
+kitchen's placement check drops the candidate onto the support below and says whether
+it is free and reachable), and closes. A failed action is retried at another spot a
+few times and then the command is dropped: the data holds only what really happened.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from groundsym.observation import Observation
+from groundsym.world import Articulation, Outcome, World
+from sim.truth import Box, GroundTruth
+
+#: The operator's placement policy: class → homes with their weights (see the module doc).
+HOMES: Mapping[str, Mapping[str, float]] = MappingProxyType(
+    {
+        "milk": {"fridge": 1.0},
+        "juice": {"fridge": 1.0},
+        "beer": {"fridge": 1.0},
+        "meat": {"fridge": 1.0},
+        "dough": {"fridge": 1.0},
+        "cereal": {"cupboard": 1.0},
+        "coffee": {"cupboard": 1.0},
+        "bread": {"cupboard": 1.0},
+        "wine": {"cupboard": 1.0},
+        "cup": {"shelf": 2.0, "table": 1.0},
+        "plate": {"shelf": 2.0, "table": 1.0},
+        "bowl": {"shelf": 2.0, "table": 1.0},
+        "knife": {"drawer": 1.0},
+        "pot": {"counter": 1.0},
+    }
+)
+#: Classes the operator has brought to the table for breakfast.
+BREAKFAST = ("cereal", "milk", "juice", "bread", "coffee", "cup", "plate", "bowl", "knife")
+#: The tasks of an episode, in order.
+TASKS = ("breakfast", "tidying", "shopping")
+
+
+class DemonstrationKitchen(World, Protocol):
+    """A world the operator can demonstrate in: the World protocol plus the ground truth."""
+
+    @property
+    def truth(self) -> GroundTruth:
+        """Return the ground truth (for the operator, who knows the kitchen)."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class OperatorSettings:
+    """How the operator commands: items per task, retries per command, where shopping lands."""
+
+    breakfast_items: tuple[int, int] = (3, 5)
+    shopping_items: tuple[int, int] = (1, 3)
+    attempts: int = 4
+    unpack_place: str = "counter"
+    look: bool = True
+    homes: Mapping[str, Mapping[str, float]] = field(default_factory=lambda: HOMES)
+
+    def __post_init__(self) -> None:
+        for what, (lo, hi) in (
+            ("breakfast_items", self.breakfast_items),
+            ("shopping_items", self.shopping_items),
+        ):
+            if not 0 <= lo <= hi:
+                raise ValueError(f"{what} must be a range lo ≤ hi of counts ≥ 0, got {lo}..{hi}")
+        if self.attempts < 1:
+            raise ValueError(f"attempts must be at least 1, got {self.attempts}")
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """One command of a task: bring the named object to a place."""
+
+    task: str
+    name: str
+    place: str
+
+
+@dataclass
+class Recorder:
+    """What the robot recorded: observations, commands done and failed, with their reasons."""
+
+    observations: list[Observation] = field(default_factory=list)
+    done: list[Command] = field(default_factory=list)
+    failed: list[tuple[Command, str]] = field(default_factory=list)
+
+    def keep(self, outcome: Outcome, task: str) -> None:
+        """Record the outcome's own observations, tagged with the task."""
+        for o in outcome.observations:
+            self.observations.append(o if o.task == task else dataclasses.replace(o, task=task))
+
+
+def choose_home(label: str, rng: np.random.Generator, homes: Mapping[str, Mapping[str, float]],
+                places: Iterable[str]) -> str | None:  # fmt: skip
+    """Return a home of the class drawn by the policy's weights among places, or None."""
+    known = set(places)
+    options = [(place, w) for place, w in homes.get(label, {}).items() if place in known]
+    if not options:
+        return None
+    weights = np.array([w for _, w in options], dtype=np.float64)
+    return options[int(rng.choice(len(options), p=weights / weights.sum()))][0]
+
+
+def plan_tasks(
+    truth: GroundTruth, rng: np.random.Generator, settings: OperatorSettings | None = None
+) -> list[tuple[str, list[str]]]:
+    """Return the episode's tasks with the objects each one concerns (commands come later)."""
+    settings = settings or OperatorSettings()
+    names = sorted(truth.objects)
+    labels = {n: truth.objects[n].label for n in names}
+    breakfast = [n for n in names if labels[n] in BREAKFAST and truth.place_of(n) != "table"]
+    lo, hi = settings.breakfast_items
+    count = min(len(breakfast), int(rng.integers(lo, hi + 1)))
+    chosen = [str(n) for n in rng.choice(breakfast, size=count, replace=False)] if count else []
+    groceries = [
+        n for n in names if set(settings.homes.get(labels[n], {})) & {"fridge", "cupboard"}
+    ]
+    lo, hi = settings.shopping_items
+    count = min(len(groceries), int(rng.integers(lo, hi + 1)))
+    bought = [str(n) for n in rng.choice(groceries, size=count, replace=False)] if count else []
+    return [("breakfast", chosen), ("tidying", []), ("shopping", bought)]
+
+
+class Operator:
+    """The scripted person who commands the robot (see the module docstring)."""
+
+    def __init__(
+        self,
+        kitchen: DemonstrationKitchen,
+        rng: np.random.Generator,
+        settings: OperatorSettings | None = None,
+    ) -> None:
+        self.kitchen = kitchen
+        self.rng = rng
+        self.settings = settings or OperatorSettings()
+        self.record = Recorder()
+
+    # -- the tasks -------------------------------------------------------------------------
+
+    def episode(self) -> Recorder:
+        """Run one episode (breakfast, tidying, shopping) and return the recorder."""
+        for task, names in plan_tasks(self.kitchen.truth, self.rng, self.settings):
+            for command in self.commands(task, names):
+                self.carry_out(command)
+        return self.record
+
+    def commands(self, task: str, names: Sequence[str]) -> list[Command]:
+        """Return the commands of a task over the named objects (tidying: all out of place)."""
+        truth = self.kitchen.truth
+        places = truth.places
+        if task == "breakfast":
+            return [Command(task, n, "table") for n in names if "table" in places]
+        if task == "tidying":
+            out = []
+            for n in sorted(truth.objects):
+                label = truth.objects[n].label
+                if truth.place_of(n) in self.settings.homes.get(label, {}):
+                    continue
+                home = choose_home(label, self.rng, self.settings.homes, places)
+                if home is not None:
+                    out.append(Command(task, n, home))
+            return out
+        out = []
+        for n in names:
+            home = choose_home(truth.objects[n].label, self.rng, self.settings.homes, places)
+            if home is None:
+                continue
+            if self.settings.unpack_place in places:
+                out.append(Command(task, n, self.settings.unpack_place))
+            out.append(Command(task, n, home))
+        return out
+
+    # -- one command ---------------------------------------------------------------------
+
+    def carry_out(self, command: Command) -> bool:
+        """Have the robot bring the object to the place; return True when it got there."""
+        truth = self.kitchen.truth
+        if command.name not in truth.objects:
+            self.record.failed.append((command, "no such object"))
+            return False
+        source = truth.place_of(command.name)
+        if source == command.place:
+            self.record.done.append(command)
+            return True
+        if source is None:
+            self.record.failed.append((command, "the object is in no place"))
+            return False
+        label = truth.objects[command.name].label
+        if not self.visit(source, command.task):
+            self.record.failed.append((command, f"cannot get to {source}"))
+            return False
+        picked = self.kitchen.pick(command.name)
+        self.record.keep(picked, command.task)
+        self.leave(source, command.task)
+        if not picked.success:
+            self.record.failed.append((command, f"pick: {picked.message}"))
+            return False
+        if self.visit(command.place, command.task) and self.put(label, command):
+            self.leave(command.place, command.task)
+            self.record.done.append(command)
+            return True
+        self.leave(command.place, command.task)
+        # Could not put it at the target: put it back where it came from.
+        if self.kitchen.holding() is not None and self.visit(source, command.task):
+            self.put(label, Command(command.task, command.name, source))
+            self.leave(source, command.task)
+        self.record.failed.append((command, f"cannot put it in {command.place}"))
+        return False
+
+    def put(self, label: str, command: Command) -> bool:
+        """Put the held object at a free, reachable spot of the place; return True on success."""
+        box = self.kitchen.truth.places[command.place]
+        for _ in range(self.settings.attempts):
+            candidate = self.sample(box)
+            check = self.kitchen.check_placement(label, candidate)
+            if not check.ok or check.position is None:
+                continue
+            placed = self.kitchen.place(check.position)
+            self.record.keep(placed, command.task)
+            if placed.success:
+                return True
+            if self.kitchen.holding() is None:  # it slipped or fell: nothing left to place
+                return False
+        return False
+
+    def sample(self, box: Box) -> NDArray[np.float64]:
+        """Return a candidate position inside the place's volume, away from its sides."""
+        margin = np.minimum(0.06, (box.hi - box.lo) / 4)
+        margin[2] = 0.0
+        return self.rng.uniform(box.lo + margin, box.hi - margin)
+
+    # -- stands, doors, looking --------------------------------------------------------------
+
+    def stand_of(self, place: str) -> str | None:
+        """Return the stand to work at a place from: its own, its articulation's, or None."""
+        stands = {s.name for s in self.kitchen.stands()}
+        if place in stands:
+            return place
+        for a in self.kitchen.articulations():
+            if a.name == place:
+                return a.stand
+        return None
+
+    def closure(self, place: str) -> Articulation | None:
+        """Return the door or drawer that closes the place, or None."""
+        stand = self.stand_of(place)
+        for a in self.kitchen.articulations():
+            if a.name == place or (a.kind == "door" and a.stand == stand):
+                return a
+        return None
+
+    def visit(self, place: str, task: str) -> bool:
+        """Go to the place's stand, open it if it is closed, look; return True when ready."""
+        stand = self.stand_of(place)
+        if stand is None:
+            return False
+        if self.kitchen.current_stand() != stand:
+            moved = self.kitchen.move_to(stand)
+            self.record.keep(moved, task)
+            if not moved.success:
+                return False
+        closure = self.closure(place)
+        if closure is not None and not closure.is_open:
+            opened = self.kitchen.open(closure.name)
+            self.record.keep(opened, task)
+            if not opened.success:
+                return False
+        self.look(place, task)
+        return True
+
+    def leave(self, place: str, task: str) -> None:
+        """Close the place's door or drawer if it is open (the operator likes it shut)."""
+        closure = self.closure(place)
+        if closure is not None and closure.is_open:
+            self.record.keep(self.kitchen.close(closure.name), task)
+
+    def look(self, place: str, task: str) -> None:
+        """Record what the head camera sees of the place, tagged with the task."""
+        if not self.settings.look:
+            return
+        box = self.kitchen.truth.places[place]
+        seen = self.kitchen.perceive(box.centre)
+        for o in seen.observations:
+            self.record.observations.append(dataclasses.replace(o, task=task))
+
+
+def explore(
+    kitchen: DemonstrationKitchen,
+    episodes: int,
+    rng: np.random.Generator,
+    settings: OperatorSettings | None = None,
+    progress: Callable[[int, Recorder], None] | None = None,
+) -> list[Observation]:
+    """Return every observation the robot records over episodes demonstrated by the operator.
+
+    progress, if given, is called after each episode with its number (from 1) and the
+    recorder so far.
+    """
+    if episodes < 0:
+        raise ValueError(f"episodes must be a count ≥ 0, got {episodes}")
+    operator = Operator(kitchen, rng, settings)
+    for number in range(1, episodes + 1):
+        operator.episode()
+        if progress is not None:
+            progress(number, operator.record)
+    return list(operator.record.observations)

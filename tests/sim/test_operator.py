@@ -1,0 +1,249 @@
+"""The scripted operator: placement policy, tasks, and the observations the robot records."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from groundsym.observation import Observation
+from groundsym.world import (
+    Articulation,
+    FailureReason,
+    Outcome,
+    Perception,
+    PlacementCheck,
+    StandPose,
+)
+from sim.operator import (
+    HOMES,
+    Command,
+    Operator,
+    OperatorSettings,
+    choose_home,
+    explore,
+    plan_tasks,
+)
+from sim.truth import Box, GroundTruth, ObjectTruth
+
+#: Half heights (m) of the scripted kitchen's objects.
+HALF = 0.05
+PLACES = {
+    "fridge": Box(np.array([-2.2, 1.4, 0.35]), np.array([-1.6, 1.9, 1.6])),
+    "counter": Box(np.array([-1.3, 1.4, 0.9]), np.array([-0.1, 2.0, 1.25])),
+    "drawer": Box(np.array([-1.0, 1.45, 0.69]), np.array([-0.4, 1.85, 0.78])),
+    "cupboard": Box(np.array([0.4, 1.55, 0.45]), np.array([1.0, 1.95, 1.4])),
+    "shelf": Box(np.array([1.5, 1.7, 0.45]), np.array([2.4, 2.0, 1.3])),
+    "table": Box(np.array([-0.6, -0.6, 0.75]), np.array([0.6, 0.2, 1.1])),
+}
+DOORS = {"fridge-door": "fridge", "cupboard-door": "cupboard", "drawer": "counter"}
+
+
+class ScriptedKitchen:
+    """A kitchen without physics: objects move exactly where they are put, from any stand."""
+
+    def __init__(self, objects: dict[str, tuple[str, str]], unreachable: str | None = None) -> None:
+        rng = np.random.default_rng(0)
+        self.positions: dict[str, np.ndarray] = {}
+        self.labels: dict[str, str] = {}
+        for name, (label, place) in objects.items():
+            box = PLACES[place]
+            xy = rng.uniform(box.lo[:2] + 0.05, box.hi[:2] - 0.05)
+            self.positions[name] = np.array([*xy, box.lo[2] + HALF])
+            self.labels[name] = label
+        self.open_: dict[str, bool] = dict.fromkeys(DOORS, False)
+        self.stand: str | None = "table"
+        self.held: str | None = None
+        self.clock = 0.0
+        self.unreachable = unreachable
+        self.looks = 0
+
+    # World protocol
+    def stands(self) -> tuple[StandPose, ...]:
+        return tuple(
+            StandPose(p, b.centre - [0, 0.6, b.centre[2]], 0.0)
+            for p, b in PLACES.items()
+            if p != "drawer"
+        )
+
+    def articulations(self) -> tuple[Articulation, ...]:
+        return tuple(
+            Articulation(a, "drawer" if a == "drawer" else "door",
+                         PLACES[a if a == "drawer" else s].centre, self.open_[a], s)
+            for a, s in DOORS.items()
+        )  # fmt: skip
+
+    def current_stand(self) -> str | None:
+        return self.stand
+
+    def holding(self) -> str | None:
+        return self.held
+
+    def time(self) -> float:
+        return self.clock
+
+    def move_to(self, stand: str) -> Outcome:
+        self.clock += 2.0
+        self.stand = stand
+        return Outcome.ok(duration=2.0)
+
+    def perceive(self, target: np.ndarray | None = None) -> Perception:
+        self.looks += 1
+        seen = tuple(
+            Observation.isotropic(self.labels[n], pos, 0.01, "seen", None, self.clock, n)
+            for n, pos in self.positions.items()
+            if target is not None and np.linalg.norm(pos - target) < 0.8 and n != self.held
+        )
+        return Perception(seen)
+
+    def _closed(self, place: str) -> bool:
+        return any(not self.open_[a] for a, s in DOORS.items()
+                   if (a == place) or (a != "drawer" and s == place))  # fmt: skip
+
+    def pick(self, name: str) -> Outcome:
+        if self.held is not None:
+            return Outcome.fail(FailureReason.HAND_FULL, "hand full")
+        place = self.truth.place_of(name)
+        if place is None or self._closed(place):
+            return Outcome.fail(FailureReason.CLOSED, f"{place} is closed")
+        self.held = name
+        obs = Observation.isotropic(
+            self.labels[name], self.positions[name], 0.005, "pickup", None, self.clock, name
+        )
+        return Outcome.ok(observations=(obs,))
+
+    def place(self, position: np.ndarray) -> Outcome:
+        if self.held is None:
+            return Outcome.fail(FailureReason.HAND_EMPTY, "hand empty")
+        name, self.held = self.held, None
+        self.positions[name] = np.asarray(position, dtype=np.float64)
+        obs = Observation.isotropic(
+            self.labels[name], position, 0.005, "putdown", "wrong-task", self.clock, name
+        )
+        return Outcome.ok(observations=(obs,), position=position)
+
+    def open(self, articulation: str) -> Outcome:
+        self.open_[articulation] = True
+        return Outcome.ok()
+
+    def close(self, articulation: str) -> Outcome:
+        self.open_[articulation] = False
+        return Outcome.ok()
+
+    def check_placement(self, label: str, position: np.ndarray) -> PlacementCheck:
+        place = self.truth.place_at(position)
+        if place is None:
+            return PlacementCheck(False, True, True, None, FailureReason.NOT_SUPPORTED, "")
+        rest = np.array([position[0], position[1], PLACES[place].lo[2] + HALF])
+        reachable = place != self.unreachable
+        reason = None if reachable else FailureReason.UNREACHABLE
+        return PlacementCheck(True, True, reachable, rest, reason, "")
+
+    @property
+    def truth(self) -> GroundTruth:
+        objects = {
+            n: ObjectTruth(n, self.labels[n], p, np.array([0, 0, 0, 1.0]))
+            for n, p in self.positions.items()
+        }
+        return GroundTruth(objects, PLACES, self.open_, self.held, self.clock)
+
+
+def default_objects() -> dict[str, tuple[str, str]]:
+    return {
+        "milk-1": ("milk", "fridge"),
+        "juice-1": ("juice", "fridge"),
+        "cereal-1": ("cereal", "cupboard"),
+        "bread-1": ("bread", "cupboard"),
+        "cup-1": ("cup", "shelf"),
+        "plate-1": ("plate", "shelf"),
+        "knife-1": ("knife", "drawer"),
+        "pot-1": ("pot", "counter"),
+    }
+
+
+def test_the_policy_covers_every_object_class() -> None:
+    from sim.objects import OBJECT_CLASSES
+
+    assert set(HOMES) == set(OBJECT_CLASSES)
+    assert set(HOMES["milk"]) == {"fridge"} and set(HOMES["cup"]) == {"shelf", "table"}
+
+
+def test_choose_home_follows_the_weights_and_the_places_there_are() -> None:
+    rng = np.random.default_rng(0)
+    picks = Counter(choose_home("cup", rng, HOMES, PLACES) for _ in range(3000))
+    assert set(picks) == {"shelf", "table"}
+    assert 1.7 < picks["shelf"] / picks["table"] < 2.3
+    assert choose_home("cup", rng, HOMES, ["table"]) == "table"
+    assert choose_home("milk", rng, HOMES, ["table"]) is None
+
+
+def test_breakfast_brings_things_to_the_table() -> None:
+    kitchen = ScriptedKitchen(default_objects())
+    operator = Operator(kitchen, np.random.default_rng(1))
+    tasks = dict(plan_tasks(kitchen.truth, operator.rng))
+    assert 3 <= len(tasks["breakfast"]) <= 5
+    for command in operator.commands("breakfast", tasks["breakfast"]):
+        assert operator.carry_out(command)
+    truth = kitchen.truth
+    assert all(truth.place_of(n) == "table" for n in tasks["breakfast"])
+    assert all(not is_open for is_open in truth.open.values())  # doors shut behind it
+
+
+def test_an_episode_records_pickups_putdowns_and_sightings_with_their_task() -> None:
+    kitchen = ScriptedKitchen(default_objects())
+    operator = Operator(kitchen, np.random.default_rng(2))
+    record = operator.episode()
+    actions = Counter(o.action for o in record.observations)
+    assert actions["pickup"] == actions["putdown"] == len(record.done) > 0
+    assert actions["seen"] > 0
+    assert {o.task for o in record.observations} <= {"breakfast", "tidying", "shopping"}
+    assert {o.task for o in record.observations if o.action == "putdown"} >= {"breakfast"}
+    assert record.failed == []
+    # After tidying and shopping every object is at one of the operator's homes.
+    truth = kitchen.truth
+    for name, obj in truth.objects.items():
+        assert truth.place_of(name) in HOMES[obj.label], name
+
+
+def test_a_place_the_robot_cannot_reach_gets_no_putdowns() -> None:
+    kitchen = ScriptedKitchen(default_objects(), unreachable="table")
+    observations = explore(kitchen, 2, np.random.default_rng(3))
+    putdowns = [o for o in observations if o.action == "putdown"]
+    assert putdowns and not any(PLACES["table"].contains(o.mean, 0.01) for o in putdowns)
+
+
+def test_a_failed_put_down_returns_the_object_where_it_came_from() -> None:
+    kitchen = ScriptedKitchen(default_objects(), unreachable="table")
+    operator = Operator(kitchen, np.random.default_rng(4))
+    assert not operator.carry_out(Command("breakfast", "milk-1", "table"))
+    assert kitchen.truth.place_of("milk-1") == "fridge"
+    assert kitchen.holding() is None
+    assert operator.record.failed == [(Command("breakfast", "milk-1", "table"),
+                                       "cannot put it in table")]  # fmt: skip
+
+
+def test_exploration_is_deterministic_from_its_seed() -> None:
+    def run(seed: int) -> list[dict[str, object]]:
+        kitchen = ScriptedKitchen(default_objects())
+        return [o.to_json() for o in explore(kitchen, 2, np.random.default_rng(seed))]
+
+    assert run(5) == run(5)
+    assert run(5) != run(6)
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: OperatorSettings(breakfast_items=(4, 2)), "breakfast_items must be a range"),
+        (lambda: OperatorSettings(attempts=0), "attempts must be at least 1, got 0"),
+    ],
+)
+def test_bad_operator_settings_are_rejected(make: object, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        make()  # type: ignore[operator]
+
+
+def test_negative_episodes_are_rejected() -> None:
+    with pytest.raises(ValueError, match="episodes must be a count ≥ 0, got -1"):
+        explore(ScriptedKitchen({}), -1, np.random.default_rng(0))
