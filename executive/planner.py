@@ -390,6 +390,11 @@ class _Translator:
 
     def translate(self, domain_text: str, problem_text: str, deadline: float) -> dict[str, Any]:
         """Return the translator's answer ({"ok", "sas"|"code","message"}); TimeoutError if late."""
+        self.send(domain_text, problem_text, deadline)
+        return self.receive(deadline)
+
+    def send(self, domain_text: str, problem_text: str, deadline: float) -> None:
+        """Hand the translator a task (starting it if needed); the answer comes by receive()."""
         process = self._process
         if process is None or process.poll() is not None:
             process = self._start(deadline)
@@ -401,6 +406,9 @@ class _Translator:
         except BrokenPipeError:
             self.close()
             raise PlanningError("Fast Downward's translator process ended unexpectedly") from None
+
+    def receive(self, deadline: float) -> dict[str, Any]:
+        """Return the answer to the task last sent; TimeoutError (process stopped) if late."""
         return self._read_line(deadline)
 
     def close(self) -> None:
@@ -439,13 +447,36 @@ def driver_script() -> Path:
     return Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"
 
 
-def _cpu_limit(seconds: int) -> Callable[[], None]:
-    def apply() -> None:  # pragma: no cover - runs in the child
+def _run_search(command: list[str], sas: str, folder: str, limit: float) -> tuple[int, str]:
+    """Return (exit code, output) of the search binary on sas within limit seconds.
+
+    The wall-clock limit is the pipe's timeout; the CPU limit (what Fast Downward's driver
+    sets) is applied to the running child with prlimit, since a preexec_fn would make
+    Python fork the whole planner process instead of spawning the binary.
+    """
+    process = subprocess.Popen(
+        command,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        cwd=folder,
+        start_new_session=True,
+    )
+    try:
         import resource
 
-        resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 1))
-
-    return apply
+        seconds = max(1, math.ceil(limit))
+        with contextlib.suppress(OSError, ValueError):
+            resource.prlimit(process.pid, resource.RLIMIT_CPU, (seconds, seconds + 1))
+    except (ImportError, AttributeError):  # no prlimit on this platform: wall clock only
+        pass
+    try:
+        output, _ = process.communicate(sas.encode("utf-8"), timeout=limit)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()
+        raise TimeoutError from None
+    return process.returncode, output.decode("utf-8", "replace")
 
 
 _COST_LINE = re.compile(r";\s*cost\s*=\s*([0-9.eE+-]+)\s*\((\w+) cost\)")
@@ -514,14 +545,12 @@ class Planner:
     ) -> PlanResult:
         """Return the result of planning for a parsed domain and problem (original names)."""
         start = time.monotonic()
+        limit = self._limit(timeout)
         domain_text, problem_text, rename, warnings = _planner_task(domain, problem)
-        budget = (self.timeout if timeout is None else timeout) - (time.monotonic() - start)
-        result = self.solve_text(domain_text, problem_text, timeout=max(budget, 1e-3))
-        steps = tuple(rename(step) for step in result.steps)
+        result = self._run(domain_text, problem_text, start, limit)
         return _replace(
             result,
-            steps=steps,
-            seconds=time.monotonic() - start,
+            steps=tuple(rename(step) for step in result.steps),
             warnings=warnings + result.warnings,
         )
 
@@ -529,13 +558,25 @@ class Planner:
         self, domain_text: str, problem_text: str, *, timeout: float | None = None
     ) -> PlanResult:
         """Return the result of planning for PDDL texts that unified-planning can read."""
-        limit = self.timeout if timeout is None else float(timeout)
-        start = time.monotonic()
+        return self._run(domain_text, problem_text, time.monotonic(), self._limit(timeout))
+
+    def _limit(self, timeout: float | None) -> float:
+        if timeout is None:
+            return self.timeout
+        if not isinstance(timeout, int | float) or not math.isfinite(timeout) or timeout <= 0:
+            raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
+        return float(timeout)
+
+    def _run(self, domain_text: str, problem_text: str, start: float, limit: float) -> PlanResult:
+        deadline = start + limit
         try:
             if self.backend == "direct":
-                result = self._solve_direct(domain_text, problem_text, start + limit, limit)
+                result = self._solve_direct(domain_text, problem_text, deadline, limit)
             else:
-                result = self._solve_up(domain_text, problem_text, limit)
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError
+                result = self._solve_up(domain_text, problem_text, left, limit)
         except TimeoutError:
             result = PlanResult("timeout", message=_timeout_message(limit), engine=self.engine)
         return _replace(result, seconds=time.monotonic() - start)
@@ -549,7 +590,9 @@ class Planner:
         except Exception as exc:  # the reader raises many kinds of exception
             raise _ReadError(str(exc).strip() or type(exc).__name__) from exc
 
-    def _solve_up(self, domain_text: str, problem_text: str, limit: float) -> PlanResult:
+    def _solve_up(
+        self, domain_text: str, problem_text: str, left: float, limit: float
+    ) -> PlanResult:
         from unified_planning.engines import PlanGenerationResultStatus as Up
         from unified_planning.shortcuts import MinimizeSequentialPlanLength, OneshotPlanner
 
@@ -557,7 +600,7 @@ class Planner:
             problem = self._read(domain_text, problem_text)
         except _ReadError as exc:
             return PlanResult("error", message=_read_message(exc), engine=self.engine)
-        seconds = max(1, math.ceil(limit))
+        seconds = max(1, math.ceil(left))
         if self.optimal:
             if not problem.quality_metrics:
                 problem.add_quality_metric(MinimizeSequentialPlanLength())
@@ -569,7 +612,7 @@ class Planner:
                 name="fast-downward", params={"fast_downward_search_time_limit": f"{seconds}s"}
             )
         with planner:
-            answer = planner.solve(problem, timeout=limit)
+            answer = planner.solve(problem, timeout=left)
         status = answer.status
         if status in (Up.SOLVED_SATISFICING, Up.SOLVED_OPTIMALLY):
             steps = _steps_of(answer.plan)
@@ -603,9 +646,19 @@ class Planner:
         self, domain_text: str, problem_text: str, deadline: float, limit: float
     ) -> PlanResult:
         self._translator = self._translator or _Translator()
-        answer = self._translator.translate(domain_text, problem_text, deadline)
+        self._translator.send(domain_text, problem_text, deadline)
+        # unified-planning reads the task while the translator works on it.
+        problem: Any = None
+        read_error: _ReadError | None = None
+        if self.validate:
+            try:
+                problem = self._read(domain_text, problem_text)
+            except _ReadError as exc:
+                read_error = exc
+        answer = self._translator.receive(deadline)
         if not answer["ok"]:
-            message = str(answer.get("message", "")).strip()
+            lines = str(answer.get("message", "")).splitlines()
+            message = "; ".join(line.strip(" \t->") for line in lines if line.strip(" \t->"))
             return PlanResult(
                 "error",
                 message=f"Fast Downward's translator rejected the task: {message}",
@@ -617,19 +670,8 @@ class Planner:
         search = OPTIMAL_SEARCH if self.optimal else SATISFICING_SEARCH
         with tempfile.TemporaryDirectory(prefix="groundsym-plan-") as folder:
             plan_file = Path(folder) / "plan"
-            try:
-                run = subprocess.run(
-                    [str(search_binary()), "--search", search, "--internal-plan-file", plan_file],
-                    input=answer["sas"].encode("utf-8"),
-                    capture_output=True,
-                    cwd=folder,
-                    timeout=left,
-                    preexec_fn=_cpu_limit(max(1, math.ceil(left))) if os.name == "posix" else None,
-                    check=False,
-                )
-            except subprocess.TimeoutExpired:
-                raise TimeoutError from None
-            code = run.returncode
+            command = [str(search_binary()), "--search", search, "--internal-plan-file", "plan"]
+            code, log = _run_search(command, answer["sas"], folder, left)
             plan_text = plan_file.read_text(encoding="utf-8") if plan_file.exists() else None
         if code in _FD_SOLVED and plan_text is not None:
             steps = read_plan(plan_text)
@@ -637,10 +679,10 @@ class Planner:
             cost = float(match.group(1)) if match else float(len(steps))
             unit = match.group(2) == "unit" if match else True
             if self.validate:
-                try:
-                    problem = self._read(domain_text, problem_text)
-                except _ReadError as exc:
-                    return PlanResult("error", message=_read_message(exc), engine=self.engine)
+                if read_error is not None:
+                    return PlanResult(
+                        "error", message=_read_message(read_error), engine=self.engine
+                    )
                 reason = _validate(problem, _up_plan(problem, steps))
                 if reason is not None:
                     return PlanResult("error", message=_invalid_message(reason), engine=self.engine)
@@ -662,7 +704,6 @@ class Planner:
             return PlanResult("timeout", message=_timeout_message(limit), engine=self.engine)
         if code in _FD_OUT_OF_MEMORY:
             return PlanResult("error", message=_MEMOUT, engine=self.engine)
-        log = run.stdout.decode("utf-8", "replace") + run.stderr.decode("utf-8", "replace")
         return PlanResult(
             "error", message=_crash_message(f"exit code {code}", log), engine=self.engine
         )

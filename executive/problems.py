@@ -21,7 +21,6 @@ never declared again among the problem's objects.
 
 from __future__ import annotations
 
-import importlib
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import InputError, UnknownNameError
-from groundsym.pddl.ast import (
+from groundsym.pddl import (
     OBJECT,
     And,
     Atom,
@@ -40,6 +39,7 @@ from groundsym.pddl.ast import (
     Not,
     Problem,
     TypedName,
+    spatial_signature,
 )
 from groundsym.snapshot import WorldState
 
@@ -55,7 +55,7 @@ class ProblemError(InputError):
     """A problem cannot be made: an item or location is missing, a goal is malformed, ..."""
 
 
-class _Cluster(Protocol):
+class _Mixture(Protocol):
     @property
     def weights(self) -> NDArray[np.float64]: ...
     @property
@@ -65,8 +65,8 @@ class _Cluster(Protocol):
 class MemoryLike(Protocol):
     """What the stow-away task needs of a spatial memory."""
 
-    def query(self, classes: Sequence[str] | None = None) -> Sequence[_Cluster]:
-        """Return the clusters of the classes' support mixtures."""
+    def mixture(self, label: str, kind: str = "support") -> _Mixture:
+        """Return the support mixture of a class (UnknownNameError if never observed)."""
         ...
 
 
@@ -115,28 +115,9 @@ class KitchenSignature:
 
 
 def kitchen_signature(domain: Domain, at: str = "at") -> KitchenSignature:
-    """Return the predicate and type names of a kitchen-style domain; ProblemError if none."""
-    spatial = domain.predicate(at)
-    if spatial is None or spatial.arity != 2:
-        known = ", ".join(p.name for p in domain.predicates) or "none"
-        raise ProblemError(
-            f"domain {domain.name!r} has no spatial predicate ({at} ?item ?location) "
-            f"(predicates: {known}); name it with --at"
-        )
-    item_type, location_type = (p.type for p in spatial.parameters)
-    container_type = surface_type = None
-    try:
-        pddl: Any = importlib.import_module("groundsym.pddl")
-        found = pddl.spatial_signature(domain, at=at)
-        container_type, surface_type = found.container_type, found.surface_type
-    except (AttributeError, InputError):
-        pass
-    opened = _unary(domain, "open")
-    if container_type is None and opened is not None:
-        container_type = opened
-    if surface_type is None and container_type is not None:
-        others = [t for t in domain.subtypes(location_type) if t != container_type]
-        surface_type = others[0] if len(others) == 1 else None
+    """Return the predicate and type names of a kitchen-style domain; SignatureError if none."""
+    found = spatial_signature(domain, at=at)
+    opened = found.open_predicate
     holding = domain.predicate("holding")
     hand_type = holding.parameters[0].type if holding is not None and holding.arity == 2 else None
     handempty = _unary(domain, "handempty")
@@ -144,14 +125,14 @@ def kitchen_signature(domain: Domain, at: str = "at") -> KitchenSignature:
         hand_type = handempty
     return KitchenSignature(
         at=at,
-        item_type=item_type,
-        location_type=location_type,
-        container_type=container_type,
-        surface_type=surface_type,
+        item_type=found.item_type,
+        location_type=found.location_type,
+        container_type=found.container_type,
+        surface_type=found.surface_type,
         hand_type=hand_type,
         holding="holding" if hand_type is not None and holding is not None else None,
         handempty="handempty" if handempty is not None else None,
-        open="open" if opened is not None else None,
+        open=opened if opened is not None and _unary(domain, opened) is not None else None,
         accessible="accessible" if _unary(domain, "accessible") is not None else None,
     )
 
@@ -277,7 +258,7 @@ def home_of(
     """Return (home, why) for a class: where memory holds it most, else the KB's best guess.
 
     Memory's answer is the candidate symbol whose region holds the most weight of the
-    class's support mixture (each component goes to the symbol that locates its mean);
+    class's support mixture (each component counts for the symbol locating its mean);
     without a memory, the symbols' ``members`` weights stand in for it. The knowledge
     base's answer is its most probable location among the candidates.
     """
@@ -285,8 +266,12 @@ def home_of(
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
     weight = dict.fromkeys(candidates, 0.0)
     if memory is not None and symbols is not None:
-        for cluster in memory.query([cls]):
-            for w, mean in zip(np.asarray(cluster.weights), np.asarray(cluster.means), strict=True):
+        try:
+            mixture = memory.mixture(cls)
+        except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
+            mixture = None
+        if mixture is not None:
+            for w, mean in zip(np.asarray(mixture.weights), np.asarray(mixture.means), strict=True):
                 place = symbols.locate(mean)
                 if place in weight:
                     weight[place] += float(w)
@@ -455,7 +440,8 @@ def make_problem(
         if obj_name not in declared:
             objects.append(TypedName(obj_name, (sig.item_type,)))
             declared.add(obj_name)
-    for loc, kind in kinds.items():
+    kind_order = list(dict.fromkeys(kinds.values()))
+    for loc, kind in sorted(kinds.items(), key=lambda entry: kind_order.index(entry[1])):
         if loc not in declared:
             objects.append(TypedName(loc, (kind,) if kind != OBJECT or domain.has_typing else ()))
             declared.add(loc)

@@ -201,10 +201,9 @@ def _load_symbols(path: str) -> Any:
 
 
 def _open_memory(path: str) -> Any:
-    import importlib
+    from groundsym.store import open_memory
 
-    memory: Any = importlib.import_module("groundsym.memory")
-    return memory.open_memory(path)
+    return open_memory(path)
 
 
 def snapshot_command(args: argparse.Namespace) -> int:

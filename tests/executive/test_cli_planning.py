@@ -1,0 +1,139 @@
+"""The planning stage's commands: plan, problem, world snapshot."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from executive.cli import main
+from groundsym.observation import Observation
+from groundsym.pddl import load_domain, load_problem
+from groundsym.store import open_memory
+from groundsym.symbols import LocationSymbol, SymbolTable
+
+ROOT = Path(__file__).parents[2]
+KITCHEN = str(ROOT / "domains" / "kitchen.pddl")
+DATA = ROOT / "tests" / "data" / "planning"
+
+PLACES = {
+    "fridge": ("in", (0.0, 0.0, 1.0), {"milk": 3.0}),
+    "cupboard": ("in", (1.0, 0.0, 1.5), {"cup": 2.0}),
+    "table": ("on", (2.0, 1.0, 0.78), {"cup": 4.0}),
+    "shelf": ("on", (3.0, 0.0, 1.6), {"cereal": 1.0}),
+}
+
+
+def write_symbols(path: Path) -> Path:
+    symbols = [
+        LocationSymbol(
+            name,
+            0.9,
+            function,
+            np.ones(1),
+            np.array([mean]),
+            np.array([np.eye(3) * 0.05**2]),
+            members,
+            f"c{i}",
+        )
+        for i, (name, (function, mean, members)) in enumerate(PLACES.items())
+    ]
+    SymbolTable(tuple(symbols)).save(path)
+    return path
+
+
+def test_plan_writes_the_plan_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "plan.txt"
+    problem = str(ROOT / "problems" / "set-table-2.pddl")
+    assert main(["plan", KITCHEN, problem, "--backend", "direct", "-o", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[-1] == f"; cost = {len(lines) - 1} (unit cost)"
+    assert "(close fridge hand)" in lines  # the goal closes the fridge the robot left open
+    captured = capsys.readouterr()
+    assert captured.out.startswith(f"wrote {out}: {len(lines) - 1} steps, cost ")
+    assert "warning: action 'open' has the name of a predicate" in captured.err
+
+
+def test_an_unsolvable_problem_exits_3_without_a_plan_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "plan.txt"
+    code = main(
+        ["plan", KITCHEN, str(DATA / "no-hand.pddl"), "--backend", "direct", "-o", str(out)]
+    )
+    assert code == 3
+    assert capsys.readouterr().err.splitlines()[-1] == (
+        "groundsym plan: the problem has no plan: Fast Downward proved the goal unreachable"
+    )
+    assert not out.exists()
+
+
+def test_a_bad_timeout_is_an_input_error(capsys: pytest.CaptureFixture[str]) -> None:
+    problem = str(ROOT / "problems" / "set-table-1.pddl")
+    assert main(["plan", KITCHEN, problem, "--timeout", "0"]) == 2
+    assert capsys.readouterr().err == (
+        "groundsym plan: --timeout must be a positive number of seconds, got 0\n"
+    )
+
+
+def test_snapshot_then_problem_then_plan(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    symbols = write_symbols(tmp_path / "symbols.json")
+    with open_memory(tmp_path / "m.db", create=True) as memory:
+        memory.add(
+            [
+                Observation.isotropic("cup", (1.0, 0.0, 1.5), 0.01, "putdown", object="cup-1"),
+                Observation.isotropic("cup", (2.0, 1.0, 0.78), 0.01, "putdown", object="cup-1"),
+                Observation.isotropic("milk", (0.0, 0.0, 1.0), 0.01, "putdown", object="milk-1"),
+            ]
+        )
+    world = tmp_path / "world.json"
+    args = ["world", "snapshot", "--memory", str(tmp_path / "m.db"), "--symbols", str(symbols)]
+    assert main([*args, "-o", str(world)]) == 0
+    assert json.loads(world.read_text()) == {
+        "objects": [
+            {"name": "cup-1", "class": "cup", "at": "table", "position": [2.0, 1.0, 0.78]},
+            {"name": "milk-1", "class": "milk", "at": "fridge", "position": [0.0, 0.0, 1.0]},
+        ],
+        "open": {"fridge": False, "cupboard": False},
+        "holding": {"hand": None},
+    }
+    problem = tmp_path / "stow.pddl"
+    common = ["--world", str(world), "--symbols", str(symbols), "--domain", KITCHEN]
+    memory_args = ["--memory", str(tmp_path / "m.db")]
+    assert main(["problem", "--task", "stow-away", *common, *memory_args, "-o", str(problem)]) == 0
+    parsed = load_problem(problem, load_domain(KITCHEN))
+    assert parsed.name == "stow-away-kitchen"
+    assert "(at cup-1 cupboard)" in problem.read_text()  # memory: the cupboard, not the table
+    assert main(["plan", KITCHEN, str(problem), "--backend", "direct"]) == 0
+    out = capsys.readouterr().out
+    assert "(putdown cup-1 cupboard hand)" in out and "(close cupboard hand)" in out
+
+
+def test_problem_refuses_an_unknown_goal_location(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    world = tmp_path / "world.json"
+    world.write_text(json.dumps({"objects": [{"name": "cup-1", "class": "cup", "at": "table"}]}))
+    out = tmp_path / "p.pddl"
+    code = main(
+        [
+            "problem",
+            "--goal",
+            "(at cup-1 fridg)",
+            "--world",
+            str(world),
+            "--domain",
+            KITCHEN,
+            "-o",
+            str(out),
+        ]
+    )
+    assert code == 2
+    assert capsys.readouterr().err == (
+        "groundsym problem: unknown location 'fridg' (known: table)\n"
+    )
+    assert not out.exists()

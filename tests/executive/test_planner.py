@@ -1,0 +1,158 @@
+"""The planner: both backends, every outcome, original names, validation, the plan file.
+
+Each Fast Downward call takes about 0.1-0.2 s, so the calls are few and shared.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from executive.planner import (
+    Planner,
+    PlanResult,
+    PlanStep,
+    _up_plan,
+    _validate,
+    plan,
+    read_plan,
+)
+from groundsym.errors import PlannerTimeoutError, PlanningError, UnsolvableError
+from groundsym.pddl import Domain, Problem, for_planner, load_domain, load_problem
+
+ROOT = Path(__file__).parents[2]
+DATA = ROOT / "tests" / "data" / "planning"
+
+
+@pytest.fixture(scope="module")
+def domain() -> Domain:
+    return load_domain(ROOT / "domains" / "kitchen.pddl")
+
+
+@pytest.fixture(scope="module")
+def set_table(domain: Domain) -> Problem:
+    return load_problem(ROOT / "problems" / "set-table-1.pddl", domain)
+
+
+def achieves_goal(steps: tuple[PlanStep, ...], problem: Problem) -> bool:
+    """Replay the kitchen's at-facts along the plan (pickup deletes, putdown adds)."""
+    at = {a.args[0]: a.args[1] for a in problem.facts() if a.predicate == "at"}
+    for step in steps:
+        if step.action == "pickup":
+            del at[step.args[0]]
+        elif step.action == "putdown":
+            at[step.args[0]] = step.args[1]
+    return all(at.get(x) == "table" for x in ("cup-1", "plate-1", "knife-1", "milk-1"))
+
+
+def test_both_backends_find_valid_plans_in_the_original_names(
+    domain: Domain, set_table: Problem
+) -> None:
+    results = {}
+    for backend in ("unified-planning", "direct"):
+        with Planner(backend=backend) as planner:
+            results[backend] = planner.solve(domain, set_table)
+    for result in results.values():
+        assert result.status == "solved" and not result.optimal
+        # the planner got `open` and `hand` renamed; the plan speaks the file's names
+        assert PlanStep("open", ("fridge", "hand")) in result.steps
+        assert achieves_goal(result.steps, set_table)
+        assert result.cost == len(result.steps)
+        assert any("unified-planning refuses" in w for w in result.warnings)
+    assert results["direct"].steps == results["unified-planning"].steps  # same search
+
+
+def test_optimal_plans_report_optimality(domain: Domain) -> None:
+    problem = load_problem(ROOT / "problems" / "stow-away-2.pddl", domain)
+    satisficing = plan(domain, problem, backend="direct")
+    for backend in ("unified-planning", "direct"):
+        result = plan(domain, problem, optimal=True, backend=backend)  # type: ignore[arg-type]
+        assert result.status == "solved" and result.optimal
+        assert len(result.steps) <= len(satisficing.steps)
+        assert result.engine.startswith("fast-downward-opt")
+
+
+def test_unsolvable_problems_are_told_apart_from_errors(domain: Domain) -> None:
+    problem = load_problem(DATA / "no-hand.pddl", domain)
+    result = plan(domain, problem, backend="direct")
+    assert result.status == "unsolvable" and result.steps == ()
+    with pytest.raises(UnsolvableError) as error:
+        result.raise_for_status()
+    assert str(error.value) == "the problem has no plan: Fast Downward proved the goal unreachable"
+    assert error.value.exit_code == 3
+
+
+def test_the_time_limit_holds_and_the_planner_recovers(domain: Domain, set_table: Problem) -> None:
+    with Planner(backend="direct", timeout=30.0) as planner:
+        late = planner.solve(domain, set_table, timeout=0.005)
+        assert late.status == "timeout"
+        assert late.message == (
+            "no plan within the time limit of 0.005 s; raise --timeout or simplify the problem"
+        )
+        with pytest.raises(PlannerTimeoutError):
+            late.raise_for_status()
+        # the translator that ran out of time was stopped; the next call starts another
+        assert planner.solve(domain, set_table).status == "solved"
+
+
+def test_a_planner_kept_for_replanning_follows_the_changed_state(domain: Domain) -> None:
+    text = (ROOT / "problems" / "set-table-1.pddl").read_text()
+    moved = text.replace("(at milk-1 fridge)", "(at milk-1 table)")
+    with Planner(backend="direct") as planner:
+        first = planner.solve(domain, load_problem(ROOT / "problems" / "set-table-1.pddl", domain))
+        second = planner.solve_text(*texts(domain, moved))
+    assert len(second.steps) == len(first.steps) - 3  # no open fridge, pickup and putdown milk
+    assert second.status == "solved"
+
+
+def texts(domain: Domain, problem_text: str) -> tuple[str, str]:
+    from groundsym.pddl import parse_problem
+
+    task = for_planner(domain, parse_problem(problem_text, domain=domain))
+    return task.domain_text, task.problem_text
+
+
+def test_the_validator_rejects_a_plan_that_does_not_reach_the_goal(
+    domain: Domain, set_table: Problem
+) -> None:
+    planner = Planner()
+    task = for_planner(domain, set_table)
+    problem = planner._read(task.domain_text, task.problem_text)
+    names = {o.name for o in problem.all_objects}
+    hand = next(n for n in names if n.startswith("hand"))
+    short = (PlanStep("pickup", ("cereal-1", "shelf", hand)),)
+    assert _validate(problem, _up_plan(problem, short)) is not None
+    with pytest.raises(PlanningError) as error:
+        _up_plan(problem, (PlanStep("fly", ("cup-1",)),))
+    assert str(error.value) == "the plan names an unknown action 'fly'"
+
+
+def test_a_task_the_translator_rejects_is_an_error_with_its_reason(domain: Domain) -> None:
+    result = Planner(backend="direct", validate=False).solve_text(
+        "(define (domain d) (:predicates (p)))", "(define (problem q) (:domain d) (:goal (r)))"
+    )
+    assert result.status == "error"
+    assert result.message == (
+        "Fast Downward's translator rejected the task: Parsing problem; Expected a non-empty "
+        "block starting with any of the following words: :requirements, :objects, :init; "
+        "Got: (:goal (r))"
+    )
+    with pytest.raises(PlanningError) as error:
+        result.raise_for_status()
+    assert error.value.exit_code == 5
+
+
+def test_plan_files_are_written_and_read_in_the_standard_format() -> None:
+    steps = (PlanStep("open", ("fridge", "hand")), PlanStep("pickup", ("milk-1", "fridge", "hand")))
+    result = PlanResult("solved", steps, cost=2.0)
+    text = result.to_text()
+    assert text == "(open fridge hand)\n(pickup milk-1 fridge hand)\n; cost = 2 (unit cost)\n"
+    assert read_plan(text) == steps
+    with pytest.raises(PlanningError) as error:
+        read_plan("(open fridge hand)\nopen fridge\n")
+    assert str(error.value) == "plan line 2: expected '(action arg ...)', got 'open fridge'"
+    with pytest.raises(ValueError, match="a timeout result has no steps"):
+        PlanResult("timeout", steps)
+    with pytest.raises(ValueError, match="backend must be one of unified-planning, direct"):
+        Planner(backend="lama")  # type: ignore[arg-type]

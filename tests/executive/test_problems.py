@@ -1,0 +1,238 @@
+"""Problems from a world state: set-table, stow-away, goal lists, extended domains."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from executive.problems import (
+    ProblemError,
+    home_of,
+    make_problem,
+    parse_goal,
+    set_table_goals,
+)
+from groundsym.errors import UnknownNameError
+from groundsym.knowledge import KnowledgeBase
+from groundsym.memory import SpatialMemory
+from groundsym.observation import Observation
+from groundsym.pddl import (
+    And,
+    Atom,
+    Domain,
+    Not,
+    Problem,
+    extend_domain,
+    load_domain,
+    parse_domain,
+    parse_problem,
+    write_domain,
+    write_problem,
+)
+from groundsym.snapshot import ObjectState, WorldState
+from groundsym.symbols import LocationSymbol, SymbolTable
+
+KITCHEN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
+
+#: name -> (function, centre, members of the region)
+PLACES = {
+    "fridge": ("in", (0.0, 0.0, 1.0), {"milk": 3.0}),
+    "cupboard": ("in", (1.0, 0.0, 1.5), {"cup": 2.0, "plate": 2.0}),
+    "drawer": ("in", (1.5, 0.0, 0.8), {"knife": 1.0}),
+    "table": ("on", (2.0, 1.0, 0.78), {"cup": 4.0, "milk": 1.0}),
+    "counter": ("on", (0.5, 1.0, 0.9), {}),
+    "shelf": ("on", (3.0, 0.0, 1.6), {"cereal": 1.0}),
+}
+
+
+def kitchen_symbols() -> SymbolTable:
+    symbols = []
+    for index, (name, (function, mean, members)) in enumerate(PLACES.items()):
+        symbols.append(
+            LocationSymbol(
+                name,
+                0.9,
+                function,
+                np.ones(1),
+                np.array([mean]),
+                np.array([np.eye(3) * 0.05**2]),
+                members,
+                f"c{index}",
+            )
+        )
+    return SymbolTable(tuple(symbols))
+
+
+def centre(place: str) -> np.ndarray:
+    return np.array(PLACES[place][1])
+
+
+def breakfast_on_the_table() -> WorldState:
+    return WorldState(
+        (
+            ObjectState("cereal-1", "cereal", "table", centre("table")),
+            ObjectState("cup-1", "cup", "table", centre("table")),
+            ObjectState("milk-1", "milk", "table", centre("table")),
+            ObjectState("plate-1", "plate", "counter", centre("counter")),
+        ),
+        {"fridge": False, "cupboard": True, "drawer": False},
+        {"hand": None},
+    )
+
+
+@pytest.fixture(scope="module")
+def domain() -> Domain:
+    return load_domain(KITCHEN)
+
+
+def goals_of(problem: Problem) -> list[str]:
+    goal = problem.goal
+    parts = goal.parts if isinstance(goal, And) else (goal,)
+    out = []
+    for part in parts:
+        if isinstance(part, Not):
+            assert isinstance(part.arg, Atom)
+            out.append(f"(not ({' '.join((part.arg.predicate, *part.arg.args))}))")
+        else:
+            assert isinstance(part, Atom)
+            out.append(f"({' '.join((part.predicate, *part.args))})")
+    return out
+
+
+def facts(problem: Problem) -> set[str]:
+    return {f"({' '.join((a.predicate, *a.args))})" for a in problem.facts()}
+
+
+def test_set_table_states_every_fact_of_the_world_and_parses_back(domain: Domain) -> None:
+    state = WorldState(
+        (
+            ObjectState("cup-1", "cup", "cupboard"),
+            ObjectState("cup-2", "cup", "table"),
+            ObjectState("milk-1", "milk", "fridge"),
+            ObjectState("knife-1", "knife", None),
+        ),
+        {"fridge": True, "cupboard": False},
+        {"hand": "knife-1"},
+    )
+    problem = make_problem(domain, state, "set-table", symbols=kitchen_symbols())
+    # the cup already on the table is the one chosen; plate and cereal are not in the state
+    assert goals_of(problem) == ["(at cup-2 table)", "(at knife-1 table)", "(at milk-1 table)"]
+    assert facts(problem) == {
+        "(at cup-1 cupboard)",
+        "(at cup-2 table)",
+        "(at milk-1 fridge)",
+        "(holding hand knife-1)",
+        "(open fridge)",
+        "(accessible fridge)",
+        "(accessible table)",
+        "(accessible counter)",
+        "(accessible shelf)",
+    }
+    types = {o.name: o.type for o in problem.objects}
+    assert types["fridge"] == "container" and types["shelf"] == "surface"
+    assert types["hand"] == "hand" and types["cup-1"] == "item"
+    again = parse_problem(write_problem(problem), domain=domain)
+    assert again == problem
+
+
+def test_named_items_must_exist_and_may_be_objects_or_classes() -> None:
+    state = breakfast_on_the_table()
+    goals = set_table_goals(state, ["plate-1", "cup"])
+    assert [str(g.args) for g in goals if isinstance(g, Atom)] == [
+        "('plate-1', 'table')",
+        "('cup-1', 'table')",
+    ]
+    with pytest.raises(ProblemError) as error:
+        set_table_goals(state, ["spoon"])
+    assert str(error.value) == (
+        "no object or class 'spoon' in the world state (classes: cereal, cup, milk, plate; "
+        "objects: cereal-1, cup-1, milk-1, plate-1); add it to memory or choose another item"
+    )
+
+
+def test_stow_away_sends_each_item_home_and_closes_every_container(domain: Domain) -> None:
+    problem = make_problem(
+        domain,
+        breakfast_on_the_table(),
+        "stow-away",
+        symbols=kitchen_symbols(),
+        kb=KnowledgeBase.default(),
+    )
+    # cup: the symbols' members (table excluded, it is being cleared); milk: fridge;
+    # cereal: shelf; the plate on the counter stays where it is
+    assert goals_of(problem) == [
+        "(at cereal-1 shelf)",
+        "(at cup-1 cupboard)",
+        "(at milk-1 fridge)",
+        "(not (open fridge))",
+        "(not (open cupboard))",
+        "(not (open drawer))",
+    ]
+    assert "(open cupboard)" in facts(problem) and "(accessible cupboard)" in facts(problem)
+
+
+def test_home_is_where_memory_holds_the_class_most_else_the_knowledge_base() -> None:
+    symbols = kitchen_symbols()
+    memory = SpatialMemory()
+    for place, count in (("shelf", 3), ("fridge", 1)):
+        for i in range(count):
+            memory.add(
+                Observation.isotropic(
+                    "milk", centre(place) + 0.001 * i, 0.01, "putdown", object=f"m-{place}-{i}"
+                )
+            )
+    places = ["fridge", "cupboard", "shelf"]
+    kb = KnowledgeBase.default()
+    assert home_of("milk", places, memory=memory, symbols=symbols, kb=kb) == (
+        "shelf",
+        "memory holds milk most at shelf",
+    )
+    # memory never saw cereal: the knowledge base's best among the candidates
+    assert home_of("cereal", places, memory=memory, symbols=symbols, kb=kb) == (
+        "cupboard",
+        "the knowledge base puts cereal most likely at cupboard",
+    )
+    with pytest.raises(ProblemError) as error:
+        home_of("plate", places, memory=memory, symbols=symbols, kb=kb)
+    assert str(error.value) == (
+        "no home for 'plate': memory holds none at fridge, cupboard, shelf and the knowledge "
+        "base knows nothing of it; give --memory and --kb, or use --goal"
+    )
+
+
+def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domain) -> None:
+    symbols = kitchen_symbols()
+    extended = parse_domain(write_domain(extend_domain(domain, symbols)))
+    problem = make_problem(extended, breakfast_on_the_table(), ["(at cup-1 fridge)"])
+    assert sorted(o.name for o in problem.objects) == [
+        "cereal-1",
+        "cup-1",
+        "hand",
+        "milk-1",
+        "plate-1",
+    ]
+    assert "(accessible shelf)" in facts(problem)  # constants still get their facts
+    assert "(accessible fridge)" not in facts(problem)
+    assert parse_problem(write_problem(problem), domain=extended) == problem
+
+
+def test_goal_lists_are_parsed_and_checked(domain: Domain) -> None:
+    assert parse_goal("(not (open fridge))") == Not(Atom("open", ("fridge",)))
+    assert parse_goal("at cup-1 table") == Atom("at", ("cup-1", "table"))
+    with pytest.raises(ProblemError) as error:
+        parse_goal("(at cup-1 table")
+    assert str(error.value) == (
+        "expected a goal like '(at cup-1 table)' or '(not (open fridge))', "
+        "got '(at cup-1 table' (missing ')')"
+    )
+    with pytest.raises(UnknownNameError) as unknown:
+        make_problem(domain, breakfast_on_the_table(), ["(at cup-1 fridg)"])
+    assert str(unknown.value).startswith("unknown location 'fridg' (known: ")
+    assert str(unknown.value).endswith(". Did you mean 'fridge'?")
+    with pytest.raises(UnknownNameError) as task:
+        make_problem(domain, breakfast_on_the_table(), "set-tabel")
+    assert str(task.value) == (
+        "unknown task 'set-tabel' (known: set-table, stow-away). Did you mean 'set-table'?"
+    )
