@@ -115,18 +115,18 @@ def _check_types_of(ctx: _Context, types: _Types, names: Iterable[TypedName], wh
             if t not in types.declared:
                 raise ctx.error(
                     unknown_message("type", t, types.declared)
-                    + f" (in the type of {what} {n.name!r}; declare it under :types)",
+                    + f" (the type of {what.format(name=repr(n.name))}; declare it under :types)",
                     n.pos,
                 )
 
 
-def _no_duplicates(ctx: _Context, names: Iterable[TypedName], what: str) -> None:
+def _no_duplicates(ctx: _Context, names: Iterable[TypedName], what: str, where: str = "") -> None:
     seen: dict[str, TypedName] = {}
     for n in names:
         first = seen.get(n.name)
         if first is not None:
-            where = f" (first at line {first.pos.line})" if first.pos.line else ""
-            raise ctx.error(f"duplicate {what} {n.name!r}{where}: declare it once", n.pos)
+            first_at = f" (first at line {first.pos.line})" if first.pos.line else ""
+            raise ctx.error(f"duplicate {what} {n.name!r}{where}{first_at}: declare it once", n.pos)
         seen[n.name] = n
 
 
@@ -252,16 +252,18 @@ class _Scope:
                 f"{_show_types(p.types)}; {a!r} is of type {_show_types(actual)} "
                 f"(in {self.where})"
             )
-            if is_variable(a) and not self.strict_variables:
-                self.ctx.warn(message, atom.position_of(i))
-            else:
+            if not is_variable(a) or self.strict_variables:
                 raise self.ctx.error(message, atom.position_of(i))
+            if not self.types.compatible(p.types, actual):
+                # a variable of a wider type is common and sound (the atom holds only for
+                # the narrower objects); one of a disjoint type can never make it hold
+                self.ctx.warn(message + ", so the atom can never hold", atom.position_of(i))
 
     def bind(
         self, names: tuple[TypedName, ...], variables: Mapping[str, tuple[str, ...]]
     ) -> dict[str, tuple[str, ...]]:
-        _check_types_of(self.ctx, self.types, names, "variable")
-        _no_duplicates(self.ctx, names, "variable")
+        _check_types_of(self.ctx, self.types, names, "{name} in " + self.where)
+        _no_duplicates(self.ctx, names, "variable", f" in {self.where}")
         inner = dict(variables)
         for n in names:
             if not is_variable(n.name):
@@ -342,26 +344,36 @@ def check_domain(domain: Domain) -> Domain:
     ctx = _Context(domain.path, domain.source)
     _check_type_section(ctx, domain)
     types = _Types(domain)
-    _check_types_of(ctx, types, domain.constants, "constant")
+    _check_types_of(ctx, types, domain.constants, "constant {name}")
     _no_duplicates(ctx, domain.constants, "constant")
     predicates: dict[str, tuple[TypedName, ...]] = {}
+    first_line: dict[str, int] = {}
     for p in domain.predicates:
         if p.name in predicates:
-            raise ctx.error(f"duplicate predicate {p.name!r}: declare it once", p.pos)
-        _check_types_of(ctx, types, p.parameters, f"a parameter of predicate {p.name!r}:")
-        _no_duplicates(ctx, p.parameters, f"parameter of predicate {p.name!r}:")
+            raise ctx.error(
+                f"duplicate predicate {p.name!r} (first at line {first_line[p.name]}): "
+                "declare it once",
+                p.pos,
+            )
+        first_line[p.name] = p.pos.line
+        _check_types_of(ctx, types, p.parameters, "{name} in predicate " + repr(p.name))
+        _no_duplicates(ctx, p.parameters, "parameter", f" in predicate {p.name!r}")
         predicates[p.name] = p.parameters
     functions: dict[str, tuple[TypedName, ...]] = {}
     for f in domain.functions:
         if f.name in functions:
             raise ctx.error(f"duplicate function {f.name!r}: declare it once", f.pos)
-        _check_types_of(ctx, types, f.parameters, f"a parameter of function {f.name!r}:")
+        _check_types_of(ctx, types, f.parameters, "{name} in function " + repr(f.name))
         functions[f.name] = f.parameters
     objects = _objects_of(domain)
     seen_actions: dict[str, Action] = {}
     for a in domain.actions:
         if a.name in seen_actions:
-            raise ctx.error(f"duplicate action {a.name!r}: give each action its own name", a.pos)
+            raise ctx.error(
+                f"duplicate action {a.name!r} (first at line {seen_actions[a.name].pos.line}): "
+                "give each action its own name",
+                a.pos,
+            )
         seen_actions[a.name] = a
         scope = _Scope(ctx, types, predicates, functions, objects, f"action {a.name!r}")
         variables = scope.bind(a.parameters, {})
@@ -406,7 +418,7 @@ def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
             problem.domain_pos,
         )
     types = _Types(domain)
-    _check_types_of(ctx, types, problem.objects, "object")
+    _check_types_of(ctx, types, problem.objects, "object {name}")
     objects = _objects_of(domain)
     for o in problem.objects:
         const = domain.constant(o.name)

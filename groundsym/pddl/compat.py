@@ -188,6 +188,62 @@ class _Rewrite:
                 break
         return out
 
+    def _common(self, types: Iterable[str]) -> str:
+        chains = [self._ancestors(t) for t in types]
+        if not chains:
+            return OBJECT
+        for t in chains[0]:
+            if all(t in c for c in chains[1:]):
+                return t
+        return OBJECT
+
+    def _base(self, tn: TypedName, tree: Domain | Problem) -> str:
+        return self._either(tn, tree) if tn.is_either else tn.type
+
+    def collect_uses(self) -> dict[str, list[set[str]]]:
+        """The types of the terms each predicate's arguments are given, over both files."""
+        d, p = self.domain, self.problem
+        uses: dict[str, list[set[str]]] = {
+            x.name: [set() for _ in x.parameters] for x in d.predicates
+        }
+
+        def visit(f: Formula | None, scope: Mapping[str, str], tree: Domain | Problem) -> None:
+            stack: list[tuple[Formula, Mapping[str, str]]] = [] if f is None else [(f, scope)]
+            while stack:
+                node, sc = stack.pop()
+                if isinstance(node, Atom):
+                    slots = uses.get(node.predicate)
+                    if slots is None or len(slots) != len(node.args):
+                        continue
+                    for slot, arg in zip(slots, node.args, strict=True):
+                        if arg in sc:
+                            slot.add(sc[arg])
+                        elif arg in self.object_types:
+                            ts = self.object_types[arg]
+                            slot.add(ts[0] if len(ts) == 1 else OBJECT)
+                elif isinstance(node, Not):
+                    stack.append((node.arg, sc))
+                elif isinstance(node, And | Or):
+                    stack.extend((x, sc) for x in node.parts)
+                elif isinstance(node, Imply):
+                    stack.extend(((node.condition, sc), (node.consequence, sc)))
+                elif isinstance(node, When):
+                    stack.extend(((node.condition, sc), (node.effect, sc)))
+                elif isinstance(node, Exists | Forall):
+                    inner = dict(sc)
+                    inner.update({v.name: self._base(v, tree) for v in node.variables})
+                    stack.append((node.body, inner))
+
+        for a in d.actions:
+            scope = {x.name: self._base(x, d) for x in a.parameters}
+            visit(a.precondition, scope, d)
+            visit(a.effect, scope, d)
+        for e in p.init:
+            if isinstance(e, Atom | Not):
+                visit(e, {}, p)
+        visit(p.goal, {}, p)
+        return uses
+
     def _either(self, tn: TypedName, tree: Domain | Problem) -> str:
         key = tn.types
         if key in self.compiled:
@@ -246,14 +302,33 @@ class _Rewrite:
                 continue
             index[t.name] = len(types)
             types.append(entry)
-        predicates = tuple(
-            Predicate(
-                self.predicates.get(p.name, p.name),
-                tuple(self.typed(x, d) for x in p.parameters),
-                pos=p.pos,
+        uses = self.collect_uses()
+        predicates = []
+        for pred in d.predicates:
+            params = []
+            for x, used in zip(pred.parameters, uses[pred.name], strict=True):
+                base = self._base(x, d)
+                wide = self._common({base, *used})
+                if wide == base:
+                    params.append(self.typed(x, d))
+                    continue
+                # Fast Downward ignores predicate types; unified-planning checks them, so a
+                # predicate used with wider terms gets the wider type (the same atoms hold)
+                self.warnings.append(
+                    Diagnostic(
+                        f"predicate {pred.name!r} takes {x.name} - {wide} in the planner's "
+                        f"task (declared {base}, used with wider terms)",
+                        d.path,
+                        x.pos.line or None,
+                        x.pos.column or None,
+                    )
+                )
+                params.append(
+                    replace(x, types=() if wide == OBJECT else (self.types.get(wide, wide),))
+                )
+            predicates.append(
+                Predicate(self.predicates.get(pred.name, pred.name), tuple(params), pos=pred.pos)
             )
-            for p in d.predicates
-        )
         functions = tuple(
             Function(f.name, tuple(self.typed(x, d) for x in f.parameters), f.type, pos=f.pos)
             for f in d.functions
@@ -279,7 +354,7 @@ class _Rewrite:
             d,
             types=tuple(types),
             constants=tuple(constants),
-            predicates=predicates,
+            predicates=tuple(predicates),
             functions=functions,
             actions=actions,
             warnings=(),
@@ -359,6 +434,7 @@ def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
     rewrite = _Rewrite(domain, problem, rename_predicates, rename_types)
     new_domain = rewrite.run_domain()
     new_problem = rewrite.run_problem()
+    warnings.extend(rewrite.warnings)
     for key, lca in rewrite.compiled.items():
         warnings.append(
             Diagnostic(

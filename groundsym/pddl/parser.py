@@ -398,7 +398,8 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseErr
     column = getattr(exc, "column", None)
     if isinstance(exc, UnexpectedToken):
         tok = exc.token
-        expected = exc.expected
+        # accepts: what the parser takes here after any reductions (expected omits some)
+        expected = set(exc.accepts or exc.expected)
         if tok.type == "$END":
             lines = text.splitlines() or [""]
             line, column = len(lines), len(lines[-1]) + 1
@@ -415,6 +416,8 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseErr
             message += f". Did you mean {close[0]!r}?"
         elif tok.type == "RP" and "RP" not in expected:
             message += " (one ')' too many, or something missing before it)"
+        elif tok.value.startswith(":"):
+            message += " (check the parentheses before it: one is missing or one too many)"
     elif isinstance(exc, UnexpectedCharacters):
         at = exc.pos_in_stream or 0
         char = text[at] if at < len(text) else ""

@@ -170,15 +170,23 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
             if any(w in t for w in _CONTAINER_WORDS):
                 container_type = t
                 break
+    if open_predicate is None and container_type is not None:
+        doors = [p.name for p in unary if p.parameters[0].type == container_type]
+        named_doors = [n for n in doors if "open" in n]
+        open_predicate = named_doors[0] if named_doors else None
+    # a surface type is a place and nothing else: a sibling of the container type that no
+    # predicate or action takes as a parameter type (a robot may be a region, too)
+    roles = {x.type for p in domain.predicates for x in p.parameters} | {
+        x.type for a in domain.actions for x in a.parameters
+    }
     surface_type = None
     others = [t for t in subtypes if t != container_type]
-    if container_type is not None and len(others) == 1:
-        surface_type = others[0]
-    else:
-        for t in others:
-            if any(w in t for w in _SURFACE_WORDS):
-                surface_type = t
-                break
+    named_surfaces = [t for t in others if any(w in t for w in _SURFACE_WORDS)]
+    plain = [t for t in others if t not in roles]
+    if named_surfaces:
+        surface_type = named_surfaces[0]
+    elif container_type is not None and len(plain) == 1:
+        surface_type = plain[0]
     if container_type in (location_type, OBJECT):
         container_type = None
     return SpatialSignature(

@@ -1,0 +1,5 @@
+(define (problem adl-1)
+  (:domain adl-kitchen)
+  (:objects cup - item table - location fridge - container)
+  (:init (at cup table) (handempty) (dirty cup))
+  (:goal (and (at cup fridge) (forall (?y - location) (imply (not (= ?y fridge)) (clean ?y))))))

@@ -1,0 +1,10 @@
+(define (problem costly-1)
+  (:domain costly-kitchen)
+  (:objects milk - item fridge table - location r1 - robot)
+  (:init
+    (at milk fridge) (robot-at r1 fridge) (free r1)
+    (= (total-cost) 0)
+    (= (distance fridge table) 3) (= (distance table fridge) 3)
+    (= (distance fridge fridge) 0) (= (distance table table) 0))
+  (:goal (at milk table))
+  (:metric minimize (total-cost)))

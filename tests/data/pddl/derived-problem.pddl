@@ -1,0 +1,5 @@
+(define (problem derived-1)
+  (:domain derived-kitchen)
+  (:objects milk - item table - location fridge - container)
+  (:init (at milk table) (open fridge))
+  (:goal (at milk fridge)))

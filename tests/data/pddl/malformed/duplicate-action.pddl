@@ -1,0 +1,12 @@
+(define (domain kitchen)
+  (:requirements :strips :typing)
+  (:types item location hand - object)
+  (:predicates (at ?x - item ?y - location) (holding ?z - hand ?x - item) (handempty ?z - hand))
+  (:action pickup
+    :parameters (?x - item ?y - location ?z - hand)
+    :precondition (and (at ?x ?y) (handempty ?z))
+    :effect (and (holding ?z ?x) (not (at ?x ?y))))
+  (:action pickup
+    :parameters (?x - item ?y - location ?z - hand)
+    :precondition (holding ?z ?x)
+    :effect (at ?x ?y)))

@@ -1,0 +1,4 @@
+(define (domain kitchen)
+  (:requirements :strips :typing)
+  (:types item location - object)
+  (:predicats (at ?x - item ?y - location)))

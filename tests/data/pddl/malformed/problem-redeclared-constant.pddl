@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain kitchen)
+  (:objects cup - item fridge - surface hand - hand)
+  (:init (at cup fridge) (handempty hand))
+  (:goal (holding hand cup)))

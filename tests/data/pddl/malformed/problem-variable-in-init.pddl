@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain kitchen)
+  (:objects cup - item table - surface hand - hand)
+  (:init (at ?x table) (handempty hand))
+  (:goal (holding hand cup)))

@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain blocksworld)
+  (:objects cup - item table - surface hand - hand)
+  (:init (at cup table) (handempty hand))
+  (:goal (holding hand cup)))

@@ -1,0 +1,3 @@
+(define (domain kitchen)
+  (:requirements :strips)
+  (:predicates (at ?x ?y) & (holding ?x)))

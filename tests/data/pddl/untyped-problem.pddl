@@ -1,0 +1,5 @@
+(define (problem untyped-1)
+  (:domain untyped-kitchen)
+  (:objects cup table shelf)
+  (:init (thing cup) (place table) (place shelf) (at cup table) (handempty))
+  (:goal (at cup shelf)))
