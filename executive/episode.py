@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -124,3 +124,49 @@ def summary_line(end: dict[str, Any]) -> str:
     if not end.get("success") and end.get("message"):
         text += f": {end['message']}"
     return text
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """Whether the ground truth agrees that an episode reached its goals, and where not."""
+
+    success: bool
+    failures: tuple[str, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the verdict as a JSON object."""
+        return {"success": self.success, "failures": list(self.failures)}
+
+
+def judge(
+    truth: Any,
+    symbols: Any,
+    goals: Iterable[tuple[tuple[str, ...], bool]],
+    doors: Mapping[str, str] | None = None,
+) -> Verdict:
+    """Return the verdict of the ground truth on an episode's goals.
+
+    ``truth`` is the simulator's ground truth (``place_at``, ``place_of``, ``open``):
+    a goal ``(at x y)`` holds when x rests inside the true volume of the place that
+    holds the region mean of symbol y; ``(not (open c))`` when the door tied to c is
+    closed (``doors``: symbol -> articulation). The executive's belief plays no part.
+    """
+    failures = []
+    for fact, positive in goals:
+        if fact[0] == "at" and len(fact) == 3 and positive:
+            item, symbol = fact[1], fact[2]
+            place = truth.place_at(symbols.get(symbol).mean)
+            if place is None:
+                failures.append(f"no true place holds the region of {symbol}")
+                continue
+            found = truth.place_of(item)
+            if found != place:
+                failures.append(
+                    f"{item} is {'held' if truth.held == item else f'in {found}'}, "
+                    f"not in {place} ({symbol})"
+                )
+        elif fact[0] == "open" and len(fact) == 2 and not positive:
+            door = (doors or {}).get(fact[1])
+            if door is not None and truth.open.get(door, False):
+                failures.append(f"{door} is open")
+    return Verdict(not failures, tuple(failures))

@@ -38,7 +38,7 @@ from .monitor import (
     look_ahead,
 )
 from .skills import KITCHEN_SKILLS, SkillContext, SkillMap, articulate, run_skill, stands_near
-from .world_memory import WorldMemory
+from .world_memory import WorldMemory, memory_prior
 
 #: How an episode can end.
 STATUSES = (
@@ -462,6 +462,33 @@ class Executive:
             if ahead is not None:
                 return ahead
         return None
+
+
+def initial_memory(
+    world: World,
+    symbols: Any,
+    *,
+    spatial: Any = None,
+    kb: Any = None,
+    hands: tuple[str, ...] = ("hand",),
+) -> WorldMemory:
+    """Return the world memory at the start of an episode.
+
+    Each object of the spatial memory is where its latest observation puts it; the
+    prior over places comes from the spatial memory and the knowledge base; container
+    symbols are tied to the world's nearest articulations, whose states are read.
+    """
+    memory = WorldMemory(symbols, prior=memory_prior(spatial, symbols, kb), hands=hands)
+    if spatial is not None:
+        for name, observation in sorted(spatial.latest_observations().items()):
+            memory.add_object(
+                name, observation.label, position=observation.mean, time=observation.time
+            )
+    memory.tie_doors(world.articulations())
+    held = world.holding()
+    if held is not None:
+        memory.picked(held)
+    return memory
 
 
 def require_success(report: EpisodeReport) -> EpisodeReport:

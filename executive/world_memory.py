@@ -36,6 +36,8 @@ SEARCHED_ABOVE = 0.05
 NEGLIGIBLE = 1e-6
 #: The share of a prior spread evenly over every place (no place is ever ruled out).
 PRIOR_FLOOR = 0.05
+#: An object that left the hand unseen is believed back where it came from with this share.
+FROM_SHARE = 0.6
 #: The name of the robot's hand in the kitchen domain.
 DEFAULT_HANDS = ("hand",)
 
@@ -288,7 +290,19 @@ class WorldMemory:
         old = self.objects.get(name)
         cls = old.cls if old is not None else class_of(name)
         if position is None:
-            entry = self.add_object(name, cls)
+            # Unseen: most likely back where it was taken from, else where the class lives.
+            prior = self.prior_of(cls)
+            came_from = dict(old.belief) if old is not None else {}
+            belief = (
+                {
+                    k: (1 - FROM_SHARE) * prior.get(k, 0.0) + FROM_SHARE * came_from.get(k, 0.0)
+                    for k in set(prior) | set(came_from)
+                }
+                if came_from
+                else prior
+            )
+            entry = ObjectBelief(name, cls, belief, None, time, confirmed=False)
+            self.objects[name] = entry
         else:
             entry = self.add_object(name, cls, position=position, time=time)
         return BeliefChange(name, None, entry.place, "released")
