@@ -3,12 +3,14 @@
 The common-sense binding is a prior (paper Section IV-B). :func:`confirm` turns it into
 certainty by asking a :class:`Teacher` "is this cluster the counter?": the clusters whose
 binding is uncertain (margin below :data:`groundsym.grounding.CONFIRM_MARGIN`), and the
-unnamed clusters when some symbol of L is still unbound. With ``order="prior"`` each
-cluster is asked about its currently bound symbol first and then the other symbols by
-decreasing P(s | cluster); ``order="uniform"`` asks in a random order instead (the baseline
-that shows what the prior saves). A "yes" binds the pair for good, a "no" forbids it; after
-every answer the binding is recomputed by the optimal assignment under these constraints,
-and every answer is recorded in the table (``symbols.json``'s ``teacher`` record).
+unnamed clusters when some symbol of L is still unbound. With ``order="prior"`` the
+clusters are visited most certain first (largest margin), so that confirmed symbols leave
+the candidates of the harder ones, and each cluster is asked about its symbols in the order
+of the best joint binding with that pair forced — the assignment's own choice first, then
+its runners-up; ``order="uniform"`` asks in a random order instead (the baseline that shows
+what the prior saves). A "yes" binds the pair for good, a "no" forbids it; the final binding
+is the optimal assignment under these constraints, and every answer is recorded in the
+table (``symbols.json``'s ``teacher`` record).
 
 A :class:`TerminalTeacher` asks a person; an :class:`OracleTeacher` answers from
 ground-truth regions (axis-aligned boxes), as a simulator can.
@@ -28,7 +30,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import InputError, SourceError
 from groundsym.gaussian import frozen_array
-from groundsym.grounding import CONFIRM_MARGIN, assign, bind_matrix, table_matrix, uncertain
+from groundsym.grounding import (
+    CONFIRM_MARGIN,
+    assign,
+    bind_matrix,
+    margins,
+    table_matrix,
+    uncertain,
+)
 from groundsym.symbols import Answer, Region, SymbolTable
 
 #: The orders in which :func:`confirm` can ask about a cluster's candidate symbols.
@@ -235,8 +244,11 @@ def confirm(
         visit = [index[c] for c in uncertain(table, margin)]
         visit += [i for i in range(len(ids)) if i not in bound]
 
+    start = assign(matrix, table.threshold, yes, no)
+    margin_of = margins(matrix, start)
+
     def strength(c: int) -> float:
-        return float(matrix[c].max()) if names else 0.0
+        return margin_of.get(c, float(matrix[c].max()) - 1.0 if names else -1.0)
 
     if order == "prior":
         visit.sort(key=lambda c: (c not in bound, -strength(c)))
@@ -260,8 +272,13 @@ def confirm(
             if s not in done_symbols and (c, s) not in no and not (unbound_only and s in taken)
         ]
         if order == "prior":
-            current = binding.get(c)
-            candidates.sort(key=lambda s: (s != current, -matrix[c, s], names[s]))
+            # the symbol whose best joint binding (with this cluster forced to it) is most
+            # probable comes first: the assignment's own choice, then its runners-up
+            def joint(s: int, c: int = c) -> float:
+                forced = assign(matrix, table.threshold, yes | {(c, s)}, no)
+                return float(sum(matrix[i, j] for i, j in forced.items()))
+
+            candidates.sort(key=lambda s: (-joint(s), -matrix[c, s], names[s]))
         else:
             assert rng is not None
             candidates = [candidates[k] for k in rng.permutation(len(candidates))]
