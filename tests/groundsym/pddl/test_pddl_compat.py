@@ -1,0 +1,191 @@
+"""for_planner: what goes to unified-planning, and how names come back."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from unified_planning.io import PDDLReader
+
+from groundsym.pddl import (
+    Domain,
+    PlannerTask,
+    Problem,
+    UnsupportedFeatureError,
+    for_planner,
+    load_domain,
+    load_problem,
+    parse_domain,
+    parse_problem,
+    read_text,
+)
+
+ROOT = Path(__file__).resolve().parents[3]
+DATA = ROOT / "tests/data/pddl"
+
+PAIRS = [
+    ("domains/kitchen.pddl", "tests/data/pddl/hands-problem.pddl"),
+    *[
+        ("domains/kitchen.pddl", str(p.relative_to(ROOT)))
+        for p in (ROOT / "problems").glob("*.pddl")
+    ],
+    *[
+        (f"tests/data/pddl/{stem}-domain.pddl", f"tests/data/pddl/{stem}-problem.pddl")
+        for stem in ("regions", "constants", "costs", "adl", "untyped")
+    ],
+]
+
+
+def _task(domain_file: str, problem_file: str) -> tuple[Domain, Problem, PlannerTask]:
+    domain = load_domain(ROOT / domain_file)
+    problem = load_problem(ROOT / problem_file, domain)
+    return domain, problem, for_planner(domain, problem)
+
+
+def _read_with_up(task: PlannerTask, tmp_path: Path) -> object:
+    (tmp_path / "d.pddl").write_text(task.domain_text)
+    (tmp_path / "p.pddl").write_text(task.problem_text)
+    return PDDLReader().parse_problem(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"))
+
+
+@pytest.mark.parametrize(("domain_file", "problem_file"), PAIRS)
+def test_unified_planning_reads_every_planner_task(
+    domain_file: str, problem_file: str, tmp_path: Path
+) -> None:
+    domain, problem, task = _task(domain_file, problem_file)
+    up_problem = _read_with_up(task, tmp_path)
+    names = {a.name for a in up_problem.actions}  # type: ignore[attr-defined]
+    # actions keep their names: plans need no mapping back in the common case
+    assert {task.names.action(n) for n in names} == {a.name for a in domain.actions}
+    objects = {o.name for o in up_problem.all_objects}  # type: ignore[attr-defined]
+    assert {task.names.object(o) for o in objects} == {o.name for o in problem.objects} | {
+        c.name for c in domain.constants
+    }
+
+
+def test_the_kitchen_clashes_are_renamed_and_mapped_back() -> None:
+    _, _, task = _task("domains/kitchen.pddl", "problems/set-table-1.pddl")
+    assert task.names.predicates == {"open-p": "open"}
+    assert task.names.types == {"hand-t": "hand"}
+    assert task.names.predicate("open-p") == "open"
+    assert task.names.type("hand-t") == "hand"
+    assert task.names.to_planner("predicates", "open") == "open-p"
+    assert task.names.step("PUTDOWN", ("cup-1", "table", "hand")) == (
+        "putdown",
+        ("cup-1", "table", "hand"),
+    )
+    assert "(open-p ?c - container)" in task.domain_text
+    assert "(:action open\n" in task.domain_text
+    assert "hand - hand-t" in task.problem_text
+    messages = [w.message for w in task.warnings]
+    assert (
+        "predicate 'open' is called 'open-p' in the planner's task (its name is also an "
+        "action's or object's)"
+    ) in messages
+
+
+def test_a_fresh_name_avoids_names_already_taken() -> None:
+    domain = parse_domain(
+        "(define (domain d) (:requirements :typing) (:types thing)"
+        " (:predicates (open ?x - thing) (open-p ?x - thing))"
+        " (:action open :parameters (?x - thing) :precondition (open-p ?x) :effect (open ?x)))"
+    )
+    problem = parse_problem(
+        "(define (problem p) (:domain d) (:objects a - thing) (:init (open-p a)) (:goal (open a)))",
+        domain=domain,
+    )
+    task = for_planner(domain, problem)
+    assert task.names.predicates == {"open-p2": "open"}
+    assert "(open-p2 ?x - thing)" in task.domain_text
+
+
+def test_a_self_subtype_reaches_the_planner_without_the_self_reference(tmp_path: Path) -> None:
+    _, _, task = _task(
+        "tests/data/pddl/regions-domain.pddl", "tests/data/pddl/regions-problem.pddl"
+    )
+    assert "region - region" not in task.domain_text
+    assert "robot - region\n    region - object\n    container - region" in task.domain_text
+    up_problem = _read_with_up(task, tmp_path)
+    region = up_problem.user_type("region")  # type: ignore[attr-defined]
+    assert region.father is None
+
+
+def test_objects_redeclaring_constants_are_given_once(tmp_path: Path) -> None:
+    domain = parse_domain(
+        "(define (domain d) (:requirements :typing) (:types place thing)"
+        " (:constants table - place) (:predicates (at ?x - thing ?p - place))"
+        " (:action put :parameters (?x - thing ?p - place) :effect (at ?x ?p)))"
+    )
+    problem = parse_problem(
+        "(define (problem p) (:domain d) (:objects cup - thing table - place) (:init)"
+        " (:goal (at cup table)))",
+        domain=domain,
+    )
+    task = for_planner(domain, problem)
+    assert task.problem_text.count("table") == 1  # only in the goal
+    assert "(:objects\n    cup - thing)" in task.problem_text
+    _read_with_up(task, tmp_path)
+
+
+def test_either_is_compiled_to_the_common_supertype_where_sound() -> None:
+    _, _, task = _task(
+        "tests/data/pddl/constants-domain.pddl", "tests/data/pddl/constants-problem.pddl"
+    )
+    assert "either" not in task.domain_text
+    # the type place is also an action's name: the planner gets it as place-t
+    assert ":parameters (?d - dish ?p - place-t ?h - hand)" in task.domain_text
+    assert task.names.type("place-t") == "place"
+    assert any(
+        w.message == "(either cup plate) is given to the planner as its common supertype 'dish'"
+        for w in task.warnings
+    )
+
+
+def test_either_is_refused_where_the_supertype_has_other_objects() -> None:
+    domain = load_domain(DATA / "constants-domain.pddl")
+    text = read_text(DATA / "constants-problem.pddl").replace(
+        "plate-1 - plate", "plate-1 - plate\n    bowl-1 - dish"
+    )
+    problem = parse_problem(text, "bowls.pddl", domain=domain)
+    with pytest.raises(UnsupportedFeatureError) as caught:
+        for_planner(domain, problem)
+    assert str(caught.value) == (
+        f"{DATA / 'constants-domain.pddl'}:19:18: cannot compile (either cup plate) of '?d' "
+        "for the planner: their common supertype 'dish' also has 'bowl-1', which is none of "
+        "them; declare a type for cup and plate alone and use it instead\n"
+        "        :parameters (?d - (either cup plate) ?p - place ?h - hand)\n"
+        "                     ^"
+    )
+
+
+def test_predicates_used_with_wider_terms_are_widened_for_the_planner() -> None:
+    _, _, task = _task("tests/data/pddl/adl-domain.pddl", "tests/data/pddl/adl-problem.pddl")
+    assert "(open ?c - location)" in task.domain_text
+    assert any("predicate 'open' takes ?c - location" in w.message for w in task.warnings)
+
+
+def test_derived_predicates_are_refused_with_a_clear_message() -> None:
+    domain = load_domain(DATA / "derived-domain.pddl")
+    problem = load_problem(DATA / "derived-problem.pddl", domain)
+    with pytest.raises(UnsupportedFeatureError) as caught:
+        for_planner(domain, problem)
+    assert str(caught.value) == (
+        f"{DATA / 'derived-domain.pddl'}:10:3: derived predicate 'reachable': "
+        "unified-planning cannot plan with :derived predicates; rewrite it into the actions' "
+        "preconditions, or run Fast Downward on the files directly\n"
+        "      (:derived (reachable ?y - location)\n"
+        "      ^"
+    )
+    assert caught.value.exit_code == 2
+
+
+def test_for_planner_is_pure() -> None:
+    domain = load_domain(ROOT / "domains/kitchen.pddl")
+    problem = load_problem(DATA / "hands-problem.pddl", domain)
+    before = (domain, problem)
+    for_planner(domain, problem)
+    assert (domain.predicate("open"), problem.objects) == (
+        before[0].predicate("open"),
+        before[1].objects,
+    )
+    assert domain.predicate("open") is not None
