@@ -556,6 +556,7 @@ class PddlBackend:
         self.items = items
         self.planner = planner if planner is not None else Planner(backend=backend)  # type: ignore[arg-type]
         self.problem: Any = None
+        self.first_problem: Any = None
 
     def close(self) -> None:
         """Stop the planner's helper process, if any."""
@@ -584,6 +585,8 @@ class PddlBackend:
         """Return a plan from the believed state to the goals, with its simulator."""
         problem = self._problem(memory, goal_texts(goals))
         self.problem = problem
+        if self.first_problem is None:
+            self.first_problem = problem
         result = self.planner.solve(self.domain, problem, timeout=timeout)
         if not result.solved:
             return Planned(result.status, (), None, result.message, result.seconds)
