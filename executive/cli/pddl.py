@@ -70,7 +70,24 @@ def check_command(args: argparse.Namespace) -> int:
             f"problem {problem.name}: {len(problem.objects)} objects, "
             f"{len(problem.init)} init facts, goal " + ("none" if problem.goal is None else "given")
         )
+        print(_planner_line(domain, problem))
     return 0
+
+
+def _planner_line(domain: Any, problem: Any) -> str:
+    """Say whether unified-planning can take the task, and under which names."""
+    from groundsym.pddl import UnsupportedFeatureError, for_planner
+
+    try:
+        task = for_planner(domain, problem)
+    except UnsupportedFeatureError as exc:
+        return f"planner: refused: {exc.message}"
+    renamed = [
+        f"{original} -> {planner}"
+        for table in (task.names.actions, task.names.predicates, task.names.types)
+        for planner, original in table.items()
+    ]
+    return "planner: ready" + (f" (renamed {', '.join(renamed)})" if renamed else "")
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,7 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from groundsym.errors import SourceError
 from groundsym.pddl import (
+    Action,
     And,
     Atom,
     Domain,
@@ -28,6 +30,7 @@ from groundsym.pddl import (
     Position,
     Problem,
     TypedName,
+    When,
     for_planner,
     load_domain,
     load_problem,
@@ -262,9 +265,55 @@ def test_any_goal_survives_write_and_parse(goal: Formula, objects: tuple[str, ..
 @settings(max_examples=50, deadline=None)
 @given(text=st.text(alphabet=st.sampled_from(list("()?-:; \nabdefinoprst=\t")), max_size=120))
 def test_arbitrary_text_parses_or_raises_a_located_error(text: str) -> None:
-    from groundsym.errors import SourceError
-
     try:
         parse_domain(text, "x.pddl")
     except SourceError as exc:
         assert str(exc).startswith("x.pddl")
+
+
+_literals = st.one_of(
+    _atoms,
+    st.builds(Not, _atoms),
+    st.builds(
+        Increase,
+        st.just(FunctionTerm("total-cost")),
+        st.one_of(
+            st.sampled_from(("1", "2.5", "10")).map(Number),
+            st.just(FunctionTerm("distance", ("?x", "?y"))),
+        ),
+    ),
+)
+
+
+def _effects(inner: st.SearchStrategy[Formula]) -> st.SearchStrategy[Formula]:
+    return st.one_of(
+        st.lists(inner, max_size=3).map(lambda parts: And(tuple(parts))),
+        st.builds(Forall, _variables, inner),
+        st.builds(When, _formulas, inner),
+    )
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    precondition=st.one_of(st.none(), _formulas),
+    effect=st.one_of(st.none(), st.recursive(_literals, _effects, max_leaves=8)),
+)
+def test_any_action_survives_write_and_parse(
+    precondition: Formula | None, effect: Formula | None
+) -> None:
+    domain = Domain(
+        "d",
+        requirements=(":adl",),
+        actions=(Action("act", (TypedName("?x", ("item",)),), precondition, effect),),
+    )
+    assert parse_domain(write_domain(domain), check=False) == domain
+
+
+def test_crlf_tabs_and_a_byte_order_mark_are_read() -> None:
+    text = read_text(ROOT / "domains/kitchen.pddl")
+    odd = "\ufeff" + text.replace("\n", "\r\n").replace("  ", "\t")
+    assert parse_domain(odd) == parse_domain(text)
+    with pytest.raises(SourceError) as caught:
+        parse_domain("(define (domain d)\r\n\t(:predicats (p)))", "tabs.pddl")
+    assert str(caught.value).startswith("tabs.pddl:2:3: expected ")
+    assert str(caught.value).endswith("\n     (:predicats (p)))\n      ^")

@@ -200,6 +200,7 @@ def test_check_command_prints_the_signature(
         "containers: container (type), surfaces: - (type)\n"
         "door predicate: is-open, container marker: -\n"
         "problem region-kitchen-1: 7 objects, 4 init facts, goal given\n"
+        "planner: ready\n"
     )
     assert err == (
         "tests/data/pddl/regions-domain.pddl:8:11: warning: type 'region' is listed as a "
@@ -268,4 +269,20 @@ def test_extend_command_reports_a_bad_symbols_file(
     assert capsys.readouterr().err.endswith(
         f'groundsym extend: {symbols}: expected an object with a "symbols" list, as '
         "`groundsym ground` writes\n"
+    )
+
+
+def test_check_command_says_what_the_planner_gets(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(ROOT)
+    assert main(["check", "domains/kitchen.pddl", "tests/data/pddl/hands-problem.pddl"]) == 0
+    out = capsys.readouterr().out
+    assert out.endswith("planner: ready (renamed open -> open-p, hand -> hand-t)\n")
+    derived = ["tests/data/pddl/derived-domain.pddl", "tests/data/pddl/derived-problem.pddl"]
+    assert main(["check", *derived]) == 0
+    assert capsys.readouterr().out.endswith(
+        "planner: refused: derived predicate 'reachable': unified-planning cannot plan with "
+        ":derived predicates; rewrite it into the actions' preconditions, or run Fast "
+        "Downward on the files directly\n"
     )
