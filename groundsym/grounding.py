@@ -28,6 +28,7 @@ from scipy.optimize import linear_sum_assignment
 
 from groundsym.errors import InputError, KnowledgeBaseError, UnknownNameError
 from groundsym.gaussian import Cluster
+from groundsym.ontology import Ontology
 from groundsym.symbols import (
     NAME,
     Answer,
@@ -39,7 +40,6 @@ from groundsym.symbols import (
 if TYPE_CHECKING:
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
-    from groundsym.ontology import Ontology
 
 #: Smallest pooled probability a binding may have. A cluster whose assigned symbol is less
 #: likely than this stays unnamed; 0.1 is about chance level over Table I's eleven locations
@@ -305,10 +305,13 @@ def kb_rows(
 ) -> Rows:
     """Return P_L rows over locations for each label the knowledge base can answer.
 
-    A location in ``like`` borrows the column of the location it maps to (eq. 6 with that
-    column counted once more); a location the knowledge base has no column for and no
-    ``like`` for gets 0. Labels the knowledge base does not know are left out.
+    A label the knowledge base has no row for is answered through the class ontology
+    (default: the shipped kitchen ontology): a plate gets the pooled row of the known
+    tableware. A location in ``like`` borrows the column of the location it maps to (eq. 6
+    with that column counted once more); a location the knowledge base has no column for
+    and no ``like`` for gets 0. Labels nothing can answer are left out.
     """
+    tree = Ontology.default() if ontology is None else ontology
     like = dict(like or {})
     known = set(kb.location_names())
     base = [like.get(s, s) for s in locations]
@@ -318,11 +321,7 @@ def kb_rows(
         return rows
     for label in sorted(set(labels)):
         try:
-            if ontology is not None:
-                answer = kb.answer(label, asked, ontology)
-                probabilities = dict(answer.probabilities)
-            else:
-                probabilities = kb.p_restricted(label, asked)
+            probabilities = dict(kb.answer(label, asked, tree).probabilities)
         except (KnowledgeBaseError, UnknownNameError, KeyError):
             continue
         values = [float(probabilities.get(b, 0.0)) if b in known else 0.0 for b in base]
@@ -351,7 +350,7 @@ def ground(
     kb: KnowledgeBase,
     locations: Sequence[str] | None = None,
     method: str = "runnalls",
-    max_deviation: float | None = MAX_DEVIATION,
+    max_deviation: float | None = None,
     clusters: int | None = None,
     include_seen: bool = False,
     *,
@@ -364,8 +363,9 @@ def ground(
     """Return the symbol table grounding locations (default: all of kb's) in memory.
 
     Clusters come from ``memory.query`` over the support locations (pickup and putdown;
-    with ``include_seen`` also the seen positions), at ``clusters`` K or ``max_deviation``
-    M (m); they are ordered by weight, heaviest first, and numbered c0, c1, ...
+    with ``include_seen`` also the seen positions), down to ``clusters`` K or with deviation
+    at most ``max_deviation`` M (m; default :data:`MAX_DEVIATION` unless K is given); they
+    are ordered by weight, heaviest first, and numbered c0, c1, ...
     """
     names = check_locations(tuple(locations) if locations is not None else kb.location_names())
     found = query_clusters(memory, method, max_deviation, clusters, include_seen, ontology)
@@ -384,12 +384,15 @@ def ground(
 def query_clusters(
     memory: SpatialMemory,
     method: str = "runnalls",
-    max_deviation: float | None = MAX_DEVIATION,
+    max_deviation: float | None = None,
     clusters: int | None = None,
     include_seen: bool = False,
     ontology: Ontology | None = None,
 ) -> list[Cluster]:
-    """Return the memory's clusters of support locations (and seen ones), heaviest first."""
+    """Return the memory's clusters of support locations (and seen ones), heaviest first.
+
+    Without ``clusters`` and ``max_deviation`` the reduction stops at :data:`MAX_DEVIATION`.
+    """
     from groundsym.reduction import reduce_mixture
 
     if clusters is None and max_deviation is None:

@@ -317,7 +317,8 @@ class SymbolTable:
     """The grounded location symbols, the unnamed clusters, the matrix and the teacher's answers.
 
     ``matrix`` maps each cluster id to P(symbol | cluster) for every symbol of
-    ``locations`` (the set L the binding was made over). ``like`` maps a name the knowledge
+    ``locations`` (the set L the binding was made over; default: the symbols' names).
+    ``functions`` gives the function of every location of L (default: the symbols' own). ``like`` maps a name the knowledge
     base has no column for to the symbol whose column it borrows. ``answers`` are the
     teacher's answers, in the order they were given; ``threshold`` the binding threshold.
     """
@@ -338,7 +339,10 @@ class SymbolTable:
         object.__setattr__(self, "answers", tuple(self.answers))
         object.__setattr__(self, "matrix", _frozen_matrix(self.matrix))
         object.__setattr__(self, "like", MappingProxyType(dict(self.like)))
-        object.__setattr__(self, "functions", MappingProxyType(dict(self.functions)))
+        functions = {s.name: s.function for s in self.symbols} | dict(self.functions)
+        object.__setattr__(self, "functions", MappingProxyType(functions))
+        if not self.locations:  # a table built by hand: L is its symbols
+            object.__setattr__(self, "locations", tuple(s.name for s in self.symbols))
         names = [s.name for s in self.symbols]
         twice = sorted({n for n in names if names.count(n) > 1})
         if twice:

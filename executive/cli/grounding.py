@@ -251,7 +251,7 @@ def _check_positive(value: float | int | None, option: str) -> None:
 
 def ground_command(args: argparse.Namespace) -> int:
     """Ground the locations in a memory and write symbols.json."""
-    from groundsym.grounding import describe_table, ground, plot_table
+    from groundsym.grounding import describe_table, ground, kb_rows, plot_table
     from groundsym.store import open_memory
 
     _check_positive(args.max_deviation, "--max-deviation")
@@ -281,9 +281,13 @@ def ground_command(args: argparse.Namespace) -> int:
             like=like,
         )
     table.save(args.output)
+    labels = {label for region in table.regions() for label in region.members}
+    silent = sorted(labels - set(kb_rows(kb, labels, table.locations, table.like)))
     if args.plot:
         plot_table(table, args.plot, title=f"symbols grounded in {Path(args.memory).name}")
     print(describe_table(table))
+    if silent:
+        print(f"no common-sense knowledge of {', '.join(silent)}: they give no opinion")
     print(f"wrote {args.output}" + (f" and {args.plot}" if args.plot else ""))
     return 0
 

@@ -9,18 +9,26 @@ from groundsym.gaussian import Cluster
 from groundsym.grounding import (
     BIND_THRESHOLD,
     GroundingError,
+    add_location,
     assign,
     bind,
+    bind_matrix,
     check_locations,
+    ground,
     kb_functions,
     kb_rows,
     margins,
     opinion_pool,
     probability_matrix,
+    suggest_names,
+    table_clusters,
+    table_matrix,
     uncertain,
 )
 from groundsym.knowledge import KnowledgeBase
-from groundsym.symbols import Answer
+from groundsym.memory import SpatialMemory
+from groundsym.observation import Observation
+from groundsym.symbols import Answer, SymbolTable
 
 TABLE_I = KnowledgeBase.default()
 
@@ -158,3 +166,108 @@ def test_bad_location_sets_are_refused(locations: list[str], message: str) -> No
     with pytest.raises(GroundingError) as error:
         check_locations(locations)
     assert str(error.value) == message
+
+
+def three_places() -> list[Cluster]:
+    return [
+        cluster_at(0.0, {"beer": 1.0, "juice": 1.0, "milk": 1.0}),
+        cluster_at(2.0, {"cup": 2.0, "coffee": 1.0}),
+        cluster_at(4.0, {"cereal": 1.0, "wine": 1.0}),
+    ]
+
+
+def bound(locations: list[str]) -> SymbolTable:
+    clusters = three_places()
+    labels = {m for c in clusters for m in c.members}
+    return bind(
+        clusters, locations, kb_rows(TABLE_I, labels, locations), kb_functions(TABLE_I, locations)
+    )
+
+
+def test_adding_a_location_binds_it_and_keeps_the_others() -> None:
+    table = bound(["fridge", "table"])
+    assert [u.cluster for u in table.unnamed] == ["c2"]
+    more = add_location(table, TABLE_I, "shelf")
+    assert more.locations == ("fridge", "table", "shelf")
+    assert more.get("shelf").cluster == "c2"
+    assert more.get("shelf").function == "on"
+    assert more.get("fridge").cluster == "c0"
+    assert more.get("table").cluster == "c1"
+    assert set(more.matrix["c2"]) == {"fridge", "table", "shelf"}
+
+
+def test_a_new_name_borrows_the_column_of_like_or_waits_for_the_teacher() -> None:
+    table = bound(["fridge", "table"])
+    borrowed = add_location(table, TABLE_I, "shelf-2", like="shelf")
+    assert borrowed.get("shelf-2").cluster == "c2"
+    assert borrowed.like == {"shelf-2": "shelf"}
+    alone = add_location(table, TABLE_I, "pantry")
+    assert "pantry" not in alone
+    assert alone.matrix["c2"]["pantry"] == 0.0
+    taught = confirm_pair(alone, "c2", "pantry")
+    assert taught.get("pantry").cluster == "c2"
+    with pytest.raises(GroundingError) as error:
+        add_location(table, TABLE_I, "fridge")
+    assert str(error.value) == (
+        "location 'fridge' is already in the table's set (fridge, table); choose another name"
+    )
+    with pytest.raises(GroundingError) as error:
+        add_location(table, TABLE_I, "shelf", like="table")
+    assert str(error.value) == (
+        "location 'shelf' has its own column in the knowledge base; add it without --like"
+    )
+
+
+def confirm_pair(table: SymbolTable, cid: str, name: str) -> SymbolTable:
+    return bind_matrix(
+        table_clusters(table),
+        table_matrix(table)[1],
+        table.locations,
+        table.functions,
+        ids=[r.cluster for r in table.regions()],
+        answers=[*table.answers, Answer(cid, name, True)],
+    )
+
+
+def test_suggest_offers_unnamed_clusters_the_best_remaining_name() -> None:
+    table = bound(["fridge", "table"])
+    offers = suggest_names(table, TABLE_I)
+    assert len(offers) == 1
+    cid, name, p = offers[0]
+    assert cid == "c2"
+    everything = TABLE_I.location_names()
+    pooled = opinion_pool(
+        {"cereal": 1.0, "wine": 1.0}, kb_rows(TABLE_I, ["cereal", "wine"], everything), everything
+    )
+    remaining = {s: v for s, v in pooled.items() if s not in ("fridge", "table")}
+    assert name == max(remaining, key=remaining.__getitem__)
+    assert p == pytest.approx(remaining[name])
+    assert suggest_names(bound(["fridge", "table", "shelf"]), TABLE_I) == []
+
+
+def test_classes_the_knowledge_base_lacks_answer_through_the_ontology() -> None:
+    rows = kb_rows(TABLE_I, ["plate", "cup", "no-such-thing"], ["fridge", "table"])
+    assert set(rows) == {"plate", "cup"}
+    assert rows["plate"] == pytest.approx(rows["cup"])  # tableware: pooled over cup
+
+
+def test_ground_reads_only_support_locations_of_memory() -> None:
+    memory = SpatialMemory()
+    rng = np.random.default_rng(0)
+    for i in range(6):
+        for label, x in (("milk", 0.0), ("cup", 2.0)):
+            spot = np.array([x + 0.05 * i, 0.0, 1.0])
+            memory.add(Observation.isotropic(label, spot + rng.normal(0, 0.01, 3), 0.01, "putdown"))
+    memory.add(Observation.isotropic("cup", [5.0, 5.0, 0.5], 0.01, "seen"))
+    table = ground(memory, TABLE_I, ["fridge", "table"])
+    assert set(table.names()) == {"fridge", "table"}
+    assert table.locate([0.1, 0.0, 1.0]) == "fridge"
+    assert len(table.regions()) == 2
+    assert len(ground(memory, TABLE_I, ["fridge", "table"], include_seen=True).regions()) == 3
+    assert len(ground(memory, TABLE_I, ["fridge", "table"], clusters=1).regions()) == 1
+    with pytest.raises(GroundingError) as error:
+        ground(SpatialMemory(), TABLE_I)
+    assert str(error.value) == (
+        "expected support locations in memory, found none; add pickup or putdown "
+        "observations with `groundsym memory add`"
+    )

@@ -18,6 +18,7 @@ from groundsym.symbols import (
     chi2_quantile,
     sample_pose,
     table_of,
+    write_json_atomic,
 )
 
 SIGMA = 0.01  # 1 cm putdown components
@@ -270,3 +271,25 @@ def test_missing_symbols_file_says_how_to_make_one(tmp_path: Path) -> None:
         f"{tmp_path / 'none.json'}: no such symbols file; run "
         "`groundsym ground --memory M.db -o none.json` first"
     )
+
+
+def test_a_failed_write_leaves_neither_a_partial_file_nor_a_temp_file(tmp_path: Path) -> None:
+    target = tmp_path / "symbols.json"
+    with pytest.raises(TypeError):
+        write_json_atomic(target, {"symbols": [object()]})
+    assert list(tmp_path.iterdir()) == []
+    table_of([fridge()]).save(target)
+    before = target.read_text()
+    with pytest.raises(TypeError):
+        write_json_atomic(target, {"symbols": [object()]})
+    assert target.read_text() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["symbols.json"]
+
+
+def test_a_table_built_by_hand_grounds_its_own_names() -> None:
+    table = SymbolTable((fridge(), table_top()))
+    assert table.locations == ("fridge", "table")
+    assert table.function("fridge") == "in"
+    assert table.regions()[1].name == "table"
+    with pytest.raises(ValueError, match="symbol 'fridge' is bound twice"):
+        SymbolTable((fridge(), fridge()))
