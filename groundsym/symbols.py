@@ -318,8 +318,9 @@ class SymbolTable:
 
     ``matrix`` maps each cluster id to P(symbol | cluster) for every symbol of
     ``locations`` (the set L the binding was made over; default: the symbols' names).
-    ``functions`` gives the function of every location of L (default: the symbols' own). ``like`` maps a name the knowledge
-    base has no column for to the symbol whose column it borrows. ``answers`` are the
+    ``functions`` gives the function of every location of L (default: the symbols' own).
+    ``like`` maps a name the knowledge base has no column for to the symbol whose column it
+    borrows. ``answers`` are the
     teacher's answers, in the order they were given; ``threshold`` the binding threshold.
     """
 
