@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from groundsym.gaussian import Cluster
-from groundsym.grounding import bind, kb_functions, kb_rows
+from groundsym.grounding import bind, kb_functions, kb_rows, uncertain
 from groundsym.knowledge import KnowledgeBase
 from groundsym.symbols import Answer, SymbolTable
 from groundsym.teacher import (
@@ -144,3 +144,21 @@ def test_oracle_file_and_its_errors(tmp_path: Path) -> None:
 def test_uniform_order_needs_a_generator() -> None:
     with pytest.raises(ValueError, match="needs a numpy Generator"):
         confirm(kitchen_table(("fridge", "table")), OracleTeacher(PLACES), order="uniform")
+
+
+def test_by_default_only_uncertain_bindings_are_asked_about() -> None:
+    clusters = [
+        cluster_in(PLACES["fridge"], {"milk": 2.0, "beer": 1.0, "juice": 1.0}),
+        cluster_in(PLACES["table"], {"cup": 3.0, "coffee": 1.0}),
+        cluster_in(PLACES["shelf"], {"cereal": 1.0, "wine": 1.0}),
+    ]
+    locations = ("fridge", "table")
+    labels = {m for c in clusters for m in c.members}
+    table = bind(clusters, locations, kb_rows(KB, labels, locations))
+    # the shelf's cereal and wine look like a table too: the table's margin is small
+    assert uncertain(table) == [table.get("table").cluster]
+    oracle = OracleTeacher(PLACES)
+    done = confirm(table, oracle)
+    assert done.answers == (Answer(table.get("table").cluster, "table", True),)
+    assert oracle.questions == 1
+    assert uncertain(done) == []
