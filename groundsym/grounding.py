@@ -24,7 +24,6 @@ from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import linear_sum_assignment
 
 from groundsym.errors import InputError, KnowledgeBaseError, UnknownNameError
 from groundsym.gaussian import Cluster
@@ -126,6 +125,8 @@ def assign(
     pairs below threshold are dropped. ``yes`` pairs (a teacher's confirmations) are always
     bound, ``no`` pairs never.
     """
+    from scipy.optimize import linear_sum_assignment  # lazy: keeps the CLI quick to start
+
     probs = np.asarray(matrix, dtype=np.float64)
     if probs.ndim != 2:
         raise ValueError(f"matrix must be 2-D, got shape {probs.shape}")

@@ -15,6 +15,7 @@ components: a putdown 20 cm from earlier ones on the same table is still on the 
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -28,7 +29,6 @@ from typing import Any, Final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import gammaincinv
 
 from groundsym.errors import SamplingError, SourceError, UnknownNameError
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
@@ -60,6 +60,13 @@ def chi2_quantile(quantile: float, dof: int = 3) -> float:
     """Return the χ² quantile with dof degrees of freedom (χ²ₖ(q) = 2·P⁻¹(k/2, q))."""
     if not 0.0 < quantile < 1.0:
         raise ValueError(f"quantile must be in (0, 1), got {quantile}")
+    return _chi2_quantile(float(quantile), int(dof))
+
+
+@functools.lru_cache(maxsize=64)
+def _chi2_quantile(quantile: float, dof: int) -> float:
+    from scipy.special import gammaincinv  # lazy: keeps the CLI quick to start
+
     return float(2.0 * gammaincinv(dof / 2.0, quantile))
 
 
