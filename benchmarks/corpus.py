@@ -1,0 +1,220 @@
+"""Corpus counting speed: a generated syntactic-arcs file against `zcat FILE > /dev/null`.
+
+Generates realistic gzip files in the Google Books syntactic n-gram format (default 3
+million lines each; about 95 % of the lines name none of the objects; 1-40 year entries per
+line; noun-prep-noun, adjective, verb and compound arcs with determiners), then prints:
+
+1. counting one file in this process (ISA-L inflate + whole-buffer pre-filter) as a ratio
+   to `zcat FILE > /dev/null` on the same file, measured in the same run (target <= 0.75);
+2. counting four files on a local Dask cluster of 2 workers against 1 worker (target
+   speed-up >= 1.7; the cluster start-up is shown separately and included in "total").
+
+    python benchmarks/corpus.py [--lines 3000000] [--files 4] [--dir DIR] [--repeat 3]
+
+Files are kept in --dir (default: a temporary directory, removed at the end) and reused
+when they already exist with the same size parameters.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.common import best_time, print_table
+from groundsym.corpus import CountSpec, count_file
+from groundsym.knowledge import KnowledgeBase
+
+LETTERS = np.frombuffer(b"abcdefghijklmnoprstuvwyaeiouaeioulnrst", dtype=np.uint8)
+PREPOSITIONS = ["in", "on", "at", "from", "of", "with", "into", "to", "for", "by", "under"]
+DETERMINERS = ["the", "a", "his", "this", "an", "their"]
+OBJECT_SHARE = 0.05  # lines that name an object
+LOCATION_SHARE = 0.04  # lines that name a location word (not counting object lines)
+
+
+def vocabulary(rng: np.random.Generator, n: int) -> list[str]:
+    """Return n random lower-case words of 3-11 letters (the ordinary nouns of the corpus)."""
+    lengths = rng.integers(3, 12, size=n)
+    codes = rng.choice(LETTERS, size=(n, 11))
+    return [bytes(codes[i, : lengths[i]]).decode() for i in range(n)]
+
+
+def year_lists(rng: np.random.Generator, n: int) -> list[tuple[int, str]]:
+    """Return n (total, "year,count\\tyear,count...") pairs with 1-40 year entries each."""
+    out = []
+    for _ in range(n):
+        k = int(rng.integers(1, 41))
+        years = np.sort(rng.choice(np.arange(1800, 2009), size=k, replace=False))
+        counts = rng.zipf(1.6, size=k).clip(1, 5000)
+        out.append(
+            (
+                int(counts.sum()),
+                "\t".join(f"{y},{c}" for y, c in zip(years.tolist(), counts.tolist(), strict=True)),
+            )
+        )
+    return out
+
+
+def generate(path: Path, lines: int, seed: int, objects: list[str], places: list[str]) -> None:
+    """Write a gzip corpus file (zlib level 6, like the published files) of the given lines."""
+    rng = np.random.default_rng(seed)
+    nouns = vocabulary(rng, 20000)
+    adjectives = vocabulary(rng, 3000)
+    verbs = vocabulary(rng, 3000)
+    years = year_lists(rng, 20000)
+    batch = 100_000
+    compressor = zlib.compressobj(6, zlib.DEFLATED, 31)
+    with path.open("wb") as fh:
+        for begin in range(0, lines, batch):
+            size = min(batch, lines - begin)
+            kind = rng.random(size)
+            role = rng.random(size)
+            first = rng.integers(0, len(nouns), size)
+            second = rng.integers(0, len(nouns), size)
+            obj = rng.integers(0, len(objects), size)
+            place = rng.integers(0, len(places), size)
+            prep = rng.integers(0, len(PREPOSITIONS), size)
+            det = rng.integers(0, len(DETERMINERS) * 2, size)
+            mod = rng.integers(0, 3000, size)
+            yl = rng.integers(0, len(years), size)
+            upper = rng.random(size)
+            out = []
+            for i in range(size):
+                a, b = nouns[first[i]], nouns[second[i]]
+                r = role[i]
+                if r < OBJECT_SHARE:
+                    a = objects[obj[i]]
+                    if r < OBJECT_SHARE / 2:
+                        b = places[place[i]]
+                elif r < OBJECT_SHARE + LOCATION_SHARE:
+                    b = places[place[i]]
+                if upper[i] < 0.05:
+                    a = a.capitalize()
+                k = kind[i]
+                if k < 0.35:
+                    d = det[i]
+                    p = PREPOSITIONS[prep[i]]
+                    if d < len(DETERMINERS):
+                        ngram = (
+                            f"{a}/NN/dobj/0 {p}/IN/prep/1 {DETERMINERS[d]}/DT/det/4 {b}/NN/pobj/2"
+                        )
+                    else:
+                        ngram = f"{a}/NN/nsubj/0 {p}/IN/prep/1 {b}/NN/pobj/2"
+                    head = a
+                elif k < 0.6:
+                    ngram = f"{adjectives[mod[i]]}/JJ/amod/2 {a}/NN/ROOT/0"
+                    head = a
+                elif k < 0.85:
+                    ngram = f"{verbs[mod[i]]}/VB/ROOT/0 {b}/NNS/dobj/1"
+                    head = verbs[mod[i]]
+                else:
+                    ngram = f"{a}/NN/nn/2 {b}/NN/ROOT/0"
+                    head = b
+                total, entries = years[yl[i]]
+                out.append(f"{head}\t{ngram}\t{total}\t{entries}\n")
+            fh.write(compressor.compress("".join(out).encode()))
+        fh.write(compressor.flush())
+
+
+def zcat_seconds(path: Path) -> float:
+    """Return the wall time (s) of `zcat FILE > /dev/null`."""
+    with open(os.devnull, "wb") as null:
+        start = time.perf_counter()
+        subprocess.run(["zcat", str(path)], stdout=null, check=True)
+        return time.perf_counter() - start
+
+
+def cluster_seconds(paths: list[Path], spec: CountSpec, workers: int) -> tuple[float, float]:
+    """Return (start-up seconds, counting seconds) of the files on a local Dask cluster."""
+    from groundsym.corpus.distributed import count_on_cluster, local_cluster
+
+    start = time.perf_counter()
+    with local_cluster(workers) as client:
+        ready = time.perf_counter()
+        count_on_cluster(client, paths, spec)
+        done = time.perf_counter()
+    return ready - start, done - ready
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark and print its tables; return 0."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--lines", type=int, default=3_000_000, help="lines per file")
+    parser.add_argument("--files", type=int, default=4, help="files for the cluster part")
+    parser.add_argument("--dir", type=Path, default=None, help="keep the generated files here")
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    parser.add_argument("--skip-cluster", action="store_true", help="only the one-file part")
+    args = parser.parse_args(argv)
+
+    kb = KnowledgeBase.default()
+    spec = CountSpec.build(kb.objects, dict(kb.locations))
+    places = [w for words in kb.locations.values() for w in words]
+    workdir = args.dir or Path(tempfile.mkdtemp(prefix="groundsym-corpus-"))
+    workdir.mkdir(parents=True, exist_ok=True)
+    try:
+        paths = []
+        for i in range(max(1, args.files)):
+            path = workdir / f"arcs-{args.lines}-{i:02d}.gz"
+            if not path.exists():
+                start = time.perf_counter()
+                generate(path, args.lines, seed=i, objects=list(kb.objects), places=places)
+                print(
+                    f"generated {path} ({path.stat().st_size / 1e6:.0f} MB) in "
+                    f"{time.perf_counter() - start:.0f} s",
+                    file=sys.stderr,
+                )
+            paths.append(path)
+
+        first = paths[0]
+        zcat = best_time(lambda: zcat_seconds(first), args.repeat)
+        ours = best_time(lambda: count_file(first, spec), args.repeat)
+        tally = count_file(first, spec)
+        matched = sum(tally.totals.values())
+        print(f"file: {first.name}, {tally.lines:,} lines, {first.stat().st_size / 1e6:.0f} MB gz")
+        print_table(
+            ["measure", "seconds", "ratio to zcat", "target"],
+            [
+                ["zcat FILE > /dev/null", zcat, 1.0, ""],
+                ["groundsym count_file", ours, ours / zcat, "<= 0.75"],
+            ],
+        )
+        print(f"(weight of lines naming an object: {matched:,}; malformed: {tally.malformed})")
+
+        if not args.skip_cluster and len(paths) > 1:
+            up1, run1 = cluster_seconds(paths, spec, 1)
+            up2, run2 = cluster_seconds(paths, spec, 2)
+            print()
+            print(f"{len(paths)} files on a local Dask cluster (os.cpu_count() = {os.cpu_count()})")
+            print_table(
+                [
+                    "workers",
+                    "start-up s",
+                    "counting s",
+                    "total s",
+                    "speed-up (counting)",
+                    "speed-up (total)",
+                    "target",
+                ],
+                [
+                    [1, up1, run1, up1 + run1, 1.0, 1.0, ""],
+                    [2, up2, run2, up2 + run2, run1 / run2, (up1 + run1) / (up2 + run2), ">= 1.7"],
+                ],
+            )
+    finally:
+        if args.dir is None:
+            shutil.rmtree(workdir, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,176 @@
+"""Streaming corpus files: gzip (by magic bytes, multi-member) or plain text, in blocks of lines.
+
+Gzip is inflated with ISA-L's igzip (several times faster than zlib); the member trailer's
+CRC and length are checked, a stream that ends inside a member is reported as truncated,
+and each block holds whole lines only, so a caller can scan it as one buffer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, BinaryIO
+
+from isal import igzip_lib
+
+from groundsym.errors import CorpusError
+
+__all__ = [
+    "GZIP_MAGIC",
+    "READ_SIZE",
+    "Block",
+    "is_gzip",
+    "iter_blocks",
+    "iter_chunks",
+]
+
+GZIP_MAGIC = b"\x1f\x8b"
+
+#: File bytes read at a time: small enough that inflated chunks stay in the CPU cache
+#: while they are scanned (256 KiB measured fastest), and the progress granularity.
+READ_SIZE = 1 << 18
+
+Progress = Callable[[int], None]
+
+#: What the inflater raises on a corrupt stream (isal has no type stubs, hence Any).
+_INFLATE_ERRORS: tuple[Any, ...] = (igzip_lib.IsalError,)
+
+
+@dataclass(frozen=True, slots=True)
+class Block:
+    """Whole lines of a corpus file: ``data[start:end]`` (end is just past a newline or EOF)."""
+
+    data: bytes
+    start: int
+    end: int
+
+
+def is_gzip(path: str | Path) -> bool:
+    """Return whether the file at path starts with the gzip magic bytes."""
+    with open(path, "rb") as fh:
+        return fh.read(2) == GZIP_MAGIC
+
+
+def iter_chunks(
+    path: str | Path, on_progress: Progress | None = None, read_size: int = READ_SIZE
+) -> Iterator[bytes]:
+    """Yield the decompressed bytes of the file at path, chunk by chunk (not line-aligned).
+
+    on_progress(n) is called with the number of file bytes consumed since its last call.
+    Raises CorpusError when the file cannot be read or its gzip stream is truncated or
+    corrupt; the message names the file and how far it got.
+    """
+    p = Path(path)
+    try:
+        fh = open(p, "rb")  # noqa: SIM115 - closed in the finally below, across yields
+    except OSError as exc:
+        raise CorpusError(f"{p}: cannot open the corpus file: {exc.strerror or exc}") from None
+    try:
+        head = fh.read(2)
+        if head != GZIP_MAGIC:
+            yield from _plain(fh, head, on_progress, read_size)
+        else:
+            yield from _gzip(p, fh, head, on_progress, read_size)
+    except OSError as exc:
+        raise CorpusError(f"{p}: cannot read the corpus file: {exc.strerror or exc}") from None
+    finally:
+        fh.close()
+
+
+def _plain(fh: BinaryIO, head: bytes, on_progress: Progress | None, size: int) -> Iterator[bytes]:
+    data = head + fh.read(size)
+    while data:
+        if on_progress is not None:
+            on_progress(len(data))
+        yield data
+        data = fh.read(size)
+
+
+def _gzip(
+    path: Path, fh: BinaryIO, head: bytes, on_progress: Progress | None, size: int
+) -> Iterator[bytes]:
+    consumed = 0  # compressed bytes the inflater has finished with
+    produced = 0  # decompressed bytes so far
+    members = 1
+    inflater = igzip_lib.IgzipDecompressor(flag=igzip_lib.DECOMP_GZIP)
+    data = head + fh.read(size)
+    while data:
+        if on_progress is not None:
+            on_progress(len(data))
+        while data:
+            try:
+                out = inflater.decompress(data)
+            except _INFLATE_ERRORS as exc:
+                raise CorpusError(
+                    f"{path}: corrupt gzip stream in member {members} after {consumed:,} "
+                    f"compressed bytes ({produced:,} bytes decompressed): {exc}; the file is "
+                    f"damaged, download it again"
+                ) from None
+            if out:
+                produced += len(out)
+                yield out
+            if not inflater.eof:
+                consumed += len(data)
+                break
+            rest = inflater.unused_data
+            consumed += len(data) - len(rest)
+            if not rest:
+                # The member ended exactly where the read did: another member or the end.
+                rest = fh.read(size)
+                if not rest:
+                    return
+                if on_progress is not None:
+                    on_progress(len(rest))
+            if rest[:1] == b"\x00" and _only_zeros(rest, fh, size):
+                return  # zero padding after the last member, as gzip allows
+            if not rest.startswith(GZIP_MAGIC[: len(rest)]):
+                raise CorpusError(
+                    f"{path}: expected another gzip member or the end of the file after "
+                    f"{consumed:,} compressed bytes, found other data; the file is damaged"
+                )
+            members += 1
+            inflater = igzip_lib.IgzipDecompressor(flag=igzip_lib.DECOMP_GZIP)
+            data = rest
+        data = fh.read(size)
+    raise CorpusError(
+        f"{path}: truncated gzip stream: the file ends inside member {members} after "
+        f"{consumed:,} compressed bytes ({produced:,} bytes decompressed); the file is "
+        f"incomplete, download it again"
+    )
+
+
+def _only_zeros(rest: bytes, fh: BinaryIO, size: int) -> bool:
+    if rest.strip(b"\x00"):
+        return False
+    while block := fh.read(size):
+        if block.strip(b"\x00"):
+            return False
+    return True
+
+
+def iter_blocks(
+    path: str | Path, on_progress: Progress | None = None, read_size: int = READ_SIZE
+) -> Iterator[Block]:
+    """Yield the file's text as Blocks of whole lines, in order, without copying big chunks.
+
+    A line split across two chunks is joined into a small block of its own; the last line
+    may lack its newline.
+    """
+    tail = b""
+    for chunk in iter_chunks(path, on_progress, read_size):
+        first = chunk.find(b"\n")
+        if first < 0:
+            tail += chunk
+            continue
+        start = 0
+        if tail:
+            joined = tail + chunk[: first + 1]
+            yield Block(joined, 0, len(joined))
+            start = first + 1
+        last = chunk.rfind(b"\n") + 1
+        if last > start:
+            yield Block(chunk, start, last)
+        tail = chunk[last:]
+    if tail:
+        yield Block(tail, 0, len(tail))

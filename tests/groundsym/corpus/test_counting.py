@@ -1,0 +1,266 @@
+"""Counting pattern (7) on the hand-written fixture corpus, against counts worked out by hand.
+
+The fixture (tests/data/corpus) with objects milk, juice, knife; locations fridge
+(+ refrigerator), table, drawer. Line by line (w = total count; [y] = weight inside
+1900-2008):
+
+arcs-a.txt (plain, 16 lines)
+   1 milk in the(det) refrigerator   10 [6]   milk-fridge "in" (determiner dropped, synonym)
+   2 knives/NNS in drawer             7 [7]   only with plurals knives=knife
+   3 milk on(advmod) table            5       middle label is not prep: no match
+   4 juice on table/JJ                4       JJ location: no match
+   5 milk fresh/JJ                  100       two tokens: no match
+   6 put/VB milk in fridge           50       verb-rooted, four content tokens: no match
+   7 juice/box on table               9 [9]   '/' inside the word: first word is "juice/box",
+                                              not juice; counts for table "on" only
+   8 fridge with milk                 8       location-first order: nothing
+   9 Milk ON TABLE                    3 [2]   upper case: milk-table "on"
+  10 milk with sugar                 20 [10]  N_milk only (sugar is not a location)
+  11 (two fields)                             malformed, a candidate (mentions milk/NN/)
+  12 bread in fridge                  6 [6]   fridge "in" only (bread is not an object)
+  13 milk from john(poss) 's(possessive) refrigerator  2 [2]   milk-fridge "from"
+  14 (one field, no object word)              malformed, never a candidate
+  15 knife in a(det) drawer          12 [12]  knife-drawer "in"
+  16 milk near a/c                    1 [1]   N_milk only ('/' inside the location word)
+arcs-b.txt.gz (two gzip members, split inside line 3; 5 lines)
+   1 juice in the fridge             30 [20]  juice-fridge "in"
+   2 juice on table                  10 [10]  juice-table "on"
+   3 juice in Refrigerator            5 [5]   juice-fridge "in"
+   4 count "ten"                              malformed
+   5 knife on table                   4 [0]   knife-table "on"
+arcs-c.txt.gz (gzip, 7 lines, no newline at the end)
+   1 milk in fridge                  40 [20]  (1800,15 1899,5 1900,7 2008,13)
+   2 milk on table                    6 [0]   (2009,6)
+   3 cup on table                    11 [11]  table "on" only
+   4 milk in freezer                  3 [3]   N_milk only
+   5 milk in fridge                   9 [0]   no year entries
+   6 cup at the table                 7 [7]   table "at" only
+   7 milk in fridge                   4       year entry "nineteen,4": malformed with --years
+
+Totals: N_milk = 10+3+20+2+1 + 40+6+3+9+4 = 98; N_milk,fridge = 10+2+40+9+4 = 65;
+N_milk,table = 3+6 = 9; N_juice = 45 (fridge 35, table 10); N_knife = 12+4 = 16 (drawer 12,
+table 4). fridge: in 10+6+35+40+9+4 = 104, from 2; table: on 9+3+10+4+6+11 = 43, at 7;
+drawer: in 12. Years 1900-2008: N_milk = 6+2+10+2+1 + 20+0+3+0 = 44; N_milk,fridge = 6+2+20
+= 28; N_milk,table = 2; N_juice = 35 (fridge 25, table 10); N_knife = 12 (drawer 12, table 0);
+fridge: in 6+6+25+20 = 57, from 2; table: on 9+2+10+0+0+11 = 32, at 7.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from groundsym.corpus import (
+    CountSpec,
+    CountSpecError,
+    Tally,
+    count_file,
+    count_file_reference,
+    count_files,
+    parse_synonyms,
+    parse_years,
+)
+
+DATA = Path(__file__).resolve().parents[2] / "data" / "corpus"
+FILES = [DATA / "arcs-a.txt", DATA / "arcs-b.txt.gz", DATA / "arcs-c.txt.gz"]
+
+
+def spec(**kwargs: object) -> CountSpec:
+    return CountSpec.build(
+        ["milk", "juice", "knife"],
+        ["fridge", "table", "drawer"],
+        synonyms={"refrigerator": "fridge"},
+        **kwargs,  # type: ignore[arg-type]
+    )
+
+
+def reference(s: CountSpec) -> Tally:
+    total = Tally()
+    for path in FILES:
+        total.merge(count_file_reference(path, s))
+    return total
+
+
+def test_hand_worked_counts() -> None:
+    t = count_files(FILES, spec())
+    assert t.totals == {"milk": 98, "juice": 45, "knife": 16}
+    assert t.pairs == {
+        ("milk", "fridge"): 65,
+        ("milk", "table"): 9,
+        ("juice", "fridge"): 35,
+        ("juice", "table"): 10,
+        ("knife", "drawer"): 12,
+        ("knife", "table"): 4,
+    }
+    assert t.prepositions == {
+        "fridge": {b"in": 104, b"from": 2},
+        "table": {b"on": 43, b"at": 7},
+        "drawer": {b"in": 12},
+    }
+    assert t.pair_prepositions[("milk", "fridge")] == {b"in": 63, b"from": 2}
+    assert t.pair_prepositions[("milk", "table")] == {b"on": 9}
+    assert t.lines == 28
+    assert [(s.path, s.lines) for s in t.sources] == [
+        (str(p), n) for p, n in zip(FILES, (16, 5, 7), strict=True)
+    ]
+
+
+def test_malformed_candidate_lines_are_counted_and_located() -> None:
+    t = count_files(FILES, spec())
+    assert t.malformed == 2
+    assert t.examples == [
+        f"{FILES[0]}:11: expected at least 3 tab-separated fields (head word, n-gram, count), "
+        "found 2",
+        f"{FILES[1]}:4: expected an integer count in the third field, found 'ten'",
+    ]
+
+
+def test_reference_parses_every_line_and_agrees() -> None:
+    fast, slow = count_files(FILES, spec()), reference(spec())
+    assert (fast.pairs, fast.totals, fast.prepositions, fast.pair_prepositions) == (
+        slow.pairs,
+        slow.totals,
+        slow.prepositions,
+        slow.pair_prepositions,
+    )
+    assert fast.lines == slow.lines == 28
+    # the reference also sees line 14 of arcs-a.txt, which names no word of interest
+    assert slow.malformed == 3
+    assert slow.examples[1] == (
+        f"{FILES[0]}:14: expected at least 3 tab-separated fields (head word, n-gram, count), "
+        "found 1"
+    )
+
+
+def test_years_restrict_the_weights() -> None:
+    t = count_files(FILES, spec(years=(1900, 2008)))
+    assert t.totals == {"milk": 44, "juice": 35, "knife": 12}
+    assert t.pairs[("milk", "fridge")] == 28
+    assert t.pairs[("milk", "table")] == 2
+    assert t.pairs[("juice", "fridge")] == 25
+    assert t.pairs[("knife", "table")] == 0
+    assert t.prepositions["fridge"] == {b"in": 57, b"from": 2}
+    assert t.prepositions["table"] == {b"on": 32, b"at": 7}
+    assert t.malformed == 3
+    assert t.examples[-1] == f"{FILES[2]}:7: expected a year entry year,count, found 'nineteen,4'"
+    slow = reference(spec(years=(1900, 2008)))
+    assert (t.pairs, t.totals, t.prepositions) == (slow.pairs, slow.totals, slow.prepositions)
+
+
+def test_plurals_admit_nns() -> None:
+    t = count_files(FILES, spec(plurals={"knives": "knife"}))
+    assert t.totals["knife"] == 16 + 7
+    assert t.pairs[("knife", "drawer")] == 12 + 7
+    assert t.prepositions["drawer"] == {b"in": 19}
+    slow = reference(spec(plurals={"knives": "knife"}))
+    assert (t.pairs, t.totals, t.prepositions) == (slow.pairs, slow.totals, slow.prepositions)
+
+
+def test_without_the_synonym_refrigerator_is_just_a_noun() -> None:
+    s = CountSpec.build(["milk", "juice", "knife"], ["fridge", "table", "drawer"])
+    t = count_files(FILES, s)
+    assert t.totals["milk"] == 98  # refrigerator is still an NN third token
+    assert t.pairs[("milk", "fridge")] == 65 - 10 - 2
+    assert t.pairs[("juice", "fridge")] == 30
+
+
+@pytest.mark.parametrize("read_size", [1, 5, 33, 4096])
+def test_result_does_not_depend_on_the_read_size(read_size: int) -> None:
+    base = count_file(FILES[1], spec())
+    other = count_file(FILES[1], spec(), read_size=read_size)
+    assert (other.pairs, other.totals, other.prepositions, other.lines, other.examples) == (
+        base.pairs,
+        base.totals,
+        base.prepositions,
+        base.lines,
+        base.examples,
+    )
+
+
+def test_knowledge_base_from_the_tally_follows_eq5_and_eq6() -> None:
+    kb = count_files(FILES, spec()).to_knowledge_base(spec())
+    assert kb.location_names() == ("fridge", "table", "drawer")
+    assert kb.locations["fridge"] == ("fridge", "refrigerator")
+    assert kb.p_loc_given_obj("milk") == {"fridge": 65 / 98, "table": 9 / 98, "drawer": 0.0}
+    assert kb.p_restricted("milk") == {"fridge": 65 / 74, "table": 9 / 74, "drawer": 0.0}
+    assert kb.p_restricted("knife", ["fridge", "drawer"]) == {"fridge": 0.0, "drawer": 1.0}
+    assert kb.prepositions("fridge") == {"in": 104 / 106, "from": 2 / 106}
+    assert kb.prepositions("table") == {"on": 43 / 50, "at": 7 / 50}
+    assert kb.pair_prepositions("milk", "fridge") == {"in": 63 / 65, "from": 2 / 65}
+    assert kb.function("table") == "on"
+    assert kb.function("drawer") == "in"
+    assert (kb.lines_read, kb.malformed_lines) == (28, 2)
+
+
+def test_merging_is_order_independent_for_counts() -> None:
+    s = spec()
+    forward, backward = Tally(), Tally()
+    for p in FILES:
+        forward.merge(count_file(p, s))
+    for p in reversed(FILES):
+        backward.merge(count_file(p, s))
+    assert forward.pairs == backward.pairs
+    assert forward.prepositions == backward.prepositions
+
+
+def test_scanner_is_ascii_case_insensitive_and_needs_nn() -> None:
+    rx = spec().scanner()
+    assert rx.search(b"x\tMiLk/NN/dobj/0 in/IN/prep/1 y/JJ/pobj/2")
+    assert rx.search(b"x\ty/JJ/dobj/0 in/IN/prep/1 REFRIGERATOR/NN/pobj/2")
+    assert not rx.search(b"x\tmilk/NNP/dobj/0 in/IN/prep/1 fridg/NN/pobj/2")
+    assert not rx.search(b"x\tknives/NNS/dobj/0")
+    assert spec(plurals={"knives": "knife"}).scanner().search(b"x\tKnives/NNS/dobj/0")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (
+            {"objects": [], "locations": ["fridge"]},
+            "expected at least one object to count, got none",
+        ),
+        (
+            {"objects": ["milk"], "locations": ["fridge"], "synonyms": {"fridge": "table"}},
+            "the synonym fridge=table names 'table', which is neither an object (milk) nor a "
+            "location (fridge)",
+        ),
+        (
+            {
+                "objects": ["milk"],
+                "locations": ["fridge", "table"],
+                "synonyms": {"fridge": "table"},
+            },
+            "the surface word 'fridge' is given to two locations, 'fridge' and 'table'; give "
+            "each word to one location",
+        ),
+        (
+            {"objects": ["ice cream"], "locations": ["fridge"]},
+            "expected a symbol to be one word without spaces or tabs, got 'ice cream'",
+        ),
+        (
+            {"objects": ["milk"], "locations": ["fridge"], "plurals": {"cups": "cup"}},
+            "the plural cups=cup names 'cup', which is not a surface word of an object or a "
+            "location",
+        ),
+    ],
+)
+def test_spec_errors(kwargs: dict[str, object], message: str) -> None:
+    with pytest.raises(CountSpecError) as err:
+        CountSpec.build(**kwargs)  # type: ignore[arg-type]
+    assert str(err.value) == message
+
+
+def test_option_parsers() -> None:
+    assert parse_years("1900-2008") == (1900, 2008)
+    assert parse_years("1950") == (1950, 1950)
+    with pytest.raises(CountSpecError, match=r"expected years as FROM-TO \(e.g. 1900-2008\), got"):
+        parse_years("1900-now")
+    with pytest.raises(CountSpecError, match="with FROM <= TO, got '2008-1900'"):
+        parse_years("2008-1900")
+    assert parse_synonyms("refrigerator=fridge, fridges = fridge") == {
+        "refrigerator": "fridge",
+        "fridges": "fridge",
+    }
+    with pytest.raises(CountSpecError, match="expected word=symbol pairs"):
+        parse_synonyms("refrigerator")
