@@ -339,6 +339,76 @@ def _namespace_warnings(
             )
 
 
+#: The requirements Fast Downward's translator takes (it stops at any other).
+PLANNER_REQUIREMENTS = (
+    ":strips",
+    ":adl",
+    ":typing",
+    ":negation",
+    ":equality",
+    ":negative-preconditions",
+    ":disjunctive-preconditions",
+    ":existential-preconditions",
+    ":universal-preconditions",
+    ":quantified-preconditions",
+    ":conditional-effects",
+    ":derived-predicates",
+    ":action-costs",
+)
+#: Every requirement of PDDL 3.1 (and the ones before it).
+PDDL_REQUIREMENTS = (
+    *PLANNER_REQUIREMENTS,
+    ":fluents",
+    ":numeric-fluents",
+    ":object-fluents",
+    ":durative-actions",
+    ":duration-inequalities",
+    ":continuous-effects",
+    ":timed-initial-literals",
+    ":preferences",
+    ":constraints",
+    ":domain-axioms",
+    ":safety-constraints",
+    ":open-world",
+    ":true-negation",
+    ":expression-evaluation",
+    ":ucpop",
+)
+
+
+def _find(source: str | None, needle: str, start: Position) -> Position:
+    """Where needle first occurs (case-insensitively) at or after start, else start."""
+    if source is None or start.line <= 0:
+        return start
+    lines = source.splitlines()
+    for number in range(start.line, len(lines) + 1):
+        at = lines[number - 1].lower().find(needle)
+        if at >= 0:
+            return Position(number, at + 1)
+    return start
+
+
+def _requirement_warnings(
+    ctx: _Context, requirements: Iterable[str], source: str | None, start: Position
+) -> None:
+    first = Position(1, 1) if start.line > 0 else start
+    for r in requirements:
+        if r in PLANNER_REQUIREMENTS:
+            continue
+        pos = _find(source, r, first)
+        if r in PDDL_REQUIREMENTS:
+            ctx.warn(
+                f"requirement {r!r} is not one Fast Downward takes; the planner gets the "
+                "task without it",
+                pos,
+            )
+        else:
+            ctx.warn(
+                unknown_message("requirement", r, PDDL_REQUIREMENTS) + " (ignored)",
+                pos,
+            )
+
+
 def check_domain(domain: Domain) -> Domain:
     """Return domain with its warnings, or raise SemanticError at the first error."""
     ctx = _Context(domain.path, domain.source)
@@ -399,6 +469,7 @@ def check_domain(domain: Domain) -> Domain:
         scope = _Scope(ctx, types, predicates, functions, objects, where)
         scope.formula(d.body, scope.bind(d.head.parameters, {}))
     _namespace_warnings(ctx, domain, domain.constants)
+    _requirement_warnings(ctx, domain.requirements, domain.source, domain.pos)
     if not ctx.warnings:
         return domain
     return replace(domain, warnings=(*domain.warnings, *ctx.warnings))
@@ -461,6 +532,7 @@ def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
         scope.where = ":metric"
         scope.numeric(problem.metric.expression, {})
     _namespace_warnings(ctx, domain, problem.objects, actions=False)
+    _requirement_warnings(ctx, problem.requirements, problem.source, problem.pos)
     if not ctx.warnings:
         return problem
     return replace(problem, warnings=(*problem.warnings, *ctx.warnings))

@@ -43,6 +43,7 @@ from .ast import (
     TypedName,
     When,
 )
+from .checks import PLANNER_REQUIREMENTS
 from .writer import write_domain, write_problem
 
 
@@ -352,6 +353,7 @@ class _Rewrite:
             constants.append(self.typed(c, d))
         return replace(
             d,
+            requirements=tuple(r for r in d.requirements if r in PLANNER_REQUIREMENTS),
             types=tuple(types),
             constants=tuple(constants),
             predicates=tuple(predicates),
@@ -382,6 +384,7 @@ class _Rewrite:
                 init.append(e)
         return replace(
             p,
+            requirements=tuple(r for r in p.requirements if r in PLANNER_REQUIREMENTS),
             objects=tuple(objects),
             init=tuple(init),
             goal=self.formula(p.goal, p),

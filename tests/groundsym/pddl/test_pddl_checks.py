@@ -1,0 +1,103 @@
+"""Tolerated oddities: accepted with a warning at file:line:col, cleaned for the planner."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from groundsym.pddl import (
+    for_planner,
+    load_domain,
+    load_problem,
+    parse_domain,
+    parse_problem,
+)
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def test_a_self_subtype_is_a_warning_with_its_place() -> None:
+    path = ROOT / "tests/data/pddl/regions-domain.pddl"
+    domain = load_domain(path)
+    assert [str(w) for w in domain.warnings] == [
+        f"{path}:8:11: warning: type 'region' is listed as a subtype of itself; read as a type "
+        "of its own (the planner gets it without the self-reference)\n"
+        "        robot region container - region\n"
+        "              ^"
+    ]
+    assert domain.type_parents()["region"] == ("object",)
+    assert domain.supertypes("container") == ("container", "region", "object")
+
+
+def test_the_kitchen_action_named_like_a_predicate_is_a_warning() -> None:
+    domain = load_domain(ROOT / "domains/kitchen.pddl")
+    assert [w.message for w in domain.warnings] == [
+        "action 'open' has the name of a predicate, which unified-planning refuses; "
+        "the planner gets the predicate renamed"
+    ]
+    assert (domain.warnings[0].line, domain.warnings[0].column) == (34, 12)
+
+
+def test_an_object_named_like_its_type_is_a_warning() -> None:
+    domain = load_domain(ROOT / "domains/kitchen.pddl")
+    problem = load_problem(ROOT / "tests/data/pddl/hands-problem.pddl", domain)
+    assert [(w.message, w.line, w.column) for w in problem.warnings] == [
+        (
+            "object 'hand' has the name of a type, which unified-planning refuses; "
+            "the planner gets the type renamed",
+            9,
+            5,
+        )
+    ]
+
+
+def test_a_variable_of_a_disjoint_type_is_a_warning_and_a_wider_one_is_not() -> None:
+    text = (
+        "(define (domain d) (:requirements :typing) (:types item place - object box - place)\n"
+        " (:predicates (at ?x - item ?p - place) (open ?b - box))\n"
+        " (:action a :parameters (?x - item ?p - place)\n"
+        "  :precondition (and (open ?p) (open ?x)) :effect (at ?x ?p)))"
+    )
+    domain = parse_domain(text, "d.pddl")
+    assert [str(w) for w in domain.warnings] == [
+        "d.pddl:4:38: warning: argument 1 of 'open' must be of type box; '?x' is of type item "
+        "(in action 'a'), so the atom can never hold\n"
+        "      :precondition (and (open ?p) (open ?x)) :effect (at ?x ?p)))\n"
+        "                                         ^"
+    ]
+
+
+def test_unknown_and_unplannable_requirements_are_warnings_and_dropped_for_the_planner() -> None:
+    domain = parse_domain(
+        "(define (domain d)\n  (:requirements :strips :stripss :numeric-fluents)\n"
+        "  (:predicates (p)) (:action a :parameters () :effect (p)))",
+        "d.pddl",
+    )
+    assert [(w.line, w.column) for w in domain.warnings] == [(2, 26), (2, 35)]
+    assert domain.warnings[0].message.startswith("unknown requirement ':stripss' (known: ")
+    assert domain.warnings[0].message.endswith(". Did you mean ':strips'? (ignored)")
+    assert domain.warnings[1].message == (
+        "requirement ':numeric-fluents' is not one Fast Downward takes; the planner gets the "
+        "task without it"
+    )
+    problem = parse_problem("(define (problem q) (:domain d) (:init) (:goal (p)))", domain=domain)
+    task = for_planner(domain, problem)
+    assert "(:requirements :strips)" in task.domain_text
+
+
+def test_an_object_redeclaring_a_constant_of_the_same_type_is_a_warning() -> None:
+    domain = parse_domain(
+        "(define (domain d) (:requirements :typing) (:types place)"
+        " (:constants table - place) (:predicates (clean ?p - place)))"
+    )
+    problem = parse_problem(
+        "(define (problem q) (:domain d) (:objects table - place) (:init) (:goal (clean table)))",
+        "q.pddl",
+        domain=domain,
+    )
+    assert [str(w) for w in problem.warnings] == [
+        "q.pddl:1:43: warning: object 'table' re-declares a constant of the domain; the "
+        "planner gets it once\n"
+        "    (define (problem q) (:domain d) (:objects table - place) (:init) (:goal (clean "
+        "table)))\n"
+        "                                              ^"
+    ]
