@@ -32,12 +32,13 @@ An episode is three tasks, each a list of commands "bring X to P":
     the operator asks for each to be put in its home again via the counter (the robot
     carries it to the counter, where the shopping is unpacked, then puts it away).
 
-For each command the robot goes to the object's stand, opens the door or drawer if
-needed, picks the object, closes the door behind it, goes to the target's stand,
-opens, puts the object at a free spot the operator picks in the target place (the
-kitchen's placement check drops the candidate onto the support below and says whether
-it is free and reachable), and closes. A failed action is retried at another spot a
-few times and then the command is dropped: the data holds only what really happened.
+For each command the robot opens the target's door or drawer if it has one (doors need
+an empty hand), goes to the object's stand, opens it there if needed, picks the object,
+goes to the target's stand, puts the object at a free spot the operator picks in the
+target place (the kitchen's placement check drops the candidate onto the support below
+and says whether it is free and reachable), and closes the doors behind it. A failed
+put-down is retried at another spot a few times, then the object goes back where it
+came from and the command is dropped: the data holds only what really happened.
 """
 
 from __future__ import annotations
@@ -217,7 +218,12 @@ class Operator:
     # -- one command ---------------------------------------------------------------------
 
     def carry_out(self, command: Command) -> bool:
-        """Have the robot bring the object to the place; return True when it got there."""
+        """Have the robot bring the object to the place; return True when it got there.
+
+        Doors and drawers need an empty hand, so the target is opened first, then the
+        object is fetched (its place is left open while the hand is full) and put down;
+        the target is closed behind it and the source on the way back.
+        """
         truth = self.kitchen.truth
         if command.name not in truth.objects:
             self.record.failed.append((command, "no such object"))
@@ -230,26 +236,30 @@ class Operator:
             self.record.failed.append((command, "the object is in no place"))
             return False
         label = truth.objects[command.name].label
+        if self.closure(command.place) is not None and not self.visit(command.place, command.task):
+            self.record.failed.append((command, f"cannot open {command.place}"))
+            return False
         if not self.visit(source, command.task):
             self.record.failed.append((command, f"cannot get to {source}"))
             return False
         picked = self.kitchen.pick(command.name)
         self.record.keep(picked, command.task)
-        self.leave(source, command.task)
         if not picked.success:
+            self.leave(source, command.task)
+            self.leave(command.place, command.task)
             self.record.failed.append((command, f"pick: {picked.message}"))
             return False
-        if self.visit(command.place, command.task) and self.put(label, command):
-            self.leave(command.place, command.task)
-            self.record.done.append(command)
-            return True
-        self.leave(command.place, command.task)
-        # Could not put it at the target: put it back where it came from.
-        if self.kitchen.holding() is not None and self.visit(source, command.task):
+        done = self.visit(command.place, command.task) and self.put(label, command)
+        if not done and self.kitchen.holding() is not None and self.visit(source, command.task):
+            # Could not put it at the target: put it back where it came from.
             self.put(label, Command(command.task, command.name, source))
-            self.leave(source, command.task)
-        self.record.failed.append((command, f"cannot put it in {command.place}"))
-        return False
+        self.leave(command.place, command.task)
+        self.leave(source, command.task)
+        if done:
+            self.record.done.append(command)
+        else:
+            self.record.failed.append((command, f"cannot put it in {command.place}"))
+        return done
 
     def put(self, label: str, command: Command) -> bool:
         """Put the held object at a free, reachable spot of the place; return True on success."""
@@ -294,7 +304,7 @@ class Operator:
         return None
 
     def visit(self, place: str, task: str) -> bool:
-        """Go to the place's stand, open it if it is closed, look; return True when ready."""
+        """Go to the place's stand, open it if closed (hand empty), look; return True when ready."""
         stand = self.stand_of(place)
         if stand is None:
             return False
@@ -305,6 +315,8 @@ class Operator:
                 return False
         closure = self.closure(place)
         if closure is not None and not closure.is_open:
+            if self.kitchen.holding() is not None:
+                return False
             opened = self.kitchen.open(closure.name)
             self.record.keep(opened, task)
             if not opened.success:
@@ -315,8 +327,16 @@ class Operator:
     def leave(self, place: str, task: str) -> None:
         """Close the place's door or drawer if it is open (the operator likes it shut)."""
         closure = self.closure(place)
-        if closure is not None and closure.is_open:
-            self.record.keep(self.kitchen.close(closure.name), task)
+        if closure is None or not closure.is_open or self.kitchen.holding() is not None:
+            return
+        stand = self.stand_of(place)
+        if (
+            stand is not None
+            and self.kitchen.current_stand() != stand
+            and not self.kitchen.move_to(stand).success
+        ):
+            return
+        self.record.keep(self.kitchen.close(closure.name), task)
 
     def look(self, place: str, task: str) -> None:
         """Record what the head camera sees of the place, tagged with the task."""

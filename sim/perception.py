@@ -92,11 +92,13 @@ class CameraSettings:
 class HeadMount:
     """Where the head camera sits on the mobile base, in the base frame (m; x forward, z up).
 
+    The default eye is just in front of the head on the robot's mast (sim.robot).
+
     With no look-at target the camera looks ``look_ahead`` m ahead of the base, at
     ``look_height`` m above the floor.
     """
 
-    forward: float = -0.1
+    forward: float = -0.04
     lateral: float = 0.0
     height: float = 1.5
     look_ahead: float = 1.0

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,11 +126,17 @@ class ScriptedKitchen:
         return Outcome.ok(observations=(obs,), position=position)
 
     def open(self, articulation: str) -> Outcome:
-        self.open_[articulation] = True
-        return Outcome.ok()
+        return self._operate(articulation, True)
 
     def close(self, articulation: str) -> Outcome:
-        self.open_[articulation] = False
+        return self._operate(articulation, False)
+
+    def _operate(self, articulation: str, opened: bool) -> Outcome:
+        if self.held is not None:
+            return Outcome.fail(FailureReason.HAND_FULL, "the hand must be empty")
+        if self.stand != DOORS[articulation]:
+            return Outcome.fail(FailureReason.NOT_AT_STAND, "not at its stand")
+        self.open_[articulation] = opened
         return Outcome.ok()
 
     def check_placement(self, label: str, position: np.ndarray) -> PlacementCheck:
@@ -247,3 +255,35 @@ def test_bad_operator_settings_are_rejected(make: object, message: str) -> None:
 def test_negative_episodes_are_rejected() -> None:
     with pytest.raises(ValueError, match="episodes must be a count ≥ 0, got -1"):
         explore(ScriptedKitchen({}), -1, np.random.default_rng(0))
+
+
+def explore_cli(argv: list[str]) -> tuple[int, str]:
+    """Run ``groundsym explore`` argv as the command line does; return (code, stderr text)."""
+    from executive.cli.explore import register_explore
+    from groundsym.errors import GroundsymError
+
+    parser = argparse.ArgumentParser(prog="groundsym")
+    register_explore(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["explore", *argv])
+    try:
+        return args.handler(args), ""
+    except GroundsymError as exc:
+        return exc.exit_code, f"groundsym explore: {exc}"
+
+
+def test_explore_needs_at_least_one_episode(tmp_path: Path) -> None:
+    memory = tmp_path / "m.db"
+    assert explore_cli(["--episodes", "0", "--memory", str(memory)]) == (
+        2,
+        "groundsym explore: --episodes must be at least 1, got 0",
+    )
+    assert not memory.exists()
+
+
+def test_explore_refuses_a_missing_folder(tmp_path: Path) -> None:
+    memory = tmp_path / "nowhere" / "m.db"
+    assert explore_cli(["--memory", str(memory)]) == (
+        2,
+        f"groundsym explore: --memory {memory}: the folder {memory.parent} does not exist; "
+        "create it first",
+    )
