@@ -259,6 +259,29 @@ class Executive:
                 )
             )
 
+    def _sweep(self, goals: Sequence[Goal]) -> None:
+        """Look once more at every visible goal place (what was placed may have been moved)."""
+        places = sorted(
+            {f[2] for f, positive in goals if positive and f[0] == "at" and len(f) == 3}
+        )
+        for place in places:
+            if not self.memory.place_in_view_possible(place):
+                continue
+            target = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
+            stand = stands_near(self.world, target)[0]
+            if self.world.current_stand() != stand:
+                self.world.move_to(stand)
+            self._looks += 1
+            self._sync()
+            perception = self._look(target)
+            self.log.add(
+                "look",
+                place=place,
+                stand=stand,
+                perceived=_perception_summary(perception, self.memory),
+                time=self.world.time(),
+            )
+
     def _target(self, step: PlanStep, position: np.ndarray | None) -> np.ndarray | None:
         if position is not None:
             return position
@@ -292,6 +315,7 @@ class Executive:
         seen_signatures: dict[tuple[Any, ...], int] = {}
         best_unmet = len(goals_unmet(self.memory.facts(), goals))
         steps_done = 0
+        swept = False
         plans = 0
         replans = 0
         status = "reached"
@@ -302,14 +326,19 @@ class Executive:
             unmet = goals_unmet(believed, goals)
             if not unmet:
                 pending = self._unconfirmed(goals)
-                if not pending:
-                    break
-                if self._looks + steps_done >= self.settings.max_steps:
-                    status = "step-bound"
-                    message = f"gave up after {steps_done} steps and {self._looks} looks"
-                    break
-                self._verify(pending)
-                continue
+                if pending or not swept:
+                    if self._looks + steps_done >= self.settings.max_steps:
+                        status = "step-bound"
+                        message = f"gave up after {steps_done} steps and {self._looks} looks"
+                        break
+                    if pending:
+                        self._verify(pending)
+                    else:
+                        # A last look at every goal place: a person may have moved things.
+                        swept = True
+                        self._sweep(goals)
+                    continue
+                break
             if plans > 0:
                 if replans >= self.settings.max_replans:
                     status = "replan-bound"
@@ -339,6 +368,7 @@ class Executive:
                 break
             self._say(f"  plan {plans}: {len(planned.steps)} steps ({planned.seconds:.2f} s)")
             model = planned.model
+            swept = False
             discrepancy = self._execute(planned.steps, model, goals, plans)
             steps_done = sum(1 for r in self.log.records if r["event"] == "step")
             if discrepancy is None:

@@ -337,6 +337,10 @@ class WorldMemory:
         self.objects[name] = ObjectBelief(name, old.cls, belief, None, old.seen_at, confirmed=False)
         return BeliefChange(name, old.place, self.objects[name].place, "not-seen")
 
+    def place_in_view_possible(self, place: str) -> bool:
+        """Return True unless the place is a container behind a closed door."""
+        return not self._hidden(place)
+
     def _hidden(self, place: str) -> bool:
         return self.is_container(place) and place in self.doors and not self.open.get(place, False)
 

@@ -224,3 +224,24 @@ def test_the_episode_log_round_trips(planner: Planner, tmp_path: Path) -> None:
     end: dict[str, Any] = log.records[-1]
     assert end["success"] is True and end["steps"] == report.steps
     assert report.summary.startswith("set-table: reached its goal in 2 steps, 0 replans")
+
+
+def test_a_last_look_catches_what_was_moved_behind_the_robots_back(planner: Planner) -> None:
+    # The first thing is put down; while the robot picks the second, a person takes the
+    # first back to the shelf (the one in the hand stays). Only a final look tells.
+    w = world(
+        {"cup-1": "shelf", "plate-1": "shelf"},
+        displacements=[
+            Displacement(3, "cup-1", at_place("shelf")),
+            Displacement(3, "plate-1", at_place("shelf")),
+        ],
+    )
+    ex = executive(w, planner)
+    goals = [(("at", "cup-1", "table"), True), (("at", "plate-1", "counter"), True)]
+    report = ex.run(goals)
+    assert report.success, report.message
+    assert sum(t.startswith("displaced") for t in w.trace) == 1
+    assert report.replans == 1 and report.discrepancies[0].kind == "goal"
+    assert w.truth() == {"cup-1": "table", "plate-1": "counter"}
+    looks = [r for r in ex.log.events("look") if "object" not in r]
+    assert {r["place"] for r in looks} == {"table", "counter"}
