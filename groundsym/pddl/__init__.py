@@ -4,6 +4,7 @@ The public API::
 
     parse_domain(text, path=None) -> Domain        load_domain(path) -> Domain
     parse_problem(text, path=None) -> Problem      load_problem(path, domain=None) -> Problem
+    parse_formula(text) -> Formula                 (a goal such as "(not (open fridge))")
     write_domain(Domain) -> str                    write_problem(Problem) -> str
     spatial_signature(domain, at="at") -> SpatialSignature
     extend_domain(domain, symbols) -> Domain       drop_constant_objects(problem, domain)
@@ -45,7 +46,14 @@ from .ast import (
 from .checks import check_domain, check_problem
 from .compat import NameMap, PlannerTask, UnsupportedFeatureError, for_planner
 from .extend import ExtensionError, constant_type, drop_constant_objects, extend_domain
-from .parser import load_domain, load_problem, parse_domain, parse_problem, read_text
+from .parser import (
+    load_domain,
+    load_problem,
+    parse_domain,
+    parse_formula,
+    parse_problem,
+    read_text,
+)
 from .signature import SignatureError, SpatialSignature, spatial_signature
 from .writer import write_domain, write_formula, write_problem
 
@@ -94,6 +102,7 @@ __all__ = [
     "load_domain",
     "load_problem",
     "parse_domain",
+    "parse_formula",
     "parse_problem",
     "read_text",
     "spatial_signature",

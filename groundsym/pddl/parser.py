@@ -144,6 +144,9 @@ class _Build(Transformer[Token, Any]):
     def start(self, c: list[Any]) -> Domain | Problem:
         return c[2]
 
+    def formula(self, c: list[Any]) -> Formula:
+        return c[0]
+
     def requirements(self, c: list[Any]) -> tuple[str, Any, Position]:
         return ("requirements", tuple(t.value.lower() for t in c[1:-1]), _p(c[0]))
 
@@ -365,6 +368,7 @@ def _parser() -> Lark:
     return Lark(
         _GRAMMAR.read_text(encoding="utf-8"),
         parser="lalr",
+        start=["start", "formula"],
         lexer="contextual",
         transformer=_Build(),
         maybe_placeholders=False,
@@ -457,7 +461,7 @@ def _parse(text: str, path: str | Path | None) -> Domain | Problem:
             column,
         )
     try:
-        tree: Domain | Problem = _parser().parse(text)  # type: ignore[assignment]
+        tree: Domain | Problem = _parser().parse(text, start="start")  # type: ignore[assignment]
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, where) from None
     except _LocatedError as exc:
@@ -466,6 +470,22 @@ def _parse(text: str, path: str | Path | None) -> Domain | Problem:
         # a node refused a value (an illegal name the lexer let through)
         raise ParseError(str(exc), where) from None
     return tree
+
+
+def parse_formula(text: str, path: str | Path | None = None) -> Formula:
+    """Return the goal or precondition formula written in text, e.g. ``(at cup-1 table)``."""
+    where = None if path is None else str(path)
+    if not text.strip():
+        raise ParseError("empty formula: expected one like '(at cup-1 table)'", where, 1, 1, "")
+    try:
+        formula: Formula = _parser().parse(text, start="formula")  # type: ignore[assignment]
+    except UnexpectedInput as exc:
+        raise _syntax_error(exc, text, where) from None
+    except _LocatedError as exc:
+        raise ParseError(exc.message, where, exc.line, exc.column, _line(text, exc.line)) from None
+    except InputError as exc:
+        raise ParseError(str(exc), where) from None
+    return formula
 
 
 def parse_domain(text: str, path: str | Path | None = None, *, check: bool = True) -> Domain:
@@ -559,6 +579,7 @@ __all__ = [
     "load_domain",
     "load_problem",
     "parse_domain",
+    "parse_formula",
     "parse_problem",
     "read_text",
 ]

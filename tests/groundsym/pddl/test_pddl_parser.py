@@ -35,6 +35,7 @@ from groundsym.pddl import (
     load_domain,
     load_problem,
     parse_domain,
+    parse_formula,
     parse_problem,
     read_text,
     write_domain,
@@ -317,3 +318,17 @@ def test_crlf_tabs_and_a_byte_order_mark_are_read() -> None:
         parse_domain("(define (domain d)\r\n\t(:predicats (p)))", "tabs.pddl")
     assert str(caught.value).startswith("tabs.pddl:2:3: expected ")
     assert str(caught.value).endswith("\n     (:predicats (p)))\n      ^")
+
+
+def test_a_formula_is_parsed_on_its_own() -> None:
+    assert parse_formula("(and (AT cup-1 table) (not (open fridge)))") == And(
+        (Atom("at", ("cup-1", "table")), Not(Atom("open", ("fridge",))))
+    )
+    with pytest.raises(SourceError) as caught:
+        parse_formula("(at cup-1 table")
+    assert str(caught.value) == (
+        "<input>:1:16: unexpected end of file: expected ')', a name or a ?variable "
+        "(a parenthesis is not closed)\n"
+        "    (at cup-1 table\n"
+        "                   ^"
+    )
