@@ -586,8 +586,8 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
     lines.append("P(symbol | cluster):")
     width = max([7, *(len(s) + 1 for s in table.locations)])
     lines.append("cluster " + "".join(f"{s:>{width}}" for s in table.locations))
-    for i, cid in enumerate(ids):
-        lines.append(f"{cid:<8}" + "".join(f"{p:>{width}.3f}" for p in matrix[i]))
+    for i in sorted(range(len(ids)), key=lambda k: (len(ids[k]), ids[k])):
+        lines.append(f"{ids[i]:<8}" + "".join(f"{p:>{width}.3f}" for p in matrix[i]))
     yes = sum(1 for a in table.answers if a.answer)
     lines.append("")
     lines.append(f"teacher: {len(table.answers)} questions answered ({yes} yes)")

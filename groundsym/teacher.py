@@ -265,7 +265,7 @@ def confirm(
             break  # every symbol is confirmed: nothing left to learn
         unbound_only = not everything and c not in bound
         binding = assign(matrix, table.threshold, yes, no)
-        taken = set(binding.values())
+        taken = {s for cc, s in binding.items() if cc != c}  # bound to other clusters
         candidates = [
             s
             for s in range(len(names))

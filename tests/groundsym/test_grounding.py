@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from groundsym.gaussian import Cluster
 from groundsym.grounding import (
@@ -271,3 +273,32 @@ def test_ground_reads_only_support_locations_of_memory() -> None:
         "expected support locations in memory, found none; add pickup or putdown "
         "observations with `groundsym memory add`"
     )
+
+
+rows_strategy = st.dictionaries(
+    st.sampled_from(["a", "b", "c"]),
+    st.fixed_dictionaries({s: st.floats(0.0, 1.0) for s in ("x", "y", "z")}),
+    min_size=1,
+)
+
+
+@given(
+    rows=rows_strategy,
+    weights=st.dictionaries(st.sampled_from(["a", "b", "c", "d"]), st.floats(0.01, 100.0)),
+    scale=st.floats(0.1, 10.0),
+)
+def test_pool_is_a_convex_combination_of_the_members_rows(
+    rows: dict[str, dict[str, float]], weights: dict[str, float], scale: float
+) -> None:
+    locations = ["x", "y", "z"]
+    pooled = opinion_pool(weights, rows, locations)
+    voters = [o for o in weights if o in rows and sum(rows[o].values()) > 0]
+    if not voters:
+        assert pooled == {"x": 0.0, "y": 0.0, "z": 0.0}
+        return
+    assert sum(pooled.values()) == pytest.approx(1.0)
+    for s in locations:
+        shares = [rows[o][s] / sum(rows[o].values()) for o in voters]
+        assert min(shares) - 1e-9 <= pooled[s] <= max(shares) + 1e-9
+    scaled = opinion_pool({o: w * scale for o, w in weights.items()}, rows, locations)
+    assert scaled == pytest.approx(pooled)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from groundsym.gaussian import Cluster
-from groundsym.grounding import bind, kb_functions, kb_rows, uncertain
+from groundsym.grounding import add_location, bind, kb_functions, kb_rows, uncertain
 from groundsym.knowledge import KnowledgeBase
 from groundsym.symbols import Answer, SymbolTable
 from groundsym.teacher import (
@@ -162,3 +162,17 @@ def test_by_default_only_uncertain_bindings_are_asked_about() -> None:
     assert done.answers == (Answer(table.get("table").cluster, "table", True),)
     assert oracle.questions == 1
     assert uncertain(done) == []
+
+
+def test_a_name_without_a_column_is_bound_by_the_teacher() -> None:
+    locations = ("fridge", "table", "counter")
+    table = kitchen_table(locations)
+    shelf_cluster = table.unnamed[0].cluster
+    pantry = add_location(table, KB, "pantry")  # the knowledge base has no column for it
+    assert "pantry" not in pantry
+    places = {name: box for name, box in PLACES.items() if name != "shelf"}
+    places["pantry"] = PLACES["shelf"]
+    oracle = OracleTeacher(places)
+    done = confirm(pantry, oracle)
+    assert done.get("pantry").cluster == shelf_cluster
+    assert done.answers[-1] == Answer(shelf_cluster, "pantry", True)
