@@ -389,7 +389,13 @@ class KnowledgeBase:
         """Write the knowledge base to path atomically (temp file + rename); return the path."""
         p = Path(path)
         text = json.dumps(self.to_json(), indent=1, sort_keys=False) + "\n"
-        write_atomically(p, text)
+        try:
+            write_atomically(p, text)
+        except OSError as exc:
+            raise KnowledgeBaseError(
+                f"{p}: cannot write the knowledge base: {exc.strerror or exc}; check that the "
+                f"directory exists and is writable"
+            ) from None
         return p
 
     # -- queries ----------------------------------------------------------------------------
