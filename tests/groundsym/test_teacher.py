@@ -167,7 +167,10 @@ def test_by_default_only_uncertain_bindings_are_asked_about() -> None:
 def test_a_name_without_a_column_is_bound_by_the_teacher() -> None:
     locations = ("fridge", "table", "counter")
     table = kitchen_table(locations)
-    shelf_cluster = table.unnamed[0].cluster
+    truth = OracleTeacher(PLACES).truth
+    shelf_cluster = next(r.cluster for r in table.regions() if truth(r) == "shelf")
+    # Table I thinks cereal and wine are table things: the table is bound to the shelf
+    assert table.get("table").cluster == shelf_cluster
     pantry = add_location(table, KB, "pantry")  # the knowledge base has no column for it
     assert "pantry" not in pantry
     places = {name: box for name, box in PLACES.items() if name != "shelf"}
@@ -175,4 +178,5 @@ def test_a_name_without_a_column_is_bound_by_the_teacher() -> None:
     oracle = OracleTeacher(places)
     done = confirm(pantry, oracle)
     assert done.get("pantry").cluster == shelf_cluster
-    assert done.answers[-1] == Answer(shelf_cluster, "pantry", True)
+    assert Answer(shelf_cluster, "pantry", True) in done.answers
+    assert truth(done.region(done.get("table").cluster)) == "table"
