@@ -33,6 +33,7 @@ from .ast import (
     Operation,
     Or,
     Position,
+    Predicate,
     Problem,
     TypedName,
     When,
@@ -120,14 +121,24 @@ def _check_types_of(ctx: _Context, types: _Types, names: Iterable[TypedName], wh
                 )
 
 
-def _no_duplicates(ctx: _Context, names: Iterable[TypedName], what: str, where: str = "") -> None:
+def _no_duplicates(
+    ctx: _Context,
+    names: Iterable[TypedName],
+    what: str,
+    where: str = "",
+    tolerate_same: bool = False,
+) -> None:
     seen: dict[str, TypedName] = {}
     for n in names:
         first = seen.get(n.name)
-        if first is not None:
-            first_at = f" (first at line {first.pos.line})" if first.pos.line else ""
-            raise ctx.error(f"duplicate {what} {n.name!r}{where}{first_at}: declare it once", n.pos)
-        seen[n.name] = n
+        if first is None:
+            seen[n.name] = n
+            continue
+        first_at = f" (first at line {first.pos.line})" if first.pos.line else ""
+        if tolerate_same and first == n:
+            ctx.warn(f"{what} {n.name!r} is declared twice{first_at}; read once", n.pos)
+            continue
+        raise ctx.error(f"duplicate {what} {n.name!r}{where}{first_at}: declare it once", n.pos)
 
 
 def _check_type_section(ctx: _Context, domain: Domain) -> None:
@@ -415,17 +426,25 @@ def check_domain(domain: Domain) -> Domain:
     _check_type_section(ctx, domain)
     types = _Types(domain)
     _check_types_of(ctx, types, domain.constants, "constant {name}")
-    _no_duplicates(ctx, domain.constants, "constant")
+    _no_duplicates(ctx, domain.constants, "constant", tolerate_same=True)
     predicates: dict[str, tuple[TypedName, ...]] = {}
-    first_line: dict[str, int] = {}
+    first_of: dict[str, Predicate] = {}
     for p in domain.predicates:
         if p.name in predicates:
+            first = first_of[p.name]
+            if first == p:
+                ctx.warn(
+                    f"predicate {p.name!r} is declared twice (first at line {first.pos.line}); "
+                    "read once",
+                    p.pos,
+                )
+                continue
             raise ctx.error(
-                f"duplicate predicate {p.name!r} (first at line {first_line[p.name]}): "
-                "declare it once",
+                f"duplicate predicate {p.name!r} (first at line {first.pos.line}, with other "
+                "parameters): declare it once",
                 p.pos,
             )
-        first_line[p.name] = p.pos.line
+        first_of[p.name] = p
         _check_types_of(ctx, types, p.parameters, "{name} in predicate " + repr(p.name))
         _no_duplicates(ctx, p.parameters, "parameter", f" in predicate {p.name!r}")
         predicates[p.name] = p.parameters
@@ -439,6 +458,13 @@ def check_domain(domain: Domain) -> Domain:
     seen_actions: dict[str, Action] = {}
     for a in domain.actions:
         if a.name in seen_actions:
+            if seen_actions[a.name] == a:
+                ctx.warn(
+                    f"action {a.name!r} is written twice, the same way (first at line "
+                    f"{seen_actions[a.name].pos.line}); read once",
+                    a.pos,
+                )
+                continue
             raise ctx.error(
                 f"duplicate action {a.name!r} (first at line {seen_actions[a.name].pos.line}): "
                 "give each action its own name",
@@ -478,7 +504,7 @@ def check_domain(domain: Domain) -> Domain:
 def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
     """Return problem with its warnings (checked against domain when given), or raise."""
     ctx = _Context(problem.path, problem.source)
-    _no_duplicates(ctx, problem.objects, "object")
+    _no_duplicates(ctx, problem.objects, "object", tolerate_same=True)
     if domain is None:
         return problem
     if problem.domain_name != domain.name:

@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+from typing import TypeVar
 
 from groundsym.errors import SourceError
 
@@ -158,6 +159,20 @@ def _map_formula(
             effect=_map_formula(f.effect, atom, names),
         )
     return f  # Increase: nothing to rename
+
+
+_Named = TypeVar("_Named", TypedName, Predicate, Action)
+
+
+def _first_of_each(nodes: Iterable[_Named]) -> list[_Named]:
+    """The nodes with a name not seen before (the checks allow only identical repeats)."""
+    seen: set[str] = set()
+    out = []
+    for n in nodes:
+        if n.name not in seen:
+            seen.add(n.name)
+            out.append(n)
+    return out
 
 
 class _Rewrite:
@@ -305,7 +320,7 @@ class _Rewrite:
             types.append(entry)
         uses = self.collect_uses()
         predicates = []
-        for pred in d.predicates:
+        for pred in _first_of_each(d.predicates):
             params = []
             for x, used in zip(pred.parameters, uses[pred.name], strict=True):
                 base = self._base(x, d)
@@ -342,10 +357,10 @@ class _Rewrite:
                 self.formula(a.effect, d),
                 pos=a.pos,
             )
-            for a in d.actions
+            for a in _first_of_each(d.actions)
         )
         constants = []
-        for c in d.constants:
+        for c in _first_of_each(d.constants):
             if c.is_either:
                 raise _refuse(
                     d, f"constant {c.name!r} has an either type: give it a single type", c.pos
@@ -366,7 +381,7 @@ class _Rewrite:
         p = self.problem
         constants = {c.name for c in self.domain.constants}
         objects = []
-        for o in p.objects:
+        for o in _first_of_each(p.objects):
             if o.name in constants:
                 continue
             if o.is_either:

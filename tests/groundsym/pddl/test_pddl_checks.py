@@ -101,3 +101,36 @@ def test_an_object_redeclaring_a_constant_of_the_same_type_is_a_warning() -> Non
         "table)))\n"
         "                                              ^"
     ]
+
+
+def test_identical_repeats_are_read_once_and_given_to_the_planner_once(tmp_path: Path) -> None:
+    from unified_planning.io import PDDLReader
+
+    domain = parse_domain(
+        "(define (domain d) (:requirements :typing) (:types place)\n"
+        " (:constants table - place table - place)\n"
+        " (:predicates (clean ?p - place) (clean ?p - place))\n"
+        " (:action wipe :parameters (?p - place) :effect (clean ?p))\n"
+        " (:action wipe :parameters (?p - place) :effect (clean ?p)))",
+        "d.pddl",
+    )
+    assert [(w.message, w.line) for w in domain.warnings] == [
+        ("constant 'table' is declared twice (first at line 2); read once", 2),
+        ("predicate 'clean' is declared twice (first at line 3); read once", 3),
+        ("action 'wipe' is written twice, the same way (first at line 4); read once", 5),
+    ]
+    problem = parse_problem(
+        "(define (problem q) (:domain d) (:objects shelf shelf - place) (:init)"
+        " (:goal (clean shelf)))",
+        domain=domain,
+    )
+    assert [w.message for w in problem.warnings] == [
+        "object 'shelf' is declared twice (first at line 1); read once"
+    ]
+    task = for_planner(domain, problem)
+    for text in (task.domain_text, task.problem_text):
+        for name in ("table - place", "(clean ?p - place)", ":action wipe", "shelf - place"):
+            assert text.count(name) <= 1
+    (tmp_path / "d.pddl").write_text(task.domain_text)
+    (tmp_path / "p.pddl").write_text(task.problem_text)
+    PDDLReader().parse_problem(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"))

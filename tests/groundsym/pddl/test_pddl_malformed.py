@@ -31,8 +31,8 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
     "duplicate-predicate.pddl": (
         SemanticError,
         "{dir}/duplicate-predicate.pddl:6:6: duplicate predicate 'at' (first at line "
-        "5): declare it once\n"
-        "        (at ?x - item ?y - location)))\n"
+        "5, with other parameters): declare it once\n"
+        "        (at ?x - item)))\n"
         "         ^",
     ),
     "empty.pddl": (
@@ -76,7 +76,7 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         SemanticError,
         "{dir}/problem-duplicate-object.pddl:3:40: duplicate object 'cup' (first at "
         "line 3): declare it once\n"
-        "      (:objects cup - item table - surface cup - item hand - hand)\n"
+        "      (:objects cup - item table - surface cup - surface hand - hand)\n"
         "                                           ^",
     ),
     "problem-no-domain.pddl": (

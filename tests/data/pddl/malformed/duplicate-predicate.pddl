@@ -3,4 +3,4 @@
   (:types item location - object)
   (:predicates
     (at ?x - item ?y - location)
-    (at ?x - item ?y - location)))
+    (at ?x - item)))

@@ -1,5 +1,5 @@
 (define (problem p1)
   (:domain kitchen)
-  (:objects cup - item table - surface cup - item hand - hand)
+  (:objects cup - item table - surface cup - surface hand - hand)
   (:init (at cup table) (handempty hand))
   (:goal (holding hand cup)))
