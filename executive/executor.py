@@ -297,7 +297,13 @@ class Executive:
         """Return the report of one episode towards the task's goals (the log is in self.log)."""
         started = time.monotonic()
         t0 = self.world.time()
+        first_record = len(self.log.records)
+        self._looks = 0
         label = name or (task if isinstance(task, str) else "goals")
+
+        def steps_so_far() -> int:
+            return sum(1 for r in self.log.records[first_record:] if r["event"] == "step")
+
         self._sync()
         self.memory.door_states(self.world.articulations())
         if self.world.current_stand() is not None:
@@ -370,7 +376,7 @@ class Executive:
             model = planned.model
             swept = False
             discrepancy = self._execute(planned.steps, model, goals, plans)
-            steps_done = sum(1 for r in self.log.records if r["event"] == "step")
+            steps_done = steps_so_far()
             if discrepancy is None:
                 continue
             discrepancies.append(discrepancy)
@@ -408,7 +414,7 @@ class Executive:
             message=message,
             goals=goals,
             unmet=unmet,
-            steps=sum(1 for r in self.log.records if r["event"] == "step"),
+            steps=steps_so_far(),
             replans=replans,
             plans=plans,
             discrepancies=tuple(discrepancies),

@@ -210,7 +210,10 @@ def _look(ctx: SkillContext, target: NDArray[np.float64] | None) -> Perception:
     return perception
 
 
+#: Failures after which the same action is tried from the next stand.
 RETRY_ELSEWHERE = frozenset({FailureReason.UNREACHABLE, FailureReason.NOT_AT_STAND})
+#: Failures of a base motion after which another stand may still do.
+BASE_BLOCKED = frozenset({FailureReason.COLLISION, FailureReason.UNREACHABLE})
 
 
 def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
@@ -228,7 +231,9 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         moved = _go(ctx, stand)
         if not moved.success:
             outcome = moved
-            continue
+            if moved.reason in BASE_BLOCKED:
+                continue  # this stand cannot be used: try the next one
+            break
         perception = _look(ctx, target)
         perceptions.append(perception)
         seen = next((o for o in perception.observations if o.object == item), None)
@@ -323,7 +328,9 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
         moved = _go(ctx, stand)
         if not moved.success:
             outcome = moved
-            continue
+            if moved.reason in BASE_BLOCKED:
+                continue  # this stand cannot be used: try the next one
+            break
         outcome = ctx.world.place(rest)
         if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
             break
