@@ -16,6 +16,8 @@ Printed, against the number of observations (10, 20, 50, 100, 200):
   be bound twice: all but the most probable count as wrong) and a uniformly random binding
   (chance), all measured in this run; "observed" is the share of places that got any
   observation (the ceiling of every method);
+* the margin rule (``groundsym symbols confirm``): how many answers it takes and the
+  accuracy it reaches when only bindings with a margin below CONFIRM_MARGIN are asked about;
 * teacher effort: the answers ("is this cluster the fridge?") the active grounding loop
   (:func:`groundsym.teacher.confirm` asking about every cluster) needs to reach a fully
   correct binding, asking in the order of the common-sense prior against a uniform order.
@@ -36,12 +38,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import print_table
-from groundsym.grounding import bind, kb_functions, kb_rows, query_clusters
+from groundsym.grounding import CONFIRM_MARGIN, bind, kb_functions, kb_rows, query_clusters
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import SpatialMemory
 from groundsym.observation import Observation
 from groundsym.symbols import SymbolTable
-from groundsym.teacher import Box, OracleTeacher, confirm
+from groundsym.teacher import Box, OracleTeacher, binding_of, confirm
 
 PLACES = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
 #: Size (x, y, z extent in m) and height of the bottom of each place's volume: where the
@@ -159,7 +161,7 @@ def run(kitchens: int, seed: int) -> None:
             def add(key: str, value: float, row: dict[str, list[float]] = row) -> None:
                 row.setdefault(key, []).append(value)
 
-            add("optimal", accuracy({s.name: s.cluster for s in table.symbols}, truth, places))
+            add("optimal", accuracy(binding_of(table), truth, places))
             # greedy: every cluster takes its argmax; a symbol taken twice keeps its best
             greedy: dict[str, tuple[float, str]] = {}
             for cid in ids:
@@ -178,6 +180,10 @@ def run(kitchens: int, seed: int) -> None:
                 for p in places:
                     right = p in table and truth.get(table.get(p).cluster) == p
                     per_place.setdefault(p, []).append(float(right))
+            teacher = OracleTeacher(kitchen.places)
+            checked = confirm(table, teacher)  # only bindings below the margin, in prior order
+            add("questions margin", float(teacher.questions))
+            add("accuracy margin", accuracy(binding_of(checked), truth, places))
             for mode in ("prior", "uniform"):
                 teacher = OracleTeacher(kitchen.places)
                 done = confirm(table, teacher, everything=True, order=mode, rng=rng)
@@ -203,6 +209,15 @@ def run(kitchens: int, seed: int) -> None:
     print_table(
         ["place", "kitchens with it", "bound rightly"],
         [[p, len(per_place[p]), f"{np.mean(per_place[p]):.2f}"] for p in PLACES if p in per_place],
+    )
+    print()
+    print(f"the margin rule: ask only about bindings whose margin is below {CONFIRM_MARGIN}")
+    print_table(
+        ["observations", "answers", "accuracy before", "accuracy after"],
+        [
+            [n, cell(r["questions margin"]), cell(r["optimal"]), cell(r["accuracy margin"])]
+            for n, r in results.items()
+        ],
     )
     print()
     print("teacher answers to reach a fully correct binding (every cluster asked about)")

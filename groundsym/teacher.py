@@ -174,7 +174,10 @@ class OracleTeacher:
 
 
 def places_from_json(data: Any, path: str | Path | None = None) -> dict[str, Box]:
-    """Return the boxes of {"name": {"min": [...], "max": [...]}} (or {"places": {...}})."""
+    """Return the boxes of {"name": {"min": [...], "max": [...]}} (or {"places": {...}}).
+
+    ``"lo"`` and ``"hi"`` may stand for ``"min"`` and ``"max"``.
+    """
     if isinstance(data, dict) and isinstance(data.get("places"), dict):
         data = data["places"]
     if not isinstance(data, dict) or not data:
@@ -185,12 +188,13 @@ def places_from_json(data: Any, path: str | Path | None = None) -> dict[str, Box
         )
     places = {}
     for name, entry in data.items():
-        if not isinstance(entry, dict) or "min" not in entry or "max" not in entry:
+        keys = ("min", "max") if isinstance(entry, dict) and "min" in entry else ("lo", "hi")
+        if not isinstance(entry, dict) or not set(keys) <= set(entry):
             raise GroundTruthError(
                 f'expected place {name!r} to be {{"min": [x, y, z], "max": [x, y, z]}}', path
             )
         try:
-            places[str(name)] = Box(np.asarray(entry["min"]), np.asarray(entry["max"]))
+            places[str(name)] = Box(np.asarray(entry[keys[0]]), np.asarray(entry[keys[1]]))
         except (ValueError, TypeError) as exc:
             raise GroundTruthError(f"place {name!r}: {exc}", path) from None
     return places

@@ -131,6 +131,8 @@ def test_oracle_file_and_its_errors(tmp_path: Path) -> None:
     path = tmp_path / "truth.json"
     path.write_text(json.dumps({"places": {"fridge": {"min": [0, 0, 0], "max": [1, 1, 1]}}}))
     assert set(OracleTeacher.load(path).places) == {"fridge"}
+    path.write_text(json.dumps({"table": {"lo": [0, 0, 0], "hi": [1, 1, 1]}}))
+    assert OracleTeacher.load(path).places["table"].high.tolist() == [1.0, 1.0, 1.0]
     path.write_text(json.dumps({"fridge": {"min": [0, 0, 0]}}))
     with pytest.raises(GroundTruthError) as error:
         OracleTeacher.load(path)
