@@ -48,6 +48,8 @@ MEMBERSHIP_QUANTILE: Final = 0.99
 REGION_TOLERANCE: Final = 0.03
 #: Default bound on the number of samples :func:`sample_pose` draws before giving up.
 SAMPLE_ATTEMPTS: Final = 100
+#: Where :meth:`LocationSymbol.sample` draws from: the region's components or its merged Gaussian.
+SPREADS: Final = ("components", "merged")
 #: The name :meth:`SymbolTable.locate` returns for a position no region contains.
 UNKNOWN: Final = "unknown"
 
@@ -129,10 +131,22 @@ class _RegionMixin:
         """Return True when position lies inside the region at the χ² quantile (3 dof)."""
         return self.mahalanobis(position, tolerance) ** 2 <= chi2_quantile(quantile)
 
-    def sample(self, rng: np.random.Generator, n: int = 1) -> NDArray[np.float64]:
-        """Return n positions (n, 3) drawn from the region's mixture of components."""
+    def sample(
+        self, rng: np.random.Generator, n: int = 1, spread: str = "components"
+    ) -> NDArray[np.float64]:
+        """Return n positions (n, 3) drawn from the region.
+
+        ``spread="components"`` draws from the mixture of the region's components: near the
+        spots where objects rested before, which are known to support them.
+        ``spread="merged"`` draws from the merged Gaussian: anywhere in the region, also
+        between and around earlier spots (a caller's filter must then check support).
+        """
         if n < 0:
             raise ValueError(f"n must be >= 0, got {n}")
+        if spread not in SPREADS:
+            raise ValueError(f"spread must be one of {', '.join(SPREADS)}, got {spread!r}")
+        if spread == "merged":
+            return rng.multivariate_normal(self.mean, self.cov, size=n, method="cholesky")
         share = self.weights / np.sum(self.weights)
         picks = rng.choice(len(share), size=n, p=share)
         chol = np.linalg.cholesky(self.covs)
@@ -291,14 +305,16 @@ def sample_pose(
     rng: np.random.Generator,
     accept: Callable[[NDArray[np.float64]], bool] | None = None,
     attempts: int = SAMPLE_ATTEMPTS,
+    spread: str = "components",
 ) -> NDArray[np.float64]:
     """Return a position (3,) drawn from the symbol's region that accept (if given) accepts.
 
-    Draws at most ``attempts`` samples; raises :class:`SamplingError` when none is accepted.
+    Draws at most ``attempts`` samples (see :meth:`LocationSymbol.sample` for ``spread``);
+    raises :class:`SamplingError` when none is accepted.
     """
     if attempts < 1:
         raise ValueError(f"attempts must be >= 1, got {attempts}")
-    draws = symbol.sample(rng, attempts)
+    draws = symbol.sample(rng, attempts, spread)
     for draw in draws:
         draw.setflags(write=False)
         if accept is None or accept(draw):

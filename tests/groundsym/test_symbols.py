@@ -101,6 +101,19 @@ def test_samples_come_from_the_region_and_are_reproducible() -> None:
     assert all(symbol.contains(p) for p in a[:50])
 
 
+def test_merged_spread_covers_the_region_between_earlier_spots() -> None:
+    symbol = table_top()
+    draws = symbol.sample(np.random.default_rng(1), 2000, spread="merged")
+    assert np.mean(draws, axis=0) == pytest.approx(symbol.mean, abs=0.02)
+    assert np.cov(draws.T) == pytest.approx(symbol.cov, abs=0.005)
+    nearest = np.min(np.linalg.norm(draws[:, None, :] - symbol.means[None], axis=2), axis=1)
+    assert np.mean(nearest > 6 * SIGMA) > 0.5  # most are away from the earlier spots
+    pose = sample_pose(symbol, np.random.default_rng(1), lambda p: p[1] < 0.9, spread="merged")
+    assert pose[1] < 0.9
+    with pytest.raises(ValueError, match="spread must be one of components, merged"):
+        symbol.sample(np.random.default_rng(1), 1, spread="hull")
+
+
 def test_every_accepted_pose_passes_the_filter() -> None:
     symbol = table_top()
     rng = np.random.default_rng(0)
