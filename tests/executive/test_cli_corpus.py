@@ -238,7 +238,7 @@ def test_show_broken_kb(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
 
 
 @pytest.mark.slow
-def test_two_workers_write_the_same_file_as_one(
+def test_two_workers_and_a_joined_cluster_write_the_same_file_as_one(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     # the three fixture files, renamed so the tasks' file names are distinct and long enough
@@ -255,3 +255,11 @@ def test_two_workers_write_the_same_file_as_one(
         outs[label] = out.read_bytes()
     assert outs["two"] == outs["one"] == outs["local"]
     assert json.loads(outs["two"])["counts"]["milk"]["fridge"] == 65
+
+    from groundsym.corpus.distributed import local_cluster
+
+    with local_cluster(2) as client:
+        out = tmp_path / "joined.json"
+        argv = ["corpus", "count", *files, *ARGS, *SYN, "-o", str(out)]
+        assert main([*argv, "--scheduler", client.scheduler.address]) == 0
+    assert out.read_bytes() == outs["local"]

@@ -350,3 +350,18 @@ def test_load_reports_inconsistent_content(tmp_path: Path) -> None:
     with pytest.raises(KnowledgeFileError) as err:
         KnowledgeBase.load(path)
     assert str(err.value).startswith(f"{path}: counts['milk']: unknown location 'sink'")
+
+
+def test_answer_with_the_shipped_ontology() -> None:
+    from groundsym.ontology import Ontology
+
+    kb, onto = KnowledgeBase.default(), Ontology.default()
+    mug = kb.answer("mug", ["fridge", "table"], ontology=onto)
+    assert mug.via == onto.parent("mug")
+    assert mug.pooled == ("cup",)
+    assert mug.probabilities == kb.p_restricted("cup", ["fridge", "table"])
+    tea = kb.answer("tea", ontology=onto)
+    assert tea.via == "drink"
+    assert set(tea.pooled) == {"beer", "coffee", "juice", "wine"}
+    assert tea.source == f"ontology: class 'drink' above 'tea', pooled over {', '.join(tea.pooled)}"
+    assert sum(tea.probabilities.values()) == pytest.approx(1.0)
