@@ -27,8 +27,6 @@ the domain and problem (through the PDDL layer's name map).
 from __future__ import annotations
 
 import contextlib
-import importlib
-import io
 import json
 import math
 import os
@@ -38,15 +36,31 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Final, Literal
+from typing import Any, Final, Literal
 
-from groundsym.errors import PlannerTimeoutError, PlanningError, UnsolvableError
-
-if TYPE_CHECKING:
-    from groundsym.pddl import Domain, Problem
+from groundsym.errors import InputError, PlannerTimeoutError, PlanningError, UnsolvableError
+from groundsym.pddl import (
+    OBJECT,
+    And,
+    Atom,
+    Domain,
+    Exists,
+    Forall,
+    Formula,
+    Imply,
+    Increase,
+    Not,
+    Number,
+    Or,
+    Problem,
+    When,
+    parse_domain,
+    parse_problem,
+)
 
 Status = Literal["solved", "unsolvable", "timeout", "error"]
 Backend = Literal["unified-planning", "direct"]
@@ -69,7 +83,6 @@ _FD_UNSOLVABLE = frozenset({10, 11})
 _FD_INCOMPLETE = frozenset({12, 13})
 _FD_OUT_OF_TIME = frozenset({21, 23, 24})
 _FD_OUT_OF_MEMORY = frozenset({20, 22})
-_TRANSLATE_INPUT_ERROR = 31
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +105,8 @@ class PlanStep:
 class PlanResult:
     """What the planner did: status, steps (original names), message, wall time (s), optimality.
 
-    ``cost`` is the plan's cost (its length for unit-cost tasks) or None when unknown;
+    ``cost`` is the plan's cost (its length for unit-cost tasks) or None when unknown
+    (the plan file then has no cost line);
     ``unit_cost`` says whether every action costs 1; ``engine`` names the planner used.
     """
 
@@ -136,9 +150,9 @@ class PlanResult:
         if self.status != "solved":
             raise PlanningError(f"no plan to write: {self.message}")
         lines = [str(step) for step in self.steps]
-        cost = len(self.steps) if self.cost is None else self.cost
-        shown = int(cost) if float(cost).is_integer() else cost
-        lines.append(f"; cost = {shown} ({'unit' if self.unit_cost else 'general'} cost)")
+        if self.cost is not None:  # no cost line rather than a wrong one
+            shown = int(self.cost) if float(self.cost).is_integer() else self.cost
+            lines.append(f"; cost = {shown} ({'unit' if self.unit_cost else 'general'} cost)")
         return "\n".join(lines) + "\n"
 
 
@@ -171,7 +185,9 @@ def _identity(step: PlanStep) -> PlanStep:
     return step
 
 
-def _planner_task(domain: Domain, problem: Problem) -> tuple[str, str, Renamer, tuple[str, ...]]:
+def _planner_task(
+    domain: Domain, problem: Problem
+) -> tuple[str, str, Renamer, tuple[str, ...], tuple[Domain, Problem] | None]:
     """Return (domain text, problem text, step renamer, warnings) the planner should get."""
     from groundsym.pddl import for_planner
 
@@ -182,7 +198,8 @@ def _planner_task(domain: Domain, problem: Problem) -> tuple[str, str, Renamer, 
     def rename(step: PlanStep) -> PlanStep:
         return PlanStep(*names.step(step.action, step.args))
 
-    return task.domain_text, task.problem_text, rename, warnings
+    trees = None if task.domain is None or task.problem is None else (task.domain, task.problem)
+    return task.domain_text, task.problem_text, rename, warnings, trees
 
 
 # ---------------------------------------------------------------------------------------
@@ -229,6 +246,260 @@ class _Reader:
         problem_str = problem_text.replace("\t", " ").lower()
         problem_tree = parse_string(grammar[1], problem_str, parse_all=True)
         return parse_problem(self._domain_tree, domain_str, problem_tree, problem_str)
+
+
+class _UnsupportedError(Exception):
+    """The tree uses something the direct compiler leaves to unified-planning's reader."""
+
+
+class _Compiler:
+    """Builds unified-planning's problem straight from groundsym's trees (no text parsing).
+
+    The domain's types, fluents and actions are built once per domain and shared by the
+    problems made for it (nothing here modifies them afterwards). What it does not cover
+    (numeric fluents other than ``total-cost``, say) raises _UnsupportedError, and the caller
+    reads the text with unified-planning's PDDL reader instead.
+    """
+
+    def __init__(self) -> None:
+        self._domain: Domain | None = None
+        self._parts: Any = None
+        self._types: dict[str, Any] = {}
+
+    def problem(self, domain: Domain, problem: Problem) -> Any:
+        """Return unified-planning's problem for the planner-side trees."""
+        import unified_planning.model as up_model
+
+        if self._parts is None or domain != self._domain:
+            self._parts = self._domain_parts(domain)
+            self._domain = domain
+        env, types, fluents, actions, constants, costs = self._parts
+        self._types = types
+        result = up_model.Problem(problem.name, env)
+        for fluent in fluents.values():
+            result.add_fluent(fluent, default_initial_value=False)
+        result.add_actions(actions.values())
+        objects = dict(constants)
+        result.add_objects(constants.values())
+        for o in problem.objects:
+            obj = up_model.Object(o.name, self._type(types, o.type), env)
+            result.add_object(obj)
+            objects[o.name] = obj
+        em = env.expression_manager
+        for element in problem.init:
+            if not isinstance(element, Atom):
+                if getattr(getattr(element, "target", None), "name", None) == "total-cost":
+                    continue
+                raise _UnsupportedError("numeric initial values")
+            fluent = fluents[element.predicate]
+            result.set_initial_value(fluent(*(objects[a] for a in element.args)), em.TRUE())
+        if problem.goal is not None:
+            result.add_goal(self._formula(problem.goal, env, fluents, objects, {}))
+        if problem.metric is not None:
+            target = problem.metric.expression
+            if (
+                problem.metric.direction != "minimize"
+                or getattr(target, "name", "") != "total-cost"
+            ):
+                raise _UnsupportedError("metrics other than minimize total-cost")
+            result.add_quality_metric(
+                up_model.metrics.MinimizeActionCosts(
+                    {actions[name]: em.Int(cost) for name, cost in costs.items()}, em.Int(0)
+                )
+            )
+        return result
+
+    def _type(self, types: dict[str, Any], name: str) -> Any:
+        if name not in types:
+            raise _UnsupportedError(f"type {name!r}")
+        return types[name]
+
+    def _domain_parts(self, domain: Domain) -> Any:
+        import unified_planning.model as up_model
+
+        env = _quiet_environment()
+        tm = env.type_manager
+        if domain.derived:
+            raise _UnsupportedError("derived predicates")
+        if any(f.name != "total-cost" for f in domain.functions):
+            raise _UnsupportedError("numeric fluents")
+        parents = domain.type_parents()
+        declared = [t for t in domain.type_names() if t != OBJECT]
+        needs_object = any(
+            x.type == OBJECT
+            for x in (
+                *domain.constants,
+                *(p for pred in domain.predicates for p in pred.parameters),
+                *(p for a in domain.actions for p in a.parameters),
+            )
+        )
+        types: dict[str, Any] = {}
+        if needs_object:
+            types[OBJECT] = tm.UserType(OBJECT, None)
+
+        def declare(name: str, trail: tuple[str, ...] = ()) -> Any:
+            if name in types:
+                return types[name]
+            if name in trail:
+                raise _UnsupportedError("a cycle of types")
+            own = [p for p in parents.get(name, ()) if p != name]
+            if len(own) > 1:
+                raise _UnsupportedError("a type with two parents")
+            parent = own[0] if own else OBJECT
+            father = (
+                None if parent == OBJECT and not needs_object else declare(parent, (*trail, name))
+            )
+            types[name] = tm.UserType(name, father)
+            return types[name]
+
+        for name in declared:
+            declare(name)
+        self._types = types
+        fluents = {}
+        for pred in domain.predicates:
+            signature = [
+                up_model.Parameter(_var(p.name), self._type(types, p.type), env)
+                for p in pred.parameters
+            ]
+            fluents[pred.name] = up_model.Fluent(pred.name, tm.BoolType(), signature, env)
+        constants = {
+            c.name: up_model.Object(c.name, self._type(types, c.type), env)
+            for c in domain.constants
+        }
+        actions: dict[str, Any] = {}
+        costs: dict[str, int] = {}
+        for a in domain.actions:
+            parameters = {_var(p.name): self._type(types, p.type) for p in a.parameters}
+            action = up_model.InstantaneousAction(a.name, parameters, env)
+            scope = {p.name: action.parameter(_var(p.name)) for p in a.parameters}
+            if a.precondition is not None:
+                action.add_precondition(
+                    self._formula(a.precondition, env, fluents, constants, scope)
+                )
+            cost = self._effects(a.effect, action, env, fluents, constants, scope, (), None)
+            if cost is not None:
+                costs[a.name] = cost
+            actions[a.name] = action
+        return env, types, fluents, actions, constants, costs
+
+    def _term(self, term: str, objects: dict[str, Any], scope: dict[str, Any]) -> Any:
+        if term in scope:
+            return scope[term]
+        if term in objects:
+            return objects[term]
+        raise _UnsupportedError(f"term {term!r}")
+
+    def _formula(
+        self,
+        f: Formula,
+        env: Any,
+        fluents: dict[str, Any],
+        objects: dict[str, Any],
+        scope: dict[str, Any],
+    ) -> Any:
+        import unified_planning.model as up_model
+
+        em = env.expression_manager
+        if isinstance(f, Atom):
+            args = [self._term(a, objects, scope) for a in f.args]
+            if f.predicate == "=":
+                return em.Equals(*args)
+            return fluents[f.predicate](*args)
+        if isinstance(f, Not):
+            return em.Not(self._formula(f.arg, env, fluents, objects, scope))
+        if isinstance(f, And | Or):
+            parts = [self._formula(p, env, fluents, objects, scope) for p in f.parts]
+            return em.And(*parts) if isinstance(f, And) else em.Or(*parts)
+        if isinstance(f, Imply):
+            return em.Implies(
+                self._formula(f.condition, env, fluents, objects, scope),
+                self._formula(f.consequence, env, fluents, objects, scope),
+            )
+        if isinstance(f, Exists | Forall):
+            inner = dict(scope)
+            variables = []
+            for v in f.variables:
+                variable = up_model.Variable(_var(v.name), self._type(self._types, v.type), env)
+                inner[v.name] = variable
+                variables.append(variable)
+            body = self._formula(f.body, env, fluents, objects, inner)
+            return (
+                em.Exists(body, *variables)
+                if isinstance(f, Exists)
+                else em.Forall(body, *variables)
+            )
+        raise _UnsupportedError(type(f).__name__)
+
+    def _effects(
+        self,
+        f: Formula | None,
+        action: Any,
+        env: Any,
+        fluents: dict[str, Any],
+        objects: dict[str, Any],
+        scope: dict[str, Any],
+        forall: tuple[Any, ...],
+        condition: Any,
+    ) -> int | None:
+        import unified_planning.model as up_model
+
+        em = env.expression_manager
+        if f is None:
+            return None
+        if isinstance(f, And):
+            costs = [
+                self._effects(p, action, env, fluents, objects, scope, forall, condition)
+                for p in f.parts
+            ]
+            found = [c for c in costs if c is not None]
+            if len(found) > 1:
+                raise _UnsupportedError("two cost effects")
+            return found[0] if found else None
+        if isinstance(f, Atom | Not):
+            positive = isinstance(f, Atom)
+            atom = f if isinstance(f, Atom) else f.arg
+            if not isinstance(atom, Atom) or atom.predicate == "=":
+                raise _UnsupportedError("effect")
+            target = fluents[atom.predicate](*(self._term(a, objects, scope) for a in atom.args))
+            action.add_effect(
+                target,
+                em.TRUE() if positive else em.FALSE(),
+                em.TRUE() if condition is None else condition,
+                forall,
+            )
+            return None
+        if isinstance(f, When):
+            cond = self._formula(f.condition, env, fluents, objects, scope)
+            if condition is not None:
+                cond = em.And(condition, cond)
+            if self._effects(f.effect, action, env, fluents, objects, scope, forall, cond):
+                raise _UnsupportedError("a conditional cost")
+            return None
+        if isinstance(f, Forall):
+            inner = dict(scope)
+            variables = list(forall)
+            for v in f.variables:
+                variable = up_model.Variable(_var(v.name), self._type(self._types, v.type), env)
+                inner[v.name] = variable
+                variables.append(variable)
+            if self._effects(
+                f.body, action, env, fluents, objects, inner, tuple(variables), condition
+            ):
+                raise _UnsupportedError("a cost under forall")
+            return None
+        if isinstance(f, Increase):
+            value = f.value
+            if f.target.name != "total-cost" or forall or condition is not None:
+                raise _UnsupportedError("numeric effects")
+            if not isinstance(value, Number) or not float(value.value).is_integer():
+                raise _UnsupportedError("a cost that is not a whole number")
+            return int(float(value.value))
+        raise _UnsupportedError(type(f).__name__)
+
+
+def _var(name: str) -> str:
+    """Return a PDDL variable's name as unified-planning spells parameters (no '?')."""
+    return name.lstrip("?")
 
 
 def _validate(problem: Any, up_plan: Any) -> str | None:
@@ -282,23 +553,31 @@ def _has_action_costs(problem: Any) -> bool:
     return any(isinstance(metric, MinimizeActionCosts) for metric in problem.quality_metrics)
 
 
-def _cost_of(problem: Any, steps: tuple[PlanStep, ...]) -> float | None:
-    """Return the plan's cost under the problem's action costs (None if not constant)."""
+def _cost_of(problem: Any, up_plan: Any) -> float | None:
+    """Return the plan's cost under the problem's action costs (None if it cannot be told).
+
+    A cost may name static fluents (``(distance ?a ?b)``): the step's arguments are put in
+    for the parameters and the static fluents take their initial values.
+    """
     from unified_planning.model.metrics import MinimizeActionCosts
+    from unified_planning.model.walkers import Simplifier
 
     metrics = [m for m in problem.quality_metrics if isinstance(m, MinimizeActionCosts)]
     if not metrics:
-        return float(len(steps))
+        return float(len(up_plan.actions))
     metric = metrics[0]
+    environment = problem.environment
+    simplifier = Simplifier(environment, problem)
     total = 0.0
-    for step in steps:
-        cost = metric.get_action_cost(problem.action(step.action))
+    for instance in up_plan.actions:
+        cost = metric.get_action_cost(instance.action)
         if cost is None:
             continue
-        cost = cost.simplify()
-        if not (cost.is_int_constant() or cost.is_real_constant()):
+        bound = dict(zip(instance.action.parameters, instance.actual_parameters, strict=True))
+        value = simplifier.simplify(environment.substituter.substitute(cost, bound))
+        if not (value.is_int_constant() or value.is_real_constant()):
             return None
-        total += float(cost.constant_value())
+        total += float(value.constant_value())
     return total
 
 
@@ -306,45 +585,40 @@ def _cost_of(problem: Any, steps: tuple[PlanStep, ...]) -> float | None:
 # The warm translator: Fast Downward's translator in a process of its own.
 
 
-def _translator_worker() -> None:  # pragma: no cover - runs in the translator process
-    """Serve translation requests (one JSON line each) on stdin; answer on the saved stdout."""
-    channel = os.fdopen(os.dup(1), "w", encoding="utf-8")
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    # Imported by name: Fast Downward's translator ships without type information.
-    normalize = importlib.import_module("fast_downward.translate.normalize")
-    pddl_parser = importlib.import_module("fast_downward.translate.pddl_parser")
-    fd_options = importlib.import_module("fast_downward.translate.options")
-    pddl_to_sas = importlib.import_module("fast_downward.translate.main").pddl_to_sas
-    lisp_parser = importlib.import_module("fast_downward.translate.pddl_parser.lisp_parser")
-    parsing_functions = importlib.import_module(
-        "fast_downward.translate.pddl_parser.parsing_functions"
-    )
-
-    fd_options.set_options(["domain.pddl", "problem.pddl"])
-    channel.write(json.dumps({"ready": True}) + "\n")
+#: The translator process's program: it imports only Fast Downward's translator (not
+#: groundsym, numpy or unified-planning), so it starts in a few tens of milliseconds. It
+#: serves one JSON request a line on stdin and answers on a copy of stdout; the translator's
+#: own printing goes to a buffer and anything else written to stdout to /dev/null.
+_TRANSLATOR_PROGRAM: Final = """
+import contextlib, io, json, os, sys
+channel = os.fdopen(os.dup(1), "w", encoding="utf-8")
+os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
+from fast_downward.translate import normalize, pddl_parser, options
+from fast_downward.translate.main import pddl_to_sas
+from fast_downward.translate.pddl_parser import lisp_parser, parsing_functions
+options.set_options(["domain.pddl", "problem.pddl"])
+channel.write(json.dumps({"ready": True}) + "\\n")
+channel.flush()
+for line in sys.stdin:
+    request = json.loads(line)
+    log = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(log):
+            domain = lisp_parser.parse_nested_list(io.StringIO(request["domain"]))
+            problem = lisp_parser.parse_nested_list(io.StringIO(request["problem"]))
+            task = parsing_functions.parse_task(domain, problem)
+            normalize.normalize(task)
+            sas_task = pddl_to_sas(task)
+        sas = io.StringIO()
+        sas_task.output(sas)
+        answer = {"ok": True, "sas": sas.getvalue()}
+    except pddl_parser.ParseError as exc:
+        answer = {"ok": False, "code": 31, "message": str(exc)}
+    except (Exception, SystemExit) as exc:  # the translator exits on some bad input
+        answer = {"ok": False, "code": 30, "message": str(exc) or type(exc).__name__}
+    channel.write(json.dumps(answer) + "\\n")
     channel.flush()
-    for line in sys.stdin:
-        request = json.loads(line)
-        log = io.StringIO()
-        answer: dict[str, Any]
-        try:
-            with contextlib.redirect_stdout(log):
-                domain = lisp_parser.parse_nested_list(io.StringIO(request["domain"]))
-                problem = lisp_parser.parse_nested_list(io.StringIO(request["problem"]))
-                task = parsing_functions.parse_task(domain, problem)
-                normalize.normalize(task)
-                sas_task = pddl_to_sas(task)
-            sas = io.StringIO()
-            sas_task.output(sas)
-            answer = {"ok": True, "sas": sas.getvalue()}
-        except pddl_parser.ParseError as exc:
-            answer = {"ok": False, "code": _TRANSLATE_INPUT_ERROR, "message": str(exc)}
-        except (Exception, SystemExit) as exc:  # the translator exits on some bad input
-            message = str(exc) or type(exc).__name__
-            answer = {"ok": False, "code": 30, "message": message, "log": log.getvalue()[-2000:]}
-        channel.write(json.dumps(answer) + "\n")
-        channel.flush()
+"""
 
 
 class _Translator:
@@ -355,9 +629,8 @@ class _Translator:
         self._buffer = b""
 
     def _start(self, deadline: float) -> subprocess.Popen[bytes]:
-        code = "from executive.planner import _translator_worker; _translator_worker()"
         process = subprocess.Popen(
-            [sys.executable, "-c", code],
+            [sys.executable, "-c", _TRANSLATOR_PROGRAM],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
@@ -512,6 +785,8 @@ class Planner:
         self.backend: Backend = backend
         self.validate = validate
         self._reader: _Reader | None = None
+        self._compiler: _Compiler | None = None
+        self._trees: tuple[Domain, Problem] | None = None
         self._translator: _Translator | None = None
 
     @property
@@ -546,8 +821,8 @@ class Planner:
         """Return the result of planning for a parsed domain and problem (original names)."""
         start = time.monotonic()
         limit = self._limit(timeout)
-        domain_text, problem_text, rename, warnings = _planner_task(domain, problem)
-        result = self._run(domain_text, problem_text, start, limit)
+        domain_text, problem_text, rename, warnings, trees = _planner_task(domain, problem)
+        result = self._run(domain_text, problem_text, start, limit, trees)
         return _replace(
             result,
             steps=tuple(rename(step) for step in result.steps),
@@ -567,7 +842,15 @@ class Planner:
             raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
         return float(timeout)
 
-    def _run(self, domain_text: str, problem_text: str, start: float, limit: float) -> PlanResult:
+    def _run(
+        self,
+        domain_text: str,
+        problem_text: str,
+        start: float,
+        limit: float,
+        trees: tuple[Domain, Problem] | None = None,
+    ) -> PlanResult:
+        self._trees = trees
         deadline = start + limit
         try:
             if self.backend == "direct":
@@ -584,6 +867,21 @@ class Planner:
     # -- unified-planning's OneshotPlanner ------------------------------------------------
 
     def _read(self, domain_text: str, problem_text: str) -> Any:
+        trees = self._trees
+        if trees is None:
+            try:
+                trees = (
+                    parse_domain(domain_text, check=False),
+                    parse_problem(problem_text, check=False),
+                )
+            except InputError:
+                trees = None
+        if trees is not None:
+            self._compiler = self._compiler or _Compiler()
+            try:
+                return self._compiler.problem(*trees)
+            except Exception:  # unified-planning's reader is the sound fallback
+                pass
         self._reader = self._reader or _Reader()
         try:
             return self._reader.read(domain_text, problem_text)
@@ -611,8 +909,10 @@ class Planner:
             planner = OneshotPlanner(
                 name="fast-downward", params={"fast_downward_search_time_limit": f"{seconds}s"}
             )
-        with planner:
+        with planner, warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             answer = planner.solve(problem, timeout=left)
+        said = tuple(f"unified-planning: {w.message}" for w in caught)
         status = answer.status
         if status in (Up.SOLVED_SATISFICING, Up.SOLVED_OPTIMALLY):
             steps = _steps_of(answer.plan)
@@ -625,9 +925,10 @@ class Planner:
                 steps,
                 message=f"found a plan of {len(steps)} steps",
                 optimal=status == Up.SOLVED_OPTIMALLY,
-                cost=_cost_of(problem, steps),
+                cost=_cost_of(problem, answer.plan),
                 unit_cost=not _has_action_costs(problem),
                 engine=self.engine,
+                warnings=said,
             )
         if status == Up.UNSOLVABLE_PROVEN:
             return PlanResult("unsolvable", message=_UNSOLVABLE, engine=self.engine)

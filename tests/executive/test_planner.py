@@ -129,9 +129,10 @@ def test_the_validator_rejects_a_plan_that_does_not_reach_the_goal(
 
 
 def test_a_task_the_translator_rejects_is_an_error_with_its_reason(domain: Domain) -> None:
-    result = Planner(backend="direct", validate=False).solve_text(
-        "(define (domain d) (:predicates (p)))", "(define (problem q) (:domain d) (:goal (r)))"
-    )
+    with Planner(backend="direct", validate=False) as planner:
+        result = planner.solve_text(
+            "(define (domain d) (:predicates (p)))", "(define (problem q) (:domain d) (:goal (r)))"
+        )
     assert result.status == "error"
     assert result.message == (
         "Fast Downward's translator rejected the task: Parsing problem; Expected a non-empty "
@@ -156,3 +157,48 @@ def test_plan_files_are_written_and_read_in_the_standard_format() -> None:
         PlanResult("timeout", steps)
     with pytest.raises(ValueError, match="backend must be one of unified-planning, direct"):
         Planner(backend="lama")  # type: ignore[arg-type]
+
+
+PDDL_DATA = ROOT / "tests" / "data" / "pddl"
+PAIRS = [
+    *((ROOT / "domains" / "kitchen.pddl", p) for p in sorted((ROOT / "problems").glob("*.pddl"))),
+    *(
+        (PDDL_DATA / f"{name}-domain.pddl", PDDL_DATA / f"{name}-problem.pddl")
+        for name in ("adl", "constants", "regions", "untyped")
+    ),
+]
+
+
+@pytest.mark.parametrize(("domain_path", "problem_path"), PAIRS, ids=lambda p: p.stem)
+def test_the_task_built_from_the_trees_is_the_one_unified_planning_reads(
+    domain_path: Path, problem_path: Path
+) -> None:
+    from executive.planner import _Compiler, _Reader
+
+    domain = load_domain(domain_path)
+    task = for_planner(domain, load_problem(problem_path, domain))
+    assert task.domain is not None and task.problem is not None
+    built = _Compiler().problem(task.domain, task.problem)
+    read = _Reader().read(task.domain_text, task.problem_text)
+
+    def described(problem: object) -> dict[str, object]:
+        return {
+            "types": sorted(f"{t} < {t.father}" for t in problem.user_types),  # type: ignore[attr-defined]
+            "fluents": [str(f) for f in problem.fluents],  # type: ignore[attr-defined]
+            "actions": [str(a) for a in problem.actions],  # type: ignore[attr-defined]
+            "objects": sorted(str(o) for o in problem.all_objects),  # type: ignore[attr-defined]
+            "init": {str(k): str(v) for k, v in problem.initial_values.items()},  # type: ignore[attr-defined]
+            "goals": [str(g) for g in problem.goals],  # type: ignore[attr-defined]
+            "metrics": [str(m) for m in problem.quality_metrics],  # type: ignore[attr-defined]
+            "kind": problem.kind,  # type: ignore[attr-defined]
+        }
+
+    assert described(built) == described(read)
+
+
+def test_action_costs_are_summed_from_static_fluents(domain: Domain) -> None:
+    costs = load_domain(PDDL_DATA / "costs-domain.pddl")
+    problem = load_problem(PDDL_DATA / "costs-problem.pddl", costs)
+    result = plan(costs, problem, optimal=True)  # unified-planning reads this one itself
+    assert result.status == "solved" and result.optimal and not result.unit_cost
+    assert result.to_text().endswith("; cost = 5 (general cost)\n")

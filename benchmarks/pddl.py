@@ -1,0 +1,209 @@
+"""PDDL parsing and planning latency: groundsym next to its baselines, measured in one run.
+
+For kitchen problems of 5, 20, 50 and 200 items (plus six locations and a hand) this
+prints two tables:
+
+1. parse time of a domain and problem: groundsym's lark parser (with its semantic
+   checks) next to unified-planning's ``PDDLReader`` and the ``pddl`` package;
+2. plan latency on the same files: Fast Downward's own command
+   (``python fast-downward.py DOMAIN PROBLEM --search <lama-first>``) next to groundsym's
+   planner through unified-planning (a fresh one-shot planner, as ``groundsym plan``
+   uses) and through the direct backend of a planner kept for replanning (warm
+   translator process, the domain kept as unified-planning read it). Every groundsym
+   plan is validated by unified-planning's PlanValidator; Fast Downward's is not.
+
+Run: ``python -m benchmarks.pddl`` (``--quick`` for 5 and 20 items only).
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from benchmarks.common import best_time, print_table
+
+ROOT = Path(__file__).resolve().parents[1]
+DOMAIN = ROOT / "domains" / "kitchen.pddl"
+CONTAINERS = ("fridge", "cupboard", "drawer")
+SURFACES = ("table", "counter", "shelf")
+CLASSES = ("cup", "plate", "knife", "milk", "cereal", "juice", "bowl", "spoon")
+
+
+def kitchen_problem(items: int) -> str:
+    """Return a stow-away problem: items spread over six locations, each to another one."""
+    places = (*CONTAINERS, *SURFACES)
+    names = [f"{CLASSES[i % len(CLASSES)]}-{i}" for i in range(items)]
+    init = [f"(at {name} {places[i % 6]})" for i, name in enumerate(names)]
+    goal = [f"(at {name} {places[(i + 1) % 6]})" for i, name in enumerate(names)]
+    goal += [f"(not (open {c}))" for c in CONTAINERS]
+    lines = [
+        f"(define (problem bench-{items})",
+        "  (:domain kitchen)",
+        "  (:objects",
+        "    " + " ".join(names) + " - item",
+        "    " + " ".join(CONTAINERS) + " - container",
+        "    " + " ".join(SURFACES) + " - surface",
+        "    hand - hand)",
+        "  (:init",
+        *(f"    {fact}" for fact in init),
+        "    (handempty hand)",
+        *(f"    (accessible {s})" for s in SURFACES),
+        "  )",
+        "  (:goal (and",
+        *(f"    {g}" for g in goal),
+        "  )))",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def parse_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
+    """Return the parse-time rows (ms) for each size."""
+    import pddl.parser.domain
+    import pddl.parser.problem
+    from unified_planning.io import PDDLReader
+    from unified_planning.shortcuts import get_environment
+
+    from groundsym.pddl import parse_domain, parse_problem
+
+    get_environment().credits_stream = None
+    domain_text = DOMAIN.read_text()
+    domain_parser = pddl.parser.domain.DomainParser()
+    problem_parser = pddl.parser.problem.ProblemParser()
+    # unified-planning refuses an action and a predicate of the same name: give it the
+    # domain with the clash renamed (what groundsym's for_planner hands it)
+    up_domain = domain_text.replace("(:action open", "(:action open-container")
+    rows: list[list[object]] = []
+    for size in sizes:
+        problem_text = (folder / f"bench-{size}.pddl").read_text()
+        up_problem = problem_text.replace("hand - hand", "hand-1 - hand").replace(
+            "(handempty hand)", "(handempty hand-1)"
+        )
+
+        def ours(problem_text: str = problem_text) -> None:
+            parse_problem(problem_text, domain=parse_domain(domain_text))
+
+        def theirs(up_problem: str = up_problem) -> None:
+            PDDLReader().parse_problem_string(up_domain, up_problem)
+
+        def package(problem_text: str = problem_text) -> None:
+            domain_parser(domain_text)
+            problem_parser(problem_text)
+
+        ours_s = best_time(ours, repeat=5)
+        up_s = best_time(theirs, repeat=3)
+        package_s = best_time(package, repeat=3)
+        rows.append(
+            [
+                size,
+                ours_s * 1e3,
+                up_s * 1e3,
+                package_s * 1e3,
+                f"{up_s / ours_s:.1f}x",
+                f"{package_s / ours_s:.1f}x",
+            ]
+        )
+    return rows
+
+
+def fast_downward_command(problem: Path, folder: Path) -> list[str]:
+    """Return Fast Downward's own command for the kitchen domain and problem."""
+    from executive.planner import SATISFICING_SEARCH, driver_script
+
+    return [
+        sys.executable,
+        str(driver_script()),
+        "--plan-file",
+        str(folder / "fd.plan"),
+        str(DOMAIN),
+        str(problem),
+        "--search",
+        SATISFICING_SEARCH,
+    ]
+
+
+def plan_rows(sizes: Sequence[int], folder: Path, repeat: int) -> list[list[object]]:
+    """Return the plan-latency rows (s) for each size."""
+    from executive.planner import Planner
+    from groundsym.pddl import load_domain, load_problem
+
+    rows: list[list[object]] = []
+    with Planner(backend="direct", timeout=300.0) as warm:
+        warm.warm_up()
+        for size in sizes:
+            path = folder / f"bench-{size}.pddl"
+            command = fast_downward_command(path, folder)
+
+            def fd(command: list[str] = command) -> None:
+                subprocess.run(command, cwd=folder, capture_output=True, check=True)
+
+            def through_up(path: Path = path) -> int:
+                domain = load_domain(DOMAIN)
+                with Planner(timeout=300.0) as planner:
+                    result = planner.solve(domain, load_problem(path, domain))
+                return len(result.raise_for_status().steps)
+
+            def direct(path: Path = path) -> int:
+                domain = load_domain(DOMAIN)
+                result = warm.solve(domain, load_problem(path, domain))
+                return len(result.raise_for_status().steps)
+
+            steps = through_up()
+            direct()  # the first call of a size reads its domain into the warm planner
+            fd_s = best_time(fd, repeat)
+            up_s = best_time(through_up, repeat)
+            direct_s = best_time(direct, repeat)
+            rows.append(
+                [
+                    size,
+                    steps,
+                    fd_s,
+                    up_s,
+                    f"{up_s / fd_s:.2f}x",
+                    direct_s,
+                    f"{fd_s / direct_s:.1f}x",
+                ]
+            )
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Print the parse and plan tables."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] if __doc__ else "")
+    parser.add_argument("--quick", action="store_true", help="5 and 20 items only")
+    parser.add_argument("--repeat", type=int, default=3, help="plan runs per cell (best kept)")
+    args = parser.parse_args(argv)
+    sizes = (5, 20) if args.quick else (5, 20, 50, 200)
+    with tempfile.TemporaryDirectory(prefix="groundsym-bench-") as name:
+        folder = Path(name)
+        for size in sizes:
+            (folder / f"bench-{size}.pddl").write_text(kitchen_problem(size))
+        start = time.perf_counter()
+        print("parse time of kitchen.pddl + a problem (ms, best of 3-5)")
+        print_table(
+            ["items", "groundsym", "PDDLReader", "pddl pkg", "PDDLReader/ours", "pddl/ours"],
+            parse_rows(sizes, folder),
+        )
+        print()
+        print(f"plan latency (s, best of {args.repeat}; lama-first; groundsym validates its plans)")
+        print_table(
+            [
+                "items",
+                "steps",
+                "FD command",
+                "groundsym (UP)",
+                "UP/FD",
+                "groundsym direct (warm)",
+                "FD/direct",
+            ],
+            plan_rows(sizes, folder, args.repeat),
+        )
+        print(f"\n(total {time.perf_counter() - start:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
