@@ -386,10 +386,15 @@ class Domain:
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        for name in ("requirements", "types", "constants", "predicates", "functions"):
-            if type(getattr(self, name)) is not tuple:
-                object.__setattr__(self, name, tuple(getattr(self, name)))
-        for name in ("actions", "derived"):
+        for name in (
+            "requirements",
+            "types",
+            "constants",
+            "predicates",
+            "functions",
+            "actions",
+            "derived",
+        ):
             if type(getattr(self, name)) is not tuple:
                 object.__setattr__(self, name, tuple(getattr(self, name)))
         _check_name(self.name, "domain name")

@@ -262,11 +262,7 @@ class _Rewrite:
 
     def _either(self, tn: TypedName, tree: Domain | Problem) -> str:
         key = tn.types
-        if key in self.compiled:
-            return self.compiled[key]
-        chains = [self._ancestors(t) for t in key]
-        common = [t for t in chains[0] if all(t in c for c in chains[1:])]
-        lca = common[0] if common else OBJECT
+        lca = self._common(key)
         outside = [
             name
             for name, types in self.object_types.items()
@@ -323,10 +319,16 @@ class _Rewrite:
         for pred in _first_of_each(d.predicates):
             params = []
             for x, used in zip(pred.parameters, uses[pred.name], strict=True):
-                base = self._base(x, d)
+                # a predicate's types only say which atoms can hold: widening them (an
+                # either to its common supertype, too) keeps the same atoms true
+                base = self._common(x.types) if x.types else OBJECT
+                if x.is_either:
+                    self.compiled[x.types] = base
                 wide = self._common({base, *used})
                 if wide == base:
-                    params.append(self.typed(x, d))
+                    params.append(
+                        replace(x, types=() if base == OBJECT else (self.types.get(base, base),))
+                    )
                     continue
                 # Fast Downward ignores predicate types; unified-planning checks them, so a
                 # predicate used with wider terms gets the wider type (the same atoms hold)

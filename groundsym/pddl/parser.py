@@ -13,6 +13,7 @@ from __future__ import annotations
 import difflib
 import functools
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +48,7 @@ from .ast import (
     TypedName,
     When,
 )
+from .checks import check_domain, check_problem
 
 _GRAMMAR = Path(__file__).with_name("grammar.lark")
 
@@ -494,8 +496,6 @@ def parse_domain(text: str, path: str | Path | None = None, *, check: bool = Tru
     With ``check`` (the default) the semantic checks run too: undeclared or duplicate
     names, arities, unbound variables; tolerated oddities become ``Domain.warnings``.
     """
-    from .checks import check_domain
-
     tree = _parse(text, path)
     where = None if path is None else str(path)
     if isinstance(tree, Problem):
@@ -507,8 +507,6 @@ def parse_domain(text: str, path: str | Path | None = None, *, check: bool = Tru
             tree.pos.column,
             _line(text, tree.pos.line),
         )
-    from dataclasses import replace
-
     tree = replace(tree, path=where, source=text)
     return check_domain(tree) if check else tree
 
@@ -521,8 +519,6 @@ def parse_problem(
     check: bool = True,
 ) -> Problem:
     """Return the problem written in text, checked against domain when one is given."""
-    from .checks import check_problem
-
     tree = _parse(text, path)
     where = None if path is None else str(path)
     if isinstance(tree, Domain):
@@ -533,8 +529,6 @@ def parse_problem(
             tree.pos.column,
             _line(text, tree.pos.line),
         )
-    from dataclasses import replace
-
     tree = replace(tree, path=where, source=text)
     return check_problem(tree, domain) if check else tree
 

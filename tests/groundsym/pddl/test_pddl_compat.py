@@ -189,3 +189,19 @@ def test_for_planner_is_pure() -> None:
         before[1].objects,
     )
     assert domain.predicate("open") is not None
+
+
+def test_either_in_a_predicate_is_always_widened(tmp_path: Path) -> None:
+    domain = parse_domain(
+        "(define (domain d) (:requirements :typing) (:types cup plate bowl - dish)"
+        " (:predicates (clean ?d - (either cup plate)))"
+        " (:action wash :parameters (?d - cup) :effect (clean ?d)))"
+    )
+    problem = parse_problem(
+        "(define (problem q) (:domain d) (:objects c - cup b - bowl) (:init) (:goal (clean c)))",
+        domain=domain,
+    )
+    task = for_planner(domain, problem)
+    assert "(clean ?d - dish)" in task.domain_text
+    assert any("(either cup plate)" in w.message for w in task.warnings)
+    _read_with_up(task, tmp_path)
