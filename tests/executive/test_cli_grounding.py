@@ -207,3 +207,39 @@ def test_experiment_fridge(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert png.read_bytes()[:4] == b"\x89PNG"
     assert main(["experiment", "fridge", "--seeds", "0"]) == 2
     assert capsys.readouterr().err == "groundsym experiment: expected --seeds > 0, got 0\n"
+
+
+def test_ground_option_errors(
+    memory: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "s.json"
+    assert ground(memory, out, "--like", "shelf2") == 2
+    assert capsys.readouterr().err == (
+        "groundsym ground: expected --like NEW=SYMBOL, got 'shelf2'\n"
+    )
+    assert ground(memory, out, "--threshold", "1.5") == 2
+    assert capsys.readouterr().err == (
+        "groundsym ground: expected --threshold in [0, 1], got 1.5\n"
+    )
+    assert ground(memory, out, "--max-deviation", "0") == 2
+    assert capsys.readouterr().err == "groundsym ground: expected --max-deviation > 0, got 0.0\n"
+    empty = tmp_path / "empty.db"
+    open_memory(empty, create=True).close()
+    assert ground(empty, out) == 2
+    assert capsys.readouterr().err == (
+        "groundsym ground: expected support locations in memory, found none; add pickup or "
+        "putdown observations with `groundsym memory add`\n"
+    )
+    assert not out.exists()
+
+
+def test_ground_with_a_borrowed_column_and_k_clusters(
+    memory: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "s.json"
+    args = ["--locations", "fridge,table,shelf-2", "--like", "shelf-2=shelf", "--clusters", "3"]
+    assert ground(memory, out, *args) == 0
+    table = SymbolTable.load(out)
+    assert len(table.regions()) == 3
+    assert table.like == {"shelf-2": "shelf"}
+    assert set(table.get("shelf-2").members) == {"cereal", "wine"}
