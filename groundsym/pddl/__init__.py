@@ -45,7 +45,13 @@ from .ast import (
 )
 from .checks import check_domain, check_problem
 from .compat import NameMap, PlannerTask, UnsupportedFeatureError, for_planner
-from .extend import ExtensionError, constant_type, drop_constant_objects, extend_domain
+from .extend import (
+    ExtensionError,
+    constant_type,
+    drop_constant_objects,
+    extend_domain,
+    location_facts,
+)
 from .parser import (
     load_domain,
     load_problem,
@@ -101,6 +107,7 @@ __all__ = [
     "is_variable",
     "load_domain",
     "load_problem",
+    "location_facts",
     "parse_domain",
     "parse_formula",
     "parse_problem",

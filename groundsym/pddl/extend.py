@@ -16,7 +16,7 @@ from typing import Protocol
 
 from groundsym.errors import InputError
 
-from .ast import NAME_PATTERN, Domain, Problem, TypedName
+from .ast import NAME_PATTERN, Atom, Domain, Problem, TypedName
 from .signature import SpatialSignature, spatial_signature
 
 
@@ -92,6 +92,18 @@ def extend_domain(
     if len(constants) == len(domain.constants):
         return domain
     return replace(domain, constants=tuple(constants), warnings=())
+
+
+def location_facts(signature: SpatialSignature, symbols: Iterable[SymbolLike]) -> tuple[Atom, ...]:
+    """Return the static facts a problem must state about the symbols, e.g. (openable fridge).
+
+    Only domains that tell containers by a static marker predicate (the signature's
+    ``container_predicate``) need them: constants cannot carry facts in the domain.
+    """
+    marker = signature.container_predicate
+    if marker is None:
+        return ()
+    return tuple(Atom(marker, (str(s.name).lower(),)) for s in symbols if s.function == "in")
 
 
 def drop_constant_objects(problem: Problem, domain: Domain) -> Problem:

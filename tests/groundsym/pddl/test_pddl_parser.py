@@ -332,3 +332,21 @@ def test_a_formula_is_parsed_on_its_own() -> None:
         "    (at cup-1 table\n"
         "                   ^"
     )
+
+
+_typed_names = st.lists(
+    st.builds(
+        TypedName,
+        st.sampled_from(("cup", "table", "fridge", "hand", "a-1", "b_2")),
+        st.sampled_from(((), ("item",), ("place",), ("item", "place"))),
+    ),
+    max_size=8,
+    unique_by=lambda n: n.name,
+).map(tuple)
+
+
+@settings(max_examples=100, deadline=None)
+@given(objects=_typed_names)
+def test_any_typed_list_survives_write_and_parse(objects: tuple[TypedName, ...]) -> None:
+    problem = Problem("p", "d", objects=objects)
+    assert parse_problem(write_problem(problem), check=False).objects == objects

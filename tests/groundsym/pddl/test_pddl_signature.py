@@ -10,6 +10,7 @@ import pytest
 
 from executive.cli import main
 from groundsym.pddl import (
+    Atom,
     Domain,
     ExtensionError,
     SignatureError,
@@ -19,6 +20,7 @@ from groundsym.pddl import (
     extend_domain,
     load_domain,
     load_problem,
+    location_facts,
     parse_domain,
     parse_problem,
     spatial_signature,
@@ -83,6 +85,13 @@ def test_static_container_marker_is_found() -> None:
     sig = spatial_signature(domain)
     assert sig.container_predicate == "openable"
     assert sig.container_type is None
+    symbols = [Symbol("fridge", "in"), Symbol("table", "on")]
+    extended = extend_domain(domain, symbols, signature=sig)
+    assert {c.name: c.type for c in extended.constants} == {"fridge": "place", "table": "place"}
+    assert location_facts(sig, symbols) == (Atom("openable", ("fridge",)),)
+    assert (
+        location_facts(spatial_signature(load_domain(ROOT / "domains/kitchen.pddl")), symbols) == ()
+    )
 
 
 def test_missing_spatial_predicate_is_a_clear_error(kitchen: Domain) -> None:
