@@ -1,32 +1,37 @@
 """Planning with Fast Downward, through unified-planning or straight to its components.
 
-Two backends give the same answers (every plan is checked with unified-planning's
-``PlanValidator`` against the task as unified-planning reads it):
+Two backends run the same searches and check every plan with unified-planning's
+``PlanValidator``:
 
-``"unified-planning"`` (the default of :func:`plan`)
+``"unified-planning"`` (the default)
     ``OneshotPlanner(name="fast-downward")`` (``lama-first``), or ``fast-downward-opt``
     (A* with LM-cut) with a plan-length metric when the problem has none, so that
     optimality is reported. Each call writes the task, starts Fast Downward's driver,
-    which starts the translator and the search: about 0.2 s for a small kitchen.
+    which starts the translator and then the search: about 0.2 s for a small kitchen,
+    of which the search itself takes milliseconds.
 
-``"direct"`` (the backend for replanning)
+``"direct"`` (for replanning)
     A :class:`Planner` keeps one translator process warm (Fast Downward's own
-    translator, imported once) and hands its SAS+ task to the search binary on a pipe,
-    with the same search configuration as the aliases above. The domain as
-    unified-planning reads it is kept between calls, so validation costs only the
-    problem. The translator process is killed when it runs out of time and restarted
-    on the next call, so the time limit holds for translation as well as for search.
+    translator, imported once, in a process that imports nothing else) and pipes its
+    SAS+ task to the search binary, with the same search configurations. Translating
+    and searching from scratch on every call keeps it sound: nothing of an earlier
+    task is reused but the imported code. A translator that runs out of time is killed
+    and restarted on the next call, so the time limit holds for translation as well as
+    for search.
 
-Outcomes are distinct: ``solved``, ``unsolvable``, ``timeout`` and ``error``, each with a
-message; :meth:`PlanResult.raise_for_status` turns the last three into
-:class:`~groundsym.errors.UnsolvableError`, :class:`~groundsym.errors.PlannerTimeoutError`
-and :class:`~groundsym.errors.PlanningError`. Steps come back in the original names of
-the domain and problem (through the PDDL layer's name map).
+Both build unified-planning's task straight from groundsym's trees (the domain's part
+once per domain) rather than parsing text again; what that does not cover goes through
+unified-planning's PDDL reader. Outcomes are distinct: ``solved``, ``unsolvable``,
+``timeout`` and ``error``, each with a message; :meth:`PlanResult.raise_for_status`
+raises :class:`~groundsym.errors.UnsolvableError`, :class:`~groundsym.errors.PlannerTimeoutError`
+or :class:`~groundsym.errors.PlanningError` for the last three. Steps come back in the
+original names of the domain and problem (through the PDDL layer's name map).
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import math
 import os
@@ -248,6 +253,28 @@ class _Reader:
         return parse_problem(self._domain_tree, domain_str, problem_tree, problem_str)
 
 
+@functools.cache
+def _frozen_problem_class() -> Any:
+    """Return a unified-planning Problem class whose ``kind`` is computed once.
+
+    unified-planning recomputes a problem's kind (a walk over every expression) each time
+    it is asked, about a dozen times per solve and validation. The problems built here are
+    not changed once planning starts, so the first answer is kept.
+    """
+    import unified_planning.model as up_model
+
+    class FrozenKindProblem(up_model.Problem):
+        _kept_kind: Any = None
+
+        @property
+        def kind(self) -> Any:
+            if self._kept_kind is None:
+                self._kept_kind = super().kind
+            return self._kept_kind
+
+    return FrozenKindProblem
+
+
 class _UnsupportedError(Exception):
     """The tree uses something the direct compiler leaves to unified-planning's reader."""
 
@@ -275,7 +302,7 @@ class _Compiler:
             self._domain = domain
         env, types, fluents, actions, constants, costs = self._parts
         self._types = types
-        result = up_model.Problem(problem.name, env)
+        result = _frozen_problem_class()(problem.name, env)
         for fluent in fluents.values():
             result.add_fluent(fluent, default_initial_value=False)
         result.add_actions(actions.values())
@@ -749,6 +776,10 @@ def _run_search(command: list[str], sas: str, folder: str, limit: float) -> tupl
         process.kill()
         process.communicate()
         raise TimeoutError from None
+    except BaseException:  # interrupted: the search runs in its own session, so stop it here
+        process.kill()
+        process.communicate()
+        raise
     return process.returncode, output.decode("utf-8", "replace")
 
 
@@ -902,6 +933,8 @@ class Planner:
         if self.optimal:
             if not problem.quality_metrics:
                 problem.add_quality_metric(MinimizeSequentialPlanLength())
+                if hasattr(problem, "_kept_kind"):
+                    problem._kept_kind = None  # the metric changes the kind
             planner = OneshotPlanner(name="fast-downward-opt")
             # The optimal engine takes no parameters; its driver still honours the limit.
             planner._fd_search_time_limit = f"{seconds}s"
