@@ -360,13 +360,16 @@ def ground(
     ontology: Ontology | None = None,
     answers: Sequence[Answer] = (),
     functions: Mapping[str, str] | None = None,
+    previous: SymbolTable | None = None,
 ) -> SymbolTable:
     """Return the symbol table grounding locations (default: all of kb's) in memory.
 
     Clusters come from ``memory.query`` over the support locations (pickup and putdown;
     with ``include_seen`` also the seen positions), down to ``clusters`` K or with deviation
     at most ``max_deviation`` M (m; default :data:`MAX_DEVIATION` unless K is given); they
-    are ordered by weight, heaviest first, and numbered c0, c1, ...
+    are ordered by weight, heaviest first, and numbered c0, c1, ... The teacher's answers
+    of a ``previous`` table are kept for the clusters that cover the same places
+    (:func:`carry_answers`).
     """
     names = check_locations(tuple(locations) if locations is not None else kb.location_names())
     found = query_clusters(memory, method, max_deviation, clusters, include_seen, ontology)
@@ -375,11 +378,42 @@ def ground(
             "expected support locations in memory, found none; add pickup or putdown "
             "observations with `groundsym memory add`"
         )
+    if previous is not None:
+        answers = [*carry_answers(previous, found), *answers]
     labels = {label for c in found for label in c.members}
     rows = kb_rows(kb, labels, names, like, ontology)
     given = dict(kb_functions(kb, names, like))
     given.update(functions or {})
     return bind(found, names, rows, given, threshold=threshold, answers=answers, like=like)
+
+
+def carry_answers(
+    previous: SymbolTable, clusters: Sequence[Cluster], ids: Sequence[str] | None = None
+) -> list[Answer]:
+    """Return the previous table's teacher answers moved to the clusters of the same places.
+
+    An old cluster and a new one cover the same place when each one's region contains the
+    other's mean (:meth:`LocationSymbol.contains`); an old cluster with no such new one
+    loses its answers (the place has moved or gone, so the teacher must be asked again).
+    """
+    ids = list(ids) if ids is not None else cluster_ids(len(clusters))
+    fresh = [UnnamedCluster.from_cluster(c, 0.0, cid) for c, cid in zip(clusters, ids, strict=True)]
+    moved: dict[str, str] = {}
+    taken: set[str] = set()
+    for old in previous.regions():
+        if not any(a.cluster == old.cluster for a in previous.answers):
+            continue
+        matches = sorted(
+            (new.mahalanobis(old.mean), new.cluster)
+            for new in fresh
+            if new.cluster not in taken and new.contains(old.mean) and old.contains(new.mean)
+        )
+        if matches:
+            moved[old.cluster] = matches[0][1]
+            taken.add(matches[0][1])
+    return [
+        Answer(moved[a.cluster], a.symbol, a.answer) for a in previous.answers if a.cluster in moved
+    ]
 
 
 def query_clusters(

@@ -75,6 +75,12 @@ def register(subparsers: Any) -> None:
         "-o", "--output", required=True, metavar="SYMBOLS", help="write symbols.json here"
     )
     p.add_argument("--plot", metavar="PNG", help="also draw the regions (top view) here")
+    p.add_argument(
+        "--keep-answers",
+        metavar="SYMBOLS",
+        help="carry the teacher's answers over from an earlier symbols file, for the "
+        "clusters that cover the same places",
+    )
     p.set_defaults(handler=ground_command)
 
     p = subparsers.add_parser(
@@ -253,6 +259,7 @@ def ground_command(args: argparse.Namespace) -> int:
     """Ground the locations in a memory and write symbols.json."""
     from groundsym.grounding import describe_table, ground, kb_rows, plot_table
     from groundsym.store import open_memory
+    from groundsym.symbols import SymbolTable
 
     _check_positive(args.max_deviation, "--max-deviation")
     _check_positive(args.clusters, "--clusters")
@@ -268,6 +275,7 @@ def ground_command(args: argparse.Namespace) -> int:
                 from groundsym.errors import UnknownNameError
 
                 raise UnknownNameError("location", name, known)
+    previous = SymbolTable.load(args.keep_answers) if args.keep_answers else None
     with open_memory(args.memory) as store:
         table = ground(
             store.memory,
@@ -279,6 +287,7 @@ def ground_command(args: argparse.Namespace) -> int:
             include_seen=args.include_seen,
             threshold=args.threshold,
             like=like,
+            previous=previous,
         )
     table.save(args.output)
     labels = {label for region in table.regions() for label in region.members}
@@ -286,6 +295,8 @@ def ground_command(args: argparse.Namespace) -> int:
     if args.plot:
         plot_table(table, args.plot, title=f"symbols grounded in {Path(args.memory).name}")
     print(describe_table(table))
+    if previous is not None:
+        print(f"kept {len(table.answers)} of {len(previous.answers)} teacher answers")
     if silent:
         print(f"no common-sense knowledge of {', '.join(silent)}: they give no opinion")
     print(f"wrote {args.output}" + (f" and {args.plot}" if args.plot else ""))

@@ -10,6 +10,7 @@ import pytest
 
 from executive.cli import main
 from groundsym.knowledge import KnowledgeBase
+from groundsym.observation import Observation
 from groundsym.store import open_memory, read_observations
 from groundsym.symbols import SymbolTable
 
@@ -243,3 +244,28 @@ def test_ground_with_a_borrowed_column_and_k_clusters(
     assert len(table.regions()) == 3
     assert table.like == {"shelf-2": "shelf"}
     assert set(table.get("shelf-2").members) == {"cereal", "wine"}
+
+
+def test_reground_keeps_the_teachers_answers_for_the_same_places(
+    memory: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    first, second = tmp_path / "first.json", tmp_path / "second.json"
+    ground(memory, first, "--locations", "fridge,table,shelf")
+    truth = str(DATA / "truth.json")
+    main(["symbols", "confirm", "-s", str(first), "--oracle", truth, "--all"])
+    asked = SymbolTable.load(first).question_count()
+    assert asked >= 3
+    # more experience: the fridge gets two more putdowns, which reorders nothing away
+    with open_memory(memory) as store:
+        store.add(
+            Observation.isotropic("milk", [0.2, 0.2, 1.1 + 0.05 * k], 0.01, "putdown")
+            for k in range(2)
+        )
+    capsys.readouterr()
+    assert (
+        ground(memory, second, "--locations", "fridge,table,shelf", "--keep-answers", str(first))
+        == 0
+    )
+    assert f"kept {asked} of {asked} teacher answers" in capsys.readouterr().out
+    assert main(["symbols", "confirm", "-s", str(second), "--oracle", truth, "--all"]) == 0
+    assert "asked 0 questions" in capsys.readouterr().out

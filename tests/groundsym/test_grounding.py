@@ -15,6 +15,7 @@ from groundsym.grounding import (
     assign,
     bind,
     bind_matrix,
+    carry_answers,
     check_locations,
     ground,
     kb_functions,
@@ -302,3 +303,20 @@ def test_pool_is_a_convex_combination_of_the_members_rows(
         assert min(shares) - 1e-9 <= pooled[s] <= max(shares) + 1e-9
     scaled = opinion_pool({o: w * scale for o, w in weights.items()}, rows, locations)
     assert scaled == pytest.approx(pooled)
+
+
+def test_answers_follow_their_place_and_are_dropped_when_it_moved() -> None:
+    old = bound(["fridge", "table"])
+    answered = bind_matrix(
+        table_clusters(old),
+        table_matrix(old)[1],
+        old.locations,
+        ids=[r.cluster for r in old.regions()],
+        answers=[Answer("c0", "fridge", True), Answer("c2", "table", False)],
+    )
+    moved_table = cluster_at(9.0, {"cup": 2.0, "coffee": 1.0})
+    same_fridge = cluster_at(0.01, {"beer": 2.0, "juice": 1.0, "milk": 1.0})
+    same_shelf = cluster_at(4.0, {"cereal": 1.0})
+    carried = carry_answers(answered, [moved_table, same_shelf, same_fridge])
+    assert carried == [Answer("c2", "fridge", True), Answer("c1", "table", False)]
+    assert carry_answers(answered, [moved_table]) == []
