@@ -92,11 +92,16 @@ class DemonstrationKitchen(World, Protocol):
 
 @dataclass(frozen=True, slots=True)
 class OperatorSettings:
-    """How the operator commands: items per task, retries per command, where shopping lands."""
+    """How the operator commands: items per task, spots tried per put-down, where shopping lands.
+
+    ``attempts`` bounds the placement checks per put-down; candidates are drawn
+    ``candidates`` at a time and tried roomiest first.
+    """
 
     breakfast_items: tuple[int, int] = (3, 5)
     shopping_items: tuple[int, int] = (1, 3)
-    attempts: int = 4
+    attempts: int = 12
+    candidates: int = 4
     unpack_place: str = "counter"
     look: bool = True
     homes: Mapping[str, Mapping[str, float]] = field(default_factory=lambda: HOMES)
@@ -108,8 +113,11 @@ class OperatorSettings:
         ):
             if not 0 <= lo <= hi:
                 raise ValueError(f"{what} must be a range lo ≤ hi of counts ≥ 0, got {lo}..{hi}")
-        if self.attempts < 1:
-            raise ValueError(f"attempts must be at least 1, got {self.attempts}")
+        if self.attempts < 1 or self.candidates < 1:
+            raise ValueError(
+                f"attempts and candidates must be at least 1, got {self.attempts} "
+                f"and {self.candidates}"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -262,20 +270,42 @@ class Operator:
         return done
 
     def put(self, label: str, command: Command) -> bool:
-        """Put the held object at a free, reachable spot of the place; return True on success."""
+        """Put the held object at a free, reachable spot of the place; return True on success.
+
+        Like a person, the operator prefers roomy spots: of a handful of random candidates
+        it tries the ones farthest from the other objects first.
+        """
         box = self.kitchen.truth.places[command.place]
-        for _ in range(self.settings.attempts):
-            candidate = self.sample(box)
-            check = self.kitchen.check_placement(label, candidate)
-            if not check.ok or check.position is None:
-                continue
-            placed = self.kitchen.place(check.position)
-            self.record.keep(placed, command.task)
-            if placed.success:
-                return True
-            if self.kitchen.holding() is None:  # it slipped or fell: nothing left to place
-                return False
+        tried = 0
+        while tried < self.settings.attempts:
+            for candidate in self.roomy(box, command.name):
+                if tried >= self.settings.attempts:
+                    break
+                tried += 1
+                check = self.kitchen.check_placement(label, candidate)
+                if not check.ok or check.position is None:
+                    continue
+                placed = self.kitchen.place(check.position)
+                self.record.keep(placed, command.task)
+                if placed.success:
+                    return True
+                if self.kitchen.holding() is None:  # it slipped or fell: nothing to place
+                    return False
         return False
+
+    def roomy(self, box: Box, name: str) -> list[NDArray[np.float64]]:
+        """Return candidate spots in the place's volume, farthest from other objects first."""
+        candidates = [self.sample(box) for _ in range(self.settings.candidates)]
+        truth = self.kitchen.truth
+        others = [o.position[:2] for n, o in truth.objects.items() if n != name]
+        if not others:
+            return candidates
+        points = np.array(others)
+
+        def clearance(c: NDArray[np.float64]) -> float:
+            return float(np.min(np.linalg.norm(points - c[:2], axis=1)))
+
+        return sorted(candidates, key=clearance, reverse=True)
 
     def sample(self, box: Box) -> NDArray[np.float64]:
         """Return a candidate position inside the place's volume, away from its sides."""

@@ -20,6 +20,7 @@ from groundsym.world import (
 )
 from sim.operator import (
     HOMES,
+    TASKS,
     Command,
     Operator,
     OperatorSettings,
@@ -244,7 +245,10 @@ def test_exploration_is_deterministic_from_its_seed() -> None:
     ("make", "message"),
     [
         (lambda: OperatorSettings(breakfast_items=(4, 2)), "breakfast_items must be a range"),
-        (lambda: OperatorSettings(attempts=0), "attempts must be at least 1, got 0"),
+        (
+            lambda: OperatorSettings(attempts=0),
+            "attempts and candidates must be at least 1, got 0 and 4",
+        ),
     ],
 )
 def test_bad_operator_settings_are_rejected(make: object, message: str) -> None:
@@ -287,3 +291,82 @@ def test_explore_refuses_a_missing_folder(tmp_path: Path) -> None:
         f"groundsym explore: --memory {memory}: the folder {memory.parent} does not exist; "
         "create it first",
     )
+
+
+SMALL_KITCHEN = Path(__file__).parent.parent / "data" / "sim" / "small_kitchen.toml"
+
+
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[int, Path, Path, str]:
+    """One `groundsym explore` run in the small kitchen: (code, memory, jsonl, stdout)."""
+    import contextlib
+    import io
+
+    folder = tmp_path_factory.mktemp("explore")
+    memory, jsonl = folder / "m.db", folder / "obs.jsonl"
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code, _ = explore_cli(
+            [
+                *("--episodes", "1", "--memory", str(memory), "--seed", "0"),
+                *("--observations", str(jsonl), "--scene", str(SMALL_KITCHEN)),
+            ]
+        )
+    return code, memory, jsonl, out.getvalue()
+
+
+@pytest.mark.physics
+@pytest.mark.slow
+def test_explore_fills_the_memory_with_what_the_robot_did_and_saw(
+    cli_run: tuple[int, Path, Path, str],
+) -> None:
+    from groundsym.store import open_memory, read_observations
+
+    code, memory, jsonl, stdout = cli_run
+    assert code == 0
+    observations = read_observations(jsonl)
+    counts = Counter(o.action for o in observations)
+    assert counts["pickup"] > 0 and counts["putdown"] > 0 and counts["seen"] > 0
+    assert stdout == (
+        f"1 episode: {len(observations)} observations ({counts['pickup']} pickup, "
+        f"{counts['putdown']} putdown, {counts['seen']} seen) added to {memory}\n"
+    )
+    with open_memory(memory) as stored:
+        assert stored.memory.observation_count() == len(observations)
+    assert {o.task for o in observations} <= set(TASKS)
+    assert all(o.time is not None for o in observations)
+
+
+@pytest.mark.physics
+@pytest.mark.slow
+def test_explore_is_reproducible_and_its_positions_are_real_places(
+    cli_run: tuple[int, Path, Path, str],
+) -> None:
+    from groundsym.store import read_observations
+    from sim.kitchen import Kitchen
+
+    _, _, jsonl, _ = cli_run
+    with Kitchen(SMALL_KITCHEN, seed=0) as kitchen:
+        again = explore(kitchen, 1, np.random.default_rng([0, 1]))
+        truth = kitchen.truth
+    assert [o.to_json() for o in again] == [o.to_json() for o in read_observations(jsonl)]
+    # Every pick and put-down happened at a place of the kitchen (the robot reached it).
+    for o in again:
+        if o.is_support:
+            assert truth.place_at(o.mean) is not None, o.to_json()
+    # Everything seen was really there when it was seen: objects move only when the
+    # robot moves them, so an object is where it was last picked up or put down (or,
+    # before that, where its first pickup found it, or where it stays all along).
+    where = {n: obj.position for n, obj in truth.objects.items()}
+    for o in reversed(again):
+        if o.action == "pickup":
+            where[o.object] = o.mean
+    checked = 0
+    for o in again:
+        if o.is_support:
+            where[o.object] = o.mean
+        else:
+            error = o.mean - where[o.object]
+            assert float(error @ np.linalg.solve(o.cov, error)) < 16.27, o.to_json()
+            checked += 1
+    assert checked > 0
