@@ -211,6 +211,19 @@ def register(subparsers: Any) -> None:
         metavar="M",
         help=f"maximum deviation in metres (default: {MAX_DEVIATION})",
     )
+    q.add_argument(
+        "--method",
+        choices=("runnalls", "west", "williams"),
+        default="runnalls",
+        help="mixture reduction (default: runnalls)",
+    )
+    q.add_argument(
+        "--swap",
+        type=float,
+        default=0.1,
+        metavar="P",
+        help="probability that a placement goes to the other place (default: 0.1)",
+    )
     q.add_argument("--plot", metavar="PNG", help="draw the first seed's Fig. 7 analogue")
     q.set_defaults(handler=fridge_command)
 
@@ -403,10 +416,14 @@ def fridge_command(args: argparse.Namespace) -> int:
     _check_positive(args.seeds, "--seeds")
     _check_positive(args.placements, "--placements")
     _check_positive(args.max_deviation, "--max-deviation")
+    if not 0.0 <= args.swap <= 1.0:
+        raise InputError(f"expected --swap in [0, 1], got {args.swap}")
     results = run_fridge_many(
         range(args.seed, args.seed + args.seeds),
         placements=args.placements,
         max_deviation=args.max_deviation,
+        method=args.method,
+        swap=args.swap,
     )
     print(format_fridge(results))
     if args.plot:

@@ -206,6 +206,8 @@ def test_experiment_fridge(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert text.splitlines()[1].startswith("3     2")
     assert "over 2 seeds: P(fridge | fridge cluster) = " in text
     assert png.read_bytes()[:4] == b"\x89PNG"
+    assert main(["experiment", "fridge", "--seeds", "1", "--swap", "0", "--method", "west"]) == 0
+    assert "P(fridge | fridge cluster) = 0.531 ± 0.000" in capsys.readouterr().out
     assert main(["experiment", "fridge", "--seeds", "0"]) == 2
     assert capsys.readouterr().err == "groundsym experiment: expected --seeds > 0, got 0\n"
 
