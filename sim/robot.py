@@ -1,0 +1,602 @@
+"""The robot: a Franka Panda (from pybullet_data) on a kinematic mobile base.
+
+The base is a box that stops at stand poses; the arm is mounted on its top, towards its
+front, and a head camera sits on a mast (see :class:`sim.perception.HeadMount`). Reaching
+uses PyBullet's inverse kinematics refined a few times from the last solution; a pose
+whose remaining position or orientation error exceeds the tolerances is *unreachable*.
+Arm motions are coarse but not teleports: a path is a handful of configurations (joint
+space from the tucked home pose to a pre-grasp pose, then a straight Cartesian approach)
+and every configuration is checked for collisions of the arm — and of the object in its
+hand — with furniture and other objects.
+
+A grasp holds the object by a fixed constraint at the point its class names (the rim of
+a plate or bowl, the pot's handle). The hand approaches either from above ("top", where
+nothing is above the object) or horizontally from the robot's side ("front", into
+cabinets and shelves; not for flat objects, which the hand cannot pinch from the side).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet_data
+from numpy.typing import NDArray
+
+from groundsym.world import FailureReason, StandPose
+from sim.bullet import p
+
+#: Movable joints of the Panda: seven arm joints, then the two fingers.
+ARM = (0, 1, 2, 3, 4, 5, 6)
+FINGERS = (9, 10)
+#: The link whose frame is the grasp point between the finger pads.
+GRASP_LINK = 11
+#: The tucked arm configuration the robot travels in.
+HOME = (0.0, -1.76, 0.0, -3.0, 0.0, 1.3, math.pi / 4)
+#: Extents (m) of the mobile base box; the arm stands on its top.
+BASE_SIZE = (0.5, 0.5, 0.45)
+#: Where the arm's base sits in the base frame (m; x forward).
+MOUNT = (0.2, 0.0, BASE_SIZE[2])
+LOWER = (-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973)
+UPPER = (2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973)
+_LOWER = np.array(LOWER)
+_UPPER = np.array(UPPER)
+#: Starting configurations for IK that converge well for each grasp mode.
+SEEDS = {
+    "front": (
+        (0.405, -0.634, -0.401, -2.289, -2.64, 2.983, 0.055),
+        (0.0, 0.3, 0.0, -2.0, 0.0, 2.3, 0.785),
+        (0.0, -0.3, 0.0, -2.6, 0.0, 2.3, 0.785),
+    ),
+    "top": ((0.927, -0.67, -0.644, -2.097, -0.383, 1.535, -1.975),),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class RobotSettings:
+    """Reachability and motion settings (m, rad, physics steps)."""
+
+    position_tolerance: float = 0.01
+    orientation_tolerance: float = 0.15
+    ik_iterations: int = 40
+    clearance: float = 0.003  # penetration (m) tolerated before a contact counts as collision
+    joint_waypoints: int = 4  # intermediate checks between home and pre-grasp
+    line_waypoints: int = 2  # intermediate IK points on a straight approach
+    steps_per_waypoint: int = 3  # physics steps while the arm passes a waypoint
+    approach: float = 0.1  # distance of the pre-grasp pose from the grasp (m)
+    reach: float = 0.95  # no grasp point farther than this from the shoulder (m)
+
+    def __post_init__(self) -> None:
+        if self.position_tolerance <= 0 or self.orientation_tolerance <= 0:
+            raise ValueError("IK tolerances must be positive")
+        if min(self.ik_iterations, self.steps_per_waypoint) < 1:
+            raise ValueError("ik_iterations and steps_per_waypoint must be at least 1")
+        if min(self.joint_waypoints, self.line_waypoints) < 0 or self.approach <= 0:
+            raise ValueError("waypoint counts must be non-negative and approach positive")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Waypoint:
+    """One configuration of a path: arm joints (7,), and the hand pose it puts the hand at."""
+
+    joints: tuple[float, ...]
+    position: NDArray[np.float64]
+    orientation: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Reach:
+    """The plan of a grasp or a put-down: paths to the hand pose and back, or why not.
+
+    ``approach`` runs from the home pose to the grasp, ``retreat`` back to home;
+    ``reason`` and ``message`` say why it is impossible when ``ok`` is False.
+    """
+
+    ok: bool
+    approach: tuple[Waypoint, ...] = ()
+    retreat: tuple[Waypoint, ...] = ()
+    mode: str = ""
+    flip: bool = False
+    reason: FailureReason | None = None
+    message: str = ""
+
+
+def heading_vectors(yaw: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return the unit heading and left vectors (3,) of a base with yaw (rad)."""
+    return (
+        np.array([math.cos(yaw), math.sin(yaw), 0.0]),
+        np.array([-math.sin(yaw), math.cos(yaw), 0.0]),
+    )
+
+
+def quaternion_of(rotation: NDArray[np.float64]) -> tuple[float, float, float, float]:
+    """Return the (x, y, z, w) quaternion of a 3×3 rotation matrix."""
+    m = rotation
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    if trace > 0:
+        s = math.sqrt(trace + 1.0) * 2
+        q = ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, s / 4)
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        q = (s / 4, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s)
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        q = ((m[0, 1] + m[1, 0]) / s, s / 4, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s)
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        q = ((m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4, (m[1, 0] - m[0, 1]) / s)
+    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+
+
+def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """Return the quaternion of a rotation by yaw (rad) about z."""
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def hand_orientation(
+    yaw: float, mode: str, pinch: str = "x", flip: bool = False
+) -> tuple[float, float, float, float]:
+    """Return the hand orientation of a grasp from a base with yaw: "top" or "front" mode.
+
+    The hand's z axis points along the approach, its y axis along the finger travel:
+    sideways to the robot (pinch "x") or, from above only, towards it (pinch "y").
+    flip turns the hand half a turn about its approach axis (the same grasp, with the
+    wrist on the other side).
+    """
+    heading, left = heading_vectors(yaw)
+    up = np.array([0.0, 0.0, 1.0])
+    if mode == "top":
+        z = -up
+        y = heading if pinch == "y" else left
+    else:
+        z = heading
+        y = left
+    if flip:
+        y = -y
+    x = np.cross(y, z)
+    return quaternion_of(np.column_stack([x, y, z]))
+
+
+class Robot:
+    """The mobile Panda in a physics client: base placement, IK, collision checks, gripper."""
+
+    def __init__(self, client: int, settings: RobotSettings | None = None) -> None:
+        self.client = client
+        self.settings = settings or RobotSettings()
+        c = client
+        half = [s / 2 for s in BASE_SIZE]
+        base_collision = p.createCollisionShape(
+            p.GEOM_BOX, halfExtents=half, collisionFramePosition=[0, 0, half[2]], physicsClientId=c
+        )
+        base_visual = p.createVisualShapeArray(
+            shapeTypes=[p.GEOM_BOX, p.GEOM_CYLINDER, p.GEOM_BOX],
+            halfExtents=[half, [0, 0, 0], [0.05, 0.09, 0.04]],
+            radii=[0, 0.025, 0],
+            lengths=[0, 1.5 - BASE_SIZE[2], 0],
+            rgbaColors=[[0.25, 0.27, 0.30, 1], [0.6, 0.6, 0.62, 1], [0.1, 0.1, 0.12, 1]],
+            visualFramePositions=[
+                [0, 0, half[2]],
+                [-0.12, 0, (1.5 + BASE_SIZE[2]) / 2],
+                [-0.1, 0, 1.5],
+            ],
+            physicsClientId=c,
+        )
+        self.base = p.createMultiBody(0, base_collision, base_visual, physicsClientId=c)
+        self.arm = p.loadURDF(
+            f"{pybullet_data.getDataPath()}/franka_panda/panda.urdf",
+            useFixedBase=True,
+            flags=p.URDF_ENABLE_CACHED_GRAPHICS_SHAPES,
+            physicsClientId=c,
+        )
+        for link in range(-1, p.getNumJoints(self.arm, physicsClientId=c)):
+            p.setCollisionFilterPair(self.arm, self.base, link, -1, 0, physicsClientId=c)
+        self.stand: StandPose | None = None
+        self.held: int | None = None
+        #: Names of bodies for messages (body id -> name), filled in by the kitchen.
+        self.names: dict[int, str] = {}
+        self._constraint: int | None = None
+        self._grasp: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+        self.set_arm(HOME)
+        self.set_fingers(0.04)
+
+    # ------------------------------------------------------------------ state
+    def place_base(self, stand: StandPose) -> None:
+        """Put the base at a stand pose (the arm keeps its joint angles)."""
+        heading, left = heading_vectors(stand.yaw)
+        position = np.asarray(stand.position, dtype=np.float64)
+        quat = yaw_quaternion(stand.yaw)
+        p.resetBasePositionAndOrientation(
+            self.base, position.tolist(), quat, physicsClientId=self.client
+        )
+        mount = position + MOUNT[0] * heading + MOUNT[1] * left + np.array([0, 0, MOUNT[2]])
+        p.resetBasePositionAndOrientation(
+            self.arm, mount.tolist(), quat, physicsClientId=self.client
+        )
+        self.stand = stand
+
+    def set_arm(self, joints: Sequence[float]) -> None:
+        """Set the arm's seven joints (rad) and hold them there."""
+        p.resetJointStatesMultiDof(
+            self.arm, ARM, [[float(q)] for q in joints], physicsClientId=self.client
+        )
+        p.setJointMotorControlArray(
+            self.arm,
+            ARM,
+            p.POSITION_CONTROL,
+            targetPositions=list(joints),
+            forces=[300.0] * 7,
+            physicsClientId=self.client,
+        )
+
+    def arm_joints(self) -> tuple[float, ...]:
+        """Return the arm's seven joint angles (rad)."""
+        states = p.getJointStates(self.arm, ARM, physicsClientId=self.client)
+        return tuple(float(s[0]) for s in states)
+
+    def set_fingers(self, opening: float) -> None:
+        """Set each finger's travel (m, 0–0.04) and hold it."""
+        opening = min(max(opening, 0.0), 0.04)
+        for j in FINGERS:
+            p.resetJointState(self.arm, j, opening, physicsClientId=self.client)
+        p.setJointMotorControlArray(
+            self.arm,
+            FINGERS,
+            p.POSITION_CONTROL,
+            targetPositions=[opening, opening],
+            forces=[40.0, 40.0],
+            physicsClientId=self.client,
+        )
+
+    def hand_pose(self) -> tuple[NDArray[np.float64], tuple[float, float, float, float]]:
+        """Return the grasp point's position (3,) and orientation (x, y, z, w)."""
+        state = p.getLinkState(
+            self.arm, GRASP_LINK, computeForwardKinematics=True, physicsClientId=self.client
+        )
+        return np.asarray(state[4], dtype=np.float64), tuple(state[5])
+
+    # ------------------------------------------------------------------ reaching
+    def solve(
+        self,
+        position: NDArray[np.float64],
+        orientation: tuple[float, float, float, float],
+        seed: Sequence[float] | None = None,
+        extra_seeds: Sequence[Sequence[float]] = (),
+    ) -> tuple[Waypoint | None, float, float]:
+        """Return (waypoint or None, position error m, orientation error rad) of an IK solve.
+
+        PyBullet's IK proposes a solution from seed (default: the current joints); a
+        damped least-squares refinement within the joint limits finishes it, restarting
+        from extra_seeds when it stalls. The arm is left at the best solution; None when
+        an error still exceeds its tolerance.
+        """
+        s = self.settings
+        start = tuple(seed if seed is not None else self.arm_joints())
+        self.set_arm(start)
+        solution = p.calculateInverseKinematics(
+            self.arm,
+            GRASP_LINK,
+            [float(v) for v in position],
+            orientation,
+            maxNumIterations=100,
+            residualThreshold=1e-5,
+            physicsClientId=self.client,
+        )
+        guess = np.clip(np.asarray(solution[:7], dtype=np.float64), _LOWER, _UPPER)
+        best: tuple[float, NDArray[np.float64], float, float] | None = None
+        for first in (guess, *(np.asarray(q, dtype=np.float64) for q in (start, *extra_seeds))):
+            joints, error, angle = self._refine(position, orientation, first)
+            score = error / s.position_tolerance + angle / s.orientation_tolerance
+            if best is None or score < best[0]:
+                best = (score, joints, error, angle)
+            if error <= s.position_tolerance and angle <= s.orientation_tolerance:
+                break
+        assert best is not None
+        _, joints, error, angle = best
+        self.set_arm(tuple(joints.tolist()))
+        if error > s.position_tolerance or angle > s.orientation_tolerance:
+            return None, error, angle
+        way = Waypoint(tuple(joints.tolist()), np.asarray(position, dtype=np.float64), orientation)
+        return way, error, angle
+
+    def _refine(
+        self,
+        position: NDArray[np.float64],
+        orientation: tuple[float, float, float, float],
+        joints: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], float, float]:
+        """Return (joints, position error, orientation error) after damped least squares."""
+        c = self.client
+        target_rotation = np.asarray(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        _, base_quat = p.getBasePositionAndOrientation(self.arm, physicsClientId=c)
+        base_rotation = np.asarray(p.getMatrixFromQuaternion(base_quat)).reshape(3, 3)
+        q = np.clip(joints, _LOWER, _UPPER)
+        error = angle = math.inf
+        fingers = [p.getJointState(self.arm, j, physicsClientId=c)[0] for j in FINGERS]
+        for iteration in range(self.settings.ik_iterations):
+            p.resetJointStatesMultiDof(self.arm, ARM, [[float(v)] for v in q], physicsClientId=c)
+            state = p.getLinkState(
+                self.arm, GRASP_LINK, computeForwardKinematics=True, physicsClientId=c
+            )
+            at = np.asarray(state[4])
+            rotation = np.asarray(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            linear = position - at
+            rotvec = _rotation_vector(target_rotation @ rotation.T)
+            error, angle = float(np.linalg.norm(linear)), float(np.linalg.norm(rotvec))
+            if error < 0.001 and angle < 0.01:
+                break
+            if iteration == 12 and (error > 0.05 or angle > 0.5):
+                break  # stalled far away: another seed is the better bet
+            jl, ja = p.calculateJacobian(
+                self.arm,
+                GRASP_LINK,
+                [0.0, 0.0, 0.0],
+                [*q.tolist(), *fingers],
+                [0.0] * 9,
+                [0.0] * 9,
+                physicsClientId=c,
+            )
+            # PyBullet gives the Jacobian in the arm's base frame.
+            jacobian = np.vstack(
+                [base_rotation @ np.asarray(jl)[:, :7], 0.5 * base_rotation @ np.asarray(ja)[:, :7]]
+            )
+            residual = np.concatenate([linear, 0.5 * rotvec])
+            step = jacobian.T @ np.linalg.solve(
+                jacobian @ jacobian.T + 0.0025 * np.eye(6), residual
+            )
+            biggest = float(np.abs(step).max())
+            if biggest > 0.3:
+                step *= 0.3 / biggest
+            q = np.clip(q + step, _LOWER, _UPPER)
+        return q, error, angle
+
+    def collision(
+        self,
+        obstacles: Sequence[int],
+        held: int | None = None,
+    ) -> int | None:
+        """Return the first obstacle body the arm (or the held body) penetrates now, or None."""
+        c = self.client
+        limit = -self.settings.clearance
+        bodies = [self.arm] if held is None else [self.arm, held]
+        for body in bodies:
+            lo, hi = _body_aabb(body, c)
+            near = {
+                hit[0]
+                for hit in p.getOverlappingObjects(lo, hi, physicsClientId=c) or ()
+                if hit[0] in obstacles
+            }
+            for other in sorted(near):
+                if other == body:
+                    continue
+                for point in p.getClosestPoints(body, other, 0.0, physicsClientId=c):
+                    if point[8] < limit:
+                        return other
+        return None
+
+    def plan(
+        self,
+        grasp: NDArray[np.float64],
+        mode: str,
+        pinch: str,
+        flip: bool,
+        obstacles: Sequence[int],
+        front: float,
+        held: int | None = None,
+        carry: tuple[tuple[float, ...], tuple[float, ...]] | None = None,
+    ) -> Reach:
+        """Return the plan to bring the hand to grasp (3,) in mode, checked for collisions.
+
+        front is how far (m, along the heading from the base centre) the furniture's front
+        face is: a horizontal approach starts in front of it. When held and carry (the
+        object's pose in the hand frame) are given, the held body is moved with the hand
+        and checked too. The robot's joints are left at home.
+        """
+        stand = self.stand
+        if stand is None:
+            return Reach(
+                False, reason=FailureReason.NOT_AT_STAND, message="the base is at no stand"
+            )
+        s = self.settings
+        heading, _ = heading_vectors(stand.yaw)
+        mount = stand.position + MOUNT[0] * heading + np.array([0.0, 0.0, MOUNT[2] + 0.333])
+        if float(np.linalg.norm(grasp - mount)) > s.reach:
+            return _unreachable(
+                grasp,
+                float(np.linalg.norm(grasp - mount)) - s.reach,
+                0.0,
+                f"grasp ({mode}), beyond the arm's {s.reach} m,",
+            )
+        orientation = hand_orientation(stand.yaw, mode, pinch, flip)
+        if mode == "top":
+            pre = grasp + np.array([0.0, 0.0, s.approach + 0.02])
+            lift = grasp + np.array([0.0, 0.0, 0.03])
+            retreat_points = [lift, pre]
+        else:
+            depth = float(np.dot(grasp - stand.position, heading)) - front
+            back = max(s.approach, depth + 0.08)
+            pre = grasp - back * heading
+            lift = grasp + np.array([0.0, 0.0, 0.02])
+            retreat_points = [lift, pre + np.array([0.0, 0.0, 0.02])]
+        try:
+            approach = self._line(HOME, pre, grasp, orientation, obstacles, held, carry, mode)
+            if isinstance(approach, Reach):
+                return approach
+            retreat = self._retreat(
+                approach[-1], retreat_points, orientation, obstacles, held, carry
+            )
+            if isinstance(retreat, Reach):
+                return retreat
+        finally:
+            self.set_arm(HOME)
+        return Reach(True, tuple(approach), tuple(retreat), mode, flip)
+
+    def _line(
+        self,
+        home: Sequence[float],
+        pre: NDArray[np.float64],
+        grasp: NDArray[np.float64],
+        orientation: tuple[float, float, float, float],
+        obstacles: Sequence[int],
+        held: int | None,
+        carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
+        mode: str,
+    ) -> list[Waypoint] | Reach:
+        s = self.settings
+        first, error, angle = self.solve(pre, orientation, home, SEEDS[mode])
+        if first is None:
+            return _unreachable(pre, error, angle, f"pre-grasp ({mode})")
+        path: list[Waypoint] = []
+        for i in range(1, s.joint_waypoints + 1):
+            t = i / (s.joint_waypoints + 1)
+            joints = tuple(a + t * (b - a) for a, b in zip(home, first.joints, strict=True))
+            path.append(Waypoint(joints, first.position, orientation))
+        path.append(first)
+        last = first
+        for i in range(1, s.line_waypoints + 2):
+            t = i / (s.line_waypoints + 1)
+            point = pre + t * (grasp - pre)
+            way, error, angle = self.solve(point, orientation, last.joints)
+            if way is None:
+                return _unreachable(point, error, angle, f"approach ({mode})")
+            path.append(way)
+            last = way
+        for way in path:
+            hit = self._check(way, obstacles, held, carry)
+            if hit is not None:
+                return hit
+        return path
+
+    def _retreat(
+        self,
+        start: Waypoint,
+        points: list[NDArray[np.float64]],
+        orientation: tuple[float, float, float, float],
+        obstacles: Sequence[int],
+        held: int | None,
+        carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
+    ) -> list[Waypoint] | Reach:
+        s = self.settings
+        path: list[Waypoint] = []
+        last = start
+        for point in points:
+            way, error, angle = self.solve(point, orientation, last.joints)
+            if way is None:
+                return _unreachable(point, error, angle, "retreat")
+            path.append(way)
+            last = way
+        for i in range(1, s.joint_waypoints + 1):
+            t = i / (s.joint_waypoints + 1)
+            joints = tuple(a + t * (b - a) for a, b in zip(last.joints, HOME, strict=True))
+            path.append(Waypoint(joints, last.position, orientation))
+        for way in path:
+            hit = self._check(way, obstacles, held, carry)
+            if hit is not None:
+                return hit
+        return path
+
+    def _check(
+        self,
+        way: Waypoint,
+        obstacles: Sequence[int],
+        held: int | None,
+        carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
+    ) -> Reach | None:
+        self.set_arm(way.joints)
+        if held is not None and carry is not None:
+            self.carry(held, carry)
+        hit = self.collision(obstacles, held)
+        if hit is None:
+            return None
+        return Reach(
+            False,
+            reason=FailureReason.COLLISION,
+            message=f"the arm would collide with {self.names.get(hit, f'body {hit}')} near "
+            f"({way.position[0]:.2f}, {way.position[1]:.2f}, {way.position[2]:.2f})",
+        )
+
+    # ------------------------------------------------------------------ holding
+    def carry(self, body: int, grasp: tuple[tuple[float, ...], tuple[float, ...]]) -> None:
+        """Move body to where the hand holds it (grasp: its pose in the hand frame)."""
+        at, quat = self.hand_pose()
+        pos, orn = p.multiplyTransforms(at.tolist(), quat, grasp[0], grasp[1])
+        p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=self.client)
+        p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+
+    def attach(self, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Hold body by a fixed constraint where it is now; return its pose in the hand frame."""
+        c = self.client
+        at, quat = self.hand_pose()
+        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+        inv = p.invertTransform(at.tolist(), quat)
+        rel = p.multiplyTransforms(inv[0], inv[1], pos, orn)
+        self._constraint = p.createConstraint(
+            self.arm,
+            GRASP_LINK,
+            body,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            rel[0],
+            [0, 0, 0],
+            rel[1],
+            [0, 0, 0, 1],
+            physicsClientId=c,
+        )
+        p.changeConstraint(self._constraint, maxForce=500, physicsClientId=c)
+        self.held = body
+        self._grasp = (tuple(rel[0]), tuple(rel[1]))
+        return self._grasp
+
+    @property
+    def grasp(self) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+        """Return the held body's pose in the hand frame, or None."""
+        return self._grasp
+
+    def release(self) -> None:
+        """Remove the grasp constraint and open the fingers."""
+        if self._constraint is not None:
+            p.removeConstraint(self._constraint, physicsClientId=self.client)
+        self._constraint = None
+        self.held = None
+        self._grasp = None
+        self.set_fingers(0.04)
+
+
+def _body_aabb(body: int, client: int) -> tuple[list[float], list[float]]:
+    lo = [math.inf] * 3
+    hi = [-math.inf] * 3
+    for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
+        a, b = p.getAABB(body, link, physicsClientId=client)
+        lo = [min(x, y) for x, y in zip(lo, a, strict=True)]
+        hi = [max(x, y) for x, y in zip(hi, b, strict=True)]
+    return lo, hi
+
+
+def _unreachable(point: NDArray[np.float64], error: float, angle: float, what: str) -> Reach:
+    return Reach(
+        False,
+        reason=FailureReason.UNREACHABLE,
+        message=f"{what} at ({point[0]:.2f}, {point[1]:.2f}, {point[2]:.2f}) is out of reach "
+        f"(IK error {error * 100:.1f} cm, {math.degrees(angle):.0f}°)",
+    )
+
+
+def _rotation_vector(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the axis × angle (3,) of a 3×3 rotation matrix."""
+    cosine = max(-1.0, min(1.0, (float(np.trace(rotation)) - 1.0) / 2.0))
+    angle = math.acos(cosine)
+    if angle < 1e-9:
+        return np.zeros(3)
+    if math.sin(angle) < 1e-6:
+        _, vectors = np.linalg.eigh((rotation + np.eye(3)) / 2)
+        return vectors[:, -1] * angle
+    axis = np.array(
+        [
+            rotation[2, 1] - rotation[1, 2],
+            rotation[0, 2] - rotation[2, 0],
+            rotation[1, 0] - rotation[0, 1],
+        ]
+    )
+    return axis / (2.0 * math.sin(angle)) * angle

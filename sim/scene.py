@@ -1,0 +1,657 @@
+"""Scene descriptions: a kitchen's furniture, objects and robot start, read from TOML.
+
+A scene file has a ``[kitchen]`` table (name, room size, the robot's start stand), one
+``[[furniture]]`` table per piece and one ``[[objects]]`` table per object::
+
+    [kitchen]
+    name = "default"
+    room = [-2.6, -1.8, 3.6, 2.0]   # x_min, y_min, x_max, y_max of the walls (m)
+    start = "table"                  # the stand the robot starts at
+
+    [[furniture]]
+    name = "fridge"                  # also the name of its place and its stand
+    kind = "cabinet"                 # table | counter | cabinet | shelf
+    position = [-1.9, 1.675]         # centre of the footprint (m, world frame)
+    yaw = 0                          # degrees, a multiple of 90; 0 = front faces −y
+    size = [0.65, 0.65, 1.75]        # width (x), depth (y), height (z) in m
+    colour = [0.93, 0.94, 0.96]
+    bottom = 0.3                     # cabinet/shelf: height of the lowest board (m)
+    boards = [0.75, 1.15]            # cabinet/shelf: heights of the boards above it
+    door = { name = "fridge-door", hinge = "left" }
+    # counter: drawer = { name = "drawer", width = 0.5, bottom = 0.68, depth = 0.45 }
+
+    [[objects]]
+    class = "milk"                   # a class of sim.objects
+    place = "fridge"                 # where it starts (a random free reachable spot)
+    # name = "milk-1"                # default: class-N, numbered per class
+    # position = [x, y, z]           # optional exact centre instead of a random spot
+
+Every piece of furniture has a stand pose in front of it; the default kitchen ships in
+``sim/scenes/default/kitchen.toml``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from groundsym.errors import InputError, SourceError
+from sim.objects import OBJECT_CLASSES
+
+#: The default kitchen shipped with the package.
+DEFAULT_SCENE = Path(__file__).parent / "scenes" / "default" / "kitchen.toml"
+
+KINDS = ("table", "counter", "cabinet", "shelf")
+
+
+class SceneError(SourceError):
+    """A scene file is not valid TOML or does not describe a kitchen."""
+
+
+@dataclass(frozen=True, slots=True)
+class Door:
+    """A hinged door across a cabinet's front: name, hinge side, opening angle (rad)."""
+
+    name: str
+    hinge: str = "left"
+    angle: float = math.radians(100)
+
+    def __post_init__(self) -> None:
+        if self.hinge not in ("left", "right"):
+            raise ValueError(f"door hinge must be 'left' or 'right', got {self.hinge!r}")
+        if not 0 < self.angle <= math.radians(120):
+            raise ValueError(f"door angle must be in (0, 120] degrees, got {self.angle}")
+
+
+@dataclass(frozen=True, slots=True)
+class Drawer:
+    """A drawer in a counter: name, outer width, depth and height (m), bottom height, travel."""
+
+    name: str
+    width: float = 0.5
+    depth: float = 0.45
+    height: float = 0.12
+    bottom: float = 0.68
+    travel: float = 0.34
+
+    def __post_init__(self) -> None:
+        if min(self.width, self.depth, self.height, self.bottom, self.travel) <= 0:
+            raise ValueError("drawer width, depth, height, bottom and travel must be positive")
+        if self.travel >= self.depth:
+            raise ValueError(
+                f"drawer travel must be less than its depth {self.depth}, got {self.travel}"
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class Furniture:
+    """One piece of furniture: name (= its place and stand), kind, footprint centre, yaw, size.
+
+    ``yaw`` is in degrees (a multiple of 90; 0 means the front faces −y); ``size`` is
+    width, depth, height (m). Cabinets and shelves have boards at ``bottom`` and
+    ``boards`` (heights, m); a cabinet may have a ``door``, a counter a ``drawer``.
+    """
+
+    name: str
+    kind: str
+    position: tuple[float, float]
+    size: tuple[float, float, float]
+    yaw: float = 0.0
+    colour: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    bottom: float = 0.0
+    boards: tuple[float, ...] = ()
+    door: Door | None = None
+    drawer: Drawer | None = None
+    stand_distance: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"furniture kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        if min(self.size) <= 0:
+            raise ValueError(f"furniture size must be positive (m), got {list(self.size)}")
+        if self.yaw % 90 != 0:
+            raise ValueError(f"furniture yaw must be a multiple of 90 degrees, got {self.yaw}")
+        heights = (self.bottom, *self.boards)
+        if any(b >= a for a, b in zip(heights[1:], heights, strict=False)) or any(
+            h <= 0 or h >= self.size[2] for h in self.boards
+        ):
+            raise ValueError(
+                f"boards of {self.name!r} must rise from bottom {self.bottom} and stay below "
+                f"the height {self.size[2]}, got {list(self.boards)}"
+            )
+        if self.door is not None and self.kind != "cabinet":
+            raise ValueError(f"only a cabinet has a door, {self.name!r} is a {self.kind}")
+        if self.drawer is not None:
+            if self.kind != "counter":
+                raise ValueError(f"only a counter has a drawer, {self.name!r} is a {self.kind}")
+            if self.drawer.width >= self.size[0] or self.drawer.depth >= self.size[1]:
+                raise ValueError(f"the drawer of {self.name!r} must fit inside the counter")
+            if self.drawer.bottom + self.drawer.height >= self.size[2] - 0.04:
+                raise ValueError(f"the drawer of {self.name!r} must fit below the counter top")
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectPlacement:
+    """An object of the scene: class label, instance name, starting place or exact position."""
+
+    cls: str
+    name: str
+    place: str | None = None
+    position: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.cls not in OBJECT_CLASSES:
+            raise ValueError(
+                f"unknown object class {self.cls!r} (known: {', '.join(sorted(OBJECT_CLASSES))})"
+            )
+        if (self.place is None) == (self.position is None):
+            raise ValueError(f"object {self.name!r} needs exactly one of place or position")
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """A kitchen: name, room walls (x_min, y_min, x_max, y_max), furniture, objects, start stand."""
+
+    name: str
+    room: tuple[float, float, float, float]
+    furniture: tuple[Furniture, ...]
+    objects: tuple[ObjectPlacement, ...]
+    start: str
+    path: str | None = None
+
+    def __post_init__(self) -> None:
+        names = [f.name for f in self.furniture]
+        if len(set(names)) != len(names):
+            raise ValueError(f"furniture names must be unique, got {names}")
+        articulations = [
+            a.name for f in self.furniture for a in (f.door, f.drawer) if a is not None
+        ]
+        if set(articulations) & set(names) or len(set(articulations)) != len(articulations):
+            raise ValueError("door and drawer names must be unique and differ from furniture")
+        places = self.places()
+        for obj in self.objects:
+            if obj.place is not None and obj.place not in places:
+                raise ValueError(
+                    f"object {obj.name!r} starts at unknown place {obj.place!r} "
+                    f"(known: {', '.join(places)})"
+                )
+        objects = [o.name for o in self.objects]
+        if len(set(objects)) != len(objects):
+            raise ValueError(f"object names must be unique, got {objects}")
+        if self.start not in names:
+            raise ValueError(
+                f"start stand must be a piece of furniture ({', '.join(names)}), got {self.start!r}"
+            )
+
+    def places(self) -> tuple[str, ...]:
+        """Return the names of the places objects can be at (furniture and drawers)."""
+        out: list[str] = []
+        for f in self.furniture:
+            out.append(f.name)
+            if f.drawer is not None:
+                out.append(f.drawer.name)
+        return tuple(out)
+
+    def get(self, name: str) -> Furniture:
+        """Return the piece of furniture called name."""
+        for f in self.furniture:
+            if f.name == name:
+                return f
+        raise KeyError(name)
+
+
+_TOML_POSITION = re.compile(r"\(at line (\d+), column (\d+)\)")
+
+
+def load_scene(path: str | Path | None = None) -> Scene:
+    """Return the scene in the TOML file at path (default: the shipped default kitchen)."""
+    file = DEFAULT_SCENE if path is None else Path(path)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(
+            f"cannot read scene file {str(file)!r}: {exc.strerror}; "
+            f"give an existing TOML file (the default is {DEFAULT_SCENE})"
+        ) from None
+    return parse_scene(text, file)
+
+
+def parse_scene(text: str, path: str | Path | None = None) -> Scene:
+    """Return the scene described by TOML text (path names it in messages)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        message = str(exc)
+        match = _TOML_POSITION.search(message)
+        line = col = None
+        if match:
+            line, col = int(match.group(1)), int(match.group(2))
+            message = message[: match.start()].strip()
+        raise SceneError(message, path, line, col, _line(text, line)) from None
+    builder = _Builder(text, path)
+    return builder.scene(data)
+
+
+def _line(text: str, line: int | None) -> str | None:
+    if line is None:
+        return None
+    lines = text.splitlines()
+    return lines[line - 1] if 0 < line <= len(lines) else None
+
+
+class _Builder:
+    """Turns parsed TOML into a Scene, locating each error at the key it concerns."""
+
+    def __init__(self, text: str, path: str | Path | None) -> None:
+        self.text = text
+        self.path = path
+
+    def error(self, message: str, key: str | None = None, nth: int = 0) -> SceneError:
+        line = col = None
+        if key is not None:
+            pattern = re.compile(rf"^\s*{re.escape(key)}\s*=", re.MULTILINE)
+            hits = list(pattern.finditer(self.text))
+            if hits:
+                hit = hits[min(nth, len(hits) - 1)]
+                line = self.text.count("\n", 0, hit.start()) + 1
+                start = self.text.rfind("\n", 0, hit.start()) + 1
+                col = (
+                    len(self.text[start : hit.start()])
+                    + len(hit.group(0))
+                    - len(hit.group(0).lstrip())
+                    + 1
+                )
+        return SceneError(message, self.path, line, col, _line(self.text, line))
+
+    def section(self, data: Mapping[str, Any], key: str, kind: type) -> Any:
+        value = data.get(key)
+        if not isinstance(value, kind):
+            raise self.error(
+                f"expected a [{key}] table" if kind is dict else f"expected [[{key}]] tables",
+                key,
+            )
+        return value
+
+    def scene(self, data: Mapping[str, Any]) -> Scene:
+        unknown = set(data) - {"kitchen", "furniture", "objects"}
+        if unknown:
+            raise self.error(
+                f"unknown section {sorted(unknown)[0]!r} (known: kitchen, furniture, objects)"
+            )
+        kitchen = self.section(data, "kitchen", dict)
+        furniture = tuple(
+            self.furniture(f, i) for i, f in enumerate(self.section(data, "furniture", list))
+        )
+        counts: dict[str, int] = {}
+        objects = []
+        for i, o in enumerate(data.get("objects", [])):
+            objects.append(self.placement(o, i, counts))
+        try:
+            room = tuple(float(v) for v in kitchen.get("room", (-3.0, -2.0, 3.0, 2.0)))
+            if len(room) != 4 or room[0] >= room[2] or room[1] >= room[3]:
+                raise ValueError(f"room must be [x_min, y_min, x_max, y_max], got {list(room)}")
+            return Scene(
+                name=str(kitchen.get("name", "kitchen")),
+                room=room,
+                furniture=furniture,
+                objects=tuple(objects),
+                start=str(kitchen.get("start", furniture[0].name if furniture else "")),
+                path=None if self.path is None else str(self.path),
+            )
+        except (ValueError, TypeError) as exc:
+            raise self.error(str(exc), "room" if "room" in str(exc) else None) from None
+
+    def furniture(self, raw: Any, index: int) -> Furniture:
+        allowed = {
+            "name",
+            "kind",
+            "position",
+            "size",
+            "yaw",
+            "colour",
+            "bottom",
+            "boards",
+            "door",
+            "drawer",
+            "stand_distance",
+        }
+        if not isinstance(raw, dict):
+            raise self.error("expected a [[furniture]] table", "furniture")
+        unknown = set(raw) - allowed
+        if unknown:
+            key = sorted(unknown)[0]
+            raise self.error(
+                f"unknown furniture key {key!r} (known: {', '.join(sorted(allowed))})", key
+            )
+        try:
+            door = raw.get("door")
+            drawer = raw.get("drawer")
+            return Furniture(
+                name=str(raw["name"]),
+                kind=str(raw["kind"]),
+                position=_floats(raw["position"], 2, "position"),  # type: ignore[arg-type]
+                size=_floats(raw["size"], 3, "size"),  # type: ignore[arg-type]
+                yaw=float(raw.get("yaw", 0.0)),
+                colour=_floats(raw.get("colour", (0.8, 0.8, 0.8)), 3, "colour"),  # type: ignore[arg-type]
+                bottom=float(raw.get("bottom", 0.0)),
+                boards=tuple(float(b) for b in raw.get("boards", ())),
+                door=None
+                if door is None
+                else Door(
+                    name=str(door["name"]),
+                    hinge=str(door.get("hinge", "left")),
+                    angle=math.radians(float(door.get("angle", 100.0))),
+                ),
+                drawer=None if drawer is None else Drawer(**_drawer_args(drawer)),
+                stand_distance=float(raw.get("stand_distance", 0.5)),
+            )
+        except KeyError as exc:
+            raise self.error(
+                f"furniture #{index + 1} lacks the key {exc.args[0]!r}", "name", index
+            ) from None
+        except (ValueError, TypeError) as exc:
+            raise self.error(f"furniture #{index + 1}: {exc}", "name", index) from None
+
+    def placement(self, raw: Any, index: int, counts: dict[str, int]) -> ObjectPlacement:
+        allowed = {"class", "name", "place", "position"}
+        if not isinstance(raw, dict):
+            raise self.error("expected an [[objects]] table", "objects")
+        unknown = set(raw) - allowed
+        if unknown:
+            key = sorted(unknown)[0]
+            raise self.error(
+                f"unknown object key {key!r} (known: {', '.join(sorted(allowed))})", key
+            )
+        try:
+            cls = str(raw["class"])
+            counts[cls] = counts.get(cls, 0) + 1
+            position = raw.get("position")
+            return ObjectPlacement(
+                cls=cls,
+                name=str(raw.get("name", f"{cls}-{counts[cls]}")),
+                place=None if raw.get("place") is None else str(raw["place"]),
+                position=None if position is None else _floats(position, 3, "position"),  # type: ignore[arg-type]
+            )
+        except KeyError as exc:
+            raise self.error(
+                f"object #{index + 1} lacks the key {exc.args[0]!r}", "class", index
+            ) from None
+        except (ValueError, TypeError) as exc:
+            raise self.error(f"object #{index + 1}: {exc}", "class", index) from None
+
+
+def _floats(values: Any, n: int, what: str) -> tuple[float, ...]:
+    if not isinstance(values, list | tuple) or len(values) != n:
+        raise ValueError(f"{what} must be a list of {n} numbers, got {values!r}")
+    return tuple(float(v) for v in values)
+
+
+def _drawer_args(raw: Any) -> dict[str, Any]:
+    if not isinstance(raw, dict) or "name" not in raw:
+        raise ValueError("drawer must be a table with a name")
+    known = {"name", "width", "depth", "height", "bottom", "travel"}
+    unknown = set(raw) - known
+    if unknown:
+        raise ValueError(f"unknown drawer key {sorted(unknown)[0]!r} (known: {sorted(known)})")
+    return {k: (str(v) if k == "name" else float(v)) for k, v in raw.items()}
+
+
+# --------------------------------------------------------------------------- bodies
+# Furniture is written as URDF (boxes only) into a directory the caller owns and loaded
+# with a fixed base, so joint limits are PyBullet's own. Local frame of a piece: origin
+# at the centre of its footprint on the floor, x to its right, y towards its back, z up;
+# the front faces −y.
+
+WALL = 0.03  #: thickness of cabinet and shelf walls (m)
+TOP = 0.04  #: thickness of table and counter tops (m)
+DOOR = 0.03  #: thickness of a door (m)
+ABOVE = 0.35  #: how far above a surface its place's volume reaches (m)
+HANDLE = (0.55, 0.55, 0.58, 1.0)
+WORKTOP = (0.22, 0.22, 0.24, 1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Part:
+    """A box of a body: centre and extents (m, in its link's frame) and RGBA colour."""
+
+    centre: tuple[float, float, float]
+    size: tuple[float, float, float]
+    colour: tuple[float, float, float, float]
+
+
+def box(
+    lo: tuple[float, float, float],
+    hi: tuple[float, float, float],
+    colour: tuple[float, float, float, float],
+) -> Part:
+    """Return the part spanning the corners lo and hi."""
+    centre = tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True))
+    size = tuple(b - a for a, b in zip(lo, hi, strict=True))
+    return Part(centre, size, colour)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, slots=True)
+class Joint:
+    """A moving link: joint kind, origin in the base frame, axis, limits, its parts."""
+
+    name: str
+    kind: str  # "revolute" or "prismatic"
+    origin: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    upper: float
+    parts: tuple[Part, ...]
+    mass: float
+
+
+@dataclass(frozen=True, slots=True)
+class PlaceBox:
+    """A place's true volume in a link's frame: name, link (−1 = base), corners, articulation."""
+
+    name: str
+    link: int
+    lo: tuple[float, float, float]
+    hi: tuple[float, float, float]
+    articulation: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """The geometry of one piece of furniture in its local frame (see the section comment)."""
+
+    parts: tuple[Part, ...]
+    joint: Joint | None
+    places: tuple[PlaceBox, ...]
+    handle: tuple[float, float, float] | None  # in the joint link's frame
+    front: float  # local y of the front face (m), including a closed door
+    look: tuple[float, float, float]  # where the camera looks from the stand
+
+
+def _rgba(colour: tuple[float, float, float]) -> tuple[float, float, float, float]:
+    return (colour[0], colour[1], colour[2], 1.0)
+
+
+def layout(f: Furniture) -> Layout:
+    """Return the boxes, moving link, places and front of a piece of furniture."""
+    w, d, h = f.size
+    x0, x1, y0, y1 = -w / 2, w / 2, -d / 2, d / 2
+    c = _rgba(f.colour)
+    parts: list[Part] = []
+    joint: Joint | None = None
+    handle: tuple[float, float, float] | None = None
+    places: list[PlaceBox] = []
+    front = y0
+    if f.kind == "table":
+        parts.append(box((x0, y0, h - TOP), (x1, y1, h), c))
+        for sx in (x0 + 0.04, x1 - 0.09):
+            for sy in (y0 + 0.04, y1 - 0.09):
+                parts.append(box((sx, sy, 0.0), (sx + 0.05, sy + 0.05, h - TOP), c))
+        places.append(PlaceBox(f.name, -1, (x0, y0, h), (x1, y1, h + ABOVE)))
+        look = (0.0, y0 + 0.25, h)
+    elif f.kind == "counter":
+        top = box((x0, y0 - 0.02, h - TOP), (x1, y1, h), WORKTOP)
+        places.append(PlaceBox(f.name, -1, (x0, y0 - 0.02, h), (x1, y1, h + ABOVE)))
+        if f.drawer is None:
+            parts += [box((x0, y0, 0.0), (x1, y1, h - TOP), c), top]
+        else:
+            dr = f.drawer
+            gap = 0.005
+            cx0, cx1 = -dr.width / 2 - gap, dr.width / 2 + gap
+            cz0, cz1 = dr.bottom - gap, h - TOP
+            cy1 = y0 + dr.depth + 0.01
+            parts += [
+                box((x0, y0, 0.0), (x1, y1, cz0), c),
+                box((x0, y0, cz0), (cx0, y1, cz1), c),
+                box((cx1, y0, cz0), (x1, y1, cz1), c),
+                box((cx0, cy1, cz0), (cx1, y1, cz1), c),
+                top,
+            ]
+            t = 0.01
+            dw, dd, dh = dr.width, dr.depth, dr.height
+            drawer_parts = (
+                box((-dw / 2, 0.0, 0.0), (dw / 2, dd, t), c),
+                box((-dw / 2, 0.0, 0.0), (-dw / 2 + t, dd, dh), c),
+                box((dw / 2 - t, 0.0, 0.0), (dw / 2, dd, dh), c),
+                box((-dw / 2, dd - t, 0.0), (dw / 2, dd, dh), c),
+                box((-dw / 2 - 0.02, -0.02, -0.01), (dw / 2 + 0.02, 0.0, dh + 0.02), c),
+                box((-0.1, -0.05, dh / 2 - 0.01), (0.1, -0.02, dh / 2 + 0.01), HANDLE),
+            )
+            joint = Joint(
+                dr.name,
+                "prismatic",
+                (0.0, y0, dr.bottom),
+                (0.0, -1.0, 0.0),
+                dr.travel,
+                drawer_parts,
+                2.0,
+            )
+            handle = (0.0, -0.035, dh / 2)
+            places.append(
+                PlaceBox(
+                    dr.name, 0, (-dw / 2 + t, t, t), (dw / 2 - t, dd - t, cz1 - dr.bottom), dr.name
+                )
+            )
+            front = y0 - 0.02
+        look = (0.0, y0 + 0.2, h)
+    else:  # cabinet or shelf
+        parts += [
+            box((x0, y1 - WALL, 0.0), (x1, y1, h), c),
+            box((x0, y0, 0.0), (x0 + WALL, y1 - WALL, h), c),
+            box((x1 - WALL, y0, 0.0), (x1, y1 - WALL, h), c),
+            box((x0 + WALL, y0, h - WALL), (x1 - WALL, y1 - WALL, h), c),
+            box((x0 + WALL, y0, 0.0), (x1 - WALL, y1 - WALL, f.bottom), c),
+        ]
+        for b in f.boards:
+            parts.append(box((x0 + WALL, y0 + 0.01, b - 0.02), (x1 - WALL, y1 - WALL, b), c))
+        ix0, ix1 = x0 + WALL, x1 - WALL
+        volume_top = h - WALL if f.kind == "cabinet" else h + ABOVE
+        if f.door is not None:
+            door = f.door
+            left = door.hinge == "left"
+            hinge_x = x0 if left else x1
+            lo_x, hi_x = (0.0, w) if left else (-w, 0.0)
+            handle_x = w - 0.06 if left else -w + 0.06
+            handle_z = min(1.05, 0.6 * h)
+            door_parts = (
+                box((lo_x, -DOOR, 0.01), (hi_x, 0.0, h - 0.01), c),
+                box(
+                    (handle_x - 0.015, -DOOR - 0.035, handle_z - 0.12),
+                    (handle_x + 0.015, -DOOR, handle_z + 0.12),
+                    HANDLE,
+                ),
+            )
+            joint = Joint(
+                door.name,
+                "revolute",
+                (hinge_x, y0, 0.0),
+                (0.0, 0.0, -1.0) if left else (0.0, 0.0, 1.0),
+                door.angle,
+                door_parts,
+                6.0,
+            )
+            handle = (handle_x, -DOOR - 0.02, handle_z)
+            front = y0 - DOOR
+        places.append(
+            PlaceBox(
+                f.name,
+                -1,
+                (ix0, y0, f.bottom),
+                (ix1, y1 - WALL, volume_top),
+                None if f.door is None else f.door.name,
+            )
+        )
+        top_board = f.boards[-1] if f.boards else f.bottom
+        look = (0.0, y0 + 0.1, (f.bottom + min(top_board + 0.3, h)) / 2)
+    return Layout(tuple(parts), joint, tuple(places), handle, front, look)
+
+
+def _fmt(values: tuple[float, ...]) -> str:
+    return " ".join(f"{v:.5f}" for v in values)
+
+
+def _link_xml(name: str, parts: tuple[Part, ...], mass: float) -> str:
+    lines = [f'  <link name="{name}">']
+    if mass > 0 and parts:
+        lo = [min(p.centre[i] - p.size[i] / 2 for p in parts) for i in range(3)]
+        hi = [max(p.centre[i] + p.size[i] / 2 for p in parts) for i in range(3)]
+        centre = tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True))
+        ex = [b - a for a, b in zip(lo, hi, strict=True)]
+        ixx = mass * (ex[1] ** 2 + ex[2] ** 2) / 12
+        iyy = mass * (ex[0] ** 2 + ex[2] ** 2) / 12
+        izz = mass * (ex[0] ** 2 + ex[1] ** 2) / 12
+        lines.append(
+            f'    <inertial><origin xyz="{_fmt(centre)}"/><mass value="{mass}"/>'
+            f'<inertia ixx="{ixx:.6f}" iyy="{iyy:.6f}" izz="{izz:.6f}" ixy="0" ixz="0" iyz="0"/>'
+            "</inertial>"
+        )
+    else:
+        lines.append(
+            '    <inertial><mass value="0"/>'
+            '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'
+        )
+    for i, part in enumerate(parts):
+        geometry = (
+            f'<origin xyz="{_fmt(part.centre)}"/>'
+            f'<geometry><box size="{_fmt(part.size)}"/></geometry>'
+        )
+        lines.append(
+            f'    <visual>{geometry}<material name="{name}{i}">'
+            f'<color rgba="{_fmt(part.colour)}"/></material></visual>'
+        )
+        lines.append(f"    <collision>{geometry}</collision>")
+    lines.append("  </link>")
+    return "\n".join(lines)
+
+
+def urdf(name: str, parts: tuple[Part, ...], joint: Joint | None = None) -> str:
+    """Return the URDF text of a fixed body of boxes with at most one moving link."""
+    body = [f'<?xml version="1.0"?>\n<robot name="{name}">', _link_xml("base", parts, 0.0)]
+    if joint is not None:
+        body.append(_link_xml(joint.name, joint.parts, joint.mass))
+        body.append(
+            f'  <joint name="{joint.name}" type="{joint.kind}"><parent link="base"/>'
+            f'<child link="{joint.name}"/><origin xyz="{_fmt(joint.origin)}"/>'
+            f'<axis xyz="{_fmt(joint.axis)}"/>'
+            f'<limit lower="0" upper="{joint.upper:.5f}" effort="200" velocity="2"/>'
+            '<dynamics damping="2.0" friction="0.5"/></joint>'
+        )
+    body.append("</robot>\n")
+    return "\n".join(body)
+
+
+def room_parts(scene: Scene) -> tuple[Part, ...]:
+    """Return the floor and the walls (back and sides) of the scene's room."""
+    x0, y0, x1, y1 = scene.room
+    t, h = 0.1, 2.4
+    floor = (0.82, 0.80, 0.74, 1.0)
+    wall = (0.93, 0.90, 0.82, 1.0)
+    return (
+        box((x0 - t, y0 - t, -0.05), (x1 + t, y1 + t, 0.0), floor),
+        box((x0 - t, y1, 0.0), (x1 + t, y1 + t, h), wall),
+        box((x0 - t, y0, 0.0), (x0, y1, h), wall),
+        box((x1, y0, 0.0), (x1 + t, y1, h), wall),
+    )
