@@ -84,7 +84,12 @@ def _planner_line(domain: Any, problem: Any) -> str:
         return f"planner: refused: {exc.message}"
     renamed = [
         f"{original} -> {planner}"
-        for table in (task.names.actions, task.names.predicates, task.names.types)
+        for table in (
+            task.names.actions,
+            task.names.predicates,
+            task.names.types,
+            task.names.objects,
+        )
         for planner, original in table.items()
     ]
     return "planner: ready" + (f" (renamed {', '.join(renamed)})" if renamed else "")

@@ -34,9 +34,13 @@ from .ast import (
     Forall,
     Formula,
     Function,
+    FunctionTerm,
     Imply,
+    Increase,
     Not,
+    NumericExpression,
     NumericInit,
+    Operation,
     Or,
     Position,
     Predicate,
@@ -132,33 +136,48 @@ def _fresh(base: str, suffix: str, taken: set[str]) -> str:
 
 
 def _map_formula(
-    f: Formula, atom: Callable[[Atom], Atom], names: Callable[[TypedName], TypedName]
+    f: Formula,
+    atom: Callable[[Atom], Atom],
+    names: Callable[[TypedName], TypedName],
+    numeric: Callable[[FunctionTerm], FunctionTerm],
 ) -> Formula:
     if isinstance(f, Atom):
         return atom(f)
     if isinstance(f, Not):
-        return replace(f, arg=_map_formula(f.arg, atom, names))
+        return replace(f, arg=_map_formula(f.arg, atom, names, numeric))
     if isinstance(f, And | Or):
-        return replace(f, parts=tuple(_map_formula(p, atom, names) for p in f.parts))
+        return replace(f, parts=tuple(_map_formula(p, atom, names, numeric) for p in f.parts))
     if isinstance(f, Imply):
         return replace(
             f,
-            condition=_map_formula(f.condition, atom, names),
-            consequence=_map_formula(f.consequence, atom, names),
+            condition=_map_formula(f.condition, atom, names, numeric),
+            consequence=_map_formula(f.consequence, atom, names, numeric),
         )
     if isinstance(f, Exists | Forall):
         return replace(
             f,
             variables=tuple(names(v) for v in f.variables),
-            body=_map_formula(f.body, atom, names),
+            body=_map_formula(f.body, atom, names, numeric),
         )
     if isinstance(f, When):
         return replace(
             f,
-            condition=_map_formula(f.condition, atom, names),
-            effect=_map_formula(f.effect, atom, names),
+            condition=_map_formula(f.condition, atom, names, numeric),
+            effect=_map_formula(f.effect, atom, names, numeric),
         )
-    return f  # Increase: nothing to rename
+    if isinstance(f, Increase):
+        return replace(f, target=numeric(f.target), value=_map_numeric(f.value, numeric))
+    return f
+
+
+def _map_numeric(
+    e: NumericExpression, function: Callable[[FunctionTerm], FunctionTerm]
+) -> NumericExpression:
+    if isinstance(e, FunctionTerm):
+        return function(e)
+    if isinstance(e, Operation):
+        return replace(e, args=tuple(_map_numeric(x, function) for x in e.args))
+    return e
 
 
 _Named = TypeVar("_Named", TypedName, Predicate, Action)
@@ -184,14 +203,19 @@ class _Rewrite:
         problem: Problem,
         predicates: Mapping[str, str],
         types: Mapping[str, str],
+        actions: Mapping[str, str],
+        objects: Mapping[str, str],
     ) -> None:
         self.domain = domain
         self.problem = problem
-        self.predicates = predicates  # original -> planner
+        # each original -> planner
+        self.predicates = predicates
         self.types = types
+        self.actions = actions
+        self.objects = objects
         self.parents = domain.type_parents()
-        objects = [*domain.constants, *problem.objects]
-        self.object_types = {o.name: o.types for o in objects}
+        declared = [*domain.constants, *problem.objects]
+        self.object_types = {o.name: o.types for o in declared}
         self.compiled: dict[tuple[str, ...], str] = {}
         self.warnings: list[Diagnostic] = []
 
@@ -290,12 +314,27 @@ class _Rewrite:
 
     def atom(self, a: Atom) -> Atom:
         new = self.predicates.get(a.predicate)
-        return a if new is None else replace(a, predicate=new)
+        if new is not None:
+            a = replace(a, predicate=new)
+        if self.objects and any(x in self.objects for x in a.args):
+            a = replace(a, args=tuple(self.objects.get(x, x) for x in a.args))
+        return a
+
+    def numeric(self, e: FunctionTerm) -> FunctionTerm:
+        if any(x in self.objects for x in e.args):
+            return replace(e, args=tuple(self.objects.get(x, x) for x in e.args))
+        return e
+
+    def named(self, tn: TypedName, tree: Domain | Problem) -> TypedName:
+        """An object or constant: its planner-side type and name."""
+        typed = self.typed(tn, tree)
+        new = self.objects.get(tn.name)
+        return typed if new is None else replace(typed, name=new)
 
     def formula(self, f: Formula | None, tree: Domain | Problem) -> Formula | None:
         if f is None:
             return None
-        return _map_formula(f, self.atom, lambda tn: self.typed(tn, tree))
+        return _map_formula(f, self.atom, lambda tn: self.typed(tn, tree), self.numeric)
 
     def run_domain(self) -> Domain:
         d = self.domain
@@ -353,7 +392,7 @@ class _Rewrite:
         )
         actions = tuple(
             Action(
-                a.name,
+                self.actions.get(a.name, a.name),
                 tuple(self.typed(x, d) for x in a.parameters),
                 self.formula(a.precondition, d),
                 self.formula(a.effect, d),
@@ -367,7 +406,7 @@ class _Rewrite:
                 raise _refuse(
                     d, f"constant {c.name!r} has an either type: give it a single type", c.pos
                 )
-            constants.append(self.typed(c, d))
+            constants.append(self.named(c, d))
         return replace(
             d,
             requirements=tuple(r for r in d.requirements if r in PLANNER_REQUIREMENTS),
@@ -390,7 +429,7 @@ class _Rewrite:
                 raise _refuse(
                     p, f"object {o.name!r} has an either type: give it a single type", o.pos
                 )
-            objects.append(self.typed(o, p))
+            objects.append(self.named(o, p))
         init: list[Atom | Not | NumericInit] = []
         for e in p.init:
             if isinstance(e, Atom):
@@ -398,13 +437,16 @@ class _Rewrite:
             elif isinstance(e, Not):
                 continue  # the closed world assumption says so already
             else:
-                init.append(e)
+                init.append(replace(e, target=self.numeric(e.target)))
         return replace(
             p,
             requirements=tuple(r for r in p.requirements if r in PLANNER_REQUIREMENTS),
             objects=tuple(objects),
             init=tuple(init),
             goal=self.formula(p.goal, p),
+            metric=None
+            if p.metric is None
+            else replace(p.metric, expression=_map_numeric(p.metric.expression, self.numeric)),
             warnings=(),
         )
 
@@ -428,30 +470,45 @@ def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
     taken = type_names | predicate_names | function_names | action_names | object_names
     rename_predicates: dict[str, str] = {}
     for name in sorted(predicate_names):
-        if name in action_names or name in object_names or name in type_names:
+        if (
+            name in action_names
+            or name in object_names
+            or name in type_names
+            or name in function_names
+        ):
             rename_predicates[name] = _fresh(name, "p", taken)
     rename_types: dict[str, str] = {}
     for name in sorted(type_names):
-        if name in object_names or name in action_names:
+        if name in object_names or name in action_names or name in function_names:
             rename_types[name] = _fresh(name, "t", taken)
+    # what remains shared: an action with an object or function; an object with a function
+    rename_actions: dict[str, str] = {}
+    for name in sorted(action_names):
+        if name in object_names or name in function_names:
+            rename_actions[name] = _fresh(name, "a", taken)
+    rename_objects: dict[str, str] = {}
+    for name in sorted(object_names):
+        if name in function_names:
+            rename_objects[name] = _fresh(name, "o", taken)
     warnings = [*domain.warnings, *problem.warnings]
-    for old, new in rename_predicates.items():
-        warnings.append(
-            Diagnostic(
-                f"predicate {old!r} is called {new!r} in the planner's task (its name is "
-                "also an action's or object's)",
-                domain.path,
+    for kind, table in (
+        ("predicate", rename_predicates),
+        ("type", rename_types),
+        ("action", rename_actions),
+        ("object", rename_objects),
+    ):
+        for old, new in table.items():
+            warnings.append(
+                Diagnostic(
+                    f"{kind} {old!r} is called {new!r} in the planner's task (unified-planning "
+                    "needs distinct names for types, predicates, functions, actions and "
+                    "objects)",
+                    domain.path,
+                )
             )
-        )
-    for old, new in rename_types.items():
-        warnings.append(
-            Diagnostic(
-                f"type {old!r} is called {new!r} in the planner's task (its name is also an "
-                "object's or action's)",
-                domain.path,
-            )
-        )
-    rewrite = _Rewrite(domain, problem, rename_predicates, rename_types)
+    rewrite = _Rewrite(
+        domain, problem, rename_predicates, rename_types, rename_actions, rename_objects
+    )
     new_domain = rewrite.run_domain()
     new_problem = rewrite.run_problem()
     warnings.extend(rewrite.warnings)
@@ -463,8 +520,10 @@ def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
             )
         )
     names = NameMap(
+        actions=_frozen({v: k for k, v in rename_actions.items()}),
         predicates=_frozen({v: k for k, v in rename_predicates.items()}),
         types=_frozen({v: k for k, v in rename_types.items()}),
+        objects=_frozen({v: k for k, v in rename_objects.items()}),
     )
     return PlannerTask(
         write_domain(new_domain),

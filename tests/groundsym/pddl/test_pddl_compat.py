@@ -79,8 +79,8 @@ def test_the_kitchen_clashes_are_renamed_and_mapped_back() -> None:
     assert "hand - hand-t" in task.problem_text
     messages = [w.message for w in task.warnings]
     assert (
-        "predicate 'open' is called 'open-p' in the planner's task (its name is also an "
-        "action's or object's)"
+        "predicate 'open' is called 'open-p' in the planner's task (unified-planning needs "
+        "distinct names for types, predicates, functions, actions and objects)"
     ) in messages
 
 
@@ -205,3 +205,25 @@ def test_either_in_a_predicate_is_always_widened(tmp_path: Path) -> None:
     assert "(clean ?d - dish)" in task.domain_text
     assert any("(either cup plate)" in w.message for w in task.warnings)
     _read_with_up(task, tmp_path)
+
+
+def test_an_action_named_like_an_object_and_an_object_like_a_function(tmp_path: Path) -> None:
+    domain = parse_domain(
+        "(define (domain d) (:requirements :typing :action-costs) (:types t)"
+        " (:predicates (p ?x - t)) (:functions (total-cost) - number (dist ?x - t) - number)"
+        " (:action close :parameters (?x - t)"
+        " :effect (and (p ?x) (increase (total-cost) (dist ?x)))))"
+    )
+    problem = parse_problem(
+        "(define (problem q) (:domain d) (:objects close dist - t)"
+        " (:init (= (total-cost) 0) (= (dist close) 2) (= (dist dist) 1))"
+        " (:goal (and (p close) (p dist))) (:metric minimize (total-cost)))",
+        domain=domain,
+    )
+    task = for_planner(domain, problem)
+    assert task.names.actions == {"close-a": "close"}
+    assert task.names.objects == {"dist-o": "dist"}
+    assert task.names.step("close-a", ("dist-o",)) == ("close", ("dist",))
+    assert "(= (dist dist-o) 1)" in task.problem_text
+    up_problem = _read_with_up(task, tmp_path)
+    assert {a.name for a in up_problem.actions} == {"close-a"}  # type: ignore[attr-defined]
