@@ -202,3 +202,13 @@ def test_action_costs_are_summed_from_static_fluents(domain: Domain) -> None:
     result = plan(costs, problem, optimal=True)  # unified-planning reads this one itself
     assert result.status == "solved" and result.optimal and not result.unit_cost
     assert result.to_text().endswith("; cost = 5 (general cost)\n")
+
+
+def test_every_shipped_problem_solves(domain: Domain) -> None:
+    problems = sorted((ROOT / "problems").glob("*.pddl"))
+    assert {p.stem.rsplit("-", 1)[0] for p in problems} == {"set-table", "stow-away"}
+    with Planner(backend="direct") as planner:  # one warm planner for all of them
+        for path in problems:
+            result = planner.solve(domain, load_problem(path, domain))
+            assert result.status == "solved", (path.name, result.message)
+            assert result.cost == len(result.steps)
