@@ -137,3 +137,15 @@ def test_problem_refuses_an_unknown_goal_location(
         "groundsym problem: unknown location 'fridg' (known: table)\n"
     )
     assert not out.exists()
+
+
+def test_running_out_of_time_exits_4(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    problem = str(ROOT / "problems" / "stow-away-1.pddl")
+    out = tmp_path / "plan.txt"
+    args = ["plan", KITCHEN, problem, "--timeout", "0.001", "--backend", "direct", "-o", str(out)]
+    assert main(args) == 4
+    assert capsys.readouterr().err.splitlines()[-1] == (
+        "groundsym plan: no plan within the time limit of 0.001 s; "
+        "raise --timeout or simplify the problem"
+    )
+    assert not out.exists()
