@@ -38,7 +38,8 @@ goes to the target's stand, puts the object at a free spot the operator picks in
 target place (the kitchen's placement check drops the candidate onto the support below
 and says whether it is free and reachable), and closes the doors behind it. A failed
 put-down is retried at another spot a few times, then the object goes back where it
-came from and the command is dropped: the data holds only what really happened.
+came from (or, failing that, to any open place) and the command is dropped: the data
+holds only what really happened.
 """
 
 from __future__ import annotations
@@ -187,6 +188,7 @@ class Operator:
         self.rng = rng
         self.settings = settings or OperatorSettings()
         self.record = Recorder()
+        self.looked: set[str] = set()  # places looked at since the base last moved
 
     # -- the tasks -------------------------------------------------------------------------
 
@@ -258,9 +260,8 @@ class Operator:
             self.record.failed.append((command, f"pick: {picked.message}"))
             return False
         done = self.visit(command.place, command.task) and self.put(label, command)
-        if not done and self.kitchen.holding() is not None and self.visit(source, command.task):
-            # Could not put it at the target: put it back where it came from.
-            self.put(label, Command(command.task, command.name, source))
+        if not done and self.kitchen.holding() is not None:
+            self.set_down(label, command, source)
         self.leave(command.place, command.task)
         self.leave(source, command.task)
         if done:
@@ -292,6 +293,20 @@ class Operator:
                 if self.kitchen.holding() is None:  # it slipped or fell: nothing to place
                     return False
         return False
+
+    def set_down(self, label: str, command: Command, source: str) -> bool:
+        """Put the held object back where it came from, else anywhere open; True when put."""
+        places = [source] + [
+            p for p in self.kitchen.truth.places if p not in (source, command.place)
+        ]
+        for place in places:
+            if self.kitchen.holding() is None:
+                return True
+            if self.visit(place, command.task) and self.put(
+                label, Command(command.task, command.name, place)
+            ):
+                return True
+        return self.kitchen.holding() is None
 
     def roomy(self, box: Box, name: str) -> list[NDArray[np.float64]]:
         """Return candidate spots in the place's volume, farthest from other objects first."""
@@ -343,6 +358,7 @@ class Operator:
             self.record.keep(moved, task)
             if not moved.success:
                 return False
+            self.looked.clear()
         closure = self.closure(place)
         if closure is not None and not closure.is_open:
             if self.kitchen.holding() is not None:
@@ -351,7 +367,11 @@ class Operator:
             self.record.keep(opened, task)
             if not opened.success:
                 return False
-        self.look(place, task)
+            self.looked.discard(place)
+        # Look on arriving or on opening, not again while standing there.
+        if place not in self.looked:
+            self.look(place, task)
+            self.looked.add(place)
         return True
 
     def leave(self, place: str, task: str) -> None:
