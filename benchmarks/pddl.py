@@ -10,7 +10,10 @@ prints two tables:
    planner through unified-planning (a fresh one-shot planner, as ``groundsym plan``
    uses) and through the direct backend of a planner kept for replanning (warm
    translator process, the domain kept as unified-planning read it). Every groundsym
-   plan is validated by unified-planning's PlanValidator; Fast Downward's is not.
+   plan is validated by unified-planning's PlanValidator; Fast Downward's is not;
+3. where the time goes: Fast Downward's translator and search as processes of their
+   own (and the search time the search reports), next to the direct backend's parts:
+   translation in the warm process, building unified-planning's task, validating.
 
 Run: ``python -m benchmarks.pddl`` (``--quick`` for 5 and 20 items only).
 """
@@ -171,6 +174,83 @@ def plan_rows(sizes: Sequence[int], folder: Path, repeat: int) -> list[list[obje
     return rows
 
 
+def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
+    """Return where the time of Fast Downward's chain goes (ms), and of the direct backend."""
+    import re
+
+    from executive.planner import (
+        SATISFICING_SEARCH,
+        Planner,
+        _Translator,
+        _up_plan,
+        _validate,
+        search_binary,
+    )
+    from groundsym.pddl import for_planner, load_domain, load_problem
+
+    rows: list[list[object]] = []
+    translator = _Translator()
+    try:
+        for size in sizes:
+            path = folder / f"bench-{size}.pddl"
+            sas = folder / f"bench-{size}.sas"
+            translate = [sys.executable, "-m", "fast_downward.translate", str(DOMAIN), str(path)]
+            translate += ["--sas-file", str(sas)]
+            search = [str(search_binary()), "--search", SATISFICING_SEARCH]
+            search += ["--internal-plan-file", str(folder / "chain.plan")]
+
+            def run_translate(command: list[str] = translate) -> None:
+                subprocess.run(command, cwd=folder, capture_output=True, check=True)
+
+            def run_search(command: list[str] = search, sas: Path = sas) -> str:
+                with sas.open("rb") as stream:
+                    done = subprocess.run(command, stdin=stream, capture_output=True, check=True)
+                return done.stdout.decode()
+
+            translate_s = best_time(run_translate)
+            search_s = best_time(run_search)
+            found = re.search(r"Search time: ([0-9.]+)s", run_search())
+            inner_s = float(found.group(1)) if found else float("nan")
+
+            domain = load_domain(DOMAIN)
+            task = for_planner(domain, load_problem(path, domain))
+            texts = (task.domain_text, task.problem_text)
+
+            def warm(texts: tuple[str, str] = texts) -> None:
+                translator.translate(*texts, time.monotonic() + 300)
+
+            warm()
+            warm_s = best_time(warm)
+            with Planner(backend="direct", timeout=300.0, validate=False) as planner:
+                steps = planner.solve_text(*texts).steps
+
+                def read(texts: tuple[str, str] = texts, planner: Planner = planner) -> object:
+                    return planner._read(*texts)
+
+                problem = read()
+                read_s = best_time(read)
+            plan = _up_plan(problem, steps)
+
+            def validate(problem: object = problem, plan: object = plan) -> None:
+                _validate(problem, plan)
+
+            validate_s = best_time(validate)
+            rows.append(
+                [
+                    size,
+                    translate_s * 1e3,
+                    search_s * 1e3,
+                    inner_s * 1e3,
+                    warm_s * 1e3,
+                    read_s * 1e3,
+                    validate_s * 1e3,
+                ]
+            )
+    finally:
+        translator.close()
+    return rows
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Print the parse and plan tables."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] if __doc__ else "")
@@ -201,6 +281,20 @@ def main(argv: Sequence[str] | None = None) -> None:
                 "FD/direct",
             ],
             plan_rows(sizes, folder, args.repeat),
+        )
+        print()
+        print("where the time goes (ms, best of 3)")
+        print_table(
+            [
+                "items",
+                "FD translate process",
+                "FD search process",
+                "of which search",
+                "warm translate",
+                "UP task built",
+                "UP validation",
+            ],
+            chain_rows(sizes, folder),
         )
         print(f"\n(total {time.perf_counter() - start:.0f} s)")
 
