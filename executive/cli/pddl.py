@@ -82,6 +82,8 @@ def _planner_line(domain: Any, problem: Any) -> str:
         task = for_planner(domain, problem)
     except UnsupportedFeatureError as exc:
         return f"planner: refused: {exc.message}"
+    already = {*domain.warnings, *problem.warnings}
+    _print_warnings(w for w in task.warnings if w not in already and "is called" not in w.message)
     renamed = [
         f"{original} -> {planner}"
         for table in (

@@ -378,6 +378,7 @@ class _Rewrite:
                         d.path,
                         x.pos.line or None,
                         x.pos.column or None,
+                        _source_line(d, x.pos),
                     )
                 )
                 params.append(

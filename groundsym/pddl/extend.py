@@ -91,7 +91,7 @@ def extend_domain(
         declared[name] = tn
     if len(constants) == len(domain.constants):
         return domain
-    return replace(domain, constants=tuple(constants), warnings=())
+    return replace(domain, constants=tuple(constants))
 
 
 def location_facts(signature: SpatialSignature, symbols: Iterable[SymbolLike]) -> tuple[Atom, ...]:
