@@ -186,14 +186,10 @@ def read_plan(text: str) -> tuple[PlanStep, ...]:
 Renamer = Callable[[PlanStep], PlanStep]
 
 
-def _identity(step: PlanStep) -> PlanStep:
-    return step
-
-
 def _planner_task(
     domain: Domain, problem: Problem
 ) -> tuple[str, str, Renamer, tuple[str, ...], tuple[Domain, Problem] | None]:
-    """Return (domain text, problem text, step renamer, warnings) the planner should get."""
+    """Return the planner's texts, a step renamer, the warnings and the planner-side trees."""
     from groundsym.pddl import for_planner
 
     task = for_planner(domain, problem)
@@ -654,6 +650,7 @@ class _Translator:
     def __init__(self) -> None:
         self._process: subprocess.Popen[bytes] | None = None
         self._buffer = b""
+        self._pending = False  # a task was sent and its answer not read yet
 
     def _start(self, deadline: float) -> subprocess.Popen[bytes]:
         process = subprocess.Popen(
@@ -695,6 +692,8 @@ class _Translator:
 
     def send(self, domain_text: str, problem_text: str, deadline: float) -> None:
         """Hand the translator a task (starting it if needed); the answer comes by receive()."""
+        if self._pending:  # an earlier call was interrupted: its answer would come first
+            self.close()
         process = self._process
         if process is None or process.poll() is not None:
             process = self._start(deadline)
@@ -706,14 +705,22 @@ class _Translator:
         except BrokenPipeError:
             self.close()
             raise PlanningError("Fast Downward's translator process ended unexpectedly") from None
+        self._pending = True
 
     def receive(self, deadline: float) -> dict[str, Any]:
         """Return the answer to the task last sent; TimeoutError (process stopped) if late."""
-        return self._read_line(deadline)
+        try:
+            answer = self._read_line(deadline)
+        except BaseException:
+            self.close()
+            raise
+        self._pending = False
+        return answer
 
     def close(self) -> None:
         """Stop the translator process, if one runs."""
         process, self._process = self._process, None
+        self._pending = False
         if process is None:
             return
         with contextlib.suppress(OSError):
