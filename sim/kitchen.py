@@ -482,6 +482,11 @@ class Kitchen:
             self.time(),
         )
 
+    def open_all(self) -> None:
+        """Open every door and drawer at once, without the robot (for pictures and tests)."""
+        for name in self._articulated:
+            self._set_articulation(name, 1.0, steps=1)
+
     def stand_for(self, position: ArrayLike) -> str:
         """Return the stand that serves position (3,): its place's furniture, else the nearest."""
         point = np.asarray(position, dtype=np.float64)

@@ -18,8 +18,10 @@ cabinets and shelves; not for flat objects, which the hand cannot pinch from the
 from __future__ import annotations
 
 import math
+import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pybullet_data
@@ -27,6 +29,7 @@ from numpy.typing import NDArray
 
 from groundsym.world import FailureReason, StandPose
 from sim.bullet import p
+from sim.scene import box, urdf
 
 #: Movable joints of the Panda: seven arm joints, then the two fingers.
 ARM = (0, 1, 2, 3, 4, 5, 6)
@@ -166,24 +169,19 @@ class Robot:
         self.client = client
         self.settings = settings or RobotSettings()
         c = client
-        half = [s / 2 for s in BASE_SIZE]
-        base_collision = p.createCollisionShape(
-            p.GEOM_BOX, halfExtents=half, collisionFramePosition=[0, 0, half[2]], physicsClientId=c
+        bx, by, bz = (s / 2 for s in BASE_SIZE)
+        body = (0.25, 0.27, 0.30, 1.0)
+        parts = (
+            box((-bx, -by, 0.0), (bx, by, 2 * bz), body),
+            # mast and camera head are for pictures only: they do not collide
+            # (the head sits just behind the camera's eye, see sim.perception.HeadMount)
+            box((-0.19, -0.02, 2 * bz), (-0.15, 0.02, 1.47), (0.6, 0.6, 0.62, 1.0), False),
+            box((-0.17, -0.06, 1.47), (-0.11, 0.06, 1.53), (0.1, 0.1, 0.12, 1.0), False),
         )
-        base_visual = p.createVisualShapeArray(
-            shapeTypes=[p.GEOM_BOX, p.GEOM_CYLINDER, p.GEOM_BOX],
-            halfExtents=[half, [0, 0, 0], [0.05, 0.09, 0.04]],
-            radii=[0, 0.025, 0],
-            lengths=[0, 1.5 - BASE_SIZE[2], 0],
-            rgbaColors=[[0.25, 0.27, 0.30, 1], [0.6, 0.6, 0.62, 1], [0.1, 0.1, 0.12, 1]],
-            visualFramePositions=[
-                [0, 0, half[2]],
-                [-0.12, 0, (1.5 + BASE_SIZE[2]) / 2],
-                [-0.1, 0, 1.5],
-            ],
-            physicsClientId=c,
-        )
-        self.base = p.createMultiBody(0, base_collision, base_visual, physicsClientId=c)
+        with tempfile.TemporaryDirectory(prefix="groundsym-robot-") as tmp:
+            path = Path(tmp) / "base.urdf"
+            path.write_text(urdf("base", parts), encoding="utf-8")
+            self.base = p.loadURDF(str(path), useFixedBase=True, physicsClientId=c)
         self.arm = p.loadURDF(
             f"{pybullet_data.getDataPath()}/franka_panda/panda.urdf",
             useFixedBase=True,

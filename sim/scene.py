@@ -417,22 +417,24 @@ WORKTOP = (0.22, 0.22, 0.24, 1.0)
 
 @dataclass(frozen=True, slots=True)
 class Part:
-    """A box of a body: centre and extents (m, in its link's frame) and RGBA colour."""
+    """A box of a body: centre and extents (m, in its link's frame), RGBA colour, collides."""
 
     centre: tuple[float, float, float]
     size: tuple[float, float, float]
     colour: tuple[float, float, float, float]
+    collides: bool = True
 
 
 def box(
     lo: tuple[float, float, float],
     hi: tuple[float, float, float],
     colour: tuple[float, float, float, float],
+    collides: bool = True,
 ) -> Part:
     """Return the part spanning the corners lo and hi."""
     centre = tuple((a + b) / 2 for a, b in zip(lo, hi, strict=True))
     size = tuple(b - a for a, b in zip(lo, hi, strict=True))
-    return Part(centre, size, colour)  # type: ignore[arg-type]
+    return Part(centre, size, colour, collides)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True, slots=True)
@@ -622,7 +624,8 @@ def _link_xml(name: str, parts: tuple[Part, ...], mass: float) -> str:
             f'    <visual>{geometry}<material name="{name}{i}">'
             f'<color rgba="{_fmt(part.colour)}"/></material></visual>'
         )
-        lines.append(f"    <collision>{geometry}</collision>")
+        if part.collides:
+            lines.append(f"    <collision>{geometry}</collision>")
     lines.append("  </link>")
     return "\n".join(lines)
 
@@ -647,8 +650,8 @@ def room_parts(scene: Scene) -> tuple[Part, ...]:
     """Return the floor and the walls (back and sides) of the scene's room."""
     x0, y0, x1, y1 = scene.room
     t, h = 0.1, 2.4
-    floor = (0.82, 0.80, 0.74, 1.0)
-    wall = (0.93, 0.90, 0.82, 1.0)
+    floor = (0.60, 0.55, 0.50, 1.0)
+    wall = (0.94, 0.92, 0.86, 1.0)
     return (
         box((x0 - t, y0 - t, -0.05), (x1 + t, y1 + t, 0.0), floor),
         box((x0 - t, y1, 0.0), (x1 + t, y1 + t, h), wall),

@@ -1,10 +1,78 @@
-"""Subcommands of the simulation stage."""
+"""Subcommands of the simulation stage: ``groundsym sim render`` and ``groundsym explore``.
+
+``sim render`` draws the kitchen (the shipped one or ``--scene FILE``) as a PNG picture;
+``explore`` (in :mod:`executive.cli.explore`) fills the spatial memory by demonstrations.
+PyBullet is imported only inside the handlers.
+"""
 
 from __future__ import annotations
 
+import argparse
+from pathlib import Path
 from typing import Any
+
+from groundsym.errors import InputError
+
+from .explore import register_explore
 
 
 def register(subparsers: Any) -> None:
     """Add this stage's subcommands to the groundsym parser."""
-    del subparsers
+    sim = subparsers.add_parser(
+        "sim",
+        help="the simulated kitchen: draw it",
+        description="Commands about the PyBullet kitchen itself.",
+    )
+    commands = sim.add_subparsers(dest="sim_command", metavar="SIMCOMMAND")
+    sim.set_defaults(handler=lambda args: _missing(sim))
+    render = commands.add_parser(
+        "render",
+        help="draw the kitchen as a PNG picture",
+        description=(
+            "Load the kitchen (objects laid out from --seed, doors closed unless --open) and "
+            "draw it from the room's open side."
+        ),
+    )
+    render.add_argument("--scene", metavar="FILE", help="scene file (default: the shipped one)")
+    render.add_argument("--seed", type=int, default=0, metavar="S", help="layout seed (default 0)")
+    render.add_argument(
+        "-o", "--output", default="kitchen.png", metavar="PNG", help="picture to write"
+    )
+    render.add_argument("--width", type=int, default=1024, metavar="PX", help="default 1024")
+    render.add_argument("--height", type=int, default=640, metavar="PX", help="default 640")
+    render.add_argument("--open", action="store_true", help="open every door and drawer first")
+    render.add_argument("--gui", action="store_true", help="show the PyBullet window too")
+    render.set_defaults(handler=render_command)
+
+    # Demonstrations: `groundsym explore` lives in its own module.
+    register_explore(subparsers)
+
+
+def _missing(parser: argparse.ArgumentParser) -> int:
+    parser.print_help()
+    return 2
+
+
+def render_command(args: argparse.Namespace) -> int:
+    """Render the kitchen to a PNG file."""
+    if not (16 <= args.width <= 4096 and 16 <= args.height <= 4096):
+        raise InputError(
+            f"--width and --height must be 16–4096 pixels, got {args.width}×{args.height}"
+        )
+    output = Path(args.output)
+    if not output.parent.is_dir() and str(output.parent):
+        raise InputError(
+            f"-o {args.output}: the folder {output.parent} does not exist; create it first"
+        )
+    if args.scene is not None and not Path(args.scene).is_file():
+        raise InputError(f"--scene {args.scene}: no such file")
+
+    from sim.kitchen import Kitchen
+    from sim.render import render_kitchen
+
+    with Kitchen(args.scene, seed=args.seed, gui=args.gui) as kitchen:
+        if args.open:
+            kitchen.open_all()
+        render_kitchen(kitchen, output, args.width, args.height)
+    print(f"wrote {output} ({args.width}×{args.height})")
+    return 0
