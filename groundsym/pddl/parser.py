@@ -218,7 +218,8 @@ class _Build(Transformer[Token, Any]):
         for key, value, tok in c[2:-1]:
             if key in parts:
                 raise _LocatedError(
-                    f"action {name.value.lower()!r} has a second {tok.value.lower()}",
+                    f"action {name.value.lower()!r} has a second {tok.value.lower()}: "
+                    "give each part once",
                     tok.line,
                     tok.column,
                 )
@@ -319,7 +320,11 @@ class _Build(Transformer[Token, Any]):
                 init.extend(item[1])
             elif key == "goal":
                 if goal is not None:
-                    raise _LocatedError("a problem has one :goal; found a second", *item[2])
+                    raise _LocatedError(
+                        "a problem has one :goal; found a second: join them in one "
+                        "(:goal (and ...))",
+                        *item[2],
+                    )
                 goal = item[1]
             else:
                 metric = item[1]

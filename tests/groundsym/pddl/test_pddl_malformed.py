@@ -94,6 +94,13 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         "      (:objects cup - item fridge - surface hand - hand)\n"
         "                           ^",
     ),
+    "problem-two-goals.pddl": (
+        ParseError,
+        "{dir}/problem-two-goals.pddl:6:3: a problem has one :goal; found a second: "
+        "join them in one (:goal (and ...))\n"
+        "      (:goal (handempty hand)))\n"
+        "      ^",
+    ),
     "problem-unclosed.pddl": (
         ParseError,
         "{dir}/problem-unclosed.pddl:5:4: expected a name, '=' or 'not', got ':goal' "
@@ -130,6 +137,13 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         "item; 'table' is of type surface (in :init)\n"
         "      (:init (at table cup) (handempty hand))\n"
         "                 ^",
+    ),
+    "repeated-parameters.pddl": (
+        ParseError,
+        "{dir}/repeated-parameters.pddl:7:5: action 'drop' has a second :parameters: "
+        "give each part once\n"
+        "        :parameters (?x - item ?y - location)\n"
+        "        ^",
     ),
     "type-cycle.pddl": (
         SemanticError,

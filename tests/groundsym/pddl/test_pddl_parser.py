@@ -350,3 +350,14 @@ _typed_names = st.lists(
 def test_any_typed_list_survives_write_and_parse(objects: tuple[TypedName, ...]) -> None:
     problem = Problem("p", "d", objects=objects)
     assert parse_problem(write_problem(problem), check=False).objects == objects
+
+
+@settings(max_examples=30, deadline=None)
+@given(flips=st.lists(st.booleans(), min_size=64, max_size=64))
+def test_case_of_keywords_and_names_does_not_matter(flips: list[bool]) -> None:
+    text = read_text(ROOT / "domains/kitchen.pddl")
+    mixed = "".join(
+        c.upper() if flips[i % len(flips)] and not text.startswith(";", i) else c
+        for i, c in enumerate(text)
+    )
+    assert parse_domain(mixed) == parse_domain(text)

@@ -1,0 +1,6 @@
+(define (problem p1)
+  (:domain kitchen)
+  (:objects cup - item table - surface hand - hand)
+  (:init (at cup table) (accessible table) (handempty hand))
+  (:goal (holding hand cup))
+  (:goal (handempty hand)))
