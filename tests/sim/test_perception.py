@@ -366,3 +366,28 @@ def test_save_png_writes_each_image(scene: Scene, tmp_path: object) -> None:
 def test_bad_settings_are_rejected(make: object, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         make()  # type: ignore[operator]
+
+
+@pytest.mark.physics
+def test_the_kitchen_sees_into_its_fridge_only_with_the_door_open() -> None:
+    from pathlib import Path
+
+    from sim.kitchen import Kitchen
+
+    scene = Path(__file__).parent.parent / "data" / "sim" / "small_kitchen.toml"
+    with Kitchen(scene, seed=0) as kitchen:
+        inside = {n for n, o in kitchen.truth.objects.items() if o.label in ("milk", "juice")}
+        assert kitchen.move_to("fridge").success
+        closed = kitchen.perceive()
+        assert not {o.object for o in closed.observations} & inside
+        assert not any(closed.covers(kitchen.truth.position(n)) for n in inside)
+        assert kitchen.open("fridge-door").success
+        opened = kitchen.perceive()
+        truth = kitchen.truth
+        assert inside <= {o.object for o in opened.observations}
+        for name in inside:
+            sightings = [o for o in opened.observations if o.object == name]
+            errors = [o.mean - truth.position(name) for o in sightings]
+            assert min(float(np.linalg.norm(e)) for e in errors) < 0.03, (name, errors)
+            for o, error in zip(sightings, errors, strict=True):
+                assert mahalanobis2(error, o.cov) < CHI2_3_999, (name, error)
