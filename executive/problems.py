@@ -394,6 +394,8 @@ def make_problem(
         locations.update(dict.fromkeys(symbols.names()))
     locations.update(dict.fromkeys(obj.at for obj in state.objects if obj.at is not None))
     locations.update(dict.fromkeys(state.open))
+    if task == "set-table":  # the place to fill is a location even while nothing is on it
+        locations.setdefault(place, None)
     kinds_now = _location_kinds(locations, sig, domain, state, symbols, kb)
     containers = [
         loc

@@ -155,11 +155,10 @@ def problem_command(args: argparse.Namespace) -> int:
     domain = load_domain(args.domain)
     state = WorldState.load(args.world)
     symbols = _load_symbols(args.symbols) if args.symbols else None
-    kb = None
-    if args.task == "stow-away":
-        from groundsym.knowledge import KnowledgeBase
+    from groundsym.knowledge import KnowledgeBase
 
-        kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
+    # the knowledge base says where stow-away's items belong and which places have doors
+    kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
     task = args.task if args.task else list(args.goal)
     if args.item and args.task != "set-table":
         raise InputError("--item is for --task set-table; give other goals with --goal")

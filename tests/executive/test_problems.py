@@ -236,3 +236,17 @@ def test_goal_lists_are_parsed_and_checked(domain: Domain) -> None:
     assert str(task.value) == (
         "unknown task 'set-tabel' (known: set-table, stow-away). Did you mean 'set-table'?"
     )
+
+
+def test_set_table_declares_the_table_while_nothing_is_on_it(domain: Domain) -> None:
+    state = WorldState(
+        (ObjectState("milk-1", "milk", "fridge"),), {"fridge": False}, {"hand": None}
+    )
+    problem = make_problem(domain, state, "set-table", kb=KnowledgeBase.default())
+    assert {o.name: o.type for o in problem.objects} == {
+        "milk-1": "item",
+        "fridge": "container",
+        "table": "surface",
+        "hand": "hand",
+    }
+    assert facts(problem) == {"(at milk-1 fridge)", "(handempty hand)", "(accessible table)"}
