@@ -30,7 +30,13 @@ Noise model
     range), an isotropic ``((1 − f)·r_max)²`` with f the visible fraction and r_max its
     largest half-extent: the centroid of a partly hidden object shifts by up to that much.
     An object less than ``min_visible`` visible, or seen in fewer than ``min_pixels``
-    pixels, is not detected.
+    pixels, is not detected. Defaults (:class:`NoiseModel`): σ_across = 1 mm + 2 mm/m,
+    σ_along = 2 mm + 1.5 mm/m², model_sigma 6 mm, reference 80 px, at least 12 px and
+    15 % visible. At 2 m a fully visible object's σ is about 8 mm along the ray.
+
+Speed
+    A 320×240 frame renders in a few tens of milliseconds on one CPU core; the Panda's
+    detailed visual meshes take about half of that, detection about 2 ms.
 """
 
 from __future__ import annotations
