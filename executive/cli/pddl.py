@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -97,37 +95,6 @@ def _planner_line(domain: Any, problem: Any) -> str:
     return "planner: ready" + (f" (renamed {', '.join(renamed)})" if renamed else "")
 
 
-@dataclass(frozen=True, slots=True)
-class _Symbol:
-    name: str
-    function: str
-
-
-def read_symbol_names(path: str | Path) -> list[_Symbol]:
-    """Return the (name, function) of each symbol in a symbols.json file."""
-    p = Path(path)
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(
-            f"{p}: no such file: expected symbols.json from `groundsym ground`"
-        ) from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{p}: not JSON ({exc}): expected symbols.json") from None
-    if not isinstance(data, dict) or not isinstance(data.get("symbols"), list):
-        raise InputError(
-            f'{p}: expected an object with a "symbols" list, as `groundsym ground` writes'
-        )
-    out = []
-    for i, s in enumerate(data["symbols"]):
-        if not isinstance(s, dict) or not isinstance(s.get("name"), str):
-            raise InputError(
-                f'{p}: symbol {i} has no "name": expected {{"name": ..., "function": ...}}'
-            )
-        out.append(_Symbol(s["name"], str(s.get("function", "on"))))
-    return out
-
-
 def write_atomic(path: str | Path, text: str) -> None:
     """Write text to path through a temporary file in the same directory."""
     target = Path(path)
@@ -144,10 +111,11 @@ def write_atomic(path: str | Path, text: str) -> None:
 def extend_command(args: argparse.Namespace) -> int:
     """Write the domain extended with the symbols of symbols.json; return 0."""
     from groundsym.pddl import extend_domain, load_domain, spatial_signature, write_domain
+    from groundsym.symbols import SymbolTable
 
     domain = load_domain(args.domain)
+    symbols = SymbolTable.load(args.symbols)
     _print_warnings(domain.warnings)
-    symbols = read_symbol_names(args.symbols)
     signature = spatial_signature(domain, args.at)
     extended = extend_domain(domain, symbols, signature=signature)
     out = Path(args.output)

@@ -223,22 +223,16 @@ def test_check_command_prints_the_signature(
 def test_extend_command_writes_a_domain_that_parses_back(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], kitchen: Domain
 ) -> None:
-    symbols = tmp_path / "symbols.json"
-    symbols.write_text(
-        json.dumps(
-            {
-                "symbols": [
-                    {"name": "fridge", "function": "in", "probability": 0.5},
-                    {"name": "table", "function": "on", "probability": 0.4},
-                ],
-                "unnamed": [],
-                "matrix": {},
-            }
-        )
-    )
     out = tmp_path / "kitchen-extended.pddl"
     code = main(
-        ["extend", str(ROOT / "domains/kitchen.pddl"), "--symbols", str(symbols), "-o", str(out)]
+        [
+            "extend",
+            str(ROOT / "domains/kitchen.pddl"),
+            "--symbols",
+            str(DATA / "symbols.json"),
+            "-o",
+            str(out),
+        ]
     )
     assert code == 0
     assert capsys.readouterr().out == (
@@ -252,7 +246,9 @@ def test_extend_command_leaves_no_file_on_error(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     symbols = tmp_path / "symbols.json"
-    symbols.write_text(json.dumps({"symbols": [{"name": "hand", "function": "on"}]}))
+    table = json.loads((DATA / "symbols.json").read_text())
+    table["symbols"][0]["name"] = "hand"
+    symbols.write_text(json.dumps(table))
     out = tmp_path / "out.pddl"
     code = main(
         ["extend", str(ROOT / "domains/kitchen.pddl"), "--symbols", str(symbols), "-o", str(out)]
@@ -271,13 +267,15 @@ def test_extend_command_reports_a_bad_symbols_file(
 ) -> None:
     symbols = tmp_path / "symbols.json"
     symbols.write_text('{"clusters": []}')
+    out = tmp_path / "x.pddl"
     code = main(
-        ["extend", str(ROOT / "domains/kitchen.pddl"), "--symbols", str(symbols), "-o", "x.pddl"]
+        ["extend", str(ROOT / "domains/kitchen.pddl"), "--symbols", str(symbols), "-o", str(out)]
     )
     assert code == 2
-    assert capsys.readouterr().err.endswith(
-        f'groundsym extend: {symbols}: expected an object with a "symbols" list, as '
-        "`groundsym ground` writes\n"
+    assert not out.exists()
+    assert capsys.readouterr().err == (
+        f'groundsym extend: {symbols}: expected a JSON object with a "symbols" list '
+        "(the symbols.json format)\n"
     )
 
 
