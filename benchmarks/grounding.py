@@ -141,7 +141,10 @@ def fully_correct(table: SymbolTable, truth: dict[str, str | None]) -> bool:
 def run(kitchens: int, seed: int) -> None:
     """Print the accuracy and teacher-effort tables over this many kitchens."""
     kb = KnowledgeBase.default()
-    rng = np.random.default_rng(seed)
+    # separate streams: the kitchens and their observations do not depend on the teachers
+    rng = np.random.default_rng([seed, 0])
+    asking = np.random.default_rng([seed, 1])
+    guessing = np.random.default_rng([seed, 2])
     results: dict[int, dict[str, list[float]]] = {n: {} for n in COUNTS}
     per_place: dict[str, list[float]] = {}
     for _ in range(kitchens):
@@ -171,7 +174,7 @@ def run(kitchens: int, seed: int) -> None:
                     greedy[name] = (probs[name], cid)
             add("greedy", accuracy({k: v[1] for k, v in greedy.items()}, truth, places))
             # chance: a uniformly random one-to-one binding of symbols to clusters
-            order = rng.permutation(len(ids))
+            order = guessing.permutation(len(ids))
             chance = {p: ids[order[i]] for i, p in enumerate(places) if i < len(ids)}
             add("chance", accuracy(chance, truth, places))
             add("observed", len({t for t in truth.values() if t}) / len(places))
@@ -186,7 +189,7 @@ def run(kitchens: int, seed: int) -> None:
             add("accuracy margin", accuracy(binding_of(checked), truth, places))
             for mode in ("prior", "uniform"):
                 teacher = OracleTeacher(kitchen.places)
-                done = confirm(table, teacher, everything=True, order=mode, rng=rng)
+                done = confirm(table, teacher, everything=True, order=mode, rng=asking, merge=False)
                 add(f"questions {mode}", float(teacher.questions))
                 add(f"correct {mode}", float(fully_correct(done, truth)))
 

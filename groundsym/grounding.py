@@ -191,20 +191,23 @@ def bind(
     ids: Sequence[str] | None = None,
     answers: Sequence[Answer] = (),
     like: Mapping[str, str] | None = None,
+    merged: Mapping[str, str] | None = None,
 ) -> SymbolTable:
     """Return the symbol table binding locations to clusters by opinion pool and assignment.
 
     ``rows`` holds P_L(s | class) for the member classes over ``locations``; ``functions``
     the function of each location ("in" | "on", default :data:`DEFAULT_FUNCTION`);
-    ``answers`` earlier teacher answers the binding must respect.
+    ``answers`` earlier teacher answers the binding must respect (clusters confirmed as
+    the same place are merged first, see :func:`merge_confirmed`).
     """
     names = check_locations(locations)
     ids = list(ids) if ids is not None else cluster_ids(len(clusters))
     if len(ids) != len(clusters):
         raise ValueError(f"expected {len(clusters)} cluster ids, got {len(ids)}")
-    matrix = probability_matrix(clusters, rows, names)
+    joined, ids, alias, _ = merge_confirmed(clusters, ids, answers, merged)
+    matrix = probability_matrix(joined, rows, names)
     return bind_matrix(
-        clusters,
+        joined,
         matrix,
         names,
         functions,
@@ -212,7 +215,74 @@ def bind(
         ids=ids,
         answers=answers,
         like=like,
+        merged=alias,
     )
+
+
+def merge_confirmed(
+    clusters: Sequence[Cluster],
+    ids: Sequence[str],
+    answers: Sequence[Answer],
+    merged: Mapping[str, str] | None = None,
+) -> tuple[list[Cluster], list[str], dict[str, str], dict[str, list[str]]]:
+    """Return the clusters with those the teacher confirmed as one place merged into one.
+
+    When the teacher says yes to "is this cluster the fridge?" for a second cluster, both
+    are parts of the fridge (a tall fridge's shelves can fall into separate clusters): the
+    later one is merged into the first (its id is kept). A cluster is one place, so only
+    its first yes counts. ``merged`` holds earlier merges {merged id: kept id}. Returns
+    (clusters, ids, all merges, {kept id: ids merged into it now, itself first}).
+    """
+    alias = dict(merged or {})
+
+    def root(cid: str) -> str:
+        seen = set()
+        while cid in alias and cid not in seen:
+            seen.add(cid)
+            cid = alias[cid]
+        return cid
+
+    present = set(ids)
+    primary_of: dict[str, str] = {}
+    symbol_of: dict[str, str] = {}
+    groups: dict[str, list[str]] = {}
+    for answer in answers:
+        if not answer.answer:
+            continue
+        cid = root(answer.cluster)
+        if cid not in present or cid in symbol_of:
+            continue
+        symbol_of[cid] = answer.symbol
+        primary = primary_of.setdefault(answer.symbol, cid)
+        if primary != cid:
+            alias[cid] = primary
+            groups.setdefault(primary, [primary]).append(cid)
+    if not groups:
+        return list(clusters), list(ids), alias, {}
+    by_id = dict(zip(ids, clusters, strict=True))
+    result: list[Cluster] = []
+    kept: list[str] = []
+    for cid in ids:
+        if root(cid) != cid:
+            continue
+        if cid in groups:
+            parts = [by_id[k] for k in groups[cid]]
+            members: dict[str, float] = {}
+            for part in parts:
+                for label, weight in part.members.items():
+                    members[label] = members.get(label, 0.0) + weight
+            result.append(
+                Cluster.from_components(
+                    np.concatenate([p.weights for p in parts]),
+                    np.concatenate([p.means for p in parts]),
+                    np.concatenate([p.covs for p in parts]),
+                    members,
+                )
+            )
+        else:
+            result.append(by_id[cid])
+        kept.append(cid)
+    return result, kept, alias, groups
 
 
 def bind_matrix(
@@ -225,20 +295,45 @@ def bind_matrix(
     ids: Sequence[str] | None = None,
     answers: Sequence[Answer] = (),
     like: Mapping[str, str] | None = None,
+    merged: Mapping[str, str] | None = None,
 ) -> SymbolTable:
-    """Return the symbol table of the optimal assignment on a given probability matrix."""
+    """Return the symbol table of the optimal assignment on a given probability matrix.
+
+    Clusters the answers confirm as one place are merged first (:func:`merge_confirmed`);
+    the row of a merged cluster is the weight-weighted mean of its parts' rows (the pool
+    is linear in the members).
+    """
     names = tuple(locations)
     ids = list(ids) if ids is not None else cluster_ids(len(clusters))
     functions = dict(functions or {})
+    weight_of = {cid: c.weight for cid, c in zip(ids, clusters, strict=True)}
+    row_of = {cid: np.asarray(matrix[i], dtype=np.float64) for i, cid in enumerate(ids)}
+    clusters, ids, alias, groups = merge_confirmed(clusters, ids, answers, merged)
+    rows_now = []
+    for cid in ids:
+        parts = groups.get(cid, [cid])
+        total = sum(weight_of[k] for k in parts)
+        rows_now.append(sum(weight_of[k] * row_of[k] for k in parts) / total)
+    matrix = np.array(rows_now).reshape(len(ids), len(names))
+
+    def root(cid: str) -> str:
+        seen = set()
+        while cid in alias and cid not in seen:
+            seen.add(cid)
+            cid = alias[cid]
+        return cid
+
     index_of_cluster = {cid: i for i, cid in enumerate(ids)}
     index_of_symbol = {s: j for j, s in enumerate(names)}
     yes: list[tuple[int, int]] = []
     no: list[tuple[int, int]] = []
     for answer in answers:
-        ci = index_of_cluster.get(answer.cluster)
+        ci = index_of_cluster.get(root(answer.cluster))
         si = index_of_symbol.get(answer.symbol)
         if ci is None or si is None:
             continue  # about a cluster or symbol that is no longer in the table
+        if answer.answer and any(c == ci for c, _ in yes):
+            continue  # a cluster is one place: its first yes counts
         (yes if answer.answer else no).append((ci, si))
     binding = assign(matrix, threshold, yes, no)
     symbols = []
@@ -270,6 +365,7 @@ def bind_matrix(
         tuple(answers),
         threshold,
         {s: functions.get(s, DEFAULT_FUNCTION) for s in names},
+        alias,
     )
 
 
@@ -400,8 +496,9 @@ def carry_answers(
     fresh = [UnnamedCluster.from_cluster(c, 0.0, cid) for c, cid in zip(clusters, ids, strict=True)]
     moved: dict[str, str] = {}
     taken: set[str] = set()
+    answered = {previous.root(a.cluster) for a in previous.answers}
     for old in previous.regions():
-        if not any(a.cluster == old.cluster for a in previous.answers):
+        if old.cluster not in answered:
             continue
         matches = sorted(
             (new.mahalanobis(old.mean), new.cluster)
@@ -412,7 +509,9 @@ def carry_answers(
             moved[old.cluster] = matches[0][1]
             taken.add(matches[0][1])
     return [
-        Answer(moved[a.cluster], a.symbol, a.answer) for a in previous.answers if a.cluster in moved
+        Answer(moved[previous.root(a.cluster)], a.symbol, a.answer)
+        for a in previous.answers
+        if previous.root(a.cluster) in moved
     ]
 
 
@@ -503,6 +602,7 @@ def rebind(
         ids=ids,
         answers=table.answers,
         like=like,
+        merged=table.merged,
     )
 
 
@@ -590,6 +690,9 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
         text = ", ".join(f"{label} {weight:.3g}" for label, weight in items[:5])
         return text + (", ..." if len(items) > 5 else "")
 
+    parts: dict[str, list[str]] = {}
+    for part in table.merged:
+        parts.setdefault(table.root(part), []).append(part)
     lines = ["symbol        cluster  P      margin  function  state      members"]
     for symbol in table.symbols:
         c = index[symbol.cluster]
@@ -600,8 +703,9 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
             state = "uncertain"
         else:
             state = "prior"
+        cid = "+".join([symbol.cluster, *sorted(parts.get(symbol.cluster, []))])
         lines.append(
-            f"{symbol.name:<13} {symbol.cluster:<8} {symbol.probability:<6.3f} "
+            f"{symbol.name:<13} {cid:<8} {symbol.probability:<6.3f} "
             f"{value:<7.3f} {symbol.function:<9} {state:<10} {members(symbol)}"
         )
     if not table.symbols:

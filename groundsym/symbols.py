@@ -343,8 +343,9 @@ class SymbolTable:
     ``locations`` (the set L the binding was made over; default: the symbols' names).
     ``functions`` gives the function of every location of L (default: the symbols' own).
     ``like`` maps a name the knowledge base has no column for to the symbol whose column it
-    borrows. ``answers`` are the
-    teacher's answers, in the order they were given; ``threshold`` the binding threshold.
+    borrows. ``answers`` are the teacher's answers, in the order they were given;
+    ``threshold`` the binding threshold. ``merged`` maps the id of a cluster the teacher
+    confirmed as part of an already bound place to the id of the cluster it was merged into.
     """
 
     symbols: tuple[LocationSymbol, ...]
@@ -355,6 +356,7 @@ class SymbolTable:
     answers: tuple[Answer, ...] = ()
     threshold: float = 0.1
     functions: Mapping[str, str] = field(default_factory=dict)
+    merged: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "symbols", tuple(self.symbols))
@@ -363,6 +365,7 @@ class SymbolTable:
         object.__setattr__(self, "answers", tuple(self.answers))
         object.__setattr__(self, "matrix", _frozen_matrix(self.matrix))
         object.__setattr__(self, "like", MappingProxyType(dict(self.like)))
+        object.__setattr__(self, "merged", MappingProxyType(dict(self.merged)))
         functions = {s.name: s.function for s in self.symbols} | dict(self.functions)
         object.__setattr__(self, "functions", MappingProxyType(functions))
         if not self.locations:  # a table built by hand: L is its symbols
@@ -377,6 +380,14 @@ class SymbolTable:
         for name, function in self.functions.items():
             if function not in FUNCTIONS:
                 raise ValueError(f"function of {name!r} must be 'in' or 'on', got {function!r}")
+
+    def root(self, cid: str) -> str:
+        """Return the id of the cluster that cluster cid was merged into (cid if none)."""
+        seen = set()
+        while cid in self.merged and cid not in seen:
+            seen.add(cid)
+            cid = self.merged[cid]
+        return cid
 
     def names(self) -> tuple[str, ...]:
         """Return the names of the bound symbols, in table order."""
@@ -455,6 +466,7 @@ class SymbolTable:
             "locations": list(self.locations),
             "functions": dict(self.functions),
             "like": dict(self.like),
+            "merged": dict(self.merged),
             "threshold": self.threshold,
             "teacher": {
                 "questions": len(self.answers),
@@ -580,6 +592,7 @@ def _table_from_json(data: Any, path: str | Path | None) -> SymbolTable:
             answers,
             float(data.get("threshold", 0.1)),
             data.get("functions", {}),
+            data.get("merged", {}),
         )
     except SymbolFileError:
         raise

@@ -213,12 +213,16 @@ def confirm(
     rng: np.random.Generator | None = None,
     everything: bool = False,
     max_questions: int | None = None,
+    merge: bool = True,
 ) -> SymbolTable:
     """Return the table after asking the teacher about its uncertain clusters.
 
-    ``everything`` asks about every cluster (until every symbol of L is confirmed);
-    ``max_questions`` bounds the number of new questions. ``order`` is "prior" or
-    "uniform" (random, from rng).
+    ``everything`` asks about every cluster; ``max_questions`` bounds the number of new
+    questions. ``order`` is "prior" or "uniform" (random, from rng). With ``merge`` a
+    cluster is also asked about its most probable symbol when that symbol is bound to
+    another cluster ("is this cluster the fridge?" for a second fridge shelf): a yes merges
+    it into that symbol's region. Without ``merge`` the loop stops once every symbol of L
+    is confirmed.
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {', '.join(ORDERS)}, got {order!r}")
@@ -226,20 +230,30 @@ def confirm(
         raise ValueError("order='uniform' needs a numpy Generator rng")
     ids, matrix = table_matrix(table)
     names = list(table.locations)
+    n_symbols = len(names)
     index = {cid: i for i, cid in enumerate(ids)}
     where = {s: j for j, s in enumerate(names)}
     regions = list(table.regions())
     answers = list(table.answers)
-    yes = {
-        (index[a.cluster], where[a.symbol])
-        for a in answers
-        if a.answer and a.cluster in index and a.symbol in where
-    }
-    no = {
-        (index[a.cluster], where[a.symbol])
-        for a in answers
-        if not a.answer and a.cluster in index and a.symbol in where
-    }
+    yes: dict[int, int] = {}  # cluster -> its confirmed symbol (one cluster per symbol)
+    parts: set[int] = set()  # clusters confirmed as parts of a place bound elsewhere
+    no: set[tuple[int, int]] = set()
+    for a in answers:
+        c, s = index.get(table.root(a.cluster)), where.get(a.symbol)
+        if c is None or s is None:
+            continue
+        if not a.answer:
+            no.add((c, s))
+        elif c not in yes:
+            yes[c] = s
+
+    def constraints(extra: tuple[int, int] | None = None) -> dict[int, int]:
+        pairs = set(yes.items()) | ({extra} if extra else set())
+        banned = no | {(m, j) for m in parts for j in range(n_symbols)}
+        return assign(matrix, table.threshold, pairs, banned)
+
+    def value(binding: dict[int, int]) -> float:
+        return float(sum(matrix[i, j] for i, j in binding.items()))
 
     bound = {index[s.cluster] for s in table.symbols if s.cluster in index}
     if everything:
@@ -247,9 +261,7 @@ def confirm(
     else:
         visit = [index[c] for c in uncertain(table, margin)]
         visit += [i for i in range(len(ids)) if i not in bound]
-
-    start = assign(matrix, table.threshold, yes, no)
-    margin_of = margins(matrix, start)
+    margin_of = margins(matrix, constraints())
 
     def strength(c: int) -> float:
         return margin_of.get(c, float(matrix[c].max()) - 1.0 if names else -1.0)
@@ -262,29 +274,38 @@ def confirm(
 
     asked = 0
     for c in visit:
-        if any(cc == c for cc, _ in yes):
+        if c in yes or c in parts or not names:
             continue  # already confirmed
-        done_symbols = {s for _, s in yes}
-        if len(done_symbols) == len(names):
+        done = set(yes.values())
+        if not merge and len(done) == n_symbols:
             break  # every symbol is confirmed: nothing left to learn
-        unbound_only = not everything and c not in bound
-        binding = assign(matrix, table.threshold, yes, no)
+        binding = constraints()
         taken = {s for cc, s in binding.items() if cc != c}  # bound to other clusters
+        unbound_only = not everything and c not in bound
         candidates = [
             s
-            for s in range(len(names))
-            if s not in done_symbols and (c, s) not in no and not (unbound_only and s in taken)
+            for s in range(n_symbols)
+            if s not in done and (c, s) not in no and not (unbound_only and s in taken)
         ]
+        # the most probable symbol, bound elsewhere: this cluster may be another part of it
+        best = int(np.argmax(matrix[c]))
+        extra = best if merge and best not in candidates and (c, best) not in no else None
         if order == "prior":
-            # the symbol whose best joint binding (with this cluster forced to it) is most
+            # the symbol whose best joint binding (this cluster being that symbol) is the most
             # probable comes first: the assignment's own choice, then its runners-up
             def joint(s: int, c: int = c) -> float:
-                forced = assign(matrix, table.threshold, yes | {(c, s)}, no)
-                return float(sum(matrix[i, j] for i, j in forced.items()))
+                return value(constraints((c, s)))
 
             candidates.sort(key=lambda s: (-joint(s), -matrix[c, s], names[s]))
+            if extra is not None:
+                # places are mostly one cluster: "another part of it?" comes after every
+                # candidate with evidence (P at least the binding threshold)
+                at = sum(1 for s in candidates if matrix[c, s] >= table.threshold)
+                candidates.insert(at, extra)
         else:
             assert rng is not None
+            if extra is not None:
+                candidates.append(extra)
             candidates = [candidates[k] for k in rng.permutation(len(candidates))]
         for s in candidates:
             if max_questions is not None and asked >= max_questions:
@@ -293,7 +314,10 @@ def confirm(
             asked += 1
             answers.append(Answer(ids[c], names[s], reply))
             if reply:
-                yes.add((c, s))
+                if s in set(yes.values()):
+                    parts.add(c)  # another part of a confirmed place: merged into it
+                else:
+                    yes[c] = s
                 break
             no.add((c, s))
         if max_questions is not None and asked >= max_questions:
@@ -308,6 +332,7 @@ def confirm(
         ids=ids,
         answers=answers,
         like=table.like,
+        merged=table.merged,
     )
 
 

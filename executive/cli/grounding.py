@@ -130,8 +130,10 @@ def register(subparsers: Any) -> None:
         help="ask a teacher about uncertain bindings ('is this cluster the counter?')",
         description=(
             "Ask a teacher about every binding whose margin over its runner-up is below "
-            "--margin (and about unnamed clusters while a symbol is unbound), in the order "
-            "of the common-sense prior; a yes binds the pair, a no forbids it. The answers "
+            "--margin, and about each unnamed cluster (is it an unbound symbol, or another "
+            "part of its most probable symbol?), in the order of the common-sense prior; a "
+            "yes binds the pair (or merges the cluster into that symbol's region), a no "
+            "forbids it. The answers "
             "are recorded and counted in the symbols file. The teacher is the person at the "
             "terminal, or --oracle with the ground-truth places of a simulation."
         ),
@@ -150,6 +152,11 @@ def register(subparsers: Any) -> None:
         help=f"ask about bindings whose margin is below D (default: {CONFIRM_MARGIN})",
     )
     q.add_argument("--all", action="store_true", help="ask about every cluster")
+    q.add_argument(
+        "--no-merge",
+        action="store_true",
+        help="do not ask whether a cluster is another part of a place bound elsewhere",
+    )
     q.add_argument(
         "--order",
         choices=("prior", "uniform"),
@@ -376,6 +383,7 @@ def confirm_command(args: argparse.Namespace) -> int:
         rng=np.random.default_rng(args.seed),
         everything=args.all,
         max_questions=args.max_questions,
+        merge=not args.no_merge,
     )
     target = args.output or args.symbols
     done.save(target)

@@ -10,7 +10,14 @@ import numpy as np
 import pytest
 
 from groundsym.gaussian import Cluster
-from groundsym.grounding import add_location, bind, kb_functions, kb_rows, uncertain
+from groundsym.grounding import (
+    add_location,
+    bind,
+    describe_table,
+    kb_functions,
+    kb_rows,
+    uncertain,
+)
 from groundsym.knowledge import KnowledgeBase
 from groundsym.symbols import Answer, SymbolTable
 from groundsym.teacher import (
@@ -160,10 +167,52 @@ def test_by_default_only_uncertain_bindings_are_asked_about() -> None:
     # the shelf's cereal and wine look like a table too: the table's margin is small
     assert uncertain(table) == [table.get("table").cluster]
     oracle = OracleTeacher(PLACES)
-    done = confirm(table, oracle)
+    done = confirm(table, oracle, merge=False)
     assert done.answers == (Answer(table.get("table").cluster, "table", True),)
     assert oracle.questions == 1
     assert uncertain(done) == []
+    # by default the unnamed cluster is also asked whether it is part of its best symbol
+    merged = confirm(table, OracleTeacher(PLACES))
+    assert merged.answers == (
+        Answer(table.get("table").cluster, "table", True),
+        Answer(table.unnamed[0].cluster, "table", False),
+    )
+
+
+def test_a_place_split_in_two_clusters_is_merged_by_the_teacher(tmp_path: Path) -> None:
+    low = Box(np.array([-0.3, -0.3, 0.4]), np.array([0.3, 0.3, 0.5]))
+    high = Box(np.array([-0.3, -0.3, 1.4]), np.array([0.3, 0.3, 1.5]))
+    clusters = [
+        cluster_in(low, {"milk": 2.0, "beer": 1.0}),
+        cluster_in(PLACES["table"], {"cup": 3.0, "coffee": 1.0}),
+        cluster_in(high, {"juice": 1.0, "milk": 1.0}, n=3),
+    ]
+    locations = ("fridge", "table", "cupboard")
+    labels = {m for c in clusters for m in c.members}
+    table = bind(clusters, locations, kb_rows(KB, labels, locations), kb_functions(KB, locations))
+    first = table.get("fridge").cluster
+    (second,) = [u.cluster for u in table.unnamed]  # the other shelf stays unnamed
+    oracle = OracleTeacher({"fridge": PLACES["fridge"], "table": PLACES["table"]})
+    done = confirm(table, oracle, everything=True)
+    fridge = done.get("fridge")
+    assert fridge.cluster == first
+    assert len(fridge.weights) == 4 + 3  # both shelves
+    assert fridge.members == {"milk": 3.0, "beer": 1.0, "juice": 1.0}
+    assert done.merged == {second: first}
+    assert done.unnamed == ()
+    assert done.locate(clusters[0].mean) == "fridge"
+    assert done.locate(clusters[2].mean) == "fridge"
+    assert Answer(second, "fridge", True) in done.answers
+    assert second not in done.matrix
+    # the merge survives a save and a rebinding with one more location
+    assert "fridge        " + f"{first}+{second}" in describe_table(done)
+    done.save(tmp_path / "symbols.json")
+    loaded = SymbolTable.load(tmp_path / "symbols.json")
+    assert loaded.merged == {second: first}
+    assert len(loaded.get("fridge").weights) == 7
+    again = add_location(loaded, KB, "shelf")
+    assert len(again.get("fridge").weights) == 7
+    assert again.merged == {second: first}
 
 
 def test_a_name_without_a_column_is_bound_by_the_teacher() -> None:
