@@ -361,3 +361,16 @@ def test_case_of_keywords_and_names_does_not_matter(flips: list[bool]) -> None:
         for i, c in enumerate(text)
     )
     assert parse_domain(mixed) == parse_domain(text)
+
+
+def test_the_pddl_package_loads_neither_the_planner_nor_the_executive() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, groundsym.pddl; "
+        "print(' '.join(m for m in sys.modules if m.split('.')[0] in "
+        "('unified_planning', 'pybullet', 'executive', 'sim', 'up_fast_downward')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
