@@ -36,7 +36,8 @@ Noise model
 
 Speed
     A 320×240 frame renders in a few tens of milliseconds on one CPU core; the Panda's
-    detailed visual meshes take about half of that, detection about 2 ms.
+    detailed visual meshes take about half of that unless the robot's bodies are
+    ``hidden`` (see :func:`render`); detection takes about 2 ms.
 """
 
 from __future__ import annotations
@@ -198,20 +199,37 @@ def linearise_depth(buffer: NDArray[np.float64], near: float, far: float) -> NDA
     return far * near / (far - (far - near) * buffer)
 
 
-def render(client: int, camera: Camera) -> Frame:
-    """Return the RGB, metric depth and segmentation the camera sees in the physics client."""
+def render(client: int, camera: Camera, hidden: Iterable[int] = ()) -> Frame:
+    """Return the RGB, metric depth and segmentation the camera sees in the physics client.
+
+    Bodies in ``hidden`` are left out of the image (made transparent for the one frame
+    and restored): the robot holding its arm out of its camera's view while it looks.
+    The CPU renderer skips them entirely, which also halves the time of a frame that
+    would otherwise draw the Panda's detailed meshes.
+    """
     import pybullet as p
 
     s = camera.settings
-    _, _, rgba, depth_buffer, seg = p.getCameraImage(
-        s.width,
-        s.height,
-        viewMatrix=camera.view_matrix().T.reshape(-1).tolist(),
-        projectionMatrix=camera.projection_matrix().T.reshape(-1).tolist(),
-        renderer=p.ER_TINY_RENDERER,
-        shadow=0,
-        physicsClientId=client,
-    )
+    saved = [
+        (body, data[1], data[7])
+        for body in hidden
+        for data in p.getVisualShapeData(body, physicsClientId=client)
+    ]
+    try:
+        for body, link, rgba in saved:
+            p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], 0.0], physicsClientId=client)
+        _, _, rgba, depth_buffer, seg = p.getCameraImage(
+            s.width,
+            s.height,
+            viewMatrix=camera.view_matrix().T.reshape(-1).tolist(),
+            projectionMatrix=camera.projection_matrix().T.reshape(-1).tolist(),
+            renderer=p.ER_TINY_RENDERER,
+            shadow=0,
+            physicsClientId=client,
+        )
+    finally:
+        for body, link, colour in saved:
+            p.changeVisualShape(body, link, rgbaColor=colour, physicsClientId=client)
     rgb = np.asarray(rgba, dtype=np.uint8).reshape(s.height, s.width, 4)[:, :, :3].copy()
     buffer = np.asarray(depth_buffer, dtype=np.float64).reshape(s.height, s.width)
     depth = linearise_depth(buffer, s.near, s.far)
@@ -448,13 +466,18 @@ def perceive(
     *,
     time: float | None = None,
     task: str | None = None,
+    hidden: Iterable[int] = (),
 ) -> Perception:
-    """Return what the camera(s) see: ``seen`` observations and the views they came from."""
+    """Return what the camera(s) see: ``seen`` observations and the views they came from.
+
+    ``hidden`` bodies (the robot, what it holds) are left out of the images (see render).
+    """
     views: list[View] = []
     observations: list[Observation] = []
     known = tuple(targets)
+    left_out = tuple(hidden)
     for camera in [cameras] if isinstance(cameras, Camera) else list(cameras):
-        frame = render(client, camera)
+        frame = render(client, camera, left_out)
         views.append(frame.view())
         observations.extend(detect(client, frame, known, rng, noise, time=time, task=task))
     return Perception(tuple(observations), tuple(views))

@@ -391,3 +391,28 @@ def test_the_kitchen_sees_into_its_fridge_only_with_the_door_open() -> None:
             assert min(float(np.linalg.norm(e)) for e in errors) < 0.03, (name, errors)
             for o, error in zip(sightings, errors, strict=True):
                 assert mahalanobis2(error, o.cov) < CHI2_3_999, (name, error)
+
+
+@pytest.mark.physics
+def test_hidden_bodies_are_left_out_of_the_frame_and_restored(scene: Scene) -> None:
+    camera = table_camera(1.4, 0.0)
+    juice = scene.targets["juice-1"]
+    position = scene.centre("juice-1")
+    # A screen between the camera and the juice.
+    screen = make_box(
+        scene.client,
+        (0.01, 0.15, 0.15),
+        (position[0] - 0.15, position[1], position[2]),
+        (0.1, 0.6, 0.1, 1.0),
+    )
+    try:
+        before = render(scene.client, camera)
+        assert detect(scene.client, before, [juice], np.random.default_rng(0)) == ()
+        through = render(scene.client, camera, hidden=[screen])
+        assert screen not in through.segmentation
+        assert len(detect(scene.client, through, [juice], np.random.default_rng(0))) == 1
+        again = render(scene.client, camera)
+        assert np.array_equal(again.rgb, before.rgb)
+        assert np.array_equal(again.segmentation, before.segmentation)
+    finally:
+        p.removeBody(screen, physicsClientId=scene.client)
