@@ -783,17 +783,18 @@ def plot_table(
             linewidth=1.5,
         )
         name = region.name if isinstance(region, LocationSymbol) else "(unnamed)"
+        top = region.mean[1] + limit * float(np.sqrt(widened[1, 1])) + 0.02
         ax.annotate(
-            f"{region.cluster} {name}\nP={region.probability:.2f}",
-            (region.mean[0], region.mean[1]),
+            f"{region.cluster} {name} P={region.probability:.2f} (z {region.mean[2]:.2f} m)",
+            (region.mean[0], top),
             ha="center",
-            va="center",
-            fontsize=9,
+            va="bottom",
+            fontsize=8,
             color=colour,
             weight="bold",
         )
         points.append(region.means[:, :2])
-        points.append(region.mean[None, :2])
+        points.append(np.array([[region.mean[0], top + 0.15]]))
     if points:
         stacked = np.vstack(points)
         low, high = stacked.min(axis=0), stacked.max(axis=0)
