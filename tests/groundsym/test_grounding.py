@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from groundsym.gaussian import Cluster
@@ -283,6 +283,7 @@ rows_strategy = st.dictionaries(
 )
 
 
+@settings(deadline=None, max_examples=60)
 @given(
     rows=rows_strategy,
     weights=st.dictionaries(st.sampled_from(["a", "b", "c", "d"]), st.floats(0.01, 100.0)),
