@@ -58,6 +58,7 @@ from groundsym.pddl import (
     Formula,
     Imply,
     Increase,
+    NameMap,
     Not,
     Number,
     Or,
@@ -844,6 +845,27 @@ class Planner:
         if self._translator is not None:
             self._translator.close()
             self._translator = None
+
+    def unified_planning_problem(self, domain: Domain, problem: Problem) -> tuple[Any, NameMap]:
+        """Return (unified-planning's problem, name map) for a domain and problem.
+
+        The problem speaks the planner-side names (``NameMap`` maps them back); it is the
+        task this planner validates against, built from the trees with the domain's part
+        kept between calls, so a simulator for monitoring costs no parsing.
+        """
+        from groundsym.pddl import for_planner
+
+        task = for_planner(domain, problem)
+        self._trees = (
+            None if task.domain is None or task.problem is None else (task.domain, task.problem)
+        )
+        try:
+            up_problem = self._read(task.domain_text, task.problem_text)
+        except _ReadError as exc:
+            raise PlanningError(_read_message(exc)) from None
+        finally:
+            self._trees = None
+        return up_problem, task.names
 
     def warm_up(self) -> None:
         """Start what the backend keeps between calls (the translator process, the reader)."""

@@ -212,3 +212,17 @@ def test_every_shipped_problem_solves(domain: Domain) -> None:
             result = planner.solve(domain, load_problem(path, domain))
             assert result.status == "solved", (path.name, result.message)
             assert result.cost == len(result.steps)
+
+
+def test_the_validated_task_is_offered_for_simulation(domain: Domain, set_table: Problem) -> None:
+    from unified_planning.shortcuts import SequentialSimulator
+
+    with Planner(backend="direct") as planner:
+        result = planner.solve(domain, set_table)
+        problem, names = planner.unified_planning_problem(domain, set_table)
+    first = result.steps[0]  # (open cupboard hand) in the file's names
+    action = names.to_planner("actions", first.action)
+    args = [problem.object(names.to_planner("objects", a)) for a in first.args]
+    with SequentialSimulator(problem) as simulator:
+        state = simulator.apply(simulator.get_initial_state(), problem.action(action), args)
+    assert state is not None  # the step applies in the task unified-planning validated
