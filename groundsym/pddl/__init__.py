@@ -44,7 +44,7 @@ from .ast import (
     walk,
 )
 from .checks import check_domain, check_problem
-from .compat import NameMap, PlannerTask, UnsupportedFeatureError, for_planner
+from .compat import NameMap, PlannerTask, UnsupportedFeatureError, for_planner, inline_derived
 from .extend import (
     ExtensionError,
     constant_type,
@@ -104,6 +104,7 @@ __all__ = [
     "effect_literals",
     "extend_domain",
     "for_planner",
+    "inline_derived",
     "is_variable",
     "load_domain",
     "load_problem",

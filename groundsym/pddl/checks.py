@@ -37,6 +37,7 @@ from .ast import (
     Problem,
     TypedName,
     When,
+    effect_literals,
     is_variable,
 )
 
@@ -455,6 +456,7 @@ def check_domain(domain: Domain) -> Domain:
         _check_types_of(ctx, types, f.parameters, "{name} in function " + repr(f.name))
         functions[f.name] = f.parameters
     objects = _objects_of(domain)
+    derived_names = {d.head.name for d in domain.derived}
     seen_actions: dict[str, Action] = {}
     for a in domain.actions:
         if a.name in seen_actions:
@@ -477,6 +479,14 @@ def check_domain(domain: Domain) -> Domain:
             scope.formula(a.precondition, variables)
         if a.effect is not None:
             scope.formula(a.effect, variables)
+            for _, atom in effect_literals(a.effect):
+                if atom.predicate in derived_names:
+                    raise ctx.error(
+                        f"action {a.name!r} changes derived predicate {atom.predicate!r}: a "
+                        "derived predicate follows from its definition alone; change what "
+                        "it is derived from",
+                        atom.pos,
+                    )
     for d in domain.derived:
         where = f"derived predicate {d.head.name!r}"
         declared = predicates.get(d.head.name)

@@ -21,6 +21,14 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         "{dir}/binary-garbage.pddl:1:2: not a text file: byte 0x8b is not UTF-8; "
         "expected a PDDL domain or problem",
     ),
+    "derived-changed-by-action.pddl": (
+        SemanticError,
+        "{dir}/derived-changed-by-action.pddl:8:14: action 'clear' changes derived "
+        "predicate 'free': a derived predicate follows from its definition alone; "
+        "change what it is derived from\n"
+        "        :effect (free ?y)))\n"
+        "                 ^",
+    ),
     "duplicate-action.pddl": (
         SemanticError,
         "{dir}/duplicate-action.pddl:9:12: duplicate action 'pickup' (first at line "

@@ -286,10 +286,20 @@ def test_check_command_says_what_the_planner_gets(
     assert main(["check", "domains/kitchen.pddl", "tests/data/pddl/hands-problem.pddl"]) == 0
     out = capsys.readouterr().out
     assert out.endswith("planner: ready (renamed open -> open-p, hand -> hand-t)\n")
-    derived = ["tests/data/pddl/derived-domain.pddl", "tests/data/pddl/derived-problem.pddl"]
-    assert main(["check", *derived]) == 0
+    recursive = [
+        "tests/data/pddl/recursive-domain.pddl",
+        "tests/data/pddl/recursive-problem.pddl",
+    ]
+    assert main(["check", *recursive, "--at", "robot-at"]) == 2
+    assert capsys.readouterr().err.endswith(
+        "spatial predicate 'robot-at' takes 1 argument(s): expected (robot-at ITEM LOCATION); "
+        "name another predicate with --at PRED\n"
+        "        (robot-at ?p - place)\n"
+        "         ^\n"
+    )
+    assert main(["check", *recursive]) == 0
     assert capsys.readouterr().out.endswith(
-        "planner: refused: derived predicate 'reachable': unified-planning cannot plan with "
-        ":derived predicates; rewrite it into the actions' preconditions, or run Fast "
+        "planner: refused: derived predicate 'reachable' is recursive (reachable -> "
+        "reachable): unified-planning cannot plan with it and it cannot be inlined; run Fast "
         "Downward on the files directly\n"
     )

@@ -1,0 +1,5 @@
+(define (problem recursive-1)
+  (:domain recursive-kitchen)
+  (:objects hall kitchen pantry - place)
+  (:init (robot-at hall) (door hall kitchen) (door kitchen pantry))
+  (:goal (robot-at pantry)))
