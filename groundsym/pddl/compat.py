@@ -4,9 +4,15 @@ Fast Downward reads files that unified-planning's PDDL reader rejects. :func:`fo
 rewrites a checked domain and problem so that both read them, and says how to read the
 plan back:
 
-- a predicate named like an action (``open``), or a type named like an object
-  (``hand - hand``) is renamed for the planner; plans need no change (actions and
-  objects keep their names) and :class:`NameMap` maps every renamed name back;
+- unified-planning wants one namespace for types, predicates, functions, actions and
+  objects. A predicate named like an action (``open``) or a type named like an object
+  (``hand - hand``) is renamed for the planner, so plans need no change in the common
+  case; an action named like an object or function, and an object named like a
+  function, are renamed too, and :class:`NameMap` maps every renamed name back
+  (``names.step(action, args)`` for a plan step);
+- predicates used with terms of a wider type than declared get the wider type
+  (Fast Downward ignores predicate types, unified-planning checks them);
+- requirements Fast Downward does not know are dropped;
 - a type listed as a subtype of itself is declared once, without the self-reference;
 - objects that re-declare a domain constant are dropped;
 - ``(either a b)`` becomes the nearest common supertype of a and b where that is sound
