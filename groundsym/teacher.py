@@ -10,7 +10,10 @@ of the best joint binding with that pair forced — the assignment's own choice 
 its runners-up; ``order="uniform"`` asks in a random order instead (the baseline that shows
 what the prior saves). A "yes" binds the pair for good, a "no" forbids it; the final binding
 is the optimal assignment under these constraints, and every answer is recorded in the
-table (``symbols.json``'s ``teacher`` record).
+table (``symbols.json``'s ``teacher`` record). A cluster may also be asked whether it is
+another part of its most probable symbol when that symbol is bound elsewhere (a tall
+fridge's shelves can fall into separate clusters); after the candidates with evidence,
+since places are mostly one cluster. A yes merges it into that symbol's region.
 
 A :class:`TerminalTeacher` asks a person; an :class:`OracleTeacher` answers from
 ground-truth regions (axis-aligned boxes), as a simulator can.
