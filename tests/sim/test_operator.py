@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 from collections import Counter
 from pathlib import Path
 
@@ -262,17 +261,16 @@ def test_negative_episodes_are_rejected() -> None:
 
 
 def explore_cli(argv: list[str]) -> tuple[int, str]:
-    """Run ``groundsym explore`` argv as the command line does; return (code, stderr text)."""
-    from executive.cli.explore import register_explore
-    from groundsym.errors import GroundsymError
+    """Run ``groundsym explore`` argv through the command line; return (code, stderr text)."""
+    import contextlib
+    import io
 
-    parser = argparse.ArgumentParser(prog="groundsym")
-    register_explore(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["explore", *argv])
-    try:
-        return args.handler(args), ""
-    except GroundsymError as exc:
-        return exc.exit_code, f"groundsym explore: {exc}"
+    from executive.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(["explore", *argv])
+    return code, err.getvalue().rstrip("\n")
 
 
 def test_explore_needs_at_least_one_episode(tmp_path: Path) -> None:
