@@ -644,10 +644,10 @@ class Kitchen:
         return ""
 
     def _modes(self, cls: ObjectClass, centre: NDArray[np.float64]) -> list[str]:
-        """Return the grasp modes to try at centre: "front" first unless flat, "top" if clear."""
+        """Return the grasp modes to try at centre: "front" if side-graspable, "top" if 0.5 m is clear above."""
         robot = {self.robot.arm, self.robot.base, self.robot.held}
         z = centre[2] + cls.half_height + 0.01
-        end = centre[2] + cls.half_height + 0.4
+        end = centre[2] + cls.half_height + 0.5
         clear = True
         for _ in range(4):  # look past the robot itself: it will move out of the way
             hit = p.rayTest(
@@ -1082,14 +1082,19 @@ class Kitchen:
         return lo + rng.random(3) * (hi - lo)
 
     def _put_somewhere(
-        self, thing: Thing, place: str, rng: np.random.Generator, strict: bool
+        self,
+        thing: Thing,
+        place: str,
+        rng: np.random.Generator,
+        strict: bool,
+        attempts: int | None = None,
     ) -> bool:
         """Move thing to a random free spot in place that its stand reaches; False if none."""
         self._teleport(thing, ((0.0, 0.0, -5.0 - len(self.things)), (0, 0, 0, 1)))
         stand = self.pieces[self._piece_of_place(place).furniture.name].stand
         heading, _ = heading_vectors(stand.yaw)
         mount = stand.position[:2] + MOUNT[0] * heading[:2]
-        for _ in range(self.settings.layout_attempts):
+        for _ in range(attempts or self.settings.layout_attempts):
             candidate = self._sample_in(place, thing.cls, rng)
             if float(np.linalg.norm(candidate[:2] - mount)) > 0.8:
                 continue  # beyond the arm: no need to ask the planner
@@ -1145,7 +1150,7 @@ class Kitchen:
                 home = self._place_at(self._pose(thing)[0])
                 others = [pl for pl in self.scene.places() if pl != home]
                 for index in rng.permutation(len(others)):
-                    if self._put_somewhere(thing, others[int(index)], rng, strict=False):
+                    if self._put_somewhere(thing, others[int(index)], rng, False, 60):
                         self.fault_log.append(
                             f"missing: {thing.name} moved to {others[int(index)]}"
                         )
@@ -1206,14 +1211,15 @@ class Kitchen:
         if not places:
             return
         before = self._pose(thing)
-        target = places[int(rng.integers(len(places)))]
-        if self._put_somewhere(thing, target, rng, strict=False):
-            self._step(6)
-            self.fault_log.append(
-                f"displace: {thing.name} moved to {target} at {self.time():.1f} s"
-            )
-        else:
-            self._teleport(thing, before)
+        for index in rng.permutation(len(places)):
+            target = places[int(index)]
+            if self._put_somewhere(thing, target, rng, strict=False, attempts=60):
+                self._step(6)
+                self.fault_log.append(
+                    f"displace: {thing.name} moved to {target} at {self.time():.1f} s"
+                )
+                return
+        self._teleport(thing, before)
 
     def objects(self) -> Iterator[tuple[str, str]]:
         """Yield (instance name, class label) of every object in the kitchen."""

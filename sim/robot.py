@@ -282,6 +282,15 @@ class Robot:
             physicsClientId=self.client,
         )
         guess = np.clip(np.asarray(solution[:7], dtype=np.float64), _LOWER, _UPPER)
+        self.set_arm(tuple(guess.tolist()))
+        at, quat = self.hand_pose()
+        error = float(np.linalg.norm(at - position))
+        angle = 2.0 * math.acos(min(1.0, abs(float(np.dot(quat, orientation)))))
+        if error <= s.position_tolerance / 3 and angle <= s.orientation_tolerance / 3:
+            way = Waypoint(
+                tuple(guess.tolist()), np.asarray(position, dtype=np.float64), orientation
+            )
+            return way, error, angle
         best: tuple[float, NDArray[np.float64], float, float] | None = None
         for first in (guess, *(np.asarray(q, dtype=np.float64) for q in (start, *extra_seeds))):
             joints, error, angle = self._refine(position, orientation, first)
@@ -389,7 +398,10 @@ class Robot:
         front is how far (m, along the heading from the base centre) the furniture's front
         face is: a horizontal approach starts in front of it. When held and carry (the
         object's pose in the hand frame) are given, the held body is moved with the hand
-        and checked too. The robot's joints are left at home.
+        and checked too. The path is: home → pre-grasp (joint space) → grasp (a straight
+        line); the way back lifts the object a little and retraces the approach. The
+        most telling poses (pre-grasp, grasp) are checked first, so a refusal is cheap.
+        The robot's joints are left at home.
         """
         stand = self.stand
         if stand is None:
@@ -409,90 +421,82 @@ class Robot:
         orientation = hand_orientation(stand.yaw, mode, pinch, flip)
         if mode == "top":
             pre = grasp + np.array([0.0, 0.0, s.approach + 0.02])
-            lift = grasp + np.array([0.0, 0.0, 0.03])
-            retreat_points = [lift, pre]
         else:
             depth = float(np.dot(grasp - stand.position, heading)) - front
-            back = max(s.approach, depth + 0.08)
-            pre = grasp - back * heading
-            lift = grasp + np.array([0.0, 0.0, 0.02])
-            retreat_points = [lift, pre + np.array([0.0, 0.0, 0.02])]
+            pre = grasp - max(s.approach, depth + 0.08) * heading
+        lift = grasp + np.array([0.0, 0.0, 0.025])
         try:
-            approach = self._line(HOME, pre, grasp, orientation, obstacles, held, carry, mode)
-            if isinstance(approach, Reach):
-                return approach
-            retreat = self._retreat(
-                approach[-1], retreat_points, orientation, obstacles, held, carry
-            )
-            if isinstance(retreat, Reach):
-                return retreat
+            return self._plan(pre, grasp, lift, orientation, obstacles, held, carry, mode, flip)
         finally:
             self.set_arm(HOME)
-        return Reach(True, tuple(approach), tuple(retreat), mode, flip)
 
-    def _line(
+    def _plan(
         self,
-        home: Sequence[float],
         pre: NDArray[np.float64],
         grasp: NDArray[np.float64],
+        lift: NDArray[np.float64],
         orientation: tuple[float, float, float, float],
         obstacles: Sequence[int],
         held: int | None,
         carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
         mode: str,
-    ) -> list[Waypoint] | Reach:
+        flip: bool,
+    ) -> Reach:
         s = self.settings
-        first, error, angle = self.solve(pre, orientation, home, SEEDS[mode])
+
+        def check(way: Waypoint, carrying: bool = True) -> Reach | None:
+            return self._check(way, obstacles, held if carrying else None, carry)
+
+        first, error, angle = self.solve(pre, orientation, HOME, SEEDS[mode])
         if first is None:
             return _unreachable(pre, error, angle, f"pre-grasp ({mode})")
-        path: list[Waypoint] = []
-        for i in range(1, s.joint_waypoints + 1):
-            t = i / (s.joint_waypoints + 1)
-            joints = tuple(a + t * (b - a) for a, b in zip(home, first.joints, strict=True))
-            path.append(Waypoint(joints, first.position, orientation))
-        path.append(first)
+        hit = check(first)
+        if hit is not None:
+            return hit
+        end, error, angle = self.solve(grasp, orientation, first.joints)
+        if end is None:
+            return _unreachable(grasp, error, angle, f"grasp ({mode})")
+        hit = check(end)
+        if hit is not None:
+            return hit
+        line: list[Waypoint] = []
         last = first
-        for i in range(1, s.line_waypoints + 2):
-            t = i / (s.line_waypoints + 1)
-            point = pre + t * (grasp - pre)
+        for i in range(1, s.line_waypoints + 1):
+            point = pre + i / (s.line_waypoints + 1) * (grasp - pre)
             way, error, angle = self.solve(point, orientation, last.joints)
             if way is None:
                 return _unreachable(point, error, angle, f"approach ({mode})")
-            path.append(way)
-            last = way
-        for way in path:
-            hit = self._check(way, obstacles, held, carry)
+            hit = check(way)
             if hit is not None:
                 return hit
-        return path
-
-    def _retreat(
-        self,
-        start: Waypoint,
-        points: list[NDArray[np.float64]],
-        orientation: tuple[float, float, float, float],
-        obstacles: Sequence[int],
-        held: int | None,
-        carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
-    ) -> list[Waypoint] | Reach:
-        s = self.settings
-        path: list[Waypoint] = []
-        last = start
-        for point in points:
-            way, error, angle = self.solve(point, orientation, last.joints)
-            if way is None:
-                return _unreachable(point, error, angle, "retreat")
-            path.append(way)
+            line.append(way)
             last = way
+        swing: list[Waypoint] = []
         for i in range(1, s.joint_waypoints + 1):
             t = i / (s.joint_waypoints + 1)
-            joints = tuple(a + t * (b - a) for a, b in zip(last.joints, HOME, strict=True))
-            path.append(Waypoint(joints, last.position, orientation))
-        for way in path:
-            hit = self._check(way, obstacles, held, carry)
+            joints = tuple(a + t * (b - a) for a, b in zip(HOME, first.joints, strict=True))
+            way = Waypoint(joints, first.position, orientation)
+            hit = check(way)
             if hit is not None:
                 return hit
-        return path
+            swing.append(way)
+        raised, error, angle = self.solve(lift, orientation, end.joints)
+        if raised is None:
+            return _unreachable(lift, error, angle, "lift")
+        approach = (*swing, first, *line, end)
+        retreat = (raised, *reversed(line), first, *reversed(swing))
+        if held is not None:
+            # Coming back empty-handed (after a put-down) retraces checked poses; carrying
+            # something out (after a grasp is planned here with carry) is checked again.
+            for way in retreat:
+                hit = check(way)
+                if hit is not None:
+                    return hit
+        else:
+            hit = check(raised)
+            if hit is not None:
+                return hit
+        return Reach(True, approach, retreat, mode, flip)
 
     def _check(
         self,

@@ -59,3 +59,85 @@ def test_pick_from_the_fridge_and_put_on_the_table() -> None:
         assert k.truth.place_of("milk-1") == "table"
         assert k.holding() is None
         assert k.time() > 10.0  # two base moves of ~2.6 m at 0.5 m/s
+
+
+def test_objects_settle_where_they_are(kitchen: Kitchen) -> None:
+    before = kitchen.truth
+    kitchen._step(240)  # one more simulated second
+    after = kitchen.truth
+    for name, obj in before.objects.items():
+        drift = float(np.linalg.norm(after.objects[name].position - obj.position))
+        assert drift < 0.005, f"{name} drifted {drift * 1000:.1f} mm"
+
+
+def test_the_same_seed_lays_the_kitchen_out_the_same_way(kitchen: Kitchen) -> None:
+    with Kitchen(seed=0) as again, Kitchen(seed=7) as other:
+        same = again.truth
+        different = other.truth
+    for name, obj in kitchen.truth.objects.items():
+        assert np.allclose(same.objects[name].position, obj.position, atol=1e-9)
+    assert any(
+        not np.allclose(different.objects[n].position, o.position, atol=0.01)
+        for n, o in kitchen.truth.objects.items()
+    )
+
+
+def test_doors_open_only_from_their_stand(kitchen: Kitchen) -> None:
+    assert kitchen.current_stand() == "table"
+    outcome = kitchen.open("fridge-door")
+    assert outcome.reason == FailureReason.NOT_AT_STAND
+    assert outcome.message == (
+        "the robot must stand at fridge to open fridge-door (it is at table)"
+    )
+    assert kitchen.open("oven-door").reason == FailureReason.NOT_FOUND
+
+
+def test_a_closed_container_refuses_a_put_down(kitchen: Kitchen) -> None:
+    inside = kitchen.truth.places["cupboard"].centre
+    check = kitchen.check_placement("cup", inside)
+    assert not check.ok and check.reason == FailureReason.CLOSED
+    assert check.message == "cupboard is closed (cupboard-door)"
+
+
+def test_the_placement_check_snaps_onto_the_surface(kitchen: Kitchen) -> None:
+    table = kitchen.truth.places["table"]
+    check = kitchen.check_placement("cup", np.array([0.0, -0.35, table.lo[2] + 0.2]))
+    assert check.ok and check.position is not None
+    assert check.position[2] == pytest.approx(table.lo[2] + 0.0475, abs=0.003)
+    floor = kitchen.check_placement("cup", np.array([0.0, -1.4, 0.3]))
+    assert (floor.supported, floor.reason) == (False, FailureReason.NOT_SUPPORTED)
+    far = kitchen.check_placement("cup", np.array([0.0, 0.15, table.lo[2] + 0.05]))
+    assert far.supported and far.free and not far.reachable
+    assert far.reason == FailureReason.UNREACHABLE
+
+
+def test_the_placement_check_refuses_an_occupied_spot(kitchen: Kitchen) -> None:
+    milk = kitchen.truth.position("milk-1")
+    check = kitchen.check_placement("juice", milk)
+    assert not check.free and check.reason == FailureReason.OCCUPIED
+
+
+def test_empty_and_full_hands(kitchen: Kitchen) -> None:
+    assert kitchen.place(np.array([0.0, -0.35, 0.8])).reason == FailureReason.HAND_EMPTY
+    assert kitchen.pick("spoon-1").reason == FailureReason.NOT_FOUND
+
+
+def test_the_start_up_banner_stays_off_the_terminal(tmp_path: object) -> None:
+    import subprocess
+    import sys
+
+    code = "from sim.kitchen import Kitchen\nwith Kitchen(seed=0) as k:\n    k.time()\n"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout == "" and done.stderr == ""
+
+
+def test_sim_render_writes_a_picture(tmp_path: object) -> None:
+    from pathlib import Path
+
+    from executive.cli import main
+
+    out = Path(str(tmp_path)) / "kitchen.png"
+    assert main(["sim", "render", "-o", str(out), "--width", "160", "--height", "100"]) == 0
+    data = out.read_bytes()
+    assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 1000
+    assert list(out.parent.iterdir()) == [out]  # nothing left behind
