@@ -644,7 +644,7 @@ class Kitchen:
         return ""
 
     def _modes(self, cls: ObjectClass, centre: NDArray[np.float64]) -> list[str]:
-        """Return the grasp modes to try at centre: "front" if side-graspable, "top" if 0.5 m is clear above."""
+        """Return the grasp modes to try: "front" if side-graspable, "top" if 0.5 m is clear."""
         robot = {self.robot.arm, self.robot.base, self.robot.held}
         z = centre[2] + cls.half_height + 0.01
         end = centre[2] + cls.half_height + 0.5

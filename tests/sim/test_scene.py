@@ -131,7 +131,7 @@ def test_an_object_at_an_unknown_place_is_refused() -> None:
 
 
 def test_a_missing_file_says_where_the_default_is(tmp_path: Path) -> None:
-    with pytest.raises(InputError, match="cannot read scene file .*the default is"):
+    with pytest.raises(InputError, match=r"cannot read scene file .*the default is"):
         load_scene(tmp_path / "nope.toml")
 
 
