@@ -53,17 +53,20 @@ def explore_command(args: argparse.Namespace) -> int:
     from sim.kitchen import Kitchen
     from sim.operator import explore
 
+    if Path(args.memory).exists():
+        # Refuse a file that is not a memory before spending minutes on demonstrations.
+        open_memory(args.memory).close()
     # The operator draws from its own stream, apart from the kitchen's (same seed S).
     rng = np.random.default_rng([args.seed, 1])
     with Kitchen(args.scene, seed=args.seed, gui=args.gui) as kitchen:
         observations = explore(kitchen, args.episodes, rng)
+    with open_memory(args.memory, create=True) as memory:
+        added = memory.add(observations)
     if args.observations is not None:
         try:
             write_observations(args.observations, observations)
         except OSError as exc:
             raise InputError(f"{args.observations}: cannot write: {exc.strerror or exc}") from None
-    with open_memory(args.memory, create=True) as memory:
-        added = memory.add(observations)
     counts = Counter(o.action for o in observations)
     print(
         f"{args.episodes} episode{'s' if args.episodes != 1 else ''}: {added} observations "

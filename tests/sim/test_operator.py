@@ -368,3 +368,16 @@ def test_explore_is_reproducible_and_its_positions_are_real_places(
             assert float(error @ np.linalg.solve(o.cov, error)) < 16.27, o.to_json()
             checked += 1
     assert checked > 0
+
+
+def test_explore_refuses_a_file_that_is_no_memory_before_exploring(tmp_path: Path) -> None:
+    memory, jsonl = tmp_path / "m.db", tmp_path / "obs.jsonl"
+    memory.write_text("not a memory\n")
+    assert explore_cli(["--memory", str(memory), "--observations", str(jsonl)]) == (
+        2,
+        f"groundsym explore: {memory}: not a groundsym memory (not an SQLite database); "
+        f"the file was left untouched; give another --memory path, or move {memory} away "
+        f"and rebuild it with `groundsym memory add --memory {memory} OBS.jsonl`",
+    )
+    assert memory.read_text() == "not a memory\n"
+    assert not jsonl.exists()
