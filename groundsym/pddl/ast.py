@@ -384,6 +384,10 @@ class Domain:
     path: str | None = field(default=None, compare=False, repr=False, kw_only=True)
     source: str | None = field(default=None, compare=False, repr=False, kw_only=True)
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False, repr=False, kw_only=True)
+    #: the sections as written, ``(":predicates", position)``, in the file's order
+    sections: tuple[tuple[str, Position], ...] = field(
+        default=(), compare=False, repr=False, kw_only=True
+    )
 
     def __post_init__(self) -> None:
         for name in (
@@ -513,6 +517,10 @@ class Problem:
     path: str | None = field(default=None, compare=False, repr=False, kw_only=True)
     source: str | None = field(default=None, compare=False, repr=False, kw_only=True)
     warnings: tuple[Diagnostic, ...] = field(default=(), compare=False, repr=False, kw_only=True)
+    #: the sections as written, ``(":init", position)``, in the file's order
+    sections: tuple[tuple[str, Position], ...] = field(
+        default=(), compare=False, repr=False, kw_only=True
+    )
 
     def __post_init__(self) -> None:
         for name in ("requirements", "objects", "init"):

@@ -421,6 +421,37 @@ def _requirement_warnings(
             )
 
 
+_DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
+_PROBLEM_ORDER = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
+
+
+def _order_warnings(
+    ctx: _Context, sections: Iterable[tuple[str, Position]], order: tuple[str, ...]
+) -> None:
+    """Warn (as Fast Downward does) about sections out of PDDL's order or written twice."""
+    rank = {name: i for i, name in enumerate(order)}
+    seen: dict[str, Position] = {}
+    latest: tuple[int, str] = (-1, "")
+    for name, pos in sections:
+        if name in seen and name in rank and name != ":requirements":
+            ctx.warn(
+                f"a second {name} section (the first at line {seen[name].line}); read as one",
+                pos,
+            )
+        seen.setdefault(name, pos)
+        r = rank.get(name, len(order))
+        if r < latest[0]:
+            ctx.warn(
+                f"{name} comes after {latest[1]}; PDDL's order is "
+                + ", ".join(order)
+                + (", then the actions" if order is _DOMAIN_ORDER else "")
+                + " (read anyway; the planner gets them in that order)",
+                pos,
+            )
+        elif r > latest[0]:
+            latest = (r, name)
+
+
 def check_domain(domain: Domain) -> Domain:
     """Return domain with its warnings, or raise SemanticError at the first error."""
     ctx = _Context(domain.path, domain.source)
@@ -506,6 +537,7 @@ def check_domain(domain: Domain) -> Domain:
         scope.formula(d.body, scope.bind(d.head.parameters, {}))
     _namespace_warnings(ctx, domain, domain.constants)
     _requirement_warnings(ctx, domain.requirements, domain.source, domain.pos)
+    _order_warnings(ctx, domain.sections, _DOMAIN_ORDER)
     if not ctx.warnings:
         return domain
     return replace(domain, warnings=(*domain.warnings, *ctx.warnings))
@@ -514,9 +546,12 @@ def check_domain(domain: Domain) -> Domain:
 def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
     """Return problem with its warnings (checked against domain when given), or raise."""
     ctx = _Context(problem.path, problem.source)
+    _order_warnings(ctx, problem.sections, _PROBLEM_ORDER)
     _no_duplicates(ctx, problem.objects, "object", tolerate_same=True)
     if domain is None:
-        return problem
+        if not ctx.warnings:
+            return problem
+        return replace(problem, warnings=(*problem.warnings, *ctx.warnings))
     if problem.domain_name != domain.name:
         given = f" ({domain.path})" if domain.path else ""
         raise ctx.error(

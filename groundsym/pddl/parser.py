@@ -176,13 +176,17 @@ class _Build(Transformer[Token, Any]):
             "actions": [],
             "derived": [],
         }
+        order: list[tuple[str, Position]] = []
         for item in c[2:]:
             if isinstance(item, Action):
                 sections["actions"].append(item)
+                order.append((":action", item.pos))
             elif isinstance(item, Derived):
                 sections["derived"].append(item)
+                order.append((":derived", item.pos))
             else:
                 sections[item[0]].extend(item[1])
+                order.append((":" + item[0], item[2]))
         return Domain(
             name.value.lower(),
             requirements=tuple(sections["requirements"]),
@@ -193,19 +197,20 @@ class _Build(Transformer[Token, Any]):
             actions=tuple(sections["actions"]),
             derived=tuple(sections["derived"]),
             pos=_p(name),
+            sections=tuple(order),
         )
 
-    def types(self, c: list[Any]) -> tuple[str, Any]:
-        return ("types", c[1])
+    def types(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("types", c[1], _p(c[0]))
 
-    def constants(self, c: list[Any]) -> tuple[str, Any]:
-        return ("constants", c[1])
+    def constants(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("constants", c[1], _p(c[0]))
 
-    def predicates(self, c: list[Any]) -> tuple[str, Any]:
-        return ("predicates", c[1:-1])
+    def predicates(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("predicates", c[1:-1], _p(c[0]))
 
-    def functions(self, c: list[Any]) -> tuple[str, Any]:
-        return ("functions", c[1:-1])
+    def functions(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("functions", c[1:-1], _p(c[0]))
 
     def function_decl(self, c: list[Any]) -> Function:
         head: Predicate = c[0]
@@ -308,10 +313,12 @@ class _Build(Transformer[Token, Any]):
         init: list[InitElement] = []
         goal: Formula | None = None
         metric: Metric | None = None
+        order: list[tuple[str, Position]] = []
         for item in c[2:]:
             key = item[0]
+            order.append((":" + key, item[2]))
             if key == "domain":
-                domain_name, domain_pos = item[1], item[2]
+                domain_name, domain_pos = item[1], item[3]
             elif key == "requirements":
                 requirements.extend(item[1])
             elif key == "objects":
@@ -323,7 +330,8 @@ class _Build(Transformer[Token, Any]):
                     raise _LocatedError(
                         "a problem has one :goal; found a second: join them in one "
                         "(:goal (and ...))",
-                        *item[2],
+                        item[2].line,
+                        item[2].column,
                     )
                 goal = item[1]
             else:
@@ -345,28 +353,29 @@ class _Build(Transformer[Token, Any]):
             metric=metric,
             pos=_p(name),
             domain_pos=domain_pos,
+            sections=tuple(order),
         )
 
-    def problem_domain(self, c: list[Any]) -> tuple[str, str, Position]:
-        return ("domain", c[1].value.lower(), _p(c[1]))
+    def problem_domain(self, c: list[Any]) -> tuple[str, str, Position, Position]:
+        return ("domain", c[1].value.lower(), _p(c[0]), _p(c[1]))
 
-    def objects(self, c: list[Any]) -> tuple[str, Any]:
-        return ("objects", c[1])
+    def objects(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("objects", c[1], _p(c[0]))
 
-    def init(self, c: list[Any]) -> tuple[str, Any]:
-        return ("init", c[1:-1])
+    def init(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("init", c[1:-1], _p(c[0]))
 
     def numeric_init(self, c: list[Any]) -> NumericInit:
         return NumericInit(c[2], Number(c[3].value, pos=_p(c[3])), pos=_p(c[0]))
 
-    def goal(self, c: list[Any]) -> tuple[str, Any, tuple[int, int]]:
-        return ("goal", c[1], (c[0].line, c[0].column))
+    def goal(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("goal", c[1], _p(c[0]))
 
-    def empty_goal(self, c: list[Any]) -> tuple[str, Any, tuple[int, int]]:
-        return ("goal", And((), pos=_p(c[1])), (c[0].line, c[0].column))
+    def empty_goal(self, c: list[Any]) -> tuple[str, Any, Position]:
+        return ("goal", And((), pos=_p(c[1])), _p(c[0]))
 
-    def metric(self, c: list[Any]) -> tuple[str, Metric]:
-        return ("metric", Metric(c[1].value.lower(), c[2], pos=_p(c[0])))
+    def metric(self, c: list[Any]) -> tuple[str, Metric, Position]:
+        return ("metric", Metric(c[1].value.lower(), c[2], pos=_p(c[0])), _p(c[0]))
 
 
 @functools.cache

@@ -134,3 +134,46 @@ def test_identical_repeats_are_read_once_and_given_to_the_planner_once(tmp_path:
     (tmp_path / "d.pddl").write_text(task.domain_text)
     (tmp_path / "p.pddl").write_text(task.problem_text)
     PDDLReader().parse_problem(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"))
+
+
+def test_sections_out_of_order_are_warnings_and_reach_the_planner_in_order() -> None:
+    domain = load_domain(ROOT / "tests/data/pddl/unordered-domain.pddl")
+    assert [(w.line, w.message) for w in domain.warnings] == [
+        (
+            5,
+            ":requirements comes after :predicates; PDDL's order is :requirements, :types, "
+            ":constants, :predicates, :functions, then the actions (read anyway; the planner "
+            "gets them in that order)",
+        ),
+        (
+            6,
+            ":types comes after :predicates; PDDL's order is :requirements, :types, "
+            ":constants, :predicates, :functions, then the actions (read anyway; the planner "
+            "gets them in that order)",
+        ),
+        (
+            11,
+            ":constants comes after :action; PDDL's order is :requirements, :types, "
+            ":constants, :predicates, :functions, then the actions (read anyway; the planner "
+            "gets them in that order)",
+        ),
+    ]
+    problem = load_problem(ROOT / "tests/data/pddl/unordered-problem.pddl", domain)
+    assert [(w.line, w.column) for w in problem.warnings] == [(4, 3), (5, 3)]
+    text = for_planner(domain, problem).domain_text
+    assert text.index(":requirements") < text.index(":types") < text.index(":constants")
+    assert text.index(":constants") < text.index(":predicates") < text.index(":action")
+
+
+def test_a_second_section_of_a_kind_is_read_as_one() -> None:
+    domain = parse_domain(
+        "(define (domain d)\n (:predicates (p))\n (:predicates (q))\n"
+        " (:action a :parameters () :precondition (p) :effect (q)))",
+        "d.pddl",
+    )
+    assert [p.name for p in domain.predicates] == ["p", "q"]
+    assert [str(w) for w in domain.warnings] == [
+        "d.pddl:3:2: warning: a second :predicates section (the first at line 2); read as one\n"
+        "     (:predicates (q))\n"
+        "     ^"
+    ]

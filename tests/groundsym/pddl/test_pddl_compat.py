@@ -33,7 +33,7 @@ PAIRS = [
     ],
     *[
         (f"tests/data/pddl/{stem}-domain.pddl", f"tests/data/pddl/{stem}-problem.pddl")
-        for stem in ("regions", "constants", "costs", "adl", "untyped", "derived")
+        for stem in ("regions", "constants", "costs", "adl", "untyped", "derived", "unordered")
     ],
 ]
 

@@ -1,0 +1,5 @@
+(define (problem unordered-1)
+  (:domain unordered-kitchen)
+  (:goal (at pan stove))
+  (:init (at pan sink) (free))
+  (:objects pan - thing))
