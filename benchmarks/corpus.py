@@ -5,7 +5,9 @@ million lines each; about 95 % of the lines name none of the objects; 1-40 year 
 line; noun-prep-noun, adjective, verb and compound arcs with determiners), then prints:
 
 1. counting one file in this process (ISA-L inflate + whole-buffer pre-filter) as a ratio
-   to `zcat FILE > /dev/null` on the same file, measured in the same run (target <= 0.75);
+   to `zcat FILE > /dev/null` on the same file, measured in the same run, alternating the
+   two (target <= 0.75); wall and CPU time both, since on a shared machine wall time
+   follows the load;
 2. counting four files on a local Dask cluster of 2 workers against 1 worker (target
    speed-up >= 1.7; the cluster start-up is shown separately and included in "total").
 
@@ -18,7 +20,9 @@ when they already exist with the same size parameters.
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -31,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import best_time, print_table
+from benchmarks.common import print_table
 from groundsym.corpus import CountSpec, count_file
 from groundsym.knowledge import KnowledgeBase
 
@@ -126,12 +130,39 @@ def generate(path: Path, lines: int, seed: int, objects: list[str], places: list
         fh.write(compressor.flush())
 
 
-def zcat_seconds(path: Path) -> float:
-    """Return the wall time (s) of `zcat FILE > /dev/null`."""
+def zcat_seconds(path: Path) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of `zcat FILE > /dev/null`."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     with open(os.devnull, "wb") as null:
         start = time.perf_counter()
         subprocess.run(["zcat", str(path)], stdout=null, check=True)
-        return time.perf_counter() - start
+        wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def count_seconds(path: Path, spec: CountSpec) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of counting the file in this process."""
+    start, cpu = time.perf_counter(), time.process_time()
+    count_file(path, spec)
+    return time.perf_counter() - start, time.process_time() - cpu
+
+
+def interleaved(path: Path, spec: CountSpec, repeat: int) -> tuple[list[float], list[float]]:
+    """Return the best (wall, CPU) of zcat and of counting, run alternately repeat times.
+
+    Alternating the two keeps a change in the machine's load from favouring either.
+    """
+    zcat = [math.inf, math.inf]
+    ours = [math.inf, math.inf]
+    for _ in range(repeat):
+        for best, run in (
+            (zcat, lambda: zcat_seconds(path)),
+            (ours, lambda: count_seconds(path, spec)),
+        ):
+            wall, cpu = run()
+            best[0], best[1] = min(best[0], wall), min(best[1], cpu)
+    return zcat, ours
 
 
 def cluster_seconds(paths: list[Path], spec: CountSpec, workers: int) -> tuple[float, float]:
@@ -176,16 +207,27 @@ def main(argv: list[str] | None = None) -> int:
             paths.append(path)
 
         first = paths[0]
-        zcat = best_time(lambda: zcat_seconds(first), args.repeat)
-        ours = best_time(lambda: count_file(first, spec), args.repeat)
+        load = os.getloadavg()[0]
+        zcat, ours = interleaved(first, spec, args.repeat)
         tally = count_file(first, spec)
         matched = sum(tally.totals.values())
-        print(f"file: {first.name}, {tally.lines:,} lines, {first.stat().st_size / 1e6:.0f} MB gz")
+        print(
+            f"file: {first.name}, {tally.lines:,} lines, {first.stat().st_size / 1e6:.0f} MB gz; "
+            f"best of {args.repeat}, alternating; load average {load:.2f} on "
+            f"{os.cpu_count()} CPUs"
+        )
         print_table(
-            ["measure", "seconds", "ratio to zcat", "target"],
+            ["measure", "wall s", "CPU s", "wall ratio", "CPU ratio", "target"],
             [
-                ["zcat FILE > /dev/null", zcat, 1.0, ""],
-                ["groundsym count_file", ours, ours / zcat, "<= 0.75"],
+                ["zcat FILE > /dev/null", zcat[0], zcat[1], 1.0, 1.0, ""],
+                [
+                    "groundsym count_file",
+                    ours[0],
+                    ours[1],
+                    ours[0] / zcat[0],
+                    ours[1] / zcat[1],
+                    "<= 0.75",
+                ],
             ],
         )
         print(f"(weight of lines naming an object: {matched:,}; malformed: {tally.malformed})")
@@ -194,7 +236,10 @@ def main(argv: list[str] | None = None) -> int:
             up1, run1 = cluster_seconds(paths, spec, 1)
             up2, run2 = cluster_seconds(paths, spec, 2)
             print()
-            print(f"{len(paths)} files on a local Dask cluster (os.cpu_count() = {os.cpu_count()})")
+            print(
+                f"{len(paths)} files on a local Dask cluster; load average "
+                f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
+            )
             print_table(
                 [
                     "workers",

@@ -9,6 +9,7 @@
 """
 
 from groundsym.corpus.counting import (
+    MAX_EXAMPLES,
     CountSpec,
     CountSpecError,
     Tally,
@@ -20,6 +21,7 @@ from groundsym.corpus.counting import (
 )
 
 __all__ = [
+    "MAX_EXAMPLES",
     "CountSpec",
     "CountSpecError",
     "Tally",

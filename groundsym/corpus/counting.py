@@ -348,8 +348,6 @@ def _scan_block(
     """Count the candidate lines of one block; return the line count after it."""
     data, start, end = block.data, block.start, block.end
     find, rfind, count = data.find, data.rfind, data.count
-    counted = start  # newlines before this offset are in `base`
-    line_no = base
     next_line = start
     obj_words, loc_words = spec.object_words, spec.location_words
     plurals = spec.admits_plurals
@@ -362,8 +360,6 @@ def _scan_block(
         line_end = find(b"\n", hit, end)
         if line_end < 0:
             line_end = end
-        line_no += count(b"\n", counted, line_start)
-        counted = line_start
         next_line = line_end + 1
         line = data[line_start:line_end]
         # -- the exact check of one line (kept inline: this is the hot path) --------------
@@ -384,7 +380,9 @@ def _scan_block(
             try:
                 parse_line(line)
             except LineFormatError as exc:
-                tally.add_malformed(f"{name}:{line_no + 1}", str(exc))
+                # line numbers are only needed here, so they are counted only here
+                number = base + count(b"\n", start, line_start) + 1
+                tally.add_malformed(f"{name}:{number}", str(exc))
             continue
         if len(content) != 3:
             continue
@@ -400,13 +398,14 @@ def _scan_block(
             try:
                 weight = line_weight(0, fields[3].split(b"\t") if len(fields) > 3 else [], years)
             except LineFormatError as exc:
-                tally.add_malformed(f"{name}:{line_no + 1}", str(exc))
+                number = base + count(b"\n", start, line_start) + 1
+                tally.add_malformed(f"{name}:{number}", str(exc))
                 continue
         tally.add_match(obj, loc, middle[0].lower(), weight)
-    line_no += count(b"\n", counted, end)
+    lines = base + count(b"\n", start, end)
     if end > start and data[end - 1] != 0x0A:
-        line_no += 1  # the last line of the file, without its newline
-    return line_no
+        lines += 1  # the last line of the file, without its newline
+    return lines
 
 
 def _roles(

@@ -47,11 +47,15 @@ fridge: in 6+6+25+20 = 57, from 2; table: on 9+2+10+0+0+11 = 32, at 7.
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from groundsym.corpus import (
+    MAX_EXAMPLES,
     CountSpec,
     CountSpecError,
     Tally,
@@ -264,3 +268,74 @@ def test_option_parsers() -> None:
     }
     with pytest.raises(CountSpecError, match="expected word=symbol pairs"):
         parse_synonyms("refrigerator")
+
+
+WORDS = ["milk", "MILK", "Juice", "knife", "fridge", "Refrigerator", "table", "drawer", "sugar"]
+WORDS += ["a/c", "milky", "buttermilk", "knives", "the", "in", "on", "x"]
+POS = ["NN", "NN", "NNS", "NNP", "JJ", "IN", "DT", "VB"]
+LABELS = ["prep", "prep", "det", "poss", "pobj", "dobj", "nsubj", "amod", "ROOT", "possessive"]
+
+token = st.builds(
+    lambda w, p, lab, h: f"{w}/{p}/{lab}/{h}",
+    st.sampled_from(WORDS),
+    st.sampled_from(POS),
+    st.sampled_from(LABELS),
+    st.integers(0, 4),
+)
+good_line = st.builds(
+    lambda head, toks, years: "\t".join(
+        [head, " ".join(toks), str(sum(c for _, c in years)), *(f"{y},{c}" for y, c in years)]
+    ),
+    st.sampled_from(WORDS),
+    st.lists(token, min_size=1, max_size=5),
+    st.lists(st.tuples(st.integers(1850, 2010), st.integers(1, 50)), max_size=4),
+)
+shaped_line = st.builds(
+    lambda a, pa, p, det, b, pb, n: (
+        f"{a}\t{a}/{pa}/dobj/0 {p}/IN/prep/1 {det}{b}/{pb}/pobj/2\t{n}\t1950,{n}"
+    ),
+    st.sampled_from(WORDS),
+    st.sampled_from(["NN", "NN", "NNS"]),
+    st.sampled_from(["in", "On", "from"]),
+    st.sampled_from(["", "the/DT/det/4 ", "his/PRP$/poss/4 "]),
+    st.sampled_from(WORDS),
+    st.sampled_from(["NN", "NN", "NNS", "JJ"]),
+    st.integers(0, 30),
+)
+bad_line = st.sampled_from(
+    [
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2",
+        "milk\tmilk/NN/dobj in/IN/prep/1 table/NN/pobj/2\t3",
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\tmany",
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3\t19x,3",
+        "just words",
+        "",
+    ]
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    lines=st.lists(st.one_of(good_line, shaped_line, shaped_line, bad_line), max_size=40),
+    years=st.sampled_from([None, (1900, 2000)]),
+    plurals=st.booleans(),
+    read_size=st.sampled_from([7, 64, 1 << 18]),
+)
+def test_the_prefilter_never_loses_a_matching_line(
+    lines: list[str], years: tuple[int, int] | None, plurals: bool, read_size: int
+) -> None:
+    s = spec(years=years, plurals={"knives": "knife"} if plurals else None)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "random.txt"
+        path.write_text("\n".join(lines) + "\n")
+        fast = count_file(path, s, read_size=read_size)
+        slow = count_file_reference(path, s)
+    assert fast.pairs == slow.pairs
+    assert fast.totals == slow.totals
+    assert fast.prepositions == slow.prepositions
+    assert fast.pair_prepositions == slow.pair_prepositions
+    assert fast.lines == slow.lines
+    # the fast path sees only candidate lines: a subset of the reference's malformed lines
+    assert fast.malformed <= slow.malformed
+    if slow.malformed <= MAX_EXAMPLES:
+        assert set(fast.examples) <= set(slow.examples)
