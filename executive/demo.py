@@ -42,6 +42,7 @@ from groundsym.errors import InputError
 
 from .episode import EpisodeLog, Verdict, judge, write_atomic
 from .executor import EpisodeReport, Executive, ExecutiveSettings, PddlBackend, initial_memory
+from .world_memory import NearestSymbols, OntologyKnowledge
 
 #: The locations the demo grounds (the kitchen's places the knowledge base has words for).
 DEMO_LOCATIONS = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
@@ -110,9 +111,13 @@ def run_task(
 
     own = planner is None
     planner = planner if planner is not None else Planner(backend="direct")
+    located = NearestSymbols(symbols)
+    knowledge = None if kb is None else OntologyKnowledge(kb)
     try:
-        memory = initial_memory(world, symbols, spatial=spatial, kb=kb)
-        backend = PddlBackend(domain, symbols, memory=spatial, kb=kb, items=items, planner=planner)
+        memory = initial_memory(world, located, spatial=spatial, kb=knowledge)
+        backend = PddlBackend(
+            domain, located, memory=spatial, kb=knowledge, items=items, planner=planner
+        )
         executive = Executive(
             world,
             memory,

@@ -37,7 +37,15 @@ from .monitor import (
     goals_unmet,
     look_ahead,
 )
-from .skills import KITCHEN_SKILLS, SkillContext, SkillMap, articulate, run_skill, stands_near
+from .skills import (
+    KITCHEN_SKILLS,
+    SkillContext,
+    SkillMap,
+    articulate,
+    run_skill,
+    searched_from_here,
+    stands_near,
+)
 from .world_memory import WorldMemory, memory_prior
 
 #: How an episode can end.
@@ -74,6 +82,7 @@ class ExecutiveSettings:
     place_attempts: int = 60
     no_progress: int = 3
     max_steps: int = 120
+    survey: bool = False  # look at every place once before planning
 
     def __post_init__(self) -> None:
         for name in ("max_replans", "place_attempts", "no_progress", "max_steps"):
@@ -205,7 +214,7 @@ class Executive:
 
     def _look(self, target: np.ndarray | None) -> Perception:
         perception = self.world.perceive(target)
-        self.memory.perceived(perception)
+        self.memory.perceived(perception, searched_from_here(self.world, self.memory))
         return perception
 
     def _unconfirmed(self, goals: Sequence[Goal]) -> list[tuple[str, str]]:
@@ -259,6 +268,30 @@ class Executive:
                 )
             )
 
+    def _survey(self) -> None:
+        """Look at every visible place from its own stand (refreshes a stale memory)."""
+        by_stand: dict[str, list[str]] = {}
+        for name in self.memory.symbol_names():
+            mean = np.asarray(self.memory.symbols.get(name).mean, dtype=np.float64)
+            by_stand.setdefault(stands_near(self.world, mean)[0], []).append(name)
+        here = self.world.current_stand()
+        order = sorted(by_stand, key=lambda stand: (stand != here, stand))
+        for stand in order:
+            if self.world.current_stand() != stand and not self.world.move_to(stand).success:
+                continue
+            for name in by_stand[stand]:
+                if self.memory.place_in_view_possible(name):
+                    target = np.asarray(self.memory.symbols.get(name).mean, dtype=np.float64)
+                    perception = self._look(target)
+                    self.log.add(
+                        "look",
+                        place=name,
+                        stand=stand,
+                        why="survey",
+                        perceived=_perception_summary(perception, self.memory),
+                        time=self.world.time(),
+                    )
+
     def _sweep(self, goals: Sequence[Goal]) -> None:
         """Look once more at every visible goal place (what was placed may have been moved)."""
         places = sorted(
@@ -306,7 +339,9 @@ class Executive:
 
         self._sync()
         self.memory.door_states(self.world.articulations())
-        if self.world.current_stand() is not None:
+        if self.settings.survey:
+            self._survey()
+        elif self.world.current_stand() is not None:
             self._look(None)
         goals = self.backend.goals(task, self.memory)
         self.log.add(

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from groundsym.errors import InputError, SamplingError, UnknownNameError
+from groundsym.errors import InputError, UnknownNameError
 from groundsym.observation import Observation
 from groundsym.world import FailureReason, Outcome, Perception, World
 
@@ -149,6 +149,7 @@ class Candidate:
     rest: NDArray[np.float64] | None
     accepted: bool
     why: str
+    detail: str = ""
 
     def to_json(self) -> dict[str, Any]:
         """Return the candidate as a JSON object."""
@@ -157,6 +158,7 @@ class Candidate:
             "rest": None if self.rest is None else [round(float(v), 4) for v in self.rest],
             "accepted": self.accepted,
             "why": self.why,
+            "detail": self.detail,
         }
 
 
@@ -184,7 +186,9 @@ class SkillContext:
     memory: WorldMemory
     rng: np.random.Generator
     place_attempts: int = 60
-    lift: float = 0.04  # candidates are raised this much (m) before looking for the support
+    lift: float = 0.05  # candidates are raised this much (m) before looking for the support
+    spread: float = 2.0  # half the candidates come from the region's Gaussian widened so
+    choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
     stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
     perceived: Callable[[Perception], None] | None = field(default=None)
 
@@ -202,9 +206,20 @@ def _go(ctx: SkillContext, stand: str) -> Outcome:
     return ctx.world.move_to(stand)
 
 
+def searched_from_here(world: World, memory: WorldMemory) -> Callable[[str], bool]:
+    """Return a test: is a symbol's place served by the stand the robot is at?"""
+    here = world.current_stand()
+
+    def test(symbol: str) -> bool:
+        mean = np.asarray(memory.symbols.get(symbol).mean, dtype=np.float64)
+        return here is not None and stands_near(world, mean)[0] == here
+
+    return test
+
+
 def _look(ctx: SkillContext, target: NDArray[np.float64] | None) -> Perception:
     perception = ctx.world.perceive(target)
-    ctx.memory.perceived(perception)
+    ctx.memory.perceived(perception, searched_from_here(ctx.world, ctx.memory))
     if ctx.perceived is not None:
         ctx.perceived(perception)
     return perception
@@ -273,7 +288,7 @@ def _sample_rest(
                 why = "occupied"
             elif not check.reachable:
                 why = "unreachable"
-            candidates.append(Candidate(raised, rest, False, why))
+            candidates.append(Candidate(raised, rest, False, why, check.message))
             return False
         if not symbol.contains(rest):
             candidates.append(Candidate(raised, rest, False, "rests outside the region"))
@@ -281,14 +296,45 @@ def _sample_rest(
         candidates.append(Candidate(raised, rest, True, "ok"))
         return True
 
-    from groundsym.symbols import sample_pose
-
-    try:
-        sample_pose(symbol, ctx.rng, accept, attempts=ctx.place_attempts)  # type: ignore[arg-type]
-    except SamplingError:
+    accepted: list[NDArray[np.float64]] = []
+    for draw in region_draws(symbol, ctx.rng, ctx.place_attempts, ctx.spread):
+        if accept(draw):
+            rest = candidates[-1].rest
+            if rest is not None:
+                accepted.append(rest)
+            if len(accepted) >= ctx.choose_among:
+                break
+    if not accepted:
         return None, candidates
-    # sample_pose returns the first accepted draw: the last candidate.
-    return candidates[-1].rest, candidates
+    # Of the accepted poses, the one nearest its stand leaves the most room to reach it
+    # again (to pick it up later), not only to put it down.
+    stands = [s.position for s in ctx.world.stands()]
+
+    def margin(rest: NDArray[np.float64]) -> float:
+        return min(float(np.linalg.norm(rest[:2] - s[:2])) for s in stands) if stands else 0.0
+
+    return min(accepted, key=margin), candidates
+
+
+def region_draws(
+    symbol: SymbolLike, rng: np.random.Generator, n: int, spread: float
+) -> NDArray[np.float64]:
+    """Return n candidate positions (n, 3) from a symbol's region, alternating two draws.
+
+    Even draws come from the region's components (where things were put before), odd
+    draws from the region's merged Gaussian widened ``spread`` times (the region as a
+    whole: room beside earlier putdowns, which a few centimetre-wide components lack).
+    """
+    from_components = np.asarray(symbol.sample(rng, n), dtype=np.float64).reshape(n, 3)
+    cov = getattr(symbol, "cov", None)
+    if cov is None or spread <= 0:
+        return from_components
+    wide = rng.multivariate_normal(
+        np.asarray(symbol.mean, dtype=np.float64), spread**2 * np.asarray(cov), size=n
+    )
+    out = from_components.copy()
+    out[1::2] = wide[1::2]
+    return out
 
 
 def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:

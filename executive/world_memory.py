@@ -12,7 +12,7 @@ state (:meth:`WorldMemory.facts`, :meth:`WorldMemory.to_world_state`).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Protocol
@@ -351,11 +351,17 @@ class WorldMemory:
         mean = np.asarray(self.symbols.get(place).mean, dtype=np.float64)
         return perception.covers(mean)
 
-    def perceived(self, perception: Perception) -> list[BeliefChange]:
+    def perceived(
+        self,
+        perception: Perception,
+        searched: Callable[[str], bool] | None = None,
+    ) -> list[BeliefChange]:
         """Update beliefs from a perception: seen objects are where seen; search lowers the rest.
 
-        An object not seen lowers its belief at its believed place only when that place
-        (its region's mean, or the object's last known position there) was really in view.
+        An object not seen lowers its belief at a place only when that place (its region's
+        mean, or the object's last known position there) was really in view, and, when
+        ``searched`` is given, only for places it accepts (the executive accepts the
+        places seen from their own stand: a glance across the room proves little).
         """
         changes: list[BeliefChange] = []
         seen: set[str] = set()
@@ -373,6 +379,8 @@ class WorldMemory:
             looked = []
             for candidate, p in entry.belief.items():
                 if p < SEARCHED_ABOVE and candidate != place:
+                    continue
+                if searched is not None and not searched(candidate):
                     continue
                 spot = entry.position if candidate == place else None
                 if spot is None:
@@ -481,3 +489,75 @@ def memory_prior(
         }
 
     return prior
+
+
+class NearestSymbols:
+    """A symbol table whose ``locate`` also takes the nearest symbol for a position no
+    region contains, when it is within ``near`` m of that symbol's region mean in the floor
+    plane (a region often covers only part of its place: the lower board of a fridge).
+
+    Everything else is the wrapped table's; problem generation, snapshots and the world
+    memory all locate through it, so they agree.
+    """
+
+    def __init__(self, table: Any, near: float = 0.6) -> None:
+        self.table = table
+        self.near = near
+
+    def names(self) -> tuple[str, ...]:
+        """Return the symbols' names."""
+        return tuple(self.table.names())
+
+    def get(self, name: str) -> Any:
+        """Return the symbol called name."""
+        return self.table.get(name)
+
+    def function(self, name: str) -> str:
+        """Return "in" (container) or "on" (surface)."""
+        return str(self.table.get(name).function)
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter(self.table.get(n) for n in self.names())
+
+    def locate(self, position: Any) -> str:
+        """Return the symbol whose region holds position, else the nearest one, else "unknown"."""
+        point = np.asarray(position, dtype=np.float64)
+        found = str(self.table.locate(point))
+        if found != "unknown":
+            return found
+        best, best_distance = "unknown", math.inf
+        for name in self.names():
+            symbol = self.table.get(name)
+            mean = np.asarray(symbol.mean, dtype=np.float64)
+            if float(np.linalg.norm(point[:2] - mean[:2])) > self.near:
+                continue
+            measure = getattr(symbol, "mahalanobis", None)
+            distance = (
+                float(measure(point)) if callable(measure) else float(np.linalg.norm(point - mean))
+            )
+            if distance < best_distance:
+                best, best_distance = name, distance
+        return best
+
+
+class OntologyKnowledge:
+    """A knowledge base whose ``p_restricted`` answers unknown objects through the ontology.
+
+    Problem generation asks ``p_restricted`` for a class's home; a plate, which the
+    paper's Table I lacks, is then answered by its parent class (tableware: cups, ...).
+    """
+
+    def __init__(self, kb: Any, ontology: Any = None) -> None:
+        self.kb = kb
+        if ontology is None:
+            from groundsym.ontology import Ontology
+
+            ontology = Ontology.default()
+        self.ontology = ontology
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.kb, name)
+
+    def p_restricted(self, obj: str, locations: Sequence[str] | None = None) -> dict[str, float]:
+        """Return P_L(loc | obj) over locations, through the ontology for unknown objects."""
+        return dict(self.kb.answer(obj, locations, self.ontology).probabilities)

@@ -83,7 +83,7 @@ def test_set_table_reaches_its_goal_in_the_truth(planner: Planner) -> None:
     assert [s["action"] for s in steps].count("putdown") == 3
     for s in steps:
         if s["action"] == "putdown":
-            assert s["candidates"][-1]["accepted"]
+            assert any(c["accepted"] for c in s["candidates"])
             assert symbols_contain(w, "table", s["position"])
     # The robot learns from its own actions: three pickups and three putdowns.
     assert sorted(o.action for o in learned) == ["pickup"] * 3 + ["putdown"] * 3
