@@ -204,7 +204,7 @@ class Operator:
         truth = self.kitchen.truth
         places = truth.places
         if task == "breakfast":
-            return [Command(task, n, "table") for n in names if "table" in places]
+            return [Command(task, n, "table") for n in self.front_first(names) if "table" in places]
         if task == "tidying":
             out = []
             for n in sorted(truth.objects):
@@ -216,7 +216,7 @@ class Operator:
                     out.append(Command(task, n, home))
             return out
         out = []
-        for n in names:
+        for n in self.front_first(names):
             home = choose_home(truth.objects[n].label, self.rng, self.settings.homes, places)
             if home is None:
                 continue
@@ -224,6 +224,23 @@ class Operator:
                 out.append(Command(task, n, self.settings.unpack_place))
             out.append(Command(task, n, home))
         return out
+
+    def front_first(self, names: Sequence[str]) -> list[str]:
+        """Return the names ordered so that objects nearer their stand come first.
+
+        A person fetches what stands in front first, so the arm can reach what is behind.
+        """
+        truth = self.kitchen.truth
+        stands = {s.name: s.position for s in self.kitchen.stands()}
+
+        def distance(name: str) -> float:
+            place = truth.place_of(name)
+            stand = None if place is None else self.stand_of(place)
+            if stand is None or stand not in stands:
+                return float("inf")
+            return float(np.linalg.norm(truth.position(name)[:2] - stands[stand][:2]))
+
+        return sorted(names, key=distance)
 
     # -- one command ---------------------------------------------------------------------
 
