@@ -301,7 +301,6 @@ class KnowledgeBase:
     @classmethod
     def from_json(cls, data: Any, path: str | None = None) -> KnowledgeBase:
         """Return the knowledge base of a decoded JSON object (the schema in the module doc)."""
-        where = path if path is not None else "<knowledge base>"
 
         def need(key: str, kind: type | tuple[type, ...], optional: bool = False) -> Any:
             if key not in data:
@@ -354,7 +353,8 @@ class KnowledgeBase:
             raise KnowledgeFileError(str(exc), path) from None
         except (TypeError, KeyError, AttributeError) as exc:
             raise KnowledgeFileError(
-                f"expected a groundsym knowledge base, found a malformed entry ({exc}) in {where}",
+                f"expected a groundsym knowledge base, found a malformed entry ({exc}); "
+                f"regenerate the file with `groundsym corpus count`",
                 path,
             ) from None
 

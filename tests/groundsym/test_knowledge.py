@@ -365,3 +365,16 @@ def test_answer_with_the_shipped_ontology() -> None:
     assert set(tea.pooled) == {"beer", "coffee", "juice", "wine"}
     assert tea.source == f"ontology: class 'drink' above 'tea', pooled over {', '.join(tea.pooled)}"
     assert sum(tea.probabilities.values()) == pytest.approx(1.0)
+
+
+def test_load_reports_a_malformed_entry(tmp_path: Path) -> None:
+    path = tmp_path / "kb.json"
+    data = counted().to_json()
+    data["sources"] = [{"lines": 3}]
+    path.write_text(json.dumps(data))
+    with pytest.raises(KnowledgeFileError) as err:
+        KnowledgeBase.load(path)
+    assert str(err.value) == (
+        f"{path}: expected a groundsym knowledge base, found a malformed entry ('path'); "
+        "regenerate the file with `groundsym corpus count`"
+    )
