@@ -89,6 +89,7 @@ _FD_UNSOLVABLE = frozenset({10, 11})
 _FD_INCOMPLETE = frozenset({12, 13})
 _FD_OUT_OF_TIME = frozenset({21, 23, 24})
 _FD_OUT_OF_MEMORY = frozenset({20, 22})
+_FD_UNSUPPORTED = 34
 
 
 @dataclass(frozen=True, slots=True)
@@ -1001,6 +1002,8 @@ class Planner:
         log = "".join(str(m.message) for m in answer.log_messages or ())
         if status == Up.MEMOUT:
             return PlanResult("error", message=_MEMOUT, engine=self.engine)
+        if status == Up.UNSUPPORTED_PROBLEM:
+            return PlanResult("error", message=self._unsupported(log), engine=self.engine)
         return PlanResult("error", message=_crash_message(status.name, log), engine=self.engine)
 
     # -- the warm translator and the search binary ---------------------------------------
@@ -1067,9 +1070,22 @@ class Planner:
             return PlanResult("timeout", message=_timeout_message(limit), engine=self.engine)
         if code in _FD_OUT_OF_MEMORY:
             return PlanResult("error", message=_MEMOUT, engine=self.engine)
+        if code == _FD_UNSUPPORTED:
+            return PlanResult("error", message=self._unsupported(log), engine=self.engine)
         return PlanResult(
             "error", message=_crash_message(f"exit code {code}", log), engine=self.engine
         )
+
+    def _unsupported(self, log: str) -> str:
+        """Return the message for a task the chosen search cannot take."""
+        said = [line.strip() for line in log.splitlines() if "not support" in line]
+        reason = f" ({said[0].rstrip('!.')})" if said else ""
+        if self.optimal:
+            return (
+                f"Fast Downward's optimal search (A* with LM-cut) cannot take this task{reason}; "
+                "plan without --optimal"
+            )
+        return f"Fast Downward's search cannot take this task{reason}; simplify the domain"
 
 
 class _ReadError(Exception):

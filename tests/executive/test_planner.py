@@ -226,3 +226,14 @@ def test_the_validated_task_is_offered_for_simulation(domain: Domain, set_table:
     with SequentialSimulator(problem) as simulator:
         state = simulator.apply(simulator.get_initial_state(), problem.action(action), args)
     assert state is not None  # the step applies in the task unified-planning validated
+
+
+def test_a_task_the_optimal_search_cannot_take_says_so() -> None:
+    adl = load_domain(PDDL_DATA / "adl-domain.pddl")
+    problem = load_problem(PDDL_DATA / "adl-problem.pddl", adl)
+    result = plan(adl, problem, optimal=True, backend="direct")
+    assert result.status == "error"
+    assert result.message == (
+        "Fast Downward's optimal search (A* with LM-cut) cannot take this task "
+        "(This configuration does not support axioms); plan without --optimal"
+    )
