@@ -268,7 +268,7 @@ def _frozen_problem_class() -> Any:
         def kind(self) -> Any:
             if self._kept_kind is None:
                 self._kept_kind = super().kind
-            return self._kept_kind
+            return self._kept_kind.clone()  # callers may change the kind they are given
 
     return FrozenKindProblem
 
