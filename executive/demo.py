@@ -47,7 +47,7 @@ from .world_memory import NearestSymbols, OntologyKnowledge
 #: The locations the demo grounds (the kitchen's places the knowledge base has words for).
 DEMO_LOCATIONS = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
 #: Demonstration episodes (breakfast, tidying, shopping each) before grounding.
-DEMO_EPISODES = 3
+DEMO_EPISODES = 6
 
 
 def shipped_domain() -> Path:
@@ -175,9 +175,12 @@ class DemoReport:
         for stage in self.stages:
             lines.append(f"{stage['stage']:<16} {stage['seconds']:6.1f} s  {stage['summary']}")
         lines.append("")
-        for name, result in self.tasks.items():
-            lines.append(f"{name}: {result.summary()}")
-        lines.append("")
+        verdicts = ", ".join(
+            f"{name} {'succeeded' if result.success else 'FAILED'}"
+            for name, result in self.tasks.items()
+        )
+        lines.append(f"by the simulator's ground truth: {verdicts or 'no task ran'}")
+        lines.append(f"teacher's answers: {self.questions}")
         lines.append("files: " + ", ".join(self.files))
         return "\n".join(lines) + "\n"
 
@@ -254,7 +257,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
             prior = {s.name: round(float(s.probability), 2) for s in table.symbols}
             truth = kitchen.truth
             oracle = OracleTeacher({n: Box(b.lo, b.hi) for n, b in truth.places.items()})
-            table = confirm(table, oracle)
+            table = confirm(table, oracle, everything=True)
             report.questions = oracle.questions
             table.save(out / "symbols.json")
             bound = ", ".join(

@@ -440,8 +440,10 @@ class Executive:
         success = status == "reached" and not unmet
         if not success:
             missing = ", ".join(fact_text(f, p) for f, p in unmet) or "none"
-            last = f"; last discrepancy: {discrepancies[-1].describe()}" if discrepancies else ""
-            message = f"{message}; goals not reached: {missing}{last}"
+            last = ""
+            if discrepancies and status != "no-progress":
+                last = f"; last discrepancy: {discrepancies[-1].describe()}"
+            message = f"goals not reached: {missing}: {message}{last}"
         report = EpisodeReport(
             task=label,
             status=status,

@@ -86,7 +86,7 @@ def register(subparsers: Any) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="demonstration episodes (default 3)",
+        help="demonstration episodes (default 6)",
     )
     p.add_argument("--pictures", action="store_true", help="draw the memory and the symbols")
     p.set_defaults(handler=demo_command)

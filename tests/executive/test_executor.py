@@ -169,8 +169,10 @@ def test_an_impossible_goal_ends_with_a_report(planner: Planner) -> None:
     ex = executive(w, planner)
     report = ex.run([(("at", "cup-1", "table"), True), (("at", "cup-1", "shelf"), True)])
     assert not report.success and report.status == "unsolvable"
-    assert report.message.startswith("no plan from the believed state: ")
-    assert report.message.endswith("goals not reached: (at cup-1 table)")
+    assert report.message == (
+        "goals not reached: (at cup-1 table): no plan from the believed state: "
+        "the problem has no plan: Fast Downward proved the goal unreachable"
+    )
     assert report.plans == 1 and report.steps == 0
     with pytest.raises(EpisodeFailedError) as failed:
         require_success(report)
@@ -192,7 +194,11 @@ def test_the_same_failure_without_progress_ends_the_episode(planner: Planner) ->
     report = executive(w, planner).run([(("at", "cup-1", "table"), True)])
     assert report.status == "no-progress"
     assert report.plans == ExecutiveSettings().no_progress
-    assert report.message.startswith("the same discrepancy came back 3 times with no goal gained")
+    assert report.message == (
+        "goals not reached: (at cup-1 table): the same discrepancy came back 3 times with no "
+        "goal gained (failure: step 1 (putdown cup-1 table hand); missing (at cup-1 table), "
+        "(handempty hand); unexpected (holding hand cup-1); collision: scripted failure)"
+    )
 
 
 def test_a_slip_is_noticed_and_the_object_picked_again(planner: Planner) -> None:
