@@ -406,11 +406,18 @@ class Operator:
         self.record.keep(self.kitchen.close(closure.name), task)
 
     def look(self, place: str, task: str) -> None:
-        """Record what the head camera sees of the place, tagged with the task."""
+        """Record what the head camera sees of the place, tagged with the task.
+
+        At a place's own stand the robot looks the way the world looks at what stands in
+        front of it (a cabinet's boards, say); at a place within another (a drawer), it
+        looks at that place's centre.
+        """
         if not self.settings.look:
             return
-        box = self.kitchen.truth.places[place]
-        seen = self.kitchen.perceive(box.centre)
+        if place == self.kitchen.current_stand():
+            seen = self.kitchen.perceive()
+        else:
+            seen = self.kitchen.perceive(self.kitchen.truth.places[place].centre)
         for o in seen.observations:
             self.record.observations.append(dataclasses.replace(o, task=task))
 

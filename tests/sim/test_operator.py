@@ -92,6 +92,8 @@ class ScriptedKitchen:
 
     def perceive(self, target: np.ndarray | None = None) -> Perception:
         self.looks += 1
+        if target is None and self.stand is not None:
+            target = PLACES[self.stand].centre
         seen = tuple(
             Observation.isotropic(self.labels[n], pos, 0.01, "seen", None, self.clock, n)
             for n, pos in self.positions.items()
