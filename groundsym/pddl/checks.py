@@ -142,7 +142,20 @@ def _no_duplicates(
         raise ctx.error(f"duplicate {what} {n.name!r}{where}{first_at}: declare it once", n.pos)
 
 
+def _variables_only(ctx: _Context, names: Iterable[TypedName], where: str) -> None:
+    for n in names:
+        if not is_variable(n.name):
+            raise ctx.error(f"expected a ?variable in {where}, got {n.name!r}", n.pos)
+
+
+def _names_only(ctx: _Context, names: Iterable[TypedName], where: str) -> None:
+    for n in names:
+        if is_variable(n.name):
+            raise ctx.error(f"expected a name in {where}, got variable {n.name!r}", n.pos)
+
+
 def _check_type_section(ctx: _Context, domain: Domain) -> None:
+    _names_only(ctx, domain.types, ":types")
     parent_of: dict[str, TypedName] = {}
     for t in domain.types:
         if t.is_either:
@@ -457,6 +470,7 @@ def check_domain(domain: Domain) -> Domain:
     ctx = _Context(domain.path, domain.source)
     _check_type_section(ctx, domain)
     types = _Types(domain)
+    _names_only(ctx, domain.constants, ":constants")
     _check_types_of(ctx, types, domain.constants, "constant {name}")
     _no_duplicates(ctx, domain.constants, "constant", tolerate_same=True)
     predicates: dict[str, tuple[TypedName, ...]] = {}
@@ -477,6 +491,7 @@ def check_domain(domain: Domain) -> Domain:
                 p.pos,
             )
         first_of[p.name] = p
+        _variables_only(ctx, p.parameters, f"predicate {p.name!r}")
         _check_types_of(ctx, types, p.parameters, "{name} in predicate " + repr(p.name))
         _no_duplicates(ctx, p.parameters, "parameter", f" in predicate {p.name!r}")
         predicates[p.name] = p.parameters
@@ -484,6 +499,7 @@ def check_domain(domain: Domain) -> Domain:
     for f in domain.functions:
         if f.name in functions:
             raise ctx.error(f"duplicate function {f.name!r}: declare it once", f.pos)
+        _variables_only(ctx, f.parameters, f"function {f.name!r}")
         _check_types_of(ctx, types, f.parameters, "{name} in function " + repr(f.name))
         functions[f.name] = f.parameters
     objects = _objects_of(domain)
@@ -547,6 +563,7 @@ def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
     """Return problem with its warnings (checked against domain when given), or raise."""
     ctx = _Context(problem.path, problem.source)
     _order_warnings(ctx, problem.sections, _PROBLEM_ORDER)
+    _names_only(ctx, problem.objects, ":objects")
     _no_duplicates(ctx, problem.objects, "object", tolerate_same=True)
     if domain is None:
         if not ctx.warnings:
@@ -576,8 +593,6 @@ def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
                 o.pos,
             )
             continue
-        if is_variable(o.name):
-            raise ctx.error(f"expected an object name, got variable {o.name!r}", o.pos)
         objects[o.name] = o.types
     predicates = {p.name: p.parameters for p in domain.predicates}
     functions = {f.name: f.parameters for f in domain.functions}

@@ -80,6 +80,13 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         "      (:predicats (at ?x - item ?y - location)))\n"
         "       ^",
     ),
+    "predicate-parameter-without-question-mark.pddl": (
+        SemanticError,
+        "{dir}/predicate-parameter-without-question-mark.pddl:4:25: expected a "
+        "?variable in predicate 'holding', got 'hand'\n"
+        "      (:predicates (holding hand - hand ?x - item)))\n"
+        "                            ^",
+    ),
     "problem-duplicate-object.pddl": (
         SemanticError,
         "{dir}/problem-duplicate-object.pddl:3:40: duplicate object 'cup' (first at "
@@ -123,6 +130,13 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         ":constants)\n"
         "      (:goal (at cup fridg)))\n"
         "                     ^",
+    ),
+    "problem-variable-as-object.pddl": (
+        SemanticError,
+        "{dir}/problem-variable-as-object.pddl:3:13: expected a name in :objects, "
+        "got variable '?cup'\n"
+        "      (:objects ?cup - item table - surface hand - hand)\n"
+        "                ^",
     ),
     "problem-variable-in-init.pddl": (
         SemanticError,

@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain kitchen)
+  (:objects ?cup - item table - surface hand - hand)
+  (:init (accessible table) (handempty hand))
+  (:goal (handempty hand)))
