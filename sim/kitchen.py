@@ -54,6 +54,7 @@ from sim.robot import (
     Reach,
     Robot,
     RobotSettings,
+    Waypoint,
     hand_orientation,
     heading_vectors,
 )
@@ -170,7 +171,7 @@ class Kitchen:
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=c)
         p.setPhysicsEngineParameter(
-            deterministicOverlappingPairs=1, numSolverIterations=30, physicsClientId=c
+            deterministicOverlappingPairs=1, numSolverIterations=10, physicsClientId=c
         )
         if self.gui:
             p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 0, physicsClientId=c)
@@ -858,6 +859,7 @@ class Kitchen:
         if not reach.ok:
             assert reach.reason is not None
             return Outcome.fail(reach.reason, f"cannot pick {name}: {reach.message}")
+        self._touch(thing, False)  # the fingers close around it, not through it
         self._run(reach.approach, carry=False)
         robot.set_fingers(thing.cls.grasp_width / 2)
         self._step(2)
@@ -865,6 +867,7 @@ class Kitchen:
         if float(np.linalg.norm(now - centre)) > 0.02:
             self.robot.set_fingers(0.04)
             self._run(reach.retreat, carry=False)
+            self._touch(thing, True)
             return Outcome.fail(FailureReason.GRASP_FAILED, f"{name} moved before the grasp")
         robot.attach(thing.body)
         self._run(reach.retreat, carry=True)
@@ -887,6 +890,7 @@ class Kitchen:
             return Outcome.fail(FailureReason.HAND_EMPTY, "nothing to drop")
         thing = self._thing_of(held)
         robot.release()
+        self._touch(thing, True)
         where = self._picked_from if self._picked_from is not None else self._pose(thing)[0]
         self._teleport(
             thing, (tuple((where + np.array([0.0, 0.0, 0.01])).tolist()), self._pose(thing)[1])
@@ -933,6 +937,7 @@ class Kitchen:
         robot.release()
         self._step(self.settings.settle_steps)
         self._run(reach.retreat, carry=False)
+        self._touch(thing, True)
         rest, _ = self._pose(thing)
         self._picked_from = None
         observation = self._observation(thing, rest, "putdown")
@@ -945,6 +950,14 @@ class Kitchen:
                 position=rest,
             )
         return Outcome.ok(f"put {thing.name} down", observations=(observation,), position=rest)
+
+    def _touch(self, thing: Thing, collide: bool) -> None:
+        """Let the arm collide with thing or not (not while it holds or grasps it)."""
+        arm = self.robot.arm
+        for link in range(-1, p.getNumJoints(arm, physicsClientId=self.client)):
+            p.setCollisionFilterPair(
+                arm, thing.body, link, -1, int(collide), physicsClientId=self.client
+            )
 
     # ------------------------------------------------------------------ internals: articulations
     def _joint_value(self, name: str) -> float:
@@ -1019,11 +1032,8 @@ class Kitchen:
             return Outcome.fail(FailureReason.HAND_FULL, f"the hand must be empty to {verb} {name}")
         if self._is_open(name) == (fraction > 0):
             return Outcome.ok(f"{name} is already {'open' if fraction > 0 else 'closed'}")
-        handle = self._handle(name)
         robot = self.robot
-        orientation = hand_orientation(piece.stand.yaw, "front")
-        way, error, _ = robot.solve(handle, orientation, HOME)
-        robot.set_arm(HOME)
+        way, error = self._grip(piece, name)
         if way is None:
             return Outcome.fail(
                 FailureReason.UNREACHABLE,
@@ -1038,6 +1048,50 @@ class Kitchen:
             self._set_articulation(name, before / max(piece.layout.joint.upper, 1e-9), steps=1)  # type: ignore[union-attr]
             return Outcome.fail(FailureReason.COLLISION, f"cannot {verb} {name}: {blocked}")
         return Outcome.ok(f"{verb}ed {name}" if verb == "open" else f"closed {name}")
+
+    def _grip(self, piece: Piece, name: str) -> tuple[Waypoint | None, float]:
+        """Return the arm pose that grips the door's or drawer's handle (or pushes the door).
+
+        The hand tries the handle from the front and from above, either way up; a door
+        standing open may instead be pushed shut at its free edge.
+        """
+        robot = self.robot
+        yaw = piece.stand.yaw
+        targets = [self._handle(name)]
+        joint = piece.layout.joint
+        if joint is not None and joint.kind == "revolute" and self._is_open(name):
+            targets += self._door_points(piece)
+        options = [
+            hand_orientation(yaw, mode, pinch, flip)
+            for mode, pinch in (("front", "x"), ("top", "y"), ("top", "x"))
+            for flip in (False, True)
+        ]
+        best = math.inf
+        try:
+            for target in targets:
+                for orientation in options:
+                    way, error, _ = robot.solve(target, orientation, HOME)
+                    if way is not None:
+                        return way, error
+                    best = min(best, error)
+        finally:
+            robot.set_arm(HOME)
+        return None, best
+
+    def _door_points(self, piece: Piece) -> list[NDArray[np.float64]]:
+        """Return points on an open door's face where the hand can push it shut."""
+        state = p.getLinkState(
+            piece.body, 0, computeForwardKinematics=True, physicsClientId=self.client
+        )
+        handle = piece.layout.handle
+        assert handle is not None
+        points = []
+        for share in (0.5, 0.7):
+            local = (handle[0] * share / 0.9, handle[1] + 0.02, handle[2])
+            points.append(
+                np.asarray(p.multiplyTransforms(state[4], state[5], local, (0, 0, 0, 1))[0])
+            )
+        return points
 
     def _articulation_blocked(self, piece: Piece) -> str:
         c = self.client
@@ -1128,17 +1182,16 @@ class Kitchen:
         ]
 
     def _look_points(self) -> list[NDArray[np.float64]]:
+        """Return where the head camera looks from the current stand (one frame a look)."""
         assert self._stand is not None
         piece = self.pieces[self._stand]
         f = piece.furniture
         look = np.asarray(piece.layout.look)
         if f.kind in ("cabinet", "shelf"):
-            low = (f.bottom + (f.boards[0] if f.boards else f.size[2])) / 2
-            high = min(f.size[2], (f.boards[-1] if f.boards else f.bottom) + 0.25)
-            return [
-                piece.to_world((look[0], look[1], low)),
-                piece.to_world((look[0], look[1], high)),
-            ]
+            # The middle of the boards the arm reaches, a little into the furniture.
+            top = f.boards[-1] if f.boards else f.bottom
+            middle = (f.bottom + min(f.size[2], top + 0.3)) / 2
+            return [piece.to_world((look[0], look[1], middle))]
         return [piece.to_world(look)]
 
     # ------------------------------------------------------------------ internals: faults

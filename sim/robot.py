@@ -182,12 +182,20 @@ class Robot:
             path = Path(tmp) / "base.urdf"
             path.write_text(urdf("base", parts), encoding="utf-8")
             self.base = p.loadURDF(str(path), useFixedBase=True, physicsClientId=c)
-        self.arm = p.loadURDF(
-            f"{pybullet_data.getDataPath()}/franka_panda/panda.urdf",
-            useFixedBase=True,
-            flags=p.URDF_ENABLE_CACHED_GRAPHICS_SHAPES,
-            physicsClientId=c,
-        )
+            # The Panda of pybullet_data, drawn with its collision meshes: the visual
+            # meshes have ~50× the triangles and would take most of each camera frame.
+            panda = Path(pybullet_data.getDataPath()) / "franka_panda"
+            text = (panda / "panda.urdf").read_text(encoding="utf-8")
+            text = text.replace("package://meshes/visual/", f"{panda}/meshes/collision/")
+            text = text.replace("package://meshes/collision/", f"{panda}/meshes/collision/")
+            arm = Path(tmp) / "panda.urdf"
+            arm.write_text(text, encoding="utf-8")
+            self.arm = p.loadURDF(
+                str(arm),
+                useFixedBase=True,
+                flags=p.URDF_ENABLE_CACHED_GRAPHICS_SHAPES,
+                physicsClientId=c,
+            )
         for link in range(-1, p.getNumJoints(self.arm, physicsClientId=c)):
             p.setCollisionFilterPair(self.arm, self.base, link, -1, 0, physicsClientId=c)
         self.stand: StandPose | None = None

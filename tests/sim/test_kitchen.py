@@ -70,15 +70,14 @@ def test_objects_settle_where_they_are(kitchen: Kitchen) -> None:
         assert drift < 0.005, f"{name} drifted {drift * 1000:.1f} mm"
 
 
-def test_the_same_seed_lays_the_kitchen_out_the_same_way(kitchen: Kitchen) -> None:
-    with Kitchen(seed=0) as again, Kitchen(seed=7) as other:
-        same = again.truth
-        different = other.truth
-    for name, obj in kitchen.truth.objects.items():
-        assert np.allclose(same.objects[name].position, obj.position, atol=1e-9)
+def test_the_same_seed_lays_the_kitchen_out_the_same_way() -> None:
+    with Kitchen(seed=3) as one, Kitchen(seed=3) as two, Kitchen(seed=4) as other:
+        first, second, different = one.truth, two.truth, other.truth
+    for name, obj in first.objects.items():
+        assert np.array_equal(second.objects[name].position, obj.position)
     assert any(
         not np.allclose(different.objects[n].position, o.position, atol=0.01)
-        for n, o in kitchen.truth.objects.items()
+        for n, o in first.objects.items()
     )
 
 
