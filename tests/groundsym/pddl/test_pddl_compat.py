@@ -5,8 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from unified_planning.io import PDDLReader
 
+from groundsym.errors import SourceError
 from groundsym.pddl import (
     Domain,
     PlannerTask,
@@ -270,3 +273,42 @@ def test_an_action_named_like_an_object_and_an_object_like_a_function(tmp_path: 
     assert "(= (dist dist-o) 1)" in task.problem_text
     up_problem = _read_with_up(task, tmp_path)
     assert {a.name for a in up_problem.actions} == {"close-a"}  # type: ignore[attr-defined]
+
+
+def _fast_downward_reads(domain_text: str, problem_text: str) -> None:
+    import contextlib
+    import importlib
+    import io
+
+    lisp = importlib.import_module("fast_downward.translate.pddl_parser.lisp_parser")
+    parsing = importlib.import_module("fast_downward.translate.pddl_parser.parsing_functions")
+    with contextlib.redirect_stdout(io.StringIO()):
+        parsing.parse_task(
+            lisp.parse_nested_list(io.StringIO(domain_text)),
+            lisp.parse_nested_list(io.StringIO(problem_text)),
+        )
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    pair=st.sampled_from(PAIRS),
+    cut=st.tuples(st.floats(0, 1), st.floats(0, 1), st.integers(1, 25), st.booleans()),
+)
+def test_whatever_passes_the_checks_fast_downward_reads_for_the_planner(
+    pair: tuple[str, str], cut: tuple[float, float, int, bool]
+) -> None:
+    """Mutate a corpus file: it is refused with a located error, or the planner reads it."""
+    domain_text, problem_text = (read_text(ROOT / f) for f in pair)
+    where, source, length, in_domain = cut
+    text = domain_text if in_domain else problem_text
+    k, j = int(where * len(text)), int(source * len(text))
+    text = text[:k] + text[j : j + length] + text[k:]
+    domain_text, problem_text = (text, problem_text) if in_domain else (domain_text, text)
+    try:
+        domain = parse_domain(domain_text, "d.pddl")
+        problem = parse_problem(problem_text, "p.pddl", domain=domain)
+        task = for_planner(domain, problem)
+    except SourceError as exc:
+        assert str(exc).startswith(("d.pddl:", "p.pddl:"))
+        return
+    _fast_downward_reads(task.domain_text, task.problem_text)
