@@ -97,13 +97,19 @@ def extend_domain(
 def location_facts(signature: SpatialSignature, symbols: Iterable[SymbolLike]) -> tuple[Atom, ...]:
     """Return the static facts a problem must state about the symbols, e.g. (openable fridge).
 
-    Only domains that tell containers by a static marker predicate (the signature's
-    ``container_predicate``) need them: constants cannot carry facts in the domain.
+    Constants cannot carry facts in a domain, so where a domain tells places by a static
+    predicate (the signature's ``location_predicate``, as ``(place ?y)`` in untyped
+    domains) or containers by one (``container_predicate``, as ``(openable ?y)``), the
+    problem states it for each symbol: every symbol is a place, "in" symbols containers.
     """
-    marker = signature.container_predicate
-    if marker is None:
-        return ()
-    return tuple(Atom(marker, (str(s.name).lower(),)) for s in symbols if s.function == "in")
+    facts: list[Atom] = []
+    for s in symbols:
+        name = str(s.name).lower()
+        if signature.location_predicate is not None:
+            facts.append(Atom(signature.location_predicate, (name,)))
+        if signature.container_predicate is not None and s.function == "in":
+            facts.append(Atom(signature.container_predicate, (name,)))
+    return tuple(facts)
 
 
 def drop_constant_objects(problem: Problem, domain: Domain) -> Problem:

@@ -14,7 +14,21 @@ from dataclasses import dataclass
 
 from groundsym.errors import SemanticError, unknown_message
 
-from .ast import OBJECT, Atom, Domain, Not, Predicate, effect_literals, walk
+from .ast import (
+    OBJECT,
+    And,
+    Atom,
+    Domain,
+    Exists,
+    Forall,
+    Formula,
+    Imply,
+    Not,
+    Or,
+    Predicate,
+    effect_literals,
+    walk,
+)
 
 _CONTAINER_WORDS = ("container", "receptacle", "box", "openable", "cabinet")
 _SURFACE_WORDS = ("surface", "furniture", "support", "table", "counter", "shelf")
@@ -37,6 +51,7 @@ class SpatialSignature:
     surface_type: str | None = None
     open_predicate: str | None = None
     container_predicate: str | None = None
+    location_predicate: str | None = None
 
     def describe(self) -> str:
         """Return a few lines saying what was found."""
@@ -49,7 +64,8 @@ class SpatialSignature:
             f"containers: {self.container_type or '-'} (type), "
             f"surfaces: {self.surface_type or '-'} (type)",
             f"door predicate: {self.open_predicate or '-'}, "
-            f"container marker: {self.container_predicate or '-'}",
+            f"container marker: {self.container_predicate or '-'}, "
+            f"location marker: {self.location_predicate or '-'}",
         ]
         return "\n".join(lines)
 
@@ -80,6 +96,26 @@ def _in_preconditions(domain: Domain) -> set[str]:
             elif isinstance(node, Not) and isinstance(node.arg, Atom):
                 used.add(node.arg.predicate)
     return used
+
+
+def _positive_atoms(f: Formula | None) -> list[Atom]:
+    """The atoms of f that it asks to hold (not under an odd number of negations)."""
+    out: list[Atom] = []
+    stack: list[tuple[Formula, bool]] = [] if f is None else [(f, True)]
+    while stack:
+        node, positive = stack.pop()
+        if isinstance(node, Atom):
+            if positive:
+                out.append(node)
+        elif isinstance(node, Not):
+            stack.append((node.arg, not positive))
+        elif isinstance(node, And | Or):
+            stack.extend((p, positive) for p in node.parts)
+        elif isinstance(node, Imply):
+            stack.extend(((node.condition, not positive), (node.consequence, positive)))
+        elif isinstance(node, Exists | Forall):
+            stack.append((node.body, positive))
+    return out
 
 
 def _unary_over(domain: Domain, location_type: str) -> list[Predicate]:
@@ -123,6 +159,7 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
     item_type = pred.parameters[0].type
     putdown: list[str] = []
     pickup: list[str] = []
+    place_params: dict[str, set[str]] = {}
     for a in domain.actions:
         places = {
             p.name
@@ -138,6 +175,11 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
                     deletes = True
         if adds:
             putdown.append(a.name)
+            place_params[a.name] = {
+                atom.args[1]
+                for positive, atom in effect_literals(a.effect)
+                if positive and atom.predicate == at and len(atom.args) >= 2
+            }
         elif deletes:
             pickup.append(a.name)
 
@@ -163,6 +205,20 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
     ]
     marker = [p for p in static if any(w in p.name for w in _CONTAINER_WORDS)]
     container_predicate = marker[0].name if marker else None
+    # untyped domains tell places by a static predicate every putdown asks of its place
+    statics = {p.name for p in domain.predicates if p.arity == 1} - added - deleted
+    required: list[set[str]] = []
+    for a in domain.actions:
+        if a.name not in place_params:
+            continue
+        asked = {
+            n.predicate
+            for n in _positive_atoms(a.precondition)
+            if len(n.args) == 1 and n.args[0] in place_params[a.name]
+        }
+        required.append(asked & statics)
+    common = set.intersection(*required) - {container_predicate} if required else set()
+    location_predicate = sorted(common)[0] if common else None
 
     subtypes = domain.subtypes(location_type)
     if container_type is None:
@@ -199,4 +255,5 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
         surface_type=surface_type,
         open_predicate=open_predicate,
         container_predicate=container_predicate,
+        location_predicate=location_predicate,
     )

@@ -88,6 +88,7 @@ def test_static_container_marker_is_found() -> None:
     symbols = [Symbol("fridge", "in"), Symbol("table", "on")]
     extended = extend_domain(domain, symbols, signature=sig)
     assert {c.name: c.type for c in extended.constants} == {"fridge": "place", "table": "place"}
+    assert sig.location_predicate is None  # asked not to hold: not a place marker
     assert location_facts(sig, symbols) == (Atom("openable", ("fridge",)),)
     assert (
         location_facts(spatial_signature(load_domain(ROOT / "domains/kitchen.pddl")), symbols) == ()
@@ -207,7 +208,7 @@ def test_check_command_prints_the_signature(
         "putdown actions: putdown_to_region\n"
         "pickup actions: pick_from_region\n"
         "containers: container (type), surfaces: - (type)\n"
-        "door predicate: is-open, container marker: -\n"
+        "door predicate: is-open, container marker: -, location marker: -\n"
         "problem region-kitchen-1: 7 objects, 4 init facts, goal given\n"
         "planner: ready\n"
     )
@@ -303,3 +304,22 @@ def test_check_command_says_what_the_planner_gets(
         "reachable): unified-planning cannot plan with it and it cannot be inlined; run Fast "
         "Downward on the files directly\n"
     )
+
+
+def test_untyped_domains_tell_places_by_a_static_predicate() -> None:
+    domain = load_domain(DATA / "untyped-domain.pddl")
+    sig = spatial_signature(domain)
+    assert (sig.location_type, sig.location_predicate) == ("object", "place")
+    symbols = [Symbol("fridge", "in"), Symbol("counter", "on")]
+    assert location_facts(sig, symbols) == (
+        Atom("place", ("fridge",)),
+        Atom("place", ("counter",)),
+    )
+    extended = extend_domain(domain, symbols, signature=sig)
+    problem = parse_problem(
+        "(define (problem q) (:domain untyped-kitchen) (:objects cup)"
+        " (:init (thing cup) (handempty) (holding cup)) (:goal (at cup counter)))",
+        domain=extended,
+    )
+    assert [c.name for c in extended.constants] == ["fridge", "counter"]
+    assert problem.goal == Atom("at", ("cup", "counter"))
