@@ -21,6 +21,7 @@ from groundsym.errors import InputError
 #: A legal PDDL name (after lower-casing); variables are the same with a leading ``?``.
 NAME_PATTERN = re.compile(r"[a-z_][a-z0-9_\-]*")
 _VARIABLE_PATTERN = re.compile(r"\?[a-z_][a-z0-9_\-]*")
+_NUMBER_PATTERN = re.compile(r"[0-9]+(\.[0-9]+)?")
 
 #: The root of every type hierarchy.
 OBJECT = "object"
@@ -213,10 +214,11 @@ class Number:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        try:
-            float(self.value)
-        except (TypeError, ValueError):
-            raise PddlValueError(f"expected a number, got {self.value!r}") from None
+        if not isinstance(self.value, str) or _NUMBER_PATTERN.fullmatch(self.value) is None:
+            raise PddlValueError(
+                f"expected a number such as 1 or 2.5, got {self.value!r} "
+                "(write a negative value as (- 0 x))"
+            )
 
 
 @dataclass(frozen=True, slots=True)
