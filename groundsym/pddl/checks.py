@@ -243,7 +243,12 @@ class _Scope:
         if term not in self.objects:
             raise self.ctx.error(
                 unknown_message("object or constant", term, self.objects)
-                + f" (in {self.where}; declare it under :objects or :constants)",
+                + f" (in {self.where}; declare it under "
+                + (
+                    ":objects or the domain's :constants)"
+                    if self.strict_variables
+                    else ":constants)"
+                ),
                 pos,
             )
         return self.objects[term]

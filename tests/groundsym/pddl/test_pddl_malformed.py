@@ -127,7 +127,7 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         SemanticError,
         "{dir}/problem-undeclared-object.pddl:5:18: unknown object or constant "
         "'fridg' (known: cup, hand, table) (in :goal; declare it under :objects or "
-        ":constants)\n"
+        "the domain's :constants)\n"
         "      (:goal (at cup fridg)))\n"
         "                     ^",
     ),
@@ -192,7 +192,7 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
     "undeclared-constant.pddl": (
         SemanticError,
         "{dir}/undeclared-constant.pddl:8:20: unknown object or constant 'fridge' "
-        "(in action 'chill'; declare it under :objects or :constants)\n"
+        "(in action 'chill'; declare it under :constants)\n"
         "        :effect (at ?x fridge)))\n"
         "                       ^",
     ),
