@@ -312,3 +312,15 @@ def test_whatever_passes_the_checks_fast_downward_reads_for_the_planner(
         assert str(exc).startswith(("d.pddl:", "p.pddl:"))
         return
     _fast_downward_reads(task.domain_text, task.problem_text)
+
+
+@pytest.mark.parametrize(("domain_file", "problem_file"), PAIRS)
+def test_the_planner_task_is_clean_and_a_fixed_point(domain_file: str, problem_file: str) -> None:
+    _, _, task = _task(domain_file, problem_file)
+    domain = parse_domain(task.domain_text)
+    problem = parse_problem(task.problem_text, domain=domain)
+    assert domain.warnings == problem.warnings == ()
+    again = for_planner(domain, problem)
+    assert (again.domain_text, again.problem_text) == (task.domain_text, task.problem_text)
+    assert again.warnings == ()
+    assert again.names == type(again.names)()
