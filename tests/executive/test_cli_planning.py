@@ -149,3 +149,24 @@ def test_running_out_of_time_exits_4(tmp_path: Path, capsys: pytest.CaptureFixtu
         "raise --timeout or simplify the problem"
     )
     assert not out.exists()
+
+
+def test_malformed_options_are_input_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    symbols = write_symbols(tmp_path / "symbols.json")
+    with open_memory(tmp_path / "m.db", create=True):
+        pass
+    args = ["world", "snapshot", "--memory", str(tmp_path / "m.db"), "--symbols", str(symbols)]
+    assert main([*args, "--holding", "hand", "-o", str(tmp_path / "w.json")]) == 2
+    assert capsys.readouterr().err == (
+        "groundsym world: --holding expects HAND=OBJECT, got 'hand'\n"
+    )
+    world = tmp_path / "world.json"
+    world.write_text(json.dumps({"objects": [{"name": "cup-1", "class": "cup", "at": "table"}]}))
+    problem = ["problem", "--task", "stow-away", "--item", "cup", "--world", str(world)]
+    assert main([*problem, "--domain", KITCHEN, "-o", str(tmp_path / "p.pddl")]) == 2
+    assert capsys.readouterr().err == (
+        "groundsym problem: --item is for --task set-table; give other goals with --goal\n"
+    )
+    assert not (tmp_path / "w.json").exists() and not (tmp_path / "p.pddl").exists()
