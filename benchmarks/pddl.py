@@ -15,7 +15,7 @@ prints two tables:
    own (and the search time the search reports), next to the direct backend's parts:
    translation in the warm process, building unified-planning's task, validating.
 
-Run: ``python -m benchmarks.pddl`` (``--quick`` for 5 and 20 items only).
+Run: ``python benchmarks/pddl.py`` (``--quick`` for 5 and 20 items only).
 """
 
 from __future__ import annotations
@@ -27,6 +27,8 @@ import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script, too
 
 from benchmarks.common import best_time, print_table
 
