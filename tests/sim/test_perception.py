@@ -417,3 +417,19 @@ def test_hidden_bodies_are_left_out_of_the_frame_and_restored(scene: Scene) -> N
         assert np.array_equal(again.segmentation, before.segmentation)
     finally:
         p.removeBody(screen, physicsClientId=scene.client)
+
+
+def test_a_camera_looking_straight_down_takes_the_heading_as_up() -> None:
+    camera = camera_pose_for([0.0, 0.0, 0.0], 0.0, target=[-0.04, 0.0, 0.2])
+    assert camera.up == pytest.approx([1.0, 0.0, 0.0])
+    view = camera.view_matrix()
+    assert view[2, :3] == pytest.approx([0.0, 0.0, 1.0])  # the camera's −z points down
+
+
+@pytest.mark.physics
+def test_the_view_covers_the_table_in_sight_but_not_behind_the_camera(scene: Scene) -> None:
+    result = perceive(scene.client, table_camera(1.4, 0.0), [], np.random.default_rng(0))
+    assert result.observations == ()
+    assert result.covers([1.0, -0.45, TABLE_TOP])  # bare table top in front
+    assert not result.covers([-2.0, 0.0, 1.0])  # behind the camera
+    assert not result.covers([1.0, -0.45, TABLE_TOP - 0.2])  # under the table top
