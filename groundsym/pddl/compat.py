@@ -16,7 +16,9 @@ plan back:
 - a type listed as a subtype of itself is declared once, without the self-reference;
 - objects that re-declare a domain constant are dropped;
 - ``(either a b)`` becomes the nearest common supertype of a and b where that is sound
-  (every object of that supertype is an a or a b), and is refused otherwise;
+  (every object of that supertype is an a or a b); otherwise an action gets one copy
+  per type (``take-cup``, ``take-plate``, mapped back to ``take``) and a quantifier one
+  per type (exists: or, forall: and); predicates simply take the supertype;
 - derived predicates are inlined where they are used (sound when they are not
   recursive: a derived atom holds exactly when its definition does); recursive ones
   are refused, as unified-planning cannot plan with them.
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from itertools import product
 from types import MappingProxyType
 from typing import TypeVar
 
@@ -59,6 +62,9 @@ from .ast import (
 )
 from .checks import PLANNER_REQUIREMENTS
 from .writer import write_domain, write_problem
+
+#: At most this many copies of one action for its either parameters.
+_MAX_COPIES = 16
 
 
 class UnsupportedFeatureError(SourceError):
@@ -214,6 +220,7 @@ class _Rewrite:
         types: Mapping[str, str],
         actions: Mapping[str, str],
         objects: Mapping[str, str],
+        fresh: Callable[[str, str], str],
     ) -> None:
         self.domain = domain
         self.problem = problem
@@ -222,6 +229,9 @@ class _Rewrite:
         self.types = types
         self.actions = actions
         self.objects = objects
+        self.fresh = fresh
+        # planner-side copies of actions with either parameters -> original action
+        self.split: dict[str, str] = {}
         self.parents = domain.type_parents()
         declared = [*domain.constants, *problem.objects]
         self.object_types = {o.name: o.types for o in declared}
@@ -247,7 +257,9 @@ class _Rewrite:
         return OBJECT
 
     def _base(self, tn: TypedName, tree: Domain | Problem) -> str:
-        return self._either(tn, tree) if tn.is_either else tn.type
+        # for which terms a predicate is used with, the common supertype is enough
+        del tree
+        return self._common(tn.types) if tn.is_either else tn.type
 
     def collect_uses(self) -> dict[str, list[set[str]]]:
         """The types of the terms each predicate's arguments are given, over both files."""
@@ -293,8 +305,8 @@ class _Rewrite:
         visit(p.goal, {}, p)
         return uses
 
-    def _either(self, tn: TypedName, tree: Domain | Problem) -> str:
-        key = tn.types
+    def _outside(self, key: tuple[str, ...]) -> tuple[str, list[str]]:
+        """The common supertype of key, and the objects of it that are of none of key."""
         lca = self._common(key)
         outside = [
             name
@@ -302,6 +314,80 @@ class _Rewrite:
             if lca in self._ancestors(types[0] if types else OBJECT)
             and not any(m in self._ancestors(types[0] if types else OBJECT) for m in key)
         ]
+        return lca, outside
+
+    def _needs_split(self, tn: TypedName) -> bool:
+        return tn.is_either and bool(self._outside(tn.types)[1])
+
+    def _split_quantifiers(self, f: Formula) -> Formula:
+        """An either variable whose supertype is unsound becomes one quantifier per type."""
+        if isinstance(f, Exists | Forall):
+            body = self._split_quantifiers(f.body)
+            for i, v in enumerate(f.variables):
+                if not self._needs_split(v):
+                    continue
+                copies = tuple(
+                    self._split_quantifiers(
+                        replace(
+                            f,
+                            variables=(
+                                *f.variables[:i],
+                                replace(v, types=(t,)),
+                                *f.variables[i + 1 :],
+                            ),
+                            body=body,
+                        )
+                    )
+                    for t in v.types
+                )
+                return Or(copies, pos=f.pos) if isinstance(f, Exists) else And(copies, pos=f.pos)
+            return replace(f, body=body)
+        if isinstance(f, Not):
+            return replace(f, arg=self._split_quantifiers(f.arg))
+        if isinstance(f, And | Or):
+            return replace(f, parts=tuple(self._split_quantifiers(p) for p in f.parts))
+        if isinstance(f, Imply):
+            return replace(
+                f,
+                condition=self._split_quantifiers(f.condition),
+                consequence=self._split_quantifiers(f.consequence),
+            )
+        if isinstance(f, When):
+            return replace(
+                f,
+                condition=self._split_quantifiers(f.condition),
+                effect=self._split_quantifiers(f.effect),
+            )
+        return f
+
+    def split_action(self, a: Action) -> list[tuple[str, Action]]:
+        """One copy of a per combination of the types of its unsound either parameters."""
+        split = [i for i, x in enumerate(a.parameters) if self._needs_split(x)]
+        if not split:
+            return [(a.name, a)]
+        combinations = list(product(*(a.parameters[i].types for i in split)))
+        if len(combinations) > _MAX_COPIES:
+            x = a.parameters[split[0]]
+            raise _refuse(
+                self.domain,
+                f"action {a.name!r} would need {len(combinations)} copies to give its either "
+                f"parameters to the planner (at most {_MAX_COPIES}); declare common types "
+                "for them",
+                x.pos,
+            )
+        copies = []
+        for combination in combinations:
+            params = list(a.parameters)
+            for i, t in zip(split, combination, strict=True):
+                params[i] = replace(params[i], types=(t,))
+            name = self.fresh(a.name, "-".join(combination))
+            self.split[name] = a.name
+            copies.append((name, replace(a, parameters=tuple(params))))
+        return copies
+
+    def _either(self, tn: TypedName, tree: Domain | Problem) -> str:
+        key = tn.types
+        lca, outside = self._outside(key)
         if outside:
             raise _refuse(
                 tree,
@@ -343,6 +429,7 @@ class _Rewrite:
     def formula(self, f: Formula | None, tree: Domain | Problem) -> Formula | None:
         if f is None:
             return None
+        f = self._split_quantifiers(f)
         return _map_formula(f, self.atom, lambda tn: self.typed(tn, tree), self.numeric)
 
     def run_domain(self) -> Domain:
@@ -402,13 +489,14 @@ class _Rewrite:
         )
         actions = tuple(
             Action(
-                self.actions.get(a.name, a.name),
+                self.actions.get(name, name),
                 tuple(self.typed(x, d) for x in a.parameters),
                 self.formula(a.precondition, d),
                 self.formula(a.effect, d),
                 pos=a.pos,
             )
-            for a in _first_of_each(d.actions)
+            for original in _first_of_each(d.actions)
+            for name, a in self.split_action(original)
         )
         constants = []
         for c in _first_of_each(d.constants):
@@ -684,7 +772,13 @@ def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
                 )
             )
     rewrite = _Rewrite(
-        domain, problem, rename_predicates, rename_types, rename_actions, rename_objects
+        domain,
+        problem,
+        rename_predicates,
+        rename_types,
+        rename_actions,
+        rename_objects,
+        lambda base, suffix: _fresh(base, suffix, taken),
     )
     new_domain = rewrite.run_domain()
     new_problem = rewrite.run_problem()
@@ -696,8 +790,16 @@ def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
                 domain.path,
             )
         )
+    for copy, original in rewrite.split.items():
+        warnings.append(
+            Diagnostic(
+                f"action {original!r} is given to the planner as {copy!r} (one copy per type "
+                "of its either parameters)",
+                domain.path,
+            )
+        )
     names = NameMap(
-        actions=_frozen({v: k for k, v in rename_actions.items()}),
+        actions=_frozen({**{v: k for k, v in rename_actions.items()}, **rewrite.split}),
         predicates=_frozen({v: k for k, v in rename_predicates.items()}),
         types=_frozen({v: k for k, v in rename_types.items()}),
         objects=_frozen({v: k for k, v in rename_objects.items()}),

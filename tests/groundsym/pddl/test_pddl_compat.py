@@ -146,20 +146,65 @@ def test_either_is_compiled_to_the_common_supertype_where_sound() -> None:
     )
 
 
-def test_either_is_refused_where_the_supertype_has_other_objects() -> None:
+def test_either_becomes_one_action_per_type_where_the_supertype_has_other_objects(
+    tmp_path: Path,
+) -> None:
     domain = load_domain(DATA / "constants-domain.pddl")
     text = read_text(DATA / "constants-problem.pddl").replace(
         "plate-1 - plate", "plate-1 - plate\n    bowl-1 - dish"
     )
     problem = parse_problem(text, "bowls.pddl", domain=domain)
+    task = for_planner(domain, problem)
+    assert dict(task.names.actions) == {"take-cup": "take", "take-plate": "take"}
+    assert ":action take-cup\n    :parameters (?d - cup ?p - place-t ?h - hand)" in (
+        task.domain_text
+    )
+    assert "(holding ?h - hand ?d - dish)" in task.domain_text
+    assert (
+        "action 'take' is given to the planner as 'take-cup' (one copy per type of its "
+        "either parameters)"
+    ) in [w.message for w in task.warnings]
+    up_problem = _read_with_up(task, tmp_path)
+    from unified_planning.shortcuts import OneshotPlanner, get_environment
+
+    get_environment().credits_stream = None
+    with OneshotPlanner(name="fast-downward") as planner:
+        plan = planner.solve(up_problem).plan
+    steps = [
+        task.names.step(a.action.name, [str(p) for p in a.actual_parameters]) for a in plan.actions
+    ]
+    assert ("take", ("cup-1", "table", "right-hand")) in steps
+    assert all(name != "take-cup" for name, _ in steps)
+
+
+def test_an_either_quantifier_becomes_one_per_type_where_needed() -> None:
+    domain = load_domain(DATA / "constants-domain.pddl")
+    problem = parse_problem(
+        "(define (problem q) (:domain fixed-kitchen) (:objects c - cup b - dish t - place)"
+        " (:init (at c t) (empty right-hand))"
+        " (:goal (exists (?d - (either cup plate)) (at ?d top-shelf))))",
+        domain=domain,
+    )
+    task = for_planner(domain, problem)
+    assert (
+        "(:goal (or (exists (?d - cup) (at ?d top-shelf)) (exists (?d - plate) (at ?d top-shelf))))"
+    ) in task.problem_text
+
+
+def test_either_objects_are_refused() -> None:
+    domain = load_domain(DATA / "constants-domain.pddl")
+    problem = parse_problem(
+        "(define (problem q) (:domain fixed-kitchen)\n (:objects c - (either cup plate))"
+        " (:init) (:goal (empty right-hand)))",
+        "q.pddl",
+        domain=domain,
+    )
     with pytest.raises(UnsupportedFeatureError) as caught:
         for_planner(domain, problem)
     assert str(caught.value) == (
-        f"{DATA / 'constants-domain.pddl'}:19:18: cannot compile (either cup plate) of '?d' "
-        "for the planner: their common supertype 'dish' also has 'bowl-1', which is none of "
-        "them; declare a type for cup and plate alone and use it instead\n"
-        "        :parameters (?d - (either cup plate) ?p - place ?h - hand)\n"
-        "                     ^"
+        "q.pddl:2:12: object 'c' has an either type: give it a single type\n"
+        "     (:objects c - (either cup plate)) (:init) (:goal (empty right-hand)))\n"
+        "               ^"
     )
 
 
