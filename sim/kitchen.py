@@ -296,6 +296,7 @@ class Kitchen:
     def _lay_out(self) -> None:
         for name in self._articulated:
             self._set_articulation(name, 1.0)
+        by_place: dict[str, list[Thing]] = {}
         for placement in self.scene.objects:
             thing = self._make(placement.name, object_class(placement.cls))
             if placement.position is not None:
@@ -308,13 +309,30 @@ class Kitchen:
                 self._teleport(thing, check.pose)
             else:
                 assert placement.place is not None
-                self._put_somewhere(thing, placement.place, self._layout_rng, strict=True)
+                by_place.setdefault(placement.place, []).append(thing)
+        for place, things in by_place.items():
+            self._fill(place, things)
         self._pre_episode_faults()
         self._unblock()
         for name in self._articulated:
             self._set_articulation(name, 0.0)
         self._step(self.settings.initial_settle_steps)
         self._steps = 0  # the episode's clock starts once the kitchen has settled
+
+    def _fill(self, place: str, things: list[Thing], rounds: int = 5) -> None:
+        """Lay things out in place; when the last ones find no room, start the place again."""
+        for _ in range(rounds):
+            for thing in things:
+                self._teleport(thing, ((0.0, 0.0, -5.0 - thing.body), (0, 0, 0, 1)))
+            if all(
+                self._put_somewhere(thing, place, self._layout_rng, False, 80) for thing in things
+            ):
+                return
+        raise WorldError(
+            f"no room in {place} that the robot reaches for {', '.join(t.name for t in things)} "
+            f"after {rounds} tries; give some of them another place in "
+            f"{self.scene.path or 'the scene'}"
+        )
 
     def _unblock(self, rounds: int = 4) -> None:
         """Move objects that later ones made unreachable to new spots in their place."""
@@ -1144,7 +1162,7 @@ class Kitchen:
         attempts: int | None = None,
     ) -> bool:
         """Move thing to a random free spot in place that its stand reaches; False if none."""
-        self._teleport(thing, ((0.0, 0.0, -5.0 - len(self.things)), (0, 0, 0, 1)))
+        self._teleport(thing, ((0.0, 0.0, -5.0 - thing.body), (0, 0, 0, 1)))
         stand = self.pieces[self._piece_of_place(place).furniture.name].stand
         heading, _ = heading_vectors(stand.yaw)
         mount = stand.position[:2] + MOUNT[0] * heading[:2]

@@ -140,3 +140,64 @@ def test_sim_render_writes_a_picture(tmp_path: object) -> None:
     data = out.read_bytes()
     assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 1000
     assert list(out.parent.iterdir()) == [out]  # nothing left behind
+
+
+def _table_spot(kitchen: Kitchen, label: str, rng: np.random.Generator) -> np.ndarray:
+    box = kitchen.truth.places["table"]
+    for _ in range(40):
+        x = rng.uniform(box.lo[0] + 0.12, box.hi[0] - 0.12)
+        y = rng.uniform(box.lo[1] + 0.08, box.lo[1] + 0.4)
+        check = kitchen.check_placement(label, np.array([x, y, box.lo[2] + 0.1]))
+        if check.ok and check.position is not None:
+            return check.position
+    raise AssertionError(f"no spot on the table for {label}")
+
+
+@pytest.mark.slow
+def test_every_action_succeeds_nominally_in_95_percent_of_20_seeds() -> None:
+    tally: dict[str, list[bool]] = {}
+
+    def did(kind: str, ok: bool) -> bool:
+        tally.setdefault(kind, []).append(ok)
+        return ok
+
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        with Kitchen(seed=seed) as k:
+            did("move", k.move_to("fridge").success)
+            did("open", k.open("fridge-door").success)
+            if did("pick", k.pick("milk-1").success):
+                did("move", k.move_to("table").success)
+                placed = k.place(_table_spot(k, "milk", rng))
+                did("place", placed.success and k.truth.place_of("milk-1") == "table")
+                did("move", k.move_to("fridge").success)
+            did("close", k.close("fridge-door").success and not k.truth.open["fridge-door"])
+            did("move", k.move_to("shelf").success)
+            if did("pick", k.pick("cup-1").success):
+                did("move", k.move_to("table").success)
+                placed = k.place(_table_spot(k, "cup", rng))
+                did("place", placed.success and k.truth.place_of("cup-1") == "table")
+    rates = {kind: sum(oks) / len(oks) for kind, oks in tally.items()}
+    assert set(rates) == {"move", "open", "pick", "place", "close"}
+    assert all(rate >= 0.95 for rate in rates.values()), rates
+
+
+def test_the_camera_does_not_see_into_a_closed_fridge() -> None:
+    with Kitchen(seed=0) as k:
+        k.move_to("fridge")
+        inside = set(k.truth.at("fridge"))
+        closed = k.perceive()
+        assert not inside & {o.object for o in closed.observations}
+        assert closed.views and not closed.covers(k.truth.position(sorted(inside)[0]))
+        k.open("fridge-door")
+        seen = k.perceive()
+        found = {o.object: o for o in seen.observations}
+        assert len(inside & set(found)) >= 3
+        errors = []
+        for name in inside & set(found):
+            o = found[name]
+            error = o.mean - k.truth.position(name)
+            errors.append(float(np.linalg.norm(error)))
+            assert float(error @ np.linalg.solve(o.cov, error)) < 16.0  # within 4 σ
+            assert o.action == "seen" and o.label == k.truth.objects[name].label
+        assert float(np.median(errors)) < 0.03
