@@ -9,6 +9,7 @@ the same type, names that unified-planning cannot take together) is accepted wit
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 
@@ -504,6 +505,14 @@ def check_domain(domain: Domain) -> Domain:
     for f in domain.functions:
         if f.name in functions:
             raise ctx.error(f"duplicate function {f.name!r}: declare it once", f.pos)
+        if f.type not in (None, "number"):
+            close = difflib.get_close_matches(f.type, ["number"], n=1)
+            raise ctx.error(
+                f"function {f.name!r} has type {f.type!r}: expected 'number' (functions "
+                "of other types are not supported)"
+                + (f". Did you mean {close[0]!r}?" if close else ""),
+                f.pos,
+            )
         _variables_only(ctx, f.parameters, f"function {f.name!r}")
         _check_types_of(ctx, types, f.parameters, "{name} in function " + repr(f.name))
         functions[f.name] = f.parameters

@@ -57,6 +57,14 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         "        :effect (and (holding ?z ?x) (not (at ?x ?y)))))\n"
         "        ^",
     ),
+    "function-type.pddl": (
+        SemanticError,
+        "{dir}/function-type.pddl:5:16: function 'total-cost' has type 'numbr': "
+        "expected 'number' (functions of other types are not supported). Did you "
+        "mean 'number'?\n"
+        "      (:functions (total-cost) - numbr))\n"
+        "                   ^",
+    ),
     "missing-parenthesis.pddl": (
         ParseError,
         "{dir}/missing-parenthesis.pddl:8:5: expected ')' or '(', got ':effect' "

@@ -1,0 +1,5 @@
+(define (domain kitchen)
+  (:requirements :strips :typing :action-costs)
+  (:types item location - object)
+  (:predicates (at ?x - item ?y - location))
+  (:functions (total-cost) - numbr))
