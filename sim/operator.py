@@ -188,7 +188,7 @@ class Operator:
         self.rng = rng
         self.settings = settings or OperatorSettings()
         self.record = Recorder()
-        self.looked: set[str] = set()  # places looked at since the base last moved
+        self.looked: set[str] = set()  # places looked at in this command, unchanged since
 
     # -- the tasks -------------------------------------------------------------------------
 
@@ -251,6 +251,7 @@ class Operator:
         object is fetched (its place is left open while the hand is full) and put down;
         the target is closed behind it and the source on the way back.
         """
+        self.looked.clear()  # the world may have changed since the last command
         truth = self.kitchen.truth
         if command.name not in truth.objects:
             self.record.failed.append((command, "no such object"))
@@ -270,6 +271,7 @@ class Operator:
             self.record.failed.append((command, f"cannot get to {source}"))
             return False
         picked = self.kitchen.pick(command.name)
+        self.looked.discard(source)
         self.record.keep(picked, command.task)
         if not picked.success:
             self.leave(source, command.task)
@@ -304,6 +306,7 @@ class Operator:
                 if not check.ok or check.position is None:
                     continue
                 placed = self.kitchen.place(check.position)
+                self.looked.discard(command.place)
                 self.record.keep(placed, command.task)
                 if placed.success:
                     return True
@@ -375,7 +378,6 @@ class Operator:
             self.record.keep(moved, task)
             if not moved.success:
                 return False
-            self.looked.clear()
         closure = self.closure(place)
         if closure is not None and not closure.is_open:
             if self.kitchen.holding() is not None:
@@ -385,7 +387,7 @@ class Operator:
             if not opened.success:
                 return False
             self.looked.discard(place)
-        # Look on arriving or on opening, not again while standing there.
+        # Look at a place when it opens or has changed, not again and again.
         if place not in self.looked:
             self.look(place, task)
             self.looked.add(place)
