@@ -501,6 +501,12 @@ class Kitchen:
             self.time(),
         )
 
+    def render(self, path: str | Path, width: int = 1024, height: int = 640) -> Path:
+        """Draw the kitchen from the room's open side into a PNG file; return its path."""
+        from sim.render import render_kitchen
+
+        return render_kitchen(self, path, width, height)
+
     def open_all(self) -> None:
         """Open every door and drawer at once, without the robot (for pictures and tests)."""
         for name in self._articulated:
