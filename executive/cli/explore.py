@@ -51,15 +51,17 @@ def explore_command(args: argparse.Namespace) -> int:
 
     from groundsym.store import open_memory, write_observations
     from sim.kitchen import Kitchen
-    from sim.operator import explore
+    from sim.operator import Recorder, explore
 
     if Path(args.memory).exists():
         # Refuse a file that is not a memory before spending minutes on demonstrations.
         open_memory(args.memory).close()
     # The operator draws from its own stream, apart from the kitchen's (same seed S).
     rng = np.random.default_rng([args.seed, 1])
+    records: list[Recorder] = []
     with Kitchen(args.scene, seed=args.seed, gui=args.gui) as kitchen:
-        observations = explore(kitchen, args.episodes, rng)
+        observations = explore(kitchen, args.episodes, rng, progress=lambda _, r: records.append(r))
+    done, failed = len(records[-1].done), len(records[-1].failed)
     with open_memory(args.memory, create=True) as memory:
         added = memory.add(observations)
     if args.observations is not None:
@@ -71,6 +73,6 @@ def explore_command(args: argparse.Namespace) -> int:
     print(
         f"{args.episodes} episode{'s' if args.episodes != 1 else ''}: {added} observations "
         f"({counts['pickup']} pickup, {counts['putdown']} putdown, {counts['seen']} seen) "
-        f"added to {args.memory}"
+        f"added to {args.memory}; the robot carried out {done} of {done + failed} commands"
     )
     return 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -327,10 +328,16 @@ def test_explore_fills_the_memory_with_what_the_robot_did_and_saw(
     observations = read_observations(jsonl)
     counts = Counter(o.action for o in observations)
     assert counts["pickup"] > 0 and counts["putdown"] > 0 and counts["seen"] > 0
-    assert stdout == (
+    head, commands = stdout.split("; ")
+    assert head == (
         f"1 episode: {len(observations)} observations ({counts['pickup']} pickup, "
-        f"{counts['putdown']} putdown, {counts['seen']} seen) added to {memory}\n"
+        f"{counts['putdown']} putdown, {counts['seen']} seen) added to {memory}"
     )
+    done, total = (
+        int(n)
+        for n in re.fullmatch(r"the robot carried out (\d+) of (\d+) commands\n", commands).groups()
+    )  # type: ignore[union-attr]
+    assert 0 < done <= total
     with open_memory(memory) as stored:
         assert stored.memory.observation_count() == len(observations)
     assert {o.task for o in observations} <= set(TASKS)
