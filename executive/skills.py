@@ -189,6 +189,7 @@ class SkillContext:
     lift: float = 0.05  # candidates are raised this much (m) before looking for the support
     spread: float = 2.0  # half the candidates come from the region's Gaussian widened so
     choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
+    clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
     stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
     perceived: Callable[[Perception], None] | None = field(default=None)
 
@@ -231,6 +232,18 @@ RETRY_ELSEWHERE = frozenset({FailureReason.UNREACHABLE, FailureReason.NOT_AT_STA
 BASE_BLOCKED = frozenset({FailureReason.COLLISION, FailureReason.UNREACHABLE})
 
 
+def _open_here(ctx: SkillContext) -> str | None:
+    """Open a closed articulation operated from the current stand; return its name, or None."""
+    here = ctx.world.current_stand()
+    for art in ctx.world.articulations():
+        if art.stand == here and not art.is_open and ctx.world.open(art.name).success:
+            for symbol, door in ctx.memory.doors.items():
+                if door == art.name:
+                    ctx.memory.open[symbol] = True
+            return art.name
+    return None
+
+
 def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
     """Go where the item is believed to be, look, and pick it up."""
     memory = ctx.memory
@@ -261,6 +274,13 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             )
             break
         outcome = ctx.world.pick(item)
+        if outcome.reason is FailureReason.CLOSED:
+            # Behind a door or in a drawer the domain does not model (no symbol of its
+            # own): open what closes this stand's furniture, look again, and try once more.
+            opened = _open_here(ctx)
+            if opened is not None:
+                perceptions.append(_look(ctx, target))
+                outcome = ctx.world.pick(item)
         if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
             break
     if outcome.success:
@@ -271,7 +291,7 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
 
 
 def _sample_rest(
-    ctx: SkillContext, item: str, label: str, symbol: SymbolLike
+    ctx: SkillContext, name: str, label: str, symbol: SymbolLike, name_of_item: str = ""
 ) -> tuple[NDArray[np.float64] | None, list[Candidate]]:
     """Return an accepted resting position in the symbol's region (or None) and every candidate."""
     candidates: list[Candidate] = []
@@ -290,14 +310,30 @@ def _sample_rest(
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
             return False
-        if not symbol.contains(rest):
+        crowded = _crowding(ctx, name_of_item, rest)
+        if crowded is not None:
+            candidates.append(Candidate(raised, rest, False, "crowded", f"too close to {crowded}"))
+            return False
+        # Accepted where perception will later say the object is at this symbol (the
+        # region itself, or a spot of its place that no other symbol's region holds).
+        if ctx.memory.symbols.locate(rest) != name:
             candidates.append(Candidate(raised, rest, False, "rests outside the region"))
             return False
         candidates.append(Candidate(raised, rest, True, "ok"))
         return True
 
     accepted: list[NDArray[np.float64]] = []
-    for draw in region_draws(symbol, ctx.rng, ctx.place_attempts, ctx.spread):
+    draws = np.concatenate(
+        [
+            region_draws(symbol, ctx.rng, n, spread)
+            for n, spread in zip(
+                _rounds(ctx.place_attempts),
+                (ctx.spread, 2 * ctx.spread, 3 * ctx.spread),
+                strict=True,
+            )
+        ]
+    )
+    for draw in draws:
         if accept(draw):
             rest = candidates[-1].rest
             if rest is not None:
@@ -314,6 +350,29 @@ def _sample_rest(
         return min(float(np.linalg.norm(rest[:2] - s[:2])) for s in stands) if stands else 0.0
 
     return min(accepted, key=margin), candidates
+
+
+def _crowding(ctx: SkillContext, item: str, rest: NDArray[np.float64]) -> str | None:
+    """Return an object whose known position is within ctx.clearance of rest, or None.
+
+    The world's own check leaves a centimetre between objects; the hand needs more to
+    pick either of them up later.
+    """
+    for other, belief in ctx.memory.objects.items():
+        if other == item or belief.position is None or not belief.confirmed:
+            continue
+        if float(np.linalg.norm(belief.position[:2] - rest[:2])) < ctx.clearance and (
+            abs(float(belief.position[2] - rest[2])) < 0.25
+        ):
+            return other
+    return None
+
+
+def _rounds(attempts: int) -> tuple[int, int, int]:
+    """Return how many of the attempts go to each of three ever wider rounds of draws."""
+    first = attempts // 2
+    second = (attempts - first) // 2
+    return first, second, attempts - first - second
 
 
 def region_draws(
@@ -350,7 +409,7 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
         )
     symbol: SymbolLike = memory.symbols.get(location)
     label = memory.objects[item].cls if item in memory.objects else item
-    rest, candidates = _sample_rest(ctx, item, label, symbol)
+    rest, candidates = _sample_rest(ctx, location, label, symbol, item)
     if rest is None:
         reasons = Counter(c.why for c in candidates)
         common = ", ".join(f"{why} ×{n}" for why, n in reasons.most_common(3)) or "no candidates"

@@ -1,0 +1,48 @@
+"""``groundsym demo``: the whole pipeline from an empty memory, every stage's file written."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from executive.cli import main
+from executive.episode import EpisodeLog
+
+pytestmark = [pytest.mark.slow, pytest.mark.physics]
+
+
+def test_the_demo_runs_the_whole_pipeline(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demo"
+    code = main(["demo", "--out", str(out), "--seed", "0"])
+    printed = capsys.readouterr().out
+    assert code == 0, printed
+    for name in (
+        "observations.jsonl",
+        "memory.db",
+        "symbols.json",
+        "kitchen-extended.pddl",
+        "set-table.pddl",
+        "set-table.plan",
+        "set-table.jsonl",
+        "stow-away.pddl",
+        "stow-away.jsonl",
+        "report.txt",
+    ):
+        assert (out / name).exists(), name
+    # Progress is printed stage by stage, the teacher's answers are counted.
+    for stage in ("[demonstrations]", "[grounding]", "[domain]", "[set-table]", "[stow-away]"):
+        assert stage in printed
+    symbols = json.loads((out / "symbols.json").read_text())
+    assert {"fridge", "table"} <= {s["name"] for s in symbols["symbols"]}
+    assert "question(s)" in printed
+    report = (out / "report.txt").read_text()
+    assert report.count("truth agrees") == 2
+    log = EpisodeLog.load(out / "set-table.jsonl")
+    assert log.records[-1] == {"event": "verdict", "success": True, "failures": []}
+    # The extended domain declares the symbols once, as constants.
+    domain = (out / "kitchen-extended.pddl").read_text()
+    assert "(:constants" in domain and "fridge - container" in domain
