@@ -333,10 +333,9 @@ def test_explore_fills_the_memory_with_what_the_robot_did_and_saw(
         f"1 episode: {len(observations)} observations ({counts['pickup']} pickup, "
         f"{counts['putdown']} putdown, {counts['seen']} seen) added to {memory}"
     )
-    done, total = (
-        int(n)
-        for n in re.fullmatch(r"the robot carried out (\d+) of (\d+) commands\n", commands).groups()
-    )  # type: ignore[union-attr]
+    match = re.fullmatch(r"the robot carried out (\d+) of (\d+) commands\n", commands)
+    assert match is not None, commands
+    done, total = int(match[1]), int(match[2])
     assert 0 < done <= total
     with open_memory(memory) as stored:
         assert stored.memory.observation_count() == len(observations)
