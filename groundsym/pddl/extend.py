@@ -24,10 +24,14 @@ class SymbolLike(Protocol):
     """Anything with a PDDL name and a function (``in`` or ``on``): a LocationSymbol."""
 
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        """Return the symbol's PDDL name."""
+        ...
 
     @property
-    def function(self) -> str: ...
+    def function(self) -> str:
+        """Return "in" for a container, "on" for a surface."""
+        ...
 
 
 class ExtensionError(InputError):
