@@ -53,6 +53,8 @@ _Q: Final = np.array([0, 1, 2, 1, 2, 2])
 # Weight of each unique entry in a Frobenius product of two symmetric matrices.
 _TWICE: Final = np.array([1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
 _NORM: Final = (2.0 * math.pi) ** -1.5
+# Pairs per block of the vectorised Williams updates: temporaries stay in cache.
+_CHUNK: Final = 4096
 
 
 class ReductionError(InputError, ValueError):
@@ -360,52 +362,114 @@ def _check(
 # --------------------------------------------------------------------------- Runnalls
 
 
-def _runnalls_rows(s: _State, rows: Array | slice, ld: Array) -> Array:
-    """Return B of the given rows against every slot (inf on the diagonal and dead slots)."""
-    r = np.arange(len(s.w))[rows]
-    cost = _runnalls6(
-        s.w[r, None], s.mu[r, None], s.c6[r, None], ld[r, None],
-        s.w[None], s.mu[None], s.c6[None], ld[None],
-    )  # fmt: skip
-    cost[:, ~s.active] = np.inf
-    cost[np.arange(len(r)), r] = np.inf
-    return np.asarray(cost)
+def _runnalls_block(
+    wi: Array, xi: Array, ci: Array, li: Array, wj: Array, xj: Array, cj: Array, lj: Array
+) -> Array:
+    """Return B between components i and j given column-wise: w, x (3, ...), c (6, ...), ld.
+
+    Broadcasts like ``wi + wj``; written symmetrically so B(i,j) == B(j,i) exactly.
+    """
+    W = wi + wj
+    a = wi / W
+    b = wj / W
+    ab = a * b
+    dx = xi[0] - xj[0]
+    dy = xi[1] - xj[1]
+    dz = xi[2] - xj[2]
+    sxx = a * ci[0] + b * cj[0] + ab * (dx * dx)
+    syy = a * ci[1] + b * cj[1] + ab * (dy * dy)
+    szz = a * ci[2] + b * cj[2] + ab * (dz * dz)
+    sxy = a * ci[3] + b * cj[3] + ab * (dx * dy)
+    sxz = a * ci[4] + b * cj[4] + ab * (dx * dz)
+    syz = a * ci[5] + b * cj[5] + ab * (dy * dz)
+    det = sxx * (syy * szz - syz * syz) - sxy * (sxy * szz - sxz * syz)
+    det += sxz * (sxy * syz - syy * sxz)
+    return np.asarray(0.5 * (W * np.log(det) - (wi * li + wj * lj)))
+
+
+def _runnalls_row(
+    wa: float, xa: Array, ca: Array, la: float, w: Array, X: Array, C: Array, ld: Array
+) -> Array:
+    """Return B between one component (w, x (3,), c (6,), ld) and all (w, X (3, n), C (6, n))."""
+    W = wa + w
+    a = wa / W
+    b = w / W
+    D = xa[:, None] - X
+    S = a * ca[:, None] + b * C + (a * b) * (D[_P] * D[_Q])
+    sxx, syy, szz, sxy, sxz, syz = S
+    det = sxx * (syy * szz - syz * syz) - sxy * (sxy * szz - sxz * syz)
+    det += sxz * (sxy * syz - syy * sxz)
+    return np.asarray(0.5 * (W * np.log(det) - (wa * la + w * ld)))
 
 
 def _runnalls_fast(s: _State, target: int) -> None:
+    """Runnalls with the pair costs computed once, then only the merged row and column.
+
+    The cost matrix is symmetric; row minima (and their columns) are cached, and a row
+    is rescanned only when its minimum pointed at one of the two merged clusters. Dead
+    rows and columns are compacted away whenever half of them are dead.
+    """
     n = len(s.w)
+    # Compact, column-wise copies of the live clusters; slots[k] is k's slot in s.
+    slots = np.arange(n)
+    w = s.w.copy()
+    X = np.ascontiguousarray(s.mu.T)
+    C = np.ascontiguousarray(s.c6.T)
     ld = np.log(det6(s.c6))
     B = np.empty((n, n))
-    block = max(1, 65536 // n)
-    for start in range(0, n, block):
-        B[start : start + block] = _runnalls_rows(s, slice(start, start + block), ld)
-    # Exact symmetry: the formula is symmetric, but keep one value per pair regardless.
-    B = np.minimum(B, B.T)
+    block = max(1, 32768 // n)
+    for lo in range(0, n, block):
+        hi = min(n, lo + block)
+        part = _runnalls_block(
+            w[lo:hi, None], X[:, lo:hi, None], C[:, lo:hi, None], ld[lo:hi, None],
+            w[lo:], X[:, lo:], C[:, lo:], ld[lo:],
+        )  # fmt: skip
+        B[lo:hi, lo:] = part
+        B[lo:, lo:hi] = part.T
+    np.fill_diagonal(B, np.inf)
     rowarg = np.argmin(B, axis=1)
     rowmin = B[np.arange(n), rowarg]
+    alive = np.ones(n, dtype=bool)
+    size = n
     while s.count > target:
+        if size > 64 and 4 * s.count <= 3 * size:
+            # Compact the live clusters, keeping their order (ties: lowest slot).
+            keep = np.flatnonzero(alive)
+            remap = np.zeros(size, dtype=np.intp)
+            remap[keep] = np.arange(len(keep))
+            B = B[np.ix_(keep, keep)]
+            w, X, C, ld = w[keep], X[:, keep], C[:, keep], ld[keep]
+            slots, rowmin = slots[keep], rowmin[keep]
+            rowarg = remap[rowarg[keep]]
+            size = len(keep)
+            alive = np.ones(size, dtype=bool)
         i = int(np.argmin(rowmin))
         if rowmin[i] == np.inf:
             return
         j = int(rowarg[i])
-        if not s.admissible(i, j):
+        if not s.admissible(int(slots[i]), int(slots[j])):
             B[i, j] = B[j, i] = np.inf
             for k in (i, j):
                 rowarg[k] = np.argmin(B[k])
                 rowmin[k] = B[k, rowarg[k]]
             continue
-        a = s.merge(i, j)
-        b = j if a == i else i
-        ld[a] = np.log(det6(s.c6[a]))
-        B[b, :] = np.inf
-        B[:, b] = np.inf
+        a, b = (i, j) if i < j else (j, i)
+        slot = s.merge(int(slots[a]), int(slots[b]))
+        w[a] = s.w[slot]
+        X[:, a] = s.mu[slot]
+        C[:, a] = s.c6[slot]
+        ld[a] = np.log(det6(s.c6[slot]))
+        alive[b] = False
+        B[:, b] = np.inf  # row b is never read again
         rowmin[b] = np.inf
-        row = _runnalls_rows(s, np.array([a]), ld)[0]
+        row = _runnalls_row(w[a], X[:, a], C[:, a], ld[a], w, X, C, ld)
+        row[~alive] = np.inf
+        row[a] = np.inf
         B[a, :] = row
         B[:, a] = row
         stale = (rowarg == a) | (rowarg == b)
         stale[a] = True
-        stale &= s.active
+        stale &= alive
         better = (row < rowmin) | ((row == rowmin) & (a < rowarg))
         better &= ~stale
         rowmin[better] = row[better]
@@ -445,31 +509,52 @@ def _runnalls_ref(s: _State, target: int) -> None:
 
 
 def _west_fast(s: _State, target: int) -> None:
+    """West: each step one vectorised KL row, from the lightest live cluster to all others."""
     n = len(s.w)
+    slots = np.arange(n)
+    w = s.w.copy()
+    X = np.ascontiguousarray(s.mu.T)
     inv, det = inverse6(s.c6)
+    INV = np.ascontiguousarray(inv.T)
     ld = np.log(det)
+    alive = np.ones(n, dtype=bool)
     passed = np.zeros(n, dtype=bool)
+    size = n
     while s.count > target:
-        candidates = np.where(s.active & ~passed, s.w, np.inf)
+        if size > 64 and 4 * s.count <= 3 * size:
+            keep = np.flatnonzero(alive)
+            w, X, INV, ld = w[keep], X[:, keep], INV[:, keep], ld[keep]
+            slots, passed = slots[keep], passed[keep]
+            size = len(keep)
+            alive = np.ones(size, dtype=bool)
+        candidates = np.where(alive & ~passed, w, np.inf)
         i = int(np.argmin(candidates))
         if candidates[i] == np.inf:
             return
-        row = _kl6(s.mu[i], s.c6[i], ld[i], s.mu, inv, ld)
-        row[~s.active] = np.inf
+        # KL(N_i ‖ N_j) = ½[tr(Σj⁻¹Σi) + (μj−μi)ᵀΣj⁻¹(μj−μi) − 3 + ln det Σj − ln det Σi]
+        D = X - X[:, i, None]
+        quad = _TWICE @ (INV * (D[_P] * D[_Q]))
+        row = 0.5 * (((s.c6[slots[i]] * _TWICE) @ INV + quad) - 3.0 + (ld - ld[i]))
+        row[~alive] = np.inf
         row[i] = np.inf
         while True:
             j = int(np.argmin(row))
             if row[j] == np.inf:
                 passed[i] = True
                 break
-            if s.admissible(i, j):
-                a = s.merge(i, j)
-                b = j if a == i else i
-                inv[a], det_a = inverse6(s.c6[a])
+            if s.admissible(int(slots[i]), int(slots[j])):
+                a, b = (i, j) if i < j else (j, i)
+                slot = s.merge(int(slots[a]), int(slots[b]))
+                w[a] = s.w[slot]
+                X[:, a] = s.mu[slot]
+                inv_a, det_a = inverse6(s.c6[slot])
+                INV[:, a] = inv_a
                 ld[a] = np.log(det_a)
+                alive[b] = False
                 passed[a] = passed[b] = False
-                for p in np.flatnonzero(passed & s.active):
-                    if s.admissible(int(p), a):
+                # A passed cluster may now have the new cluster as an admissible partner.
+                for p in np.flatnonzero(passed & alive).tolist():
+                    if s.admissible(int(slots[p]), slot):
                         passed[p] = False
                 break
             row[j] = np.inf
@@ -535,5 +620,138 @@ def _williams_ref(s: _State, target: int) -> None:
         blocked = {p for p in blocked if a not in p}
 
 
+def _overlap(wa: Array, Xa: Array, Ca: Array, wb: Array, Xb: Array, Cb: Array) -> Array:
+    """Return wa·wb·N(μa; μb, Σa+Σb), column layout (X (3, ...), C (6, ...)), broadcasting."""
+    sxx = Ca[0] + Cb[0]
+    syy = Ca[1] + Cb[1]
+    szz = Ca[2] + Cb[2]
+    sxy = Ca[3] + Cb[3]
+    sxz = Ca[4] + Cb[4]
+    syz = Ca[5] + Cb[5]
+    A = syy * szz - syz * syz
+    D = sxz * syz - sxy * szz
+    E = sxy * syz - syy * sxz
+    det = sxx * A + sxy * D + sxz * E
+    dx = Xa[0] - Xb[0]
+    dy = Xa[1] - Xb[1]
+    dz = Xa[2] - Xb[2]
+    q = A * (dx * dx)
+    q += (sxx * szz - sxz * sxz) * (dy * dy)
+    q += (sxx * syy - sxy * sxy) * (dz * dz)
+    q += 2.0 * (D * (dx * dy) + E * (dx * dz) + (sxy * sxz - sxx * syz) * (dy * dz))
+    q /= det
+    return np.asarray((wa * wb * _NORM) * np.exp(-0.5 * q) / np.sqrt(det))
+
+
 def _williams_fast(s: _State, target: int) -> None:
-    _williams_ref(s, target)
+    """Williams with cached per-pair terms of the integral squared difference.
+
+    With f the original and g the current mixture and ⟨a, b⟩ = ∫ab, merging the pair
+    (i, j) into m changes ISD(f, g) by
+
+        cost(i, j) = L(i, j) + 2·⟨m, g−f⟩ − 2·⟨i, g−f⟩ − 2·⟨j, g−f⟩,
+
+    where L(i, j) = ISD(i + j, m) depends on the pair only and is computed once. After a
+    merge replaced p and q by r, g − f changed by r − p − q, so each per-pair ⟨m, g−f⟩
+    and per-cluster ⟨k, g−f⟩ is updated with three Gaussian overlaps; a new pair's
+    ⟨m, g−f⟩ sums only over the merged clusters, where g − f is non-zero. O(n) memory per
+    pair, O(n²) work per merge.
+    """
+    n = len(s.w)
+    w = s.w.copy()
+    X = np.ascontiguousarray(s.mu.T)
+    C = np.ascontiguousarray(s.c6.T)
+    f_w, f_X, f_C = w.copy(), X.copy(), C.copy()
+    alive = np.ones(n, dtype=bool)
+    self_ov = _overlap(w, X, C, w, X, C)
+    G = np.zeros(n)  # ⟨k, g − f⟩ for each live cluster k
+
+    def pair_terms(pi: NDArray[np.intp], pj: NDArray[np.intp]) -> tuple[Array, ...]:
+        mw, mX, mC = merge_pair6(w[pi], X[:, pi].T, C[:, pi].T, w[pj], X[:, pj].T, C[:, pj].T)
+        mX, mC = np.ascontiguousarray(mX.T), np.ascontiguousarray(mC.T)
+        wi, Xi, Ci = w[pi], X[:, pi], C[:, pi]
+        wj, Xj, Cj = w[pj], X[:, pj], C[:, pj]
+        L = self_ov[pi] + self_ov[pj] + 2.0 * _overlap(wi, Xi, Ci, wj, Xj, Cj)
+        L += _overlap(mw, mX, mC, mw, mX, mC)
+        L -= 2.0 * (_overlap(mw, mX, mC, wi, Xi, Ci) + _overlap(mw, mX, mC, wj, Xj, Cj))
+        return mw, mX, mC, L
+
+    def residual_overlap(mw: Array, mX: Array, mC: Array) -> Array:
+        """Return ⟨m, g − f⟩ for each m, summing only over merged clusters."""
+        merged = [k for k in np.flatnonzero(alive).tolist() if len(s.groups[k]) > 1]
+        if not merged:
+            return np.zeros(len(mw))
+        absorbed = np.array([o for k in merged for o in s.groups[k]], dtype=np.intp)
+        rw = np.concatenate([w[merged], -f_w[absorbed]])
+        rX = np.concatenate([X[:, merged], f_X[:, absorbed]], axis=1)
+        rC = np.concatenate([C[:, merged], f_C[:, absorbed]], axis=1)
+        out = np.empty(len(mw))
+        step = max(1, 3 * _CHUNK // len(rw))
+        for lo in range(0, len(mw), step):
+            hi = lo + step
+            block = _overlap(
+                mw[lo:hi, None], mX[:, lo:hi, None], mC[:, lo:hi, None],
+                rw[None], rX[:, None], rC[:, None],
+            )  # fmt: skip
+            out[lo:hi] = block.sum(axis=1)
+        return out
+
+    # Pair storage with a fixed capacity: dead pairs are swap-removed, new ones appended.
+    pi, pj = np.triu_indices(n, 1)
+    P = len(pi)
+    mw, mX, mC, L = pair_terms(pi, pj)
+    E = np.zeros(P)  # ⟨m, g − f⟩ per pair: 0 while g = f
+    while s.count > target and P > 0:
+        cost = L[:P] + 2.0 * (E[:P] - (G[pi[:P]] + G[pj[:P]]))
+        best = float(np.min(cost))
+        if best == np.inf:
+            return
+        ties = np.flatnonzero(cost == best)
+        k = int(ties[np.argmin(pi[ties] * n + pj[ties])])
+        i, j = int(pi[k]), int(pj[k])
+        if not s.admissible(i, j):
+            L[k] = np.inf
+            continue
+        old_w = np.array([w[i], w[j]])
+        old_X, old_C = X[:, [i, j]], C[:, [i, j]]
+        a = s.merge(i, j)
+        b = j
+        w[a], X[:, a], C[:, a] = s.w[a], s.mu[a], s.c6[a]
+        w[b] = 0.0
+        alive[b] = False
+        gone = (pi[:P] == a) | (pj[:P] == a) | (pi[:P] == b) | (pj[:P] == b)
+        # The merge replaced p and q by r: g − f changed by r − p − q.
+        cw = np.concatenate([[w[a]], -old_w])
+        cX = np.concatenate([X[:, [a]], old_X], axis=1)
+        cC = np.concatenate([C[:, [a]], old_C], axis=1)
+        for lo in range(0, P, _CHUNK):
+            hi = min(P, lo + _CHUNK)
+            E[lo:hi] += _overlap(
+                mw[None, lo:hi], mX[:, None, lo:hi], mC[:, None, lo:hi],
+                cw[:, None], cX[..., None], cC[..., None],
+            ).sum(axis=0)  # fmt: skip
+        live = np.flatnonzero(alive)
+        G[live] += _overlap(w[None, live], X[:, None, live], C[:, None, live], cw[:, None],
+                            cX[..., None], cC[..., None]).sum(axis=0)  # fmt: skip
+        self_ov[a] = _overlap(w[a], X[:, a], C[:, a], w[a], X[:, a], C[:, a])
+        G[a] = residual_overlap(w[a : a + 1], X[:, a : a + 1], C[:, a : a + 1])[0]
+        # Swap-remove the dead pairs: fill holes below the new end from live pairs above it.
+        dead = np.flatnonzero(gone)
+        end = P - len(dead)
+        holes = dead[dead < end]
+        tail = np.arange(end, P)
+        movers = tail[~gone[end:P]]
+        for array in (pi, pj, mw, L, E):
+            array[holes] = array[movers]
+        mX[:, holes] = mX[:, movers]
+        mC[:, holes] = mC[:, movers]
+        P = end
+        others = live[live != a]
+        ni = np.minimum(others, a)
+        nj = np.maximum(others, a)
+        nw, nX, nC, nL = pair_terms(ni, nj)
+        new = slice(P, P + len(ni))
+        pi[new], pj[new], mw[new], L[new] = ni, nj, nw, nL
+        mX[:, new], mC[:, new] = nX, nC
+        E[new] = residual_overlap(nw, nX, nC)
+        P += len(ni)
