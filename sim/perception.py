@@ -35,9 +35,9 @@ Noise model
     15 % visible. At 2 m a fully visible object's σ is about 8 mm along the ray.
 
 Speed
-    A 320×240 frame renders in a few tens of milliseconds on one CPU core; the Panda's
-    detailed visual meshes take about half of that unless the robot's bodies are
-    ``hidden`` (see :func:`render`); detection takes about 2 ms.
+    A 320×240 frame renders in a few tens of milliseconds on one CPU core (the renderer
+    is fill-bound: large surfaces near the camera cost most); bodies ``hidden`` (see
+    :func:`render`) cost nothing; detection takes about 2 ms.
 """
 
 from __future__ import annotations
@@ -204,17 +204,20 @@ def render(client: int, camera: Camera, hidden: Iterable[int] = ()) -> Frame:
 
     Bodies in ``hidden`` are left out of the image (made transparent for the one frame
     and restored): the robot holding its arm out of its camera's view while it looks.
-    The CPU renderer skips them entirely, which also halves the time of a frame that
-    would otherwise draw the Panda's detailed meshes.
+    The CPU renderer skips them entirely, which also saves the time of drawing them.
+    A link whose visual shapes have different colours stays drawn (PyBullet could not
+    restore its colours exactly).
     """
     import pybullet as p
 
     s = camera.settings
-    saved = [
-        (body, data[1], data[7])
-        for body in hidden
-        for data in p.getVisualShapeData(body, physicsClientId=client)
-    ]
+    colours: dict[tuple[int, int], set[tuple[float, ...]]] = {}
+    for body in hidden:
+        for data in p.getVisualShapeData(body, physicsClientId=client):
+            colours.setdefault((body, data[1]), set()).add(tuple(data[7]))
+    # PyBullet recolours all shapes of a link at once: a link of several colours could
+    # not be restored exactly, so it stays drawn.
+    saved = [(body, link, next(iter(c))) for (body, link), c in colours.items() if len(c) == 1]
     try:
         for body, link, rgba in saved:
             p.changeVisualShape(body, link, rgbaColor=[*rgba[:3], 0.0], physicsClientId=client)

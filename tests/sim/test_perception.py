@@ -433,3 +433,23 @@ def test_the_view_covers_the_table_in_sight_but_not_behind_the_camera(scene: Sce
     assert result.covers([1.0, -0.45, TABLE_TOP])  # bare table top in front
     assert not result.covers([-2.0, 0.0, 1.0])  # behind the camera
     assert not result.covers([1.0, -0.45, TABLE_TOP - 0.2])  # under the table top
+
+
+@pytest.mark.physics
+def test_a_hidden_body_of_several_colours_stays_drawn_and_keeps_them(scene: Scene) -> None:
+    c = scene.client
+    visual = p.createVisualShapeArray(
+        shapeTypes=[p.GEOM_BOX, p.GEOM_BOX],
+        halfExtents=[[0.05, 0.05, 0.05], [0.03, 0.03, 0.03]],
+        rgbaColors=[[1, 0, 0, 1], [0, 1, 0, 1]],
+        visualFramePositions=[[0, 0, 0], [0, 0, 0.08]],
+        physicsClientId=c,
+    )
+    body = p.createMultiBody(0, -1, visual, [1.0, -0.45, TABLE_TOP + 0.05], physicsClientId=c)
+    try:
+        before = [d[7] for d in p.getVisualShapeData(body, physicsClientId=c)]
+        frame = render(c, table_camera(1.4, 0.0), hidden=[body])
+        assert body in frame.segmentation
+        assert [d[7] for d in p.getVisualShapeData(body, physicsClientId=c)] == before
+    finally:
+        p.removeBody(body, physicsClientId=c)
