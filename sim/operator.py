@@ -11,7 +11,7 @@ where things are and which places exist) and keeps things where it likes them â€
 placement policy, :data:`HOMES`:
 
 =================================  ========================================
-class                              home (first listed = usual)
+class                              home
 =================================  ========================================
 milk, juice, beer, meat, dough     fridge
 cereal, coffee, bread, wine        cupboard
@@ -39,7 +39,10 @@ target place (the kitchen's placement check drops the candidate onto the support
 and says whether it is free and reachable), and closes the doors behind it. A failed
 put-down is retried at another spot a few times, then the object goes back where it
 came from (or, failing that, to any open place) and the command is dropped: the data
-holds only what really happened.
+holds only what really happened. Like a person, the operator fetches what stands in
+front first and prefers roomy spots (of a few random candidates, the one farthest from
+other objects first). The robot looks at a place when it opens it or arrives at it in
+a command, and again only after it changed something there.
 """
 
 from __future__ import annotations
