@@ -1,0 +1,190 @@
+"""Top-view figures of the spatial memory (like the paper's Fig. 2 and 3).
+
+matplotlib is imported inside the functions only (with the Agg backend), so importing
+groundsym never loads it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from groundsym.errors import InputError
+from groundsym.gaussian import Cluster
+from groundsym.memory import SpatialMemory
+from groundsym.ontology import Ontology
+
+
+def draw_ellipses(
+    ax: Any,
+    means: ArrayLike,
+    covs: ArrayLike,
+    weights: ArrayLike | None = None,
+    color: Any = "C0",
+    label: str | None = None,
+    *,
+    sigma: float = 2.0,
+    linewidth: float = 1.0,
+    linestyle: str = "-",
+    fill: bool = True,
+    marker: str | None = ".",
+) -> list[Any]:
+    """Draw the x–y (top view) sigma-contours of Gaussians on ax; return the patches.
+
+    means (n, 3) and covs (n, 3, 3) in metres / m²; the default draws 2-sigma ellipses.
+    With weights, fill opacity grows with the weight (relative to the largest).
+    """
+    from matplotlib.patches import Ellipse
+
+    m = np.asarray(means, dtype=float).reshape(-1, 3)
+    c = np.asarray(covs, dtype=float).reshape(-1, 3, 3)
+    if weights is None:
+        share = np.ones(len(m))
+    else:
+        w = np.asarray(weights, dtype=float).reshape(-1)
+        share = w / np.max(w) if len(w) and np.max(w) > 0 else np.ones(len(m))
+    patches = []
+    for k in range(len(m)):
+        values, vectors = np.linalg.eigh(c[k, :2, :2])
+        values = np.clip(values, 0.0, None)
+        angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
+        patch = Ellipse(
+            (float(m[k, 0]), float(m[k, 1])),
+            width=2.0 * sigma * float(np.sqrt(values[1])),
+            height=2.0 * sigma * float(np.sqrt(values[0])),
+            angle=angle,
+            facecolor=color if fill else "none",
+            edgecolor=color,
+            alpha=None,
+            linewidth=linewidth,
+            linestyle=linestyle,
+            label=label if k == 0 else None,
+        )
+        if fill:
+            patch.set_facecolor((*_rgb(color), 0.08 + 0.32 * float(share[k])))
+        ax.add_patch(patch)
+        patches.append(patch)
+    if marker is not None and len(m):
+        ax.plot(m[:, 0], m[:, 1], marker, color=color, markersize=3, linestyle="none")
+    return patches
+
+
+def _rgb(color: Any) -> tuple[float, float, float]:
+    from matplotlib.colors import to_rgb
+
+    r, g, b = to_rgb(color)
+    return (r, g, b)
+
+
+def plot_memory(
+    memory: SpatialMemory,
+    path: str | Path,
+    *,
+    classes: Sequence[str] | None = None,
+    kind: str = "support",
+    method: str = "runnalls",
+    clusters: int | None = None,
+    max_deviation: float | None = None,
+    ontology: Ontology | None = None,
+    title: str | None = None,
+) -> Path:
+    """Write a top view of the memory's components (per class) and query clusters; return path.
+
+    Components are filled 2-sigma ellipses coloured by class (opacity by weight); when a
+    stop condition is given, the clusters of that query are drawn as thick dashed black
+    ellipses labelled with their main members. The file type follows the suffix (.png,
+    .pdf, .svg); the file is written atomically.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    target = Path(path)
+    labels = memory.resolve(classes, kind, ontology)
+    result: list[Cluster] = []
+    if clusters is not None or max_deviation is not None:
+        result = memory.query(classes, method, clusters, max_deviation, kind, ontology)
+    fig, ax = plt.subplots(figsize=(7.0, 6.0), dpi=120)
+    try:
+        points = []
+        for index, label in enumerate(labels):
+            mixture = memory.mixture(label, kind)
+            if not len(mixture):
+                continue
+            draw_ellipses(
+                ax,
+                mixture.means,
+                mixture.covs,
+                mixture.weights,
+                color=f"C{index % 10}",
+                label=f"{label} ({len(mixture)})",
+                linewidth=0.6,
+            )
+            points.append(mixture.means[:, :2])
+        for number, cluster in enumerate(result, 1):
+            draw_ellipses(
+                ax,
+                cluster.mean[None],
+                cluster.cov[None],
+                color="black",
+                label="clusters" if number == 1 else None,
+                linewidth=1.8,
+                linestyle="--",
+                fill=False,
+                marker="x",
+            )
+            top = sorted(cluster.members.items(), key=lambda kv: -kv[1])[:3]
+            text = f"{number}: " + ", ".join(name for name, _ in top)
+            ax.annotate(
+                text,
+                (float(cluster.mean[0]), float(cluster.mean[1])),
+                xytext=(6, 6),
+                textcoords="offset points",
+                fontsize=8,
+            )
+            spread = 2.0 * np.sqrt(np.clip(np.diag(cluster.cov)[:2], 0.0, None))
+            points.append(np.array([cluster.mean[:2] - spread, cluster.mean[:2] + spread]))
+        if points:
+            xy = np.vstack(points)
+            low, high = xy.min(axis=0), xy.max(axis=0)
+            pad = np.maximum(0.1 * (high - low), 0.1)
+            ax.set_xlim(low[0] - pad[0], high[0] + pad[0])
+            ax.set_ylim(low[1] - pad[1], high[1] + pad[1])
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.grid(True, linewidth=0.3, alpha=0.5)
+        if title is None:
+            title = f"spatial memory, {kind} mixtures (top view, 2σ)"
+            if result:
+                stop = f"K = {clusters}" if clusters is not None else f"M = {max_deviation} m"
+                title += f"\n{method} reduction, {stop}: {len(result)} clusters"
+        ax.set_title(title, fontsize=10)
+        if labels:
+            ax.legend(loc="best", fontsize=8)
+        fig.tight_layout()
+        suffix = target.suffix.lstrip(".").lower() or "png"
+        directory = target.parent if str(target.parent) else Path(".")
+        fd, temp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+        os.close(fd)
+        try:
+            fig.savefig(temp, format=suffix)
+            os.replace(temp, target)
+        except ValueError as exc:
+            raise InputError(
+                f"cannot write a figure of type {suffix!r} ({exc}); use .png, .pdf or .svg"
+            ) from None
+        finally:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(temp)
+    finally:
+        plt.close(fig)
+    return target
