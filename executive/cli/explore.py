@@ -56,8 +56,8 @@ def explore_command(args: argparse.Namespace) -> int:
     if Path(args.memory).exists():
         # Refuse a file that is not a memory before spending minutes on demonstrations.
         open_memory(args.memory).close()
-    # The operator draws from its own stream, apart from the kitchen's (same seed S).
-    rng = np.random.default_rng([args.seed, 1])
+    # The operator draws from its own stream, apart from the kitchen's ([S, 1..3]).
+    rng = np.random.default_rng([args.seed, 11])
     records: list[Recorder] = []
     with Kitchen(args.scene, seed=args.seed, gui=args.gui) as kitchen:
         observations = explore(kitchen, args.episodes, rng, progress=lambda _, r: records.append(r))

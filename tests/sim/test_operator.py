@@ -353,7 +353,7 @@ def test_explore_is_reproducible_and_its_positions_are_real_places(
 
     _, _, jsonl, _ = cli_run
     with Kitchen(SMALL_KITCHEN, seed=0) as kitchen:
-        again = explore(kitchen, 1, np.random.default_rng([0, 1]))
+        again = explore(kitchen, 1, np.random.default_rng([0, 11]))
         truth = kitchen.truth
     assert [o.to_json() for o in again] == [o.to_json() for o in read_observations(jsonl)]
     # Every pick and put-down happened at a place of the kitchen (the robot reached it).
