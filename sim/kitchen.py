@@ -141,6 +141,7 @@ class Kitchen:
         self._vision_rng = np.random.default_rng([self.seed, 3])
         self._steps = 0
         self._travel = 0.0
+        self._boxes: dict[str, Box] | None = None
         self._slip_pending = False
         self._picked_from: NDArray[np.float64] | None = None
         self._closed = False
@@ -224,6 +225,7 @@ class Kitchen:
         return int(body)
 
     def _hold_joint(self, body: int, value: float) -> None:
+        self._boxes = None  # a drawer's volume moves with it
         p.resetJointState(body, 0, value, physicsClientId=self.client)
         p.setJointMotorControl2(
             body,
@@ -335,10 +337,20 @@ class Kitchen:
         )
 
     def _unblock(self, rounds: int = 4) -> None:
-        """Move objects that later ones made unreachable to new spots in their place."""
+        """Move objects that later ones made unreachable to new spots in their place.
+
+        Only an object with another one placed later within 0.35 m can have been blocked.
+        """
         for _ in range(rounds):
+            order = list(self.things.values())
+            positions = {t.name: self._pose(t)[0] for t in order}
             blocked = []
-            for thing in self.things.values():
+            for thing in order:
+                later = order[order.index(thing) + 1 :]
+                if not any(
+                    np.linalg.norm(positions[o.name] - positions[thing.name]) < 0.35 for o in later
+                ):
+                    continue
                 centre, quat = self._pose(thing)
                 place = self._place_at(centre)
                 if place is None:
@@ -350,6 +362,9 @@ class Kitchen:
             if not blocked:
                 return
             for thing, place in blocked:
+                # Placed again, it is last: nothing placed earlier can block it now.
+                del self.things[thing.name]
+                self.things[thing.name] = thing
                 self._put_somewhere(thing, place, self._layout_rng, strict=True)
         raise WorldError(
             "cannot lay the objects out so that the robot reaches every one; "
@@ -545,6 +560,11 @@ class Kitchen:
 
     # ------------------------------------------------------------------ internals: places
     def _place_boxes(self) -> dict[str, Box]:
+        if self._boxes is None:
+            self._boxes = self._compute_boxes()
+        return self._boxes
+
+    def _compute_boxes(self) -> dict[str, Box]:
         boxes: dict[str, Box] = {}
         for piece in self.pieces.values():
             for place in piece.layout.places:
@@ -710,8 +730,12 @@ class Kitchen:
         stand: str,
         ignore: int | None,
         modes: Sequence[tuple[str, bool]] | None = None,
+        lift: bool = True,
     ) -> tuple[Reach, tuple[tuple[float, ...], tuple[float, ...]] | None]:
-        """Return the best reach plan for an object at (centre, quat) from stand, and its carry."""
+        """Return the best reach plan for an object at (centre, quat) from stand, and its carry.
+
+        lift plans the lift of a grasped object (a pick); a put-down needs none.
+        """
         piece = self.pieces[stand]
         robot = self.robot
         held = robot.held
@@ -743,6 +767,7 @@ class Kitchen:
                     piece.front,
                     held,
                     carry_t if held is not None else None,
+                    lift,
                 )
                 if reach.ok:
                     return reach, carry_t
@@ -815,7 +840,7 @@ class Kitchen:
             candidates += others[:1]
         first: Reach | None = None
         for name in candidates:
-            reach, _ = self._reach(cls, centre, quat, name, ignore)
+            reach, _ = self._reach(cls, centre, quat, name, ignore, lift=False)
             if reach.ok:
                 return _Assessment(
                     PlacementCheck(True, True, True, centre, None, f"reachable from {name}"),
@@ -947,7 +972,9 @@ class Kitchen:
         robot.release()
         robot.set_arm(HOME)
         modes = [(assessment.reach.mode, assessment.reach.flip)]
-        reach, carry = self._reach(thing.cls, centre, quat, self._stand, thing.body, modes)
+        reach, carry = self._reach(
+            thing.cls, centre, quat, self._stand, thing.body, modes, lift=False
+        )
         if not reach.ok or carry is None:
             self._teleport(thing, (tuple(centre.tolist()), quat))
             robot.attach(thing.body)

@@ -66,7 +66,7 @@ class RobotSettings:
     ik_iterations: int = 40
     clearance: float = 0.003  # penetration (m) tolerated before a contact counts as collision
     joint_waypoints: int = 4  # intermediate checks between home and pre-grasp
-    line_waypoints: int = 2  # intermediate IK points on a straight approach
+    line_waypoints: int = 1  # intermediate IK points on a straight approach
     steps_per_waypoint: int = 3  # physics steps while the arm passes a waypoint
     approach: float = 0.1  # distance of the pre-grasp pose from the grasp (m)
     reach: float = 0.95  # no grasp point farther than this from the shoulder (m)
@@ -400,6 +400,7 @@ class Robot:
         front: float,
         held: int | None = None,
         carry: tuple[tuple[float, ...], tuple[float, ...]] | None = None,
+        lift: bool = True,
     ) -> Reach:
         """Return the plan to bring the hand to grasp (3,) in mode, checked for collisions.
 
@@ -407,7 +408,8 @@ class Robot:
         face is: a horizontal approach starts in front of it. When held and carry (the
         object's pose in the hand frame) are given, the held body is moved with the hand
         and checked too. The path is: home → pre-grasp (joint space) → grasp (a straight
-        line); the way back lifts the object a little and retraces the approach. The
+        line); the way back lifts the object a little (unless lift is False, as after a
+        put-down) and retraces the approach. The
         most telling poses (pre-grasp, grasp) are checked first, so a refusal is cheap.
         The robot's joints are left at home.
         """
@@ -432,9 +434,9 @@ class Robot:
         else:
             depth = float(np.dot(grasp - stand.position, heading)) - front
             pre = grasp - max(s.approach, depth + 0.08) * heading
-        lift = grasp + np.array([0.0, 0.0, 0.025])
+        raised = grasp + np.array([0.0, 0.0, 0.025]) if lift else None
         try:
-            return self._plan(pre, grasp, lift, orientation, obstacles, held, carry, mode, flip)
+            return self._plan(pre, grasp, raised, orientation, obstacles, held, carry, mode, flip)
         finally:
             self.set_arm(HOME)
 
@@ -442,7 +444,7 @@ class Robot:
         self,
         pre: NDArray[np.float64],
         grasp: NDArray[np.float64],
-        lift: NDArray[np.float64],
+        lift: NDArray[np.float64] | None,
         orientation: tuple[float, float, float, float],
         obstacles: Sequence[int],
         held: int | None,
@@ -488,14 +490,16 @@ class Robot:
             if hit is not None:
                 return hit
             swing.append(way)
+        approach = (*swing, first, *line, end)
+        back = (*reversed(line), first, *reversed(swing))
+        if lift is None:
+            return Reach(True, approach, back, mode, flip)
         raised, error, angle = self.solve(lift, orientation, end.joints)
         if raised is None:
             return _unreachable(lift, error, angle, "lift")
-        approach = (*swing, first, *line, end)
-        retreat = (raised, *reversed(line), first, *reversed(swing))
+        retreat = (raised, *back)
         if held is not None:
-            # Coming back empty-handed (after a put-down) retraces checked poses; carrying
-            # something out (after a grasp is planned here with carry) is checked again.
+            # Carrying something out is checked again, pose by pose, with the load.
             for way in retreat:
                 hit = check(way)
                 if hit is not None:
