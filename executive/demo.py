@@ -310,6 +310,8 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
                     if result.plan_text is not None:
                         write_atomic(out / f"{task}.plan", result.plan_text)
                         files.append(f"{task}.plan")
+                    if settings.pictures:
+                        files += _render(kitchen, out, f"after-{task}.png")
                     stage(task, started, result.summary(), *files)
             if settings.pictures:
                 started = time.monotonic()
@@ -322,6 +324,15 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
     say("")
     say(report.text().rstrip())
     return report
+
+
+def _render(kitchen: Any, out: Path, name: str) -> list[str]:
+    """Draw the kitchen into out/name if it can draw; return the files drawn."""
+    render = getattr(kitchen, "render", None)
+    if not callable(render):
+        return []
+    render(out / name)
+    return [name]
 
 
 def pictures(out: Path, memory: Any, table: Any, kitchen: Any) -> list[str]:
@@ -340,11 +351,4 @@ def pictures(out: Path, memory: Any, table: Any, kitchen: Any) -> list[str]:
         drawn.append("memory.png")
     except (ImportError, AttributeError, TypeError):
         pass
-    render = getattr(kitchen, "render", None)
-    if callable(render):
-        try:
-            render(out / "kitchen.png")
-            drawn.append("kitchen.png")
-        except (TypeError, OSError):
-            pass
     return drawn

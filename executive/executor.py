@@ -269,28 +269,21 @@ class Executive:
             )
 
     def _survey(self) -> None:
-        """Look at every visible place from its own stand (refreshes a stale memory)."""
-        by_stand: dict[str, list[str]] = {}
-        for name in self.memory.symbol_names():
-            mean = np.asarray(self.memory.symbols.get(name).mean, dtype=np.float64)
-            by_stand.setdefault(stands_near(self.world, mean)[0], []).append(name)
+        """Look around from every stand, the current one first (refreshes a stale memory)."""
         here = self.world.current_stand()
-        order = sorted(by_stand, key=lambda stand: (stand != here, stand))
-        for stand in order:
+        stands = sorted((s.name for s in self.world.stands()), key=lambda n: (n != here, n))
+        for stand in stands:
             if self.world.current_stand() != stand and not self.world.move_to(stand).success:
                 continue
-            for name in by_stand[stand]:
-                if self.memory.place_in_view_possible(name):
-                    target = np.asarray(self.memory.symbols.get(name).mean, dtype=np.float64)
-                    perception = self._look(target)
-                    self.log.add(
-                        "look",
-                        place=name,
-                        stand=stand,
-                        why="survey",
-                        perceived=_perception_summary(perception, self.memory),
-                        time=self.world.time(),
-                    )
+            self._sync()
+            perception = self._look(None)
+            self.log.add(
+                "look",
+                stand=stand,
+                why="survey",
+                perceived=_perception_summary(perception, self.memory),
+                time=self.world.time(),
+            )
 
     def _sweep(self, goals: Sequence[Goal]) -> None:
         """Look once more at every visible goal place (what was placed may have been moved)."""

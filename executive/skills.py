@@ -190,6 +190,7 @@ class SkillContext:
     spread: float = 2.0  # half the candidates come from the region's Gaussian widened so
     choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
     clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
+    reach_around: float = 0.45  # m: radius of the last round of putdown candidates
     stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
     perceived: Callable[[Perception], None] | None = field(default=None)
 
@@ -323,15 +324,25 @@ def _sample_rest(
         return True
 
     accepted: list[NDArray[np.float64]] = []
+    rounds = _rounds(ctx.place_attempts)
+    mean = np.asarray(symbol.mean, dtype=np.float64)
+    angle = ctx.rng.uniform(0.0, 2 * np.pi, rounds[3])
+    radius = ctx.reach_around * np.sqrt(ctx.rng.uniform(0.0, 1.0, rounds[3]))
+    around = np.column_stack(
+        [
+            mean[0] + radius * np.cos(angle),
+            mean[1] + radius * np.sin(angle),
+            np.full_like(angle, mean[2]),
+        ]
+    )
     draws = np.concatenate(
         [
             region_draws(symbol, ctx.rng, n, spread)
             for n, spread in zip(
-                _rounds(ctx.place_attempts),
-                (ctx.spread, 2 * ctx.spread, 3 * ctx.spread),
-                strict=True,
+                rounds[:3], (ctx.spread, 2 * ctx.spread, 3 * ctx.spread), strict=True
             )
         ]
+        + [around]
     )
     for draw in draws:
         if accept(draw):
@@ -368,11 +379,17 @@ def _crowding(ctx: SkillContext, item: str, rest: NDArray[np.float64]) -> str | 
     return None
 
 
-def _rounds(attempts: int) -> tuple[int, int, int]:
-    """Return how many of the attempts go to each of three ever wider rounds of draws."""
+def _rounds(attempts: int) -> tuple[int, int, int, int]:
+    """Return how many of the attempts go to each of four ever wider rounds of draws.
+
+    Three rounds draw from the region (its Gaussian widened 1×, 2×, 3× the spread); the
+    last draws uniformly on a disc around the region's mean, at its height: the rest of
+    the place's surface, which putdowns made at one end of it never covered.
+    """
     first = attempts // 2
-    second = (attempts - first) // 2
-    return first, second, attempts - first - second
+    second = attempts // 6
+    third = attempts // 6
+    return first, second, third, attempts - first - second - third
 
 
 def region_draws(

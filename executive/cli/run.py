@@ -57,6 +57,14 @@ def register(subparsers: Any) -> None:
         "--max-replans", type=int, default=10, metavar="N", help="replan bound (default 10)"
     )
     p.add_argument("--item", action="append", metavar="NAME", help="set-table: an item (repeat)")
+    p.add_argument(
+        "--no-survey",
+        action="store_true",
+        help=(
+            "plan from memory alone; by default the robot first looks at every place, since "
+            "a new kitchen is laid out afresh from its seed"
+        ),
+    )
     p.add_argument("--gui", action="store_true", help="show the kitchen in a window")
     p.add_argument("--log", metavar="ep.jsonl", help="write the episode log here")
     p.add_argument("--render-dir", metavar="DIR", help="draw the kitchen before and after into DIR")
@@ -113,7 +121,11 @@ def run_command(args: argparse.Namespace) -> int:
     symbols = SymbolTable.load(args.symbols)
     kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
     domain = extend_domain(load_domain(args.domain or shipped_domain()), symbols.symbols)
-    settings = ExecutiveSettings(max_replans=args.max_replans, planner_timeout=args.planner_timeout)
+    settings = ExecutiveSettings(
+        max_replans=args.max_replans,
+        planner_timeout=args.planner_timeout,
+        survey=not args.no_survey,
+    )
     from sim.faults import FaultSettings
     from sim.kitchen import Kitchen
 

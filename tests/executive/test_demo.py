@@ -46,3 +46,12 @@ def test_the_demo_runs_the_whole_pipeline(
     # The extended domain declares the symbols once, as constants.
     domain = (out / "kitchen-extended.pddl").read_text()
     assert "(:constants" in domain and "fridge - container" in domain
+
+    # Each stage can be run on its own: the robot of the demo sets the table again.
+    log = tmp_path / "run.jsonl"
+    args = ["--memory", str(out / "memory.db"), "--symbols", str(out / "symbols.json")]
+    code = main(["run", "set-table", *args, "--seed", "3", "--log", str(log)])
+    printed = capsys.readouterr().out
+    assert code == 0, printed
+    assert "set-table: reached its goal" in printed and "[truth agrees]" in printed
+    assert EpisodeLog.load(log).records[0]["event"] == "start"
