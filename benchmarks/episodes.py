@@ -207,10 +207,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             for seed in range(args.first_seed, args.first_seed + count):
                 outcomes.extend(run_seed(prepared, seed, condition, planner))
             done = [o for o in outcomes if o.condition == condition]
-            rate = sum(o.success for o in done) / max(len(done), 1)
+            counts = ", ".join(
+                f"{task} {sum(o.success for o in done if o.task == task)}/"
+                f"{sum(1 for o in done if o.task == task)}"
+                for task in TASKS
+            )
             print(
-                f"  {condition}: {count} seeds in {time.monotonic() - t0:.0f} s, "
-                f"success {rate:.1%}",
+                f"  {condition}: {count} seeds in {time.monotonic() - t0:.0f} s: {counts}",
                 flush=True,
             )
     rows = []
