@@ -1,27 +1,32 @@
-"""Planning with Fast Downward, through unified-planning or straight to its components.
+"""Planning with Fast Downward, straight to its components or through unified-planning.
 
-Two backends run the same searches and check every plan with unified-planning's
-``PlanValidator``:
+Two backends run the same searches and check every plan:
 
-``"unified-planning"`` (the default)
-    ``OneshotPlanner(name="fast-downward")`` (``lama-first``), or ``fast-downward-opt``
-    (A* with LM-cut) with a plan-length metric when the problem has none, so that
-    optimality is reported. Each call writes the task, starts Fast Downward's driver,
-    which starts the translator and then the search: about 0.2 s for a small kitchen,
-    of which the search itself takes milliseconds.
+``"direct"`` (the default)
+    Fast Downward's own translator, imported once in a process that imports nothing
+    else, pipes its SAS+ task to the search binary, with the search configurations of
+    ``fast-downward`` (``lama-first``) and ``fast-downward-opt`` (A* with LM-cut). A
+    :class:`Planner` keeps that process warm between calls, which is what replanning
+    wants; a one-shot call starts it while the task is prepared. Translating and
+    searching from scratch on every call keeps it sound: nothing of an earlier task is
+    reused but the imported code. A translator that runs out of time is killed and
+    restarted on the next call, so the time limit holds for translation as well as for
+    search.
 
-``"direct"`` (for replanning)
-    A :class:`Planner` keeps one translator process warm (Fast Downward's own
-    translator, imported once, in a process that imports nothing else) and pipes its
-    SAS+ task to the search binary, with the same search configurations. Translating
-    and searching from scratch on every call keeps it sound: nothing of an earlier
-    task is reused but the imported code. A translator that runs out of time is killed
-    and restarted on the next call, so the time limit holds for translation as well as
-    for search.
+``"unified-planning"``
+    ``OneshotPlanner(name="fast-downward")``, or ``fast-downward-opt`` with a
+    plan-length metric when the problem has none, so that optimality is reported. Each
+    call writes the task, starts Fast Downward's driver, which starts the translator and
+    then the search.
 
-Both build unified-planning's task straight from groundsym's trees (the domain's part
-once per domain) rather than parsing text again; what that does not cover goes through
-unified-planning's PDDL reader. Outcomes are distinct: ``solved``, ``unsolvable``,
+Every plan is checked before it is returned. For STRIPS and ADL tasks (the kitchen's
+fragment) the check runs on groundsym's planner-side trees with unified-planning's
+``SequentialPlanValidator`` semantics (:class:`_TreeValidator`; a test holds its
+verdicts to unified-planning's on many valid and invalid plans); ``validator=
+"unified-planning"`` and every task outside that fragment use unified-planning's
+``PlanValidator`` on unified-planning's task, built straight from groundsym's trees
+(the domain's part once per domain), or read by unified-planning's PDDL reader where
+the trees are not covered. Outcomes are distinct: ``solved``, ``unsolvable``,
 ``timeout`` and ``error``, each with a message; :meth:`PlanResult.raise_for_status`
 raises :class:`~groundsym.errors.UnsolvableError`, :class:`~groundsym.errors.PlannerTimeoutError`
 or :class:`~groundsym.errors.PlanningError` for the last three. Steps come back in the
@@ -70,9 +75,12 @@ from groundsym.pddl import (
 
 Status = Literal["solved", "unsolvable", "timeout", "error"]
 Backend = Literal["unified-planning", "direct"]
+Validator = Literal["groundsym", "unified-planning"]
 
 #: The backends a :class:`Planner` can use.
 BACKENDS: Final = ("unified-planning", "direct")
+#: The plan validators a :class:`Planner` can use.
+VALIDATORS: Final = ("groundsym", "unified-planning")
 
 #: Fast Downward's lama-first alias: the search ``fast-downward`` runs by default.
 SATISFICING_SEARCH: Final = (
@@ -607,6 +615,209 @@ def _cost_of(problem: Any, up_plan: Any) -> float | None:
 
 
 # ---------------------------------------------------------------------------------------
+# Plan validation on groundsym's trees.
+
+
+class _TreeValidator:
+    """Checks sequential plans against the planner-side trees of a STRIPS/ADL task.
+
+    It follows the semantics of unified-planning's ``SequentialPlanValidator`` for this
+    fragment: the initial state is the problem's true atoms (every other atom false);
+    a step needs its action's precondition to hold in the state before it; its effects
+    (``when`` conditions and ``forall`` ranges evaluated in that state too) delete, then
+    add (an atom both deleted and added stays true); after the last step the goal must
+    hold. Quantifiers range over the objects and constants of the variable's type and its
+    subtypes; ``=`` compares objects. ``total-cost`` increases change no state. Tasks
+    outside this fragment (derived predicates, numeric fluents, ``either`` types) are not
+    taken: :meth:`supports` says False and the planner validates with unified-planning.
+    Built once per domain; a test compares its verdicts with unified-planning's on many
+    valid and invalid plans.
+    """
+
+    def __init__(self, domain: Domain) -> None:
+        self.domain = domain
+        self._actions = {a.name: a for a in domain.actions}
+        self._supertypes: dict[str, frozenset[str]] = {
+            t: frozenset(domain.supertypes(t)) for t in domain.type_names()
+        }
+        self.supported = self._check_domain(domain)
+
+    def _check_domain(self, domain: Domain) -> bool:
+        if domain.derived:
+            return False
+        names = [*domain.constants, *(p for a in domain.actions for p in a.parameters)]
+        names += [p for pred in domain.predicates for p in pred.parameters]
+        if any(n.is_either for n in names):
+            return False
+        for action in domain.actions:
+            if not (_plain_formula(action.precondition) and _plain_effect(action.effect)):
+                return False
+        return True
+
+    def supports(self, problem: Problem) -> bool:
+        """Return True when the domain and problem are in the fragment this validator takes.
+
+        Numeric initial values are allowed: in this fragment a function can only be read
+        by a ``total-cost`` increase, which changes no state.
+        """
+        return (
+            self.supported
+            and not any(o.is_either for o in problem.objects)
+            and _plain_formula(problem.goal)
+        )
+
+    def validate(self, problem: Problem, steps: tuple[PlanStep, ...]) -> str | None:
+        """Return None when the steps are a valid plan for problem, else the reason."""
+        types: dict[str, str] = {c.name: c.type for c in self.domain.constants}
+        types.update((o.name, o.type) for o in problem.objects)
+        check = _Evaluation(self, types)
+        state = {(a.predicate, a.args) for a in problem.init if isinstance(a, Atom)}
+        for number, step in enumerate(steps, start=1):
+            action = self._actions.get(step.action)
+            if action is None:
+                return f"step {number} {step} names an unknown action"
+            if len(step.args) != len(action.parameters):
+                return (
+                    f"step {number} {step} has {len(step.args)} arguments; "
+                    f"{action.name} takes {len(action.parameters)}"
+                )
+            binding: dict[str, str] = {}
+            for parameter, arg in zip(action.parameters, step.args, strict=True):
+                if arg not in types:
+                    return f"step {number} {step} names an unknown object {arg!r}"
+                if parameter.type not in self._supertypes.get(types[arg], ()):
+                    return f"step {number} {step}: {arg} is not of type {parameter.type}"
+                binding[parameter.name] = arg
+            if action.precondition is not None and not check.holds(
+                action.precondition, state, binding
+            ):
+                return f"step {number} {step} is not applicable (its precondition is false)"
+            adds: set[tuple[str, tuple[str, ...]]] = set()
+            deletes: set[tuple[str, tuple[str, ...]]] = set()
+            check.effects(action.effect, state, binding, adds, deletes)
+            state = (state - deletes) | adds
+        if problem.goal is not None and not check.holds(problem.goal, state, {}):
+            return "the goal is false after the last step"
+        return None
+
+
+def _plain_formula(f: Formula | None) -> bool:
+    """Return True when f uses only atoms, =, not, and, or, imply, exists and forall."""
+    if f is None or isinstance(f, Atom):
+        return True
+    if isinstance(f, Not):
+        return _plain_formula(f.arg)
+    if isinstance(f, And | Or):
+        return all(_plain_formula(p) for p in f.parts)
+    if isinstance(f, Imply):
+        return _plain_formula(f.condition) and _plain_formula(f.consequence)
+    if isinstance(f, Exists | Forall):
+        return not any(v.is_either for v in f.variables) and _plain_formula(f.body)
+    return False
+
+
+def _plain_effect(f: Formula | None) -> bool:
+    """Return True when f is made of literals, when, forall and total-cost increases."""
+    if f is None:
+        return True
+    if isinstance(f, Atom):
+        return f.predicate != "="
+    if isinstance(f, Not):
+        return isinstance(f.arg, Atom) and f.arg.predicate != "="
+    if isinstance(f, And):
+        return all(_plain_effect(p) for p in f.parts)
+    if isinstance(f, When):
+        return _plain_formula(f.condition) and _plain_effect(f.effect)
+    if isinstance(f, Forall):
+        return not any(v.is_either for v in f.variables) and _plain_effect(f.body)
+    if isinstance(f, Increase):
+        return f.target.name == "total-cost"
+    return False
+
+
+class _Evaluation:
+    """Formulas and effects of one problem evaluated over sets of true ground atoms."""
+
+    def __init__(self, validator: _TreeValidator, types: dict[str, str]) -> None:
+        self._validator = validator
+        self._types = types
+        self._members: dict[str, tuple[str, ...]] = {}
+
+    def members(self, type_name: str) -> tuple[str, ...]:
+        """Return the objects of type_name or one of its subtypes."""
+        found = self._members.get(type_name)
+        if found is None:
+            supertypes = self._validator._supertypes
+            found = tuple(
+                name
+                for name, own in self._types.items()
+                if type_name in supertypes.get(own, (own, OBJECT))
+            )
+            self._members[type_name] = found
+        return found
+
+    def _bindings(
+        self, variables: tuple[Any, ...], binding: dict[str, str]
+    ) -> list[dict[str, str]]:
+        out = [binding]
+        for v in variables:
+            out = [{**b, v.name: o} for b in out for o in self.members(v.type)]
+        return out
+
+    def holds(self, f: Formula, state: set[Any], binding: dict[str, str]) -> bool:
+        """Return the truth of f in state under binding (variable -> object)."""
+        if isinstance(f, Atom):
+            args = tuple(binding.get(a, a) for a in f.args)
+            if f.predicate == "=":
+                return args[0] == args[1]
+            return (f.predicate, args) in state
+        if isinstance(f, Not):
+            return not self.holds(f.arg, state, binding)
+        if isinstance(f, And):
+            return all(self.holds(p, state, binding) for p in f.parts)
+        if isinstance(f, Or):
+            return any(self.holds(p, state, binding) for p in f.parts)
+        if isinstance(f, Imply):
+            return not self.holds(f.condition, state, binding) or self.holds(
+                f.consequence, state, binding
+            )
+        if isinstance(f, Exists):
+            return any(self.holds(f.body, state, b) for b in self._bindings(f.variables, binding))
+        if isinstance(f, Forall):
+            return all(self.holds(f.body, state, b) for b in self._bindings(f.variables, binding))
+        raise PlanningError(f"cannot evaluate {type(f).__name__} in a plan check")
+
+    def effects(
+        self,
+        f: Formula | None,
+        state: set[Any],
+        binding: dict[str, str],
+        adds: set[Any],
+        deletes: set[Any],
+    ) -> None:
+        """Collect the atoms f adds and deletes in state (conditions read in state)."""
+        if f is None or isinstance(f, Increase):
+            return
+        if isinstance(f, Atom):
+            adds.add((f.predicate, tuple(binding.get(a, a) for a in f.args)))
+        elif isinstance(f, Not):
+            atom = f.arg
+            assert isinstance(atom, Atom)
+            deletes.add((atom.predicate, tuple(binding.get(a, a) for a in atom.args)))
+        elif isinstance(f, And):
+            for part in f.parts:
+                self.effects(part, state, binding, adds, deletes)
+        elif isinstance(f, When):
+            if self.holds(f.condition, state, binding):
+                self.effects(f.effect, state, binding, adds, deletes)
+        elif isinstance(f, Forall):
+            for b in self._bindings(f.variables, binding):
+                self.effects(f.body, state, b, adds, deletes)
+        else:
+            raise PlanningError(f"cannot apply {type(f).__name__} in a plan check")
+
+
+# ---------------------------------------------------------------------------------------
 # The warm translator: Fast Downward's translator in a process of its own.
 
 
@@ -735,11 +946,25 @@ class _Translator:
             process.stdout.close()
 
 
+@functools.cache
+def _package_folder() -> Path:
+    """Return up-fast-downward's folder, found without importing it.
+
+    Importing the package imports unified-planning's engines (and through them scipy),
+    seconds on a loaded machine, for nothing but a path.
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec("up_fast_downward")
+    folders = None if spec is None else spec.submodule_search_locations
+    if not folders:
+        raise PlanningError("up-fast-downward is not installed; install it to plan")
+    return Path(next(iter(folders)))
+
+
 def search_binary() -> Path:
     """Return the path of Fast Downward's search binary shipped with up-fast-downward."""
-    import up_fast_downward
-
-    base = Path(up_fast_downward.__file__).parent / "downward" / "builds" / "release" / "bin"
+    base = _package_folder() / "downward" / "builds" / "release" / "bin"
     binary = base / ("downward.exe" if os.name == "nt" else "downward")
     if not binary.exists():
         raise PlanningError(
@@ -751,9 +976,7 @@ def search_binary() -> Path:
 
 def driver_script() -> Path:
     """Return the path of Fast Downward's own driver script (fast-downward.py)."""
-    import up_fast_downward
-
-    return Path(up_fast_downward.__file__).parent / "downward" / "fast-downward.py"
+    return _package_folder() / "downward" / "fast-downward.py"
 
 
 def _run_search(command: list[str], sas: str, folder: str, limit: float) -> tuple[int, str]:
@@ -804,8 +1027,10 @@ class Planner:
 
     ``optimal`` asks for an optimal plan (A* with LM-cut; plan length unless the task
     has action costs); ``timeout`` (s) bounds each call, translation and search
-    together; ``backend`` is ``"unified-planning"`` or ``"direct"``; ``validate``
-    checks every plan with unified-planning's PlanValidator (on by default).
+    together; ``backend`` is ``"direct"`` (default) or ``"unified-planning"``;
+    ``validate`` checks every plan (on by default), with ``validator`` ``"groundsym"``
+    (default: unified-planning's semantics on the trees, where the task is STRIPS/ADL)
+    or ``"unified-planning"`` (its PlanValidator on every plan).
     """
 
     def __init__(
@@ -813,17 +1038,22 @@ class Planner:
         *,
         optimal: bool = False,
         timeout: float = 30.0,
-        backend: Backend = "unified-planning",
+        backend: Backend = "direct",
         validate: bool = True,
+        validator: Validator = "groundsym",
     ) -> None:
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        if validator not in VALIDATORS:
+            raise ValueError(f"validator must be one of {', '.join(VALIDATORS)}, got {validator!r}")
         if not isinstance(timeout, int | float) or not math.isfinite(timeout) or timeout <= 0:
             raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
         self.optimal = optimal
         self.timeout = float(timeout)
         self.backend: Backend = backend
         self.validate = validate
+        self.validator: Validator = validator
+        self._tree_validator: _TreeValidator | None = None
         self._reader: _Reader | None = None
         self._compiler: _Compiler | None = None
         self._trees: tuple[Domain, Problem] | None = None
@@ -949,6 +1179,26 @@ class Planner:
         except Exception as exc:  # the reader raises many kinds of exception
             raise _ReadError(str(exc).strip() or type(exc).__name__) from exc
 
+    def _checker(self, domain_text: str, problem_text: str) -> tuple[Any, Problem] | None:
+        """Return (tree validator, planner-side problem) when groundsym's validator applies."""
+        if self.validator != "groundsym":
+            return None
+        trees = self._trees
+        if trees is None:
+            try:
+                trees = (
+                    parse_domain(domain_text, check=False),
+                    parse_problem(problem_text, check=False),
+                )
+            except InputError:
+                return None
+            self._trees = trees
+        domain, problem = trees
+        kept = self._tree_validator
+        if kept is None or (kept.domain is not domain and kept.domain != domain):
+            kept = self._tree_validator = _TreeValidator(domain)
+        return (kept, problem) if kept.supports(problem) else None
+
     def _solve_up(
         self, domain_text: str, problem_text: str, left: float, limit: float
     ) -> PlanResult:
@@ -980,9 +1230,14 @@ class Planner:
         if status in (Up.SOLVED_SATISFICING, Up.SOLVED_OPTIMALLY):
             steps = _steps_of(answer.plan)
             if self.validate:
-                reason = _validate(problem, answer.plan)
+                checker = self._checker(domain_text, problem_text)
+                if checker is not None:
+                    reason = checker[0].validate(checker[1], steps)
+                else:
+                    reason = _validate(problem, answer.plan)
                 if reason is not None:
-                    return PlanResult("error", message=_invalid_message(reason), engine=self.engine)
+                    message = _invalid_message(reason, checker is not None)
+                    return PlanResult("error", message=message, engine=self.engine)
             return PlanResult(
                 "solved",
                 steps,
@@ -1013,10 +1268,12 @@ class Planner:
     ) -> PlanResult:
         self._translator = self._translator or _Translator()
         self._translator.send(domain_text, problem_text, deadline)
-        # unified-planning reads the task while the translator works on it.
+        # The validator gets ready while the translator works on the task: groundsym's
+        # (on the trees), or unified-planning's task read for its PlanValidator.
         problem: Any = None
         read_error: _ReadError | None = None
-        if self.validate:
+        checker = self._checker(domain_text, problem_text) if self.validate else None
+        if self.validate and checker is None:
             try:
                 problem = self._read(domain_text, problem_text)
             except _ReadError as exc:
@@ -1044,14 +1301,20 @@ class Planner:
             match = _COST_LINE.search(plan_text)
             cost = float(match.group(1)) if match else float(len(steps))
             unit = match.group(2) == "unit" if match else True
-            if self.validate:
+            if checker is not None:
+                reason = checker[0].validate(checker[1], steps)
+                if reason is not None:
+                    message = _invalid_message(reason, True)
+                    return PlanResult("error", message=message, engine=self.engine)
+            elif self.validate:
                 if read_error is not None:
                     return PlanResult(
                         "error", message=_read_message(read_error), engine=self.engine
                     )
                 reason = _validate(problem, _up_plan(problem, steps))
                 if reason is not None:
-                    return PlanResult("error", message=_invalid_message(reason), engine=self.engine)
+                    message = _invalid_message(reason, False)
+                    return PlanResult("error", message=message, engine=self.engine)
             return PlanResult(
                 "solved",
                 steps,
@@ -1108,8 +1371,9 @@ def _read_message(exc: Exception) -> str:
     return f"unified-planning cannot read the task: {exc}"
 
 
-def _invalid_message(reason: str) -> str:
-    return f"Fast Downward returned a plan that unified-planning's validator rejects ({reason})"
+def _invalid_message(reason: str, ours: bool) -> str:
+    who = "groundsym's" if ours else "unified-planning's"
+    return f"Fast Downward returned a plan that {who} validator rejects ({reason})"
 
 
 def _crash_message(what: str, log: str) -> str:
@@ -1130,7 +1394,7 @@ def plan(
     *,
     optimal: bool = False,
     timeout: float = 30.0,
-    backend: Backend = "unified-planning",
+    backend: Backend = "direct",
 ) -> PlanResult:
     """Return the result of planning once for a parsed domain and problem (original names)."""
     with Planner(optimal=optimal, timeout=timeout, backend=backend) as planner:
@@ -1143,7 +1407,7 @@ def plan_text(
     *,
     optimal: bool = False,
     timeout: float = 30.0,
-    backend: Backend = "unified-planning",
+    backend: Backend = "direct",
 ) -> PlanResult:
     """Return the result of planning once for PDDL texts unified-planning can read."""
     with Planner(optimal=optimal, timeout=timeout, backend=backend) as planner:
