@@ -50,8 +50,6 @@ METHODS: Final = ("runnalls", "west", "williams")
 # Unique entries of a symmetric 3x3 matrix: xx, yy, zz, xy, xz, yz.
 _P: Final = np.array([0, 1, 2, 0, 0, 1])
 _Q: Final = np.array([0, 1, 2, 1, 2, 2])
-# Weight of each unique entry in a Frobenius product of two symmetric matrices.
-_TWICE: Final = np.array([1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
 _NORM: Final = (2.0 * math.pi) ** -1.5
 # Pairs per block of the vectorised Williams updates: temporaries stay in cache.
 _CHUNK: Final = 4096
@@ -149,17 +147,28 @@ def _runnalls6(
 
 
 def kl_divergence(mi: ArrayLike, ci: ArrayLike, mj: ArrayLike, cj: ArrayLike) -> Array:
-    """Return KL(N(mi, ci) ‖ N(mj, cj)) in nats, broadcasting over leading dimensions."""
+    """Return KL(N(mi, ci) ‖ N(mj, cj)) in nats for one Gaussian against one or many (…, 3)."""
     ci6 = to_sym6(np.asarray(ci, dtype=float))
-    cj6 = to_sym6(np.asarray(cj, dtype=float))
+    cj6 = np.asarray(to_sym6(np.asarray(cj, dtype=float))).reshape(-1, 6)
+    xj = np.asarray(mj, dtype=float).reshape(-1, 3)
     inv, det = inverse6(cj6)
-    return _kl6(np.asarray(mi, dtype=float), ci6, np.log(det6(ci6)),
-                np.asarray(mj, dtype=float), inv, np.log(det))  # fmt: skip
+    D = np.ascontiguousarray((xj - np.asarray(mi, dtype=float)).T)
+    out = _kl_terms(ci6, float(np.log(det6(ci6))), D, np.ascontiguousarray(inv.T), np.log(det))
+    return out if np.ndim(mj) > 1 else out[0]
 
 
-def _kl6(mi: Array, ci: Array, li: Array, mj: Array, invj: Array, lj: Array) -> Array:
-    trace = np.sum(invj * ci * _TWICE, axis=-1)
-    return 0.5 * (trace + _quad6(invj, mj - mi) - 3.0 + lj - li)
+def _kl_terms(ci: Array, li: float, D: Array, INV: Array, ld: Array) -> Array:
+    """Return KL(N_i ‖ N_j) for many j, column layout: D = μj − μi (3, n), INV = Σj⁻¹ (6, n).
+
+    KL = ½[tr(Σj⁻¹Σi) + (μj−μi)ᵀΣj⁻¹(μj−μi) − 3 + ln det Σj − ln det Σi]; element-wise
+    only, so the value of a pair does not depend on how many others are computed with it.
+    """
+    dx, dy, dz = D[0], D[1], D[2]
+    quad = INV[0] * (dx * dx) + INV[1] * (dy * dy) + INV[2] * (dz * dz)
+    quad += 2.0 * (INV[3] * (dx * dy) + INV[4] * (dx * dz) + INV[5] * (dy * dz))
+    trace = ci[0] * INV[0] + ci[1] * INV[1] + ci[2] * INV[2]
+    trace += 2.0 * (ci[3] * INV[3] + ci[4] * INV[4] + ci[5] * INV[5])
+    return np.asarray(0.5 * ((trace + quad) - 3.0 + (ld - li)))
 
 
 def integral_squared_difference(
@@ -532,9 +541,7 @@ def _west_fast(s: _State, target: int) -> None:
         if candidates[i] == np.inf:
             return
         # KL(N_i ‖ N_j) = ½[tr(Σj⁻¹Σi) + (μj−μi)ᵀΣj⁻¹(μj−μi) − 3 + ln det Σj − ln det Σi]
-        D = X - X[:, i, None]
-        quad = _TWICE @ (INV * (D[_P] * D[_Q]))
-        row = 0.5 * (((s.c6[slots[i]] * _TWICE) @ INV + quad) - 3.0 + (ld - ld[i]))
+        row = _kl_terms(s.c6[slots[i]], float(ld[i]), X - X[:, i, None], INV, ld)
         row[~alive] = np.inf
         row[i] = np.inf
         while True:
@@ -560,6 +567,15 @@ def _west_fast(s: _State, target: int) -> None:
             row[j] = np.inf
 
 
+def _west_cost(s: _State, i: int, j: int) -> float:
+    """Return KL(N_i ‖ N_j) of two clusters, with the arithmetic of the fast version."""
+    _, det_i = inverse6(s.c6[i])
+    inv_j, det_j = inverse6(s.c6[j])
+    D = (s.mu[j] - s.mu[i])[:, None]
+    row = _kl_terms(s.c6[i], float(np.log(det_i)), D, inv_j[:, None], np.log(det_j)[None])
+    return float(row[0])
+
+
 def _west_ref(s: _State, target: int) -> None:
     passed: set[int] = set()
     while s.count > target:
@@ -568,14 +584,7 @@ def _west_ref(s: _State, target: int) -> None:
         if not candidates:
             return
         i = min(candidates, key=lambda k: (s.w[k], k))
-        partners = sorted(
-            (
-                float(kl_divergence(s.mu[i], from_sym6(s.c6[i]), s.mu[j], from_sym6(s.c6[j]))),
-                j,
-            )
-            for j in alive
-            if j != i
-        )
+        partners = sorted((_west_cost(s, i, j), j) for j in alive if j != i)
         for _, j in partners:
             if s.admissible(i, j):
                 a = s.merge(i, j)
