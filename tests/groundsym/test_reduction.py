@@ -139,7 +139,7 @@ def test_fast_reductions_match_the_reference(
     if method == "williams":
         # The reference sums the squared difference afresh, the fast version updates it:
         # equal up to rounding, so exact ties (duplicate components) may break differently.
-        w, m, c = mix
+        w, m, _ = mix
         gaps = [np.abs(m[a] - m[b]).max() for a in range(len(w)) for b in range(a)]
         assume(min(gaps) > 1e-3)
     fast = reduce_mixture(*mix, method, clusters=k, max_deviation=limit)
