@@ -1,26 +1,33 @@
 """PDDL parsing and planning latency: groundsym next to its baselines, measured in one run.
 
 For kitchen problems of 5, 20, 50 and 200 items (plus six locations and a hand) this
-prints two tables:
+prints three tables:
 
 1. parse time of a domain and problem: groundsym's lark parser (with its semantic
    checks) next to unified-planning's ``PDDLReader`` and the ``pddl`` package;
 2. plan latency on the same files: Fast Downward's own command
-   (``python fast-downward.py DOMAIN PROBLEM --search <lama-first>``) next to groundsym's
-   planner through unified-planning (a fresh one-shot planner, as ``groundsym plan``
-   uses) and through the direct backend of a planner kept for replanning (warm
-   translator process, the domain kept as unified-planning read it). Every groundsym
-   plan is validated by unified-planning's PlanValidator; Fast Downward's is not;
+   (``python fast-downward.py DOMAIN PROBLEM --search <lama-first>``) next to
+   groundsym's ``plan()`` (a fresh planner per call: parse, translate, search,
+   validate), the ``groundsym plan`` command as a process of its own, the
+   unified-planning backend (``OneshotPlanner``), and replanning with one
+   :class:`~executive.planner.Planner` kept between calls. Every round plans for a
+   problem with another initial state, each way on the same file, one after another
+   (so a load spike on the shared machine hits all of them alike); each cell shows the
+   best and the median over the rounds, each ratio is over FD's command (best / median).
+   Every groundsym plan is validated; Fast Downward's command validates nothing;
 3. where the time goes: Fast Downward's translator and search as processes of their
-   own (and the search time the search reports), next to the direct backend's parts:
-   translation in the warm process, building unified-planning's task, validating.
+   own (and the search time the search reports), next to the kept planner's parts:
+   translation in the warm process, groundsym's plan check on the trees, and what
+   unified-planning's PlanValidator would cost instead (building its task, validating).
 
-Run: ``python benchmarks/pddl.py`` (``--quick`` for 5 and 20 items only).
+Run: ``python benchmarks/pddl.py`` (``--quick`` for 5 and 20 items only; ``--repeat N``
+rounds per size).
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -28,9 +35,13 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script, too
+# Run as a script, too: the repository on the path, and not this folder, where this
+# file would hide the `pddl` package it measures.
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+sys.path.insert(0, str(_HERE.parent))
 
-from benchmarks.common import best_time, print_table
+from benchmarks.common import best_time, print_table  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAIN = ROOT / "domains" / "kitchen.pddl"
@@ -39,11 +50,17 @@ SURFACES = ("table", "counter", "shelf")
 CLASSES = ("cup", "plate", "knife", "milk", "cereal", "juice", "bowl", "spoon")
 
 
-def kitchen_problem(items: int) -> str:
-    """Return a stow-away problem: items spread over six locations, each to another one."""
+def kitchen_problem(items: int, shift: int = 0) -> str:
+    """Return a stow-away problem: items spread over six locations, each to another one.
+
+    shift moves every item's initial place along (0, 2, 3, 4 or 5: a place other than
+    its goal's), which gives the replanning rounds their changed initial states.
+    """
+    if shift % 6 == 1:
+        raise ValueError("shift 1 would start every item at its goal")
     places = (*CONTAINERS, *SURFACES)
     names = [f"{CLASSES[i % len(CLASSES)]}-{i}" for i in range(items)]
-    init = [f"(at {name} {places[i % 6]})" for i, name in enumerate(names)]
+    init = [f"(at {name} {places[(i + shift) % 6]})" for i, name in enumerate(names)]
     goal = [f"(at {name} {places[(i + 1) % 6]})" for i, name in enumerate(names)]
     goal += [f"(not (open {c}))" for c in CONTAINERS]
     lines = [
@@ -66,6 +83,10 @@ def kitchen_problem(items: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The initial-state shifts of the rounds, in turn.
+SHIFTS = (0, 2, 3, 4, 5)
+
+
 def parse_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
     """Return the parse-time rows (ms) for each size."""
     import pddl.parser.domain
@@ -84,7 +105,7 @@ def parse_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
     up_domain = domain_text.replace("(:action open", "(:action open-container")
     rows: list[list[object]] = []
     for size in sizes:
-        problem_text = (folder / f"bench-{size}.pddl").read_text()
+        problem_text = (folder / f"bench-{size}-0.pddl").read_text()
         up_problem = problem_text.replace("hand - hand", "hand-1 - hand").replace(
             "(handempty hand)", "(handempty hand-1)"
         )
@@ -131,70 +152,108 @@ def fast_downward_command(problem: Path, folder: Path) -> list[str]:
     ]
 
 
+def _spread(times: Sequence[float]) -> str:
+    return f"{min(times):.3f} / {statistics.median(times):.3f}"
+
+
+def _ratio(ours: Sequence[float], theirs: Sequence[float]) -> str:
+    best = min(ours) / min(theirs)
+    median = statistics.median(ours) / statistics.median(theirs)
+    return f"{best:.2f} / {median:.2f}x"
+
+
 def plan_rows(sizes: Sequence[int], folder: Path, repeat: int) -> list[list[object]]:
-    """Return the plan-latency rows (s) for each size."""
-    from executive.planner import Planner
+    """Return the plan-latency rows (s: best / median of the rounds) for each size."""
+    from executive.planner import Planner, plan
     from groundsym.pddl import load_domain, load_problem
 
+    groundsym = [sys.executable, "-c", "import sys; from executive.cli import main; "]
+    groundsym[-1] += "sys.exit(main(sys.argv[1:]))"
     rows: list[list[object]] = []
-    with Planner(backend="direct", timeout=300.0) as warm:
-        warm.warm_up()
+    kept_domain = load_domain(DOMAIN)  # the executive holds its domain between replans
+    with Planner(timeout=300.0) as kept:
+        kept.warm_up()
         for size in sizes:
-            path = folder / f"bench-{size}.pddl"
-            command = fast_downward_command(path, folder)
+            times: dict[str, list[float]] = {k: [] for k in ("fd", "ours", "cli", "up", "kept")}
+            steps: set[int] = set()
+            for round_ in range(repeat + 1):  # round 0 warms every way up and is not kept
+                shift = SHIFTS[round_ % len(SHIFTS)]
+                path = folder / f"bench-{size}-{shift}.pddl"
+                path.write_text(kitchen_problem(size, shift))
+                command = fast_downward_command(path, folder)
+                cli = [*groundsym, "plan", str(DOMAIN), str(path), "--backend", "direct"]
 
-            def fd(command: list[str] = command) -> None:
-                subprocess.run(command, cwd=folder, capture_output=True, check=True)
+                def fd(command: list[str] = command) -> None:
+                    subprocess.run(command, cwd=folder, capture_output=True, check=True)
 
-            def through_up(path: Path = path) -> int:
-                domain = load_domain(DOMAIN)
-                with Planner(timeout=300.0) as planner:
-                    result = planner.solve(domain, load_problem(path, domain))
-                return len(result.raise_for_status().steps)
+                def ours(path: Path = path, steps: set[int] = steps) -> None:
+                    domain = load_domain(DOMAIN)
+                    result = plan(domain, load_problem(path, domain), timeout=300.0)
+                    steps.add(len(result.raise_for_status().steps))
 
-            def direct(path: Path = path) -> int:
-                domain = load_domain(DOMAIN)
-                result = warm.solve(domain, load_problem(path, domain))
-                return len(result.raise_for_status().steps)
+                def process(command: list[str] = cli) -> None:
+                    subprocess.run(command, cwd=ROOT, capture_output=True, check=True)
 
-            steps = through_up()
-            direct()  # the first call of a size reads its domain into the warm planner
-            fd_s = best_time(fd, repeat)
-            up_s = best_time(through_up, repeat)
-            direct_s = best_time(direct, repeat)
+                def through_up(path: Path = path) -> None:
+                    domain = load_domain(DOMAIN)
+                    with Planner(timeout=300.0, backend="unified-planning") as planner:
+                        planner.solve(domain, load_problem(path, domain)).raise_for_status()
+
+                def replan(path: Path = path) -> None:
+                    problem = load_problem(path, kept_domain)
+                    kept.solve(kept_domain, problem).raise_for_status()
+
+                for name, run in (
+                    ("fd", fd),
+                    ("ours", ours),
+                    ("cli", process),
+                    ("up", through_up),
+                    ("kept", replan),
+                ):
+                    start = time.perf_counter()
+                    run()
+                    if round_:
+                        times[name].append(time.perf_counter() - start)
+            fd_s = times["fd"]
             rows.append(
                 [
                     size,
-                    steps,
-                    fd_s,
-                    up_s,
-                    f"{up_s / fd_s:.2f}x",
-                    direct_s,
-                    f"{fd_s / direct_s:.1f}x",
+                    "/".join(str(n) for n in sorted(steps)),
+                    _spread(fd_s),
+                    _spread(times["ours"]),
+                    _ratio(times["ours"], fd_s),
+                    _spread(times["cli"]),
+                    _ratio(times["cli"], fd_s),
+                    _spread(times["up"]),
+                    _ratio(times["up"], fd_s),
+                    _spread(times["kept"]),
+                    _ratio(times["kept"], fd_s),
                 ]
             )
     return rows
 
 
 def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
-    """Return where the time of Fast Downward's chain goes (ms), and of the direct backend."""
+    """Return where the time of Fast Downward's chain goes (ms), and of the kept planner."""
     import re
 
     from executive.planner import (
         SATISFICING_SEARCH,
         Planner,
+        PlanStep,
         _Translator,
+        _TreeValidator,
         _up_plan,
         _validate,
         search_binary,
     )
-    from groundsym.pddl import for_planner, load_domain, load_problem
+    from groundsym.pddl import Problem, for_planner, load_domain, load_problem
 
     rows: list[list[object]] = []
     translator = _Translator()
     try:
         for size in sizes:
-            path = folder / f"bench-{size}.pddl"
+            path = folder / f"bench-{size}-0.pddl"
             sas = folder / f"bench-{size}.sas"
             translate = [sys.executable, "-m", "fast_downward.translate", str(DOMAIN), str(path)]
             translate += ["--sas-file", str(sas)]
@@ -216,6 +275,7 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
 
             domain = load_domain(DOMAIN)
             task = for_planner(domain, load_problem(path, domain))
+            assert task.domain is not None and task.problem is not None
             texts = (task.domain_text, task.problem_text)
 
             def warm(texts: tuple[str, str] = texts) -> None:
@@ -223,7 +283,7 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
 
             warm()
             warm_s = best_time(warm)
-            with Planner(backend="direct", timeout=300.0, validate=False) as planner:
+            with Planner(timeout=300.0, validate=False) as planner:
                 steps = planner.solve_text(*texts).steps
 
                 def read(texts: tuple[str, str] = texts, planner: Planner = planner) -> object:
@@ -231,12 +291,21 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
 
                 problem = read()
                 read_s = best_time(read)
+
+            checker = _TreeValidator(task.domain)
+
+            def ours(
+                steps: tuple[PlanStep, ...] = steps,
+                checker: _TreeValidator = checker,
+                problem: Problem = task.problem,
+            ) -> None:
+                assert checker.validate(problem, steps) is None
+
             plan = _up_plan(problem, steps)
 
-            def validate(problem: object = problem, plan: object = plan) -> None:
-                _validate(problem, plan)
+            def theirs(problem: object = problem, plan: object = plan) -> None:
+                assert _validate(problem, plan) is None
 
-            validate_s = best_time(validate)
             rows.append(
                 [
                     size,
@@ -244,8 +313,9 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
                     search_s * 1e3,
                     inner_s * 1e3,
                     warm_s * 1e3,
+                    best_time(ours) * 1e3,
                     read_s * 1e3,
-                    validate_s * 1e3,
+                    best_time(theirs) * 1e3,
                 ]
             )
     finally:
@@ -263,7 +333,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     with tempfile.TemporaryDirectory(prefix="groundsym-bench-") as name:
         folder = Path(name)
         for size in sizes:
-            (folder / f"bench-{size}.pddl").write_text(kitchen_problem(size))
+            (folder / f"bench-{size}-0.pddl").write_text(kitchen_problem(size))
         start = time.perf_counter()
         print("parse time of kitchen.pddl + a problem (ms, best of 3-5)")
         print_table(
@@ -271,16 +341,23 @@ def main(argv: Sequence[str] | None = None) -> None:
             parse_rows(sizes, folder),
         )
         print()
-        print(f"plan latency (s, best of {args.repeat}; lama-first; groundsym validates its plans)")
+        print(
+            f"plan latency (s, best / median of {args.repeat} rounds; lama-first; "
+            "groundsym validates its plans)"
+        )
         print_table(
             [
                 "items",
                 "steps",
                 "FD command",
-                "groundsym (UP)",
-                "UP/FD",
-                "groundsym direct (warm)",
-                "FD/direct",
+                "groundsym plan()",
+                "/FD",
+                "groundsym plan (process)",
+                "/FD",
+                "UP backend",
+                "/FD",
+                "replan (kept Planner)",
+                "/FD",
             ],
             plan_rows(sizes, folder, args.repeat),
         )
@@ -293,8 +370,9 @@ def main(argv: Sequence[str] | None = None) -> None:
                 "FD search process",
                 "of which search",
                 "warm translate",
+                "groundsym check",
                 "UP task built",
-                "UP validation",
+                "UP PlanValidator",
             ],
             chain_rows(sizes, folder),
         )

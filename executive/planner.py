@@ -668,6 +668,14 @@ class _TreeValidator:
 
     def validate(self, problem: Problem, steps: tuple[PlanStep, ...]) -> str | None:
         """Return None when the steps are a valid plan for problem, else the reason."""
+        failure = self.failure(problem, steps)
+        return None if failure is None else failure[1]
+
+    def failure(self, problem: Problem, steps: tuple[PlanStep, ...]) -> tuple[int, str] | None:
+        """Return None for a valid plan, else (the failing step's number, the reason).
+
+        The number is len(steps) + 1 when every step applies but the goal is false.
+        """
         types: dict[str, str] = {c.name: c.type for c in self.domain.constants}
         types.update((o.name, o.type) for o in problem.objects)
         check = _Evaluation(self, types)
@@ -675,29 +683,29 @@ class _TreeValidator:
         for number, step in enumerate(steps, start=1):
             action = self._actions.get(step.action)
             if action is None:
-                return f"step {number} {step} names an unknown action"
+                return number, f"step {number} {step} names an unknown action"
             if len(step.args) != len(action.parameters):
-                return (
+                return number, (
                     f"step {number} {step} has {len(step.args)} arguments; "
                     f"{action.name} takes {len(action.parameters)}"
                 )
             binding: dict[str, str] = {}
             for parameter, arg in zip(action.parameters, step.args, strict=True):
                 if arg not in types:
-                    return f"step {number} {step} names an unknown object {arg!r}"
+                    return number, f"step {number} {step} names an unknown object {arg!r}"
                 if parameter.type not in self._supertypes.get(types[arg], ()):
-                    return f"step {number} {step}: {arg} is not of type {parameter.type}"
+                    return number, f"step {number} {step}: {arg} is not of type {parameter.type}"
                 binding[parameter.name] = arg
             if action.precondition is not None and not check.holds(
                 action.precondition, state, binding
             ):
-                return f"step {number} {step} is not applicable (its precondition is false)"
+                return number, f"step {number} {step} is not applicable (its precondition is false)"
             adds: set[tuple[str, tuple[str, ...]]] = set()
             deletes: set[tuple[str, tuple[str, ...]]] = set()
             check.effects(action.effect, state, binding, adds, deletes)
             state = (state - deletes) | adds
         if problem.goal is not None and not check.holds(problem.goal, state, {}):
-            return "the goal is false after the last step"
+            return len(steps) + 1, "the goal is false after the last step"
         return None
 
 

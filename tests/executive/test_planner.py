@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from executive.planner import (
@@ -199,7 +200,7 @@ def test_the_task_built_from_the_trees_is_the_one_unified_planning_reads(
 def test_action_costs_are_summed_from_static_fluents(domain: Domain) -> None:
     costs = load_domain(PDDL_DATA / "costs-domain.pddl")
     problem = load_problem(PDDL_DATA / "costs-problem.pddl", costs)
-    result = plan(costs, problem, optimal=True)  # unified-planning reads this one itself
+    result = plan(costs, problem, optimal=True)  # the cost comes from the plan file
     assert result.status == "solved" and result.optimal and not result.unit_cost
     assert result.to_text().endswith("; cost = 5 (general cost)\n")
 
@@ -237,3 +238,136 @@ def test_a_task_the_optimal_search_cannot_take_says_so() -> None:
         "Fast Downward's optimal search (A* with LM-cut) cannot take this task "
         "(This configuration does not support axioms); plan without --optimal"
     )
+
+
+def _up_failure(problem: object, steps: tuple[PlanStep, ...]) -> int | None:
+    """Return None when unified-planning's PlanValidator accepts steps, else the failing step.
+
+    The number is len(steps) + 1 when every step applies but the goal is not reached.
+    """
+    from unified_planning.engines import ValidationResultStatus
+    from unified_planning.shortcuts import PlanValidator
+
+    plan = _up_plan(problem, steps)
+    with PlanValidator(problem_kind=problem.kind, plan_kind=plan.kind) as validator:  # type: ignore[attr-defined]
+        result = validator.validate(problem, plan)
+    if result.status == ValidationResultStatus.VALID:
+        return None
+    if result.inapplicable_action is not None:
+        return len(result.trace)  # the trace holds the initial state and one per applied step
+    return len(steps) + 1
+
+
+def _random_step(
+    rng: np.random.Generator, domain: Domain, members: dict[str, list[str]]
+) -> PlanStep:
+    """Return a well-typed ground step of a random action (what a planner could return)."""
+    actions = [a for a in domain.actions if all(members[p.type] for p in a.parameters)]
+    action = actions[int(rng.integers(len(actions)))]
+    args = [members[p.type][int(rng.integers(len(members[p.type])))] for p in action.parameters]
+    return PlanStep(action.name, tuple(args))
+
+
+@pytest.mark.parametrize(
+    ("domain_path", "problem_path"),
+    [*PAIRS, (PDDL_DATA / "costs-domain.pddl", PDDL_DATA / "costs-problem.pddl")],
+    ids=lambda p: p.stem,
+)
+def test_the_tree_validator_agrees_with_unified_planning_on_valid_and_invalid_plans(
+    domain_path: Path, problem_path: Path
+) -> None:
+    from executive.planner import _TreeValidator
+
+    rng = np.random.default_rng(7)
+    domain = load_domain(domain_path)
+    problem = load_problem(problem_path, domain)
+    task = for_planner(domain, problem)
+    assert task.domain is not None and task.problem is not None
+    side_domain, side_problem = task.domain, task.problem  # the planner-side names
+    checker = _TreeValidator(side_domain)
+    assert checker.supports(side_problem)
+    with Planner(validate=False) as planner:
+        up_problem, _ = planner.unified_planning_problem(domain, problem)
+        found = planner.solve_text(task.domain_text, task.problem_text).raise_for_status().steps
+    typed = {c.name: c.type for c in side_domain.constants}
+    typed.update((o.name, o.type) for o in side_problem.objects)
+    members = {
+        t: [o for o, own in typed.items() if side_domain.is_subtype(own, t)]
+        for t in side_domain.type_names()
+    }
+
+    def applies(walk: tuple[PlanStep, ...], step: PlanStep) -> bool:
+        failure = checker.failure(side_problem, (*walk, step))
+        return failure is None or failure[0] > len(walk) + 1
+
+    plans: list[tuple[PlanStep, ...]] = [found, ()]
+    plans += [found[:cut] for cut in range(1, len(found))]  # the goal is not reached
+    plans += [found[:i] + found[i + 1 :] for i in range(len(found))]  # a step left out
+    plans += [  # two neighbouring steps swapped
+        (*found[:i], found[i + 1], found[i], *found[i + 2 :]) for i in range(len(found) - 1)
+    ]
+    plans += [(*found[:-1], _random_step(rng, side_domain, members)) for _ in range(10)]
+    for _ in range(60):  # random walks, mostly through steps that apply
+        walk: tuple[PlanStep, ...] = ()
+        for _ in range(int(rng.integers(1, 9))):
+            candidates = [_random_step(rng, side_domain, members) for _ in range(30)]
+            if rng.random() < 0.8:
+                candidates = [c for c in candidates if applies(walk, c)] or candidates
+            walk = (*walk, candidates[0])
+        plans.append(walk)
+    verdicts = []
+    for steps in plans:
+        ours = checker.failure(side_problem, steps)
+        theirs = _up_failure(up_problem, steps)
+        assert (None if ours is None else ours[0]) == theirs, (steps, ours, theirs)
+        verdicts.append(theirs)
+    # both kinds of plan were among them: valid ones, steps that do not apply, goals missed
+    assert verdicts.count(None) >= 1
+    assert sum(v is not None and v <= len(p) for v, p in zip(verdicts, plans, strict=True)) >= 5
+    assert sum(v == len(p) + 1 for v, p in zip(verdicts, plans, strict=True)) >= 5
+
+
+def test_the_tree_validator_says_which_step_fails_and_why(
+    domain: Domain, set_table: Problem
+) -> None:
+    from executive.planner import _TreeValidator
+
+    task = for_planner(domain, set_table)
+    assert task.domain is not None and task.problem is not None
+    checker = _TreeValidator(task.domain)
+    hand = next(o.name for o in task.problem.objects if o.name.startswith("hand"))
+    pickup = PlanStep("pickup", ("cereal-1", "shelf", hand))
+    cases = {
+        (PlanStep("fly", ("cup-1",)),): "step 1 (fly cup-1) names an unknown action",
+        (PlanStep("pickup", ("cereal-1",)),): (
+            "step 1 (pickup cereal-1) has 1 arguments; pickup takes 3"
+        ),
+        (PlanStep("pickup", ("cereal-1", "attic", hand)),): (
+            f"step 1 (pickup cereal-1 attic {hand}) names an unknown object 'attic'"
+        ),
+        (PlanStep("pickup", ("shelf", "shelf", hand)),): (
+            f"step 1 (pickup shelf shelf {hand}): shelf is not of type item"
+        ),
+        (pickup, pickup): (
+            f"step 2 (pickup cereal-1 shelf {hand}) is not applicable (its precondition is false)"
+        ),
+        (pickup,): "the goal is false after the last step",
+    }
+    for steps, reason in cases.items():
+        assert checker.validate(task.problem, steps) == reason
+    with Planner() as planner:
+        found = planner.solve_text(task.domain_text, task.problem_text).steps
+    assert checker.validate(task.problem, found) is None
+
+
+def test_both_validators_pass_the_plans_of_either_backend(
+    domain: Domain, set_table: Problem
+) -> None:
+    results = []
+    for backend in ("direct", "unified-planning"):
+        with Planner(backend=backend, validator="unified-planning") as planner:  # type: ignore[arg-type]
+            results.append(planner.solve(domain, set_table))
+    assert [r.status for r in results] == ["solved", "solved"]
+    assert results[0].steps == results[1].steps
+    with pytest.raises(ValueError, match="validator must be one of groundsym, unified-planning"):
+        Planner(validator="val")  # type: ignore[arg-type]
