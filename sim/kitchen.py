@@ -717,7 +717,7 @@ class Kitchen:
         bottom = centre[2] - cls.half_height
         top = centre[2] + cls.half_height
         if mode == "top":
-            g[2] = max(top - 0.025, bottom + 0.012)
+            g[2] = max(top - 0.025, bottom + 0.016)  # fingertips reach 11 mm below it
         else:
             g[2] = min(max(g[2], bottom + 0.035), max(top - 0.02, bottom + 0.035))
         return g

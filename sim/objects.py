@@ -160,12 +160,12 @@ OBJECT_CLASSES: Mapping[str, ObjectClass] = MappingProxyType(
                 (1.00, 0.55, 0.05, 1.0),
                 grasp_width=0.07,
             ),
-            # a table knife lying flat, pointing away from the robot
+            # a table knife (17 cm) lying flat, pointing away from the robot
             ObjectClass(
                 "knife",
                 "box",
-                (0.022, 0.2, 0.02),
-                0.1,
+                (0.022, 0.17, 0.02),
+                0.08,
                 0.8,
                 (0.75, 0.75, 0.78, 1.0),
                 grasp_width=0.022,

@@ -36,8 +36,11 @@ ARM = (0, 1, 2, 3, 4, 5, 6)
 FINGERS = (9, 10)
 #: The link whose frame is the grasp point between the finger pads.
 GRASP_LINK = 11
-#: The tucked arm configuration the robot travels in.
-HOME = (0.0, -1.76, 0.0, -3.0, 0.0, 1.3, math.pi / 4)
+#: The tucked arm configuration the robot travels and looks in: folded back over the
+#: base, out of the head camera's view and clear of the furniture in front.
+HOME = (0.0, -1.57, 0.0, -1.19, 0.0, 3.7, math.pi / 4)
+#: The ready pose in front of the base every reach starts from (and ends at).
+READY = (0.0, -1.76, 0.0, -3.0, 0.0, 1.3, math.pi / 4)
 #: Extents (m) of the mobile base box; the arm stands on its top.
 BASE_SIZE = (0.5, 0.5, 0.45)
 #: Where the arm's base sits in the base frame (m; x forward).
@@ -457,7 +460,7 @@ class Robot:
         def check(way: Waypoint, carrying: bool = True) -> Reach | None:
             return self._check(way, obstacles, held if carrying else None, carry)
 
-        first, error, angle = self.solve(pre, orientation, HOME, SEEDS[mode])
+        first, error, angle = self.solve(pre, orientation, READY, SEEDS[mode])
         if first is None:
             return _unreachable(pre, error, angle, f"pre-grasp ({mode})")
         hit = check(first)
@@ -482,14 +485,17 @@ class Robot:
             line.append(way)
             last = way
         swing: list[Waypoint] = []
-        for i in range(1, s.joint_waypoints + 1):
-            t = i / (s.joint_waypoints + 1)
-            joints = tuple(a + t * (b - a) for a, b in zip(HOME, first.joints, strict=True))
-            way = Waypoint(joints, first.position, orientation)
-            hit = check(way)
-            if hit is not None:
-                return hit
-            swing.append(way)
+        for a, b, n in ((HOME, READY, 2), (READY, first.joints, s.joint_waypoints)):
+            for i in range(1, n + 2):
+                t = i / (n + 1)
+                joints = tuple(u + t * (v - u) for u, v in zip(a, b, strict=True))
+                if joints == first.joints:
+                    break
+                way = Waypoint(joints, first.position, orientation)
+                hit = check(way)
+                if hit is not None:
+                    return hit
+                swing.append(way)
         approach = (*swing, first, *line, end)
         back = (*reversed(line), first, *reversed(swing))
         if lift is None:

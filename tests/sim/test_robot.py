@@ -10,7 +10,7 @@ import pytest
 
 from groundsym.world import FailureReason, StandPose
 from sim.bullet import connect, disconnect, p
-from sim.robot import HOME, MOUNT, Robot, RobotSettings, hand_orientation, quaternion_of
+from sim.robot import HOME, MOUNT, READY, Robot, RobotSettings, hand_orientation, quaternion_of
 
 
 def _axes(quat: tuple[float, float, float, float]) -> np.ndarray:
@@ -59,12 +59,12 @@ def robot() -> Iterator[Robot]:
 def test_ik_reaches_a_near_pose_and_refuses_a_far_one(robot: Robot) -> None:
     top = hand_orientation(math.pi / 2, "top")
     near = np.array([0.0, MOUNT[0] + 0.45, 0.9])
-    way, error, angle = robot.solve(near, top, HOME)
+    way, error, angle = robot.solve(near, top, READY)
     assert way is not None and error <= 0.01 and angle <= 0.15
     at, _ = robot.hand_pose()
     assert np.linalg.norm(at - near) <= 0.01
     far = np.array([0.0, 1.6, 0.9])
-    way, error, _ = robot.solve(far, top, HOME)
+    way, error, _ = robot.solve(far, top, READY)
     assert way is None and error > robot.settings.position_tolerance
 
 
