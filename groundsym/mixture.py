@@ -76,7 +76,7 @@ class Mixture:
             return np.zeros(len(x))
         inv, det = inverse6(to_sym6(np.asarray(self.covs)))
         d = x[:, None, :] - self.means[None]
-        q = np.einsum("mnk,mnk->mn", d @ from_sym6(inv), d)
+        q = np.einsum("mnk,nkl,mnl->mn", d, from_sym6(inv), d)
         norm = self.weights / np.sqrt((2 * np.pi) ** 3 * det)
         return np.asarray(np.exp(-0.5 * q) @ norm)
 

@@ -470,7 +470,7 @@ def read_observations(path: str | Path) -> list[Observation]:
         try:
             record = json.loads(line)
         except json.JSONDecodeError as exc:
-            column = exc.colno if exc.colno <= len(excerpt) else None
+            column = exc.colno if exc.colno <= len(excerpt) + 1 else None
             raise RecordError(
                 f"not a JSON object: {exc.msg}", shown, number, column, excerpt
             ) from None

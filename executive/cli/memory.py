@@ -190,7 +190,7 @@ def show_command(args: argparse.Namespace) -> int:
     with open_memory(args.memory) as memory:
         s = memory.settings
         mem = memory.memory
-        rows = []
+        rows: list[dict[str, Any]] = []
         for kind in KINDS:
             for label in mem.classes(kind):
                 mixture = mem.mixture(label, kind)

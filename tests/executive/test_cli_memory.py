@@ -1,0 +1,148 @@
+import json
+from pathlib import Path
+
+import pytest
+
+from executive.cli import main
+
+DATA = Path(__file__).parent.parent / "data" / "memory"
+KITCHEN = DATA / "kitchen.jsonl"
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_add_creates_the_memory_and_show_summarises_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    code, out, _ = run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    assert code == 0
+    assert out.startswith(f"added 90 observations from kitchen.jsonl to {db} (90 in all; 7 classes")
+    code, out, _ = run(capsys, "memory", "show", "--memory", db, "--json")
+    summary = json.loads(out)
+    assert summary["observations"] == 90
+    assert summary["settings"] == {"gamma": 0.99, "prune_below": 0.01, "merge_below": 2.0}
+    kinds = {(m["kind"], m["class"]) for m in summary["mixtures"]}
+    assert ("seen", "cup") in kinds
+    assert ("support", "yoghurt") in kinds
+    code, out, _ = run(capsys, "memory", "show", "--memory", db)
+    assert code == 0
+    assert out.splitlines()[0] == (
+        f"{db}: 90 observations of 12 objects; gamma 0.99, prune_below 0.01, merge_below 2"
+    )
+
+
+def test_keep_every_observation_settings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    argv = ["memory", "add", "--memory", db, "--gamma", "1", "--prune-below", "0"]
+    code, out, _ = run(capsys, *argv, "--merge-below", "0", str(KITCHEN))
+    assert code == 0
+    assert out.rstrip().endswith("(90 in all; 7 classes, 90 components)")
+    code, _, err = run(capsys, "memory", "add", "--memory", db, "--gamma", "0.5", str(KITCHEN))
+    assert code == 2
+    assert err == (
+        f"groundsym memory: {db}: the memory was created with gamma=1, prune_below=0, "
+        "merge_below=0, got gamma=0.5, prune_below=0, merge_below=0; a memory's settings "
+        "cannot change: leave them out, or create a new memory file\n"
+    )
+    code, out, _ = run(capsys, "memory", "add", "--memory", db, "--gamma", "1", str(KITCHEN))
+    assert code == 0
+    assert "(180 in all;" in out
+
+
+def test_query_json_has_the_documented_shape(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    code, out, _ = run(
+        capsys, "memory", "query", "--memory", db, "--class", "cup", "--method", "williams",
+        "--clusters", "2", "--json",
+    )  # fmt: skip
+    assert code == 0
+    clusters = json.loads(out)["clusters"]
+    assert len(clusters) == 2
+    for cluster in clusters:
+        assert set(cluster) == {"weight", "mean", "cov", "components", "members"}
+        assert set(cluster["components"]) == {"weights", "means", "covs"}
+        assert len(cluster["mean"]) == 3
+        assert len(cluster["cov"]) == 3
+        assert set(cluster["members"]) == {"cup"}
+        assert sum(cluster["components"]["weights"]) == pytest.approx(cluster["weight"])
+    code, out, _ = run(
+        capsys, "memory", "query", "--memory", db, "--class", "dairy", "--class", "bowl",
+        "--max-deviation", "0.3", "--json",
+    )  # fmt: skip
+    members = {name for c in json.loads(out)["clusters"] for name in c["members"]}
+    assert members == {"milk", "yoghurt", "bowl"}
+    code, out, _ = run(capsys, "memory", "query", "--memory", db, "--max-deviation", "0.5")
+    assert code == 0
+    assert len(out.splitlines()) == 3  # the fridge, the table, the cupboard
+    assert all(line.startswith("cluster ") for line in out.splitlines())
+
+
+def test_query_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    code, _, err = run(capsys, "memory", "query", "--memory", db, "--class", "cup")
+    assert code == 2
+    assert err == (
+        "groundsym memory: memory query needs a stop condition: give --clusters K or "
+        "--max-deviation M\n"
+    )
+    code, _, err = run(capsys, "memory", "query", "--memory", db, "--class", "yogurt",
+                       "--clusters", "1")  # fmt: skip
+    assert code == 2
+    assert err.startswith("groundsym memory: unknown class 'yogurt' (known: ")
+    assert err.endswith("Did you mean 'yoghurt'?\n")
+    missing = str(tmp_path / "none.db")
+    code, _, err = run(capsys, "memory", "show", "--memory", missing)
+    assert code == 2
+    assert err == (
+        f"groundsym memory: {missing}: no such memory file; create it with "
+        f"`groundsym memory add --memory {missing} OBS.jsonl`\n"
+    )
+
+
+def test_a_bad_line_adds_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    db = tmp_path / "m.db"
+    bad = tmp_path / "bad.jsonl"
+    good = KITCHEN.read_text().splitlines()[:3]
+    bad.write_text("\n".join([*good, '{"label": "cup", "mean": [0, 0], "sigma": 0.1}']) + "\n")
+    code, _, err = run(capsys, "memory", "add", "--memory", str(db), str(KITCHEN), str(bad))
+    assert code == 2
+    assert err == (
+        f"groundsym memory: {bad}:4: mean must have shape (3,), got (2,)\n"
+        '    {"label": "cup", "mean": [0, 0], "sigma": 0.1}\n'
+    )
+    assert not db.exists()
+
+
+def test_add_help_documents_the_order_and_the_defaults(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit):
+        main(["memory", "add", "--help"])
+    text = capsys.readouterr().out
+    assert "1. aging" in text and "4. merging" in text
+    assert "--gamma 0.99: half-life of about 69 observations" in text
+    assert "--merge-below 2:" in text
+
+
+def test_plot_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    figure = tmp_path / "fig.png"
+    code, out, _ = run(
+        capsys, "memory", "plot", "--memory", db, "--max-deviation", "0.5", "-o", str(figure)
+    )
+    assert code == 0
+    assert out == f"wrote {figure}\n"
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []

@@ -1,0 +1,246 @@
+import sqlite3
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from groundsym.errors import MemoryFileError, RecordError
+from groundsym.memory import MemorySettings, replay
+from groundsym.observation import Observation
+from groundsym.store import open_memory, read_observations, write_observations
+
+DATA = Path(__file__).parent.parent / "data" / "memory"
+
+
+def observations(n: int, seed: int = 0) -> list[Observation]:
+    rng = np.random.default_rng(seed)
+    return [
+        Observation.isotropic(
+            str(rng.choice(["cup", "milk", "plate"])),
+            rng.uniform(0, 2, 3),
+            0.03,
+            str(rng.choice(["seen", "pickup", "putdown"])),
+            object=f"o-{rng.integers(0, 5)}",
+            time=float(k),
+        )
+        for k in range(n)
+    ]
+
+
+def same_memory(a: object, b: object) -> bool:
+    assert hasattr(a, "buffers") and hasattr(b, "buffers")
+    keys = set(a.buffers()) | set(b.buffers())
+    return all(a.mixture(label, kind).same_as(b.mixture(label, kind)) for kind, label in keys)
+
+
+def test_reopening_gives_identical_mixtures_and_replay_rebuilds_them(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    batch = observations(300)
+    with open_memory(path, MemorySettings(0.95, 0.05, 2.0), create=True) as memory:
+        assert memory.add(batch[:120]) == 120
+        assert memory.add(batch[120:]) == 180
+        live = memory.memory
+    with open_memory(path) as memory:
+        assert memory.settings == MemorySettings(0.95, 0.05, 2.0)
+        assert memory.memory.observation_count() == 300
+        assert same_memory(memory.memory, live)
+        assert same_memory(memory.replay(), live)
+        assert same_memory(replay(batch, memory.settings), live)
+        latest = memory.memory.latest_observations()
+        assert latest.keys() == live.latest_observations().keys()
+        for name, obs in latest.items():
+            assert obs.time == live.latest_observations()[name].time
+        assert [o.time for o in memory.observations()] == [o.time for o in batch]
+        # Continuing after a reopen equals continuing without one.
+        more = observations(50, seed=1)
+        memory.add(more)
+        live.add_many(more)
+        assert same_memory(memory.memory, live)
+        memory.rebuild()
+        assert same_memory(memory.memory, live)
+
+
+def test_the_file_is_sqlite_in_wal_mode_with_a_schema_version(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    open_memory(path, create=True).close()
+    db = sqlite3.connect(path)
+    assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+    assert db.execute("PRAGMA user_version").fetchone()[0] == 1
+    meta = dict(db.execute("SELECT key, value FROM meta"))
+    assert meta["schema_version"] == "1"
+    assert meta["format"] == "groundsym-memory"
+    db.close()
+
+
+def test_a_missing_file_is_not_created_without_create(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with pytest.raises(MemoryFileError) as error:
+        open_memory(path)
+    assert str(error.value) == (
+        f"{path}: no such memory file; create it with "
+        f"`groundsym memory add --memory {path} OBS.jsonl`"
+    )
+    assert not path.exists()
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [
+        (b"", "not a groundsym memory (not an SQLite database)"),
+        (b"hello world\n" * 20, "not a groundsym memory (not an SQLite database)"),
+    ],
+)
+def test_non_sqlite_files_are_refused_and_left_untouched(
+    tmp_path: Path, content: bytes, reason: str
+) -> None:
+    path = tmp_path / "m.db"
+    path.write_bytes(content)
+    with pytest.raises(MemoryFileError) as error:
+        open_memory(path, create=True)
+    assert str(error.value).startswith(f"{path}: {reason}; the file was left untouched")
+    assert path.read_bytes() == content
+
+
+def test_a_foreign_sqlite_database_is_refused_and_left_untouched(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    db = sqlite3.connect(path)
+    db.execute("CREATE TABLE songs (title TEXT)")
+    db.commit()
+    db.close()
+    before = path.read_bytes()
+    with pytest.raises(MemoryFileError, match="an SQLite database, but not a groundsym memory"):
+        open_memory(path)
+    assert path.read_bytes() == before
+
+
+def test_a_corrupt_memory_is_refused_and_left_untouched(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(observations(400))
+    data = bytearray(path.read_bytes())
+    data[200:] = b"\x13" * (len(data) - 200)
+    path.write_bytes(bytes(data))
+    with pytest.raises(MemoryFileError, match="the file was left untouched"):
+        open_memory(path)
+    assert path.read_bytes() == bytes(data)
+
+
+def test_a_newer_schema_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    open_memory(path, create=True).close()
+    db = sqlite3.connect(path)
+    db.execute("PRAGMA user_version = 7")
+    db.close()
+    with pytest.raises(MemoryFileError) as error:
+        open_memory(path)
+    assert str(error.value) == (
+        f"{path}: the memory has schema version 7, this groundsym reads version 1; "
+        "upgrade groundsym to read it"
+    )
+
+
+def test_settings_cannot_change(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    open_memory(path, MemorySettings(0.9, 0.1, 1.0), create=True).close()
+    with pytest.raises(MemoryFileError) as error:
+        open_memory(path, MemorySettings(0.8, 0.1, 1.0))
+    assert str(error.value) == (
+        f"{path}: the memory was created with gamma=0.9, prune_below=0.1, merge_below=1, got "
+        "gamma=0.8, prune_below=0.1, merge_below=1; a memory's settings cannot change: leave "
+        "them out, or create a new memory file"
+    )
+
+
+def test_a_failed_write_adds_nothing(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(observations(20))
+        before = memory.memory.copy()
+        db = sqlite3.connect(path)
+        db.execute(
+            "CREATE TRIGGER refuse BEFORE INSERT ON observations WHEN NEW.label = 'boom' "
+            "BEGIN SELECT RAISE(ABORT, 'refused'); END"
+        )
+        db.commit()
+        db.close()
+        bad = [*observations(5, seed=2), Observation.isotropic("boom", [0, 0, 0], 0.1, "pickup")]
+        with pytest.raises(MemoryFileError) as error:
+            memory.add(bad)
+        assert str(error.value) == (f"{path}: cannot write the memory (refused); nothing was added")
+        assert memory.memory.observation_count() == 20
+        assert same_memory(memory.memory, before)
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 20
+        assert same_memory(memory.memory, before)
+
+
+def test_a_crash_mid_write_loses_no_committed_observation(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    script = textwrap.dedent(
+        f"""
+        import os, sys
+        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        from test_store import observations
+        from groundsym.store import open_memory
+        memory = open_memory({str(path)!r}, create=True)
+        memory.add(observations(30))
+        db = memory._db
+        db.execute("BEGIN IMMEDIATE")
+        db.execute("DELETE FROM mixtures")
+        db.execute("UPDATE meta SET value = '999' WHERE key = 'observations'")
+        os._exit(9)  # dies in the middle of a transaction
+        """
+    )
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert run.returncode == 9, run.stderr
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 30
+        assert same_memory(memory.memory, memory.replay())
+
+
+def test_a_reader_sees_the_last_commit_while_a_writer_is_writing(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as writer:
+        writer.add(observations(10))
+        db = sqlite3.connect(path, isolation_level=None)
+        db.execute("BEGIN IMMEDIATE")
+        db.execute("UPDATE meta SET value = '11' WHERE key = 'observations'")
+        with open_memory(path) as reader:
+            assert reader.memory.observation_count() == 10
+        db.execute("ROLLBACK")
+        db.close()
+
+
+def test_jsonl_round_trip(tmp_path: Path) -> None:
+    path = tmp_path / "o.jsonl"
+    batch = observations(12)
+    assert write_observations(path, batch) == 12
+    back = read_observations(path)
+    assert [o.to_json() for o in back] == [o.to_json() for o in batch]
+    assert len(read_observations(DATA / "kitchen.jsonl")) == 90
+
+
+def test_a_bad_json_line_names_file_line_and_column(tmp_path: Path) -> None:
+    path = tmp_path / "o.jsonl"
+    path.write_text('{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1}\n\n{"label": "cup",\n')
+    with pytest.raises(RecordError) as error:
+        read_observations(path)
+    assert str(error.value) == (
+        f"{path}:3:17: not a JSON object: Expecting property name enclosed in double quotes"
+        '\n    {"label": "cup",\n                    ^'
+    )
+
+
+def test_a_bad_observation_names_file_and_line(tmp_path: Path) -> None:
+    path = tmp_path / "o.jsonl"
+    line = '{"label": "cup", "mean": [0, 0, 0], "cov": [[1, 0, 0], [0, -1, 0], [0, 0, 1]]}'
+    path.write_text('{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1}\n' + line + "\n")
+    with pytest.raises(RecordError) as error:
+        read_observations(path)
+    assert str(error.value) == (
+        f"{path}:2: cov must be positive-definite (m², all eigenvalues > 0), "
+        f"got eigenvalues [-1.0, 1.0, 1.0]\n    {line}"
+    )
