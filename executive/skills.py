@@ -254,6 +254,7 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
     if belief is not None and belief.position is not None and belief.place == location:
         target = np.asarray(belief.position)
     perceptions: list[Perception] = []
+    extra: list[Observation] = []
     outcome = Outcome.fail(FailureReason.UNREACHABLE, f"no stand reaches {item}")
     stand = None
     for stand in stands_near(ctx.world, target)[: ctx.stands_tried]:
@@ -282,13 +283,76 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             if opened is not None:
                 perceptions.append(_look(ctx, target))
                 outcome = ctx.world.pick(item)
+        if outcome.reason is FailureReason.COLLISION:
+            # Something stands in the way of the hand: move the neighbour nearest the
+            # robot aside on the same place, then try once more.
+            cleared = _make_room(ctx, item, location, stand)
+            extra += cleared
+            if cleared:
+                outcome = ctx.world.pick(item)
         if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
             break
     if outcome.success:
         memory.picked(item, hand)
     elif outcome.reason is FailureReason.NOT_FOUND and memory.place_of(item) == location:
         memory.missed(item, location)
-    return SkillResult(outcome, outcome.observations, tuple(perceptions), (), stand)
+    observations = tuple(extra) + tuple(outcome.observations)
+    return SkillResult(outcome, observations, tuple(perceptions), (), stand)
+
+
+def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[Observation]:
+    """Move aside the known neighbour of item nearest the stand; return the observations made.
+
+    Neighbours are the objects the robot knows within ctx.clearance × 2 of the item; the
+    one nearest the robot's stand is picked and put down elsewhere on the same place
+    (away from the item). Nothing is done when there is no such neighbour.
+    """
+    memory = ctx.memory
+    belief = memory.objects.get(item)
+    if belief is None or belief.position is None:
+        return []
+    base = next((s.position for s in ctx.world.stands() if s.name == stand), None)
+    if base is None:
+        return []
+    near = [
+        (float(np.linalg.norm(other.position[:2] - base[:2])), name)
+        for name, other in memory.objects.items()
+        if name != item
+        and other.position is not None
+        and other.confirmed
+        and float(np.linalg.norm(other.position - belief.position)) < 2 * ctx.clearance
+    ]
+    if not near:
+        return []
+    blocker = min(near)[1]
+    where = memory.objects[blocker].position
+    taken = ctx.world.pick(blocker)
+    if not taken.success:
+        return []
+    observations = list(taken.observations)
+    memory.picked(blocker)
+    symbol: SymbolLike = memory.symbols.get(location)
+    keep_clear = ctx.clearance
+    ctx.clearance = 2 * keep_clear  # leave the item room, too
+    try:
+        rest, _ = _sample_rest(ctx, location, memory.objects[blocker].cls, symbol, blocker)
+    finally:
+        ctx.clearance = keep_clear
+    if rest is not None:
+        put = ctx.world.place(rest)
+        observations += list(put.observations)
+        if put.success:
+            memory.released(
+                blocker, put.position if put.position is not None else rest, ctx.world.time()
+            )
+            return observations
+    # Could not put it elsewhere here: put it back where it was.
+    if where is None:  # pragma: no cover - neighbours have known positions
+        return observations
+    back = ctx.world.place(np.asarray(where))
+    observations += list(back.observations)
+    memory.released(blocker, back.position if back.success else None, ctx.world.time())
+    return observations if back.success else []
 
 
 def _sample_rest(
