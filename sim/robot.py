@@ -39,8 +39,10 @@ GRASP_LINK = 11
 #: The tucked arm configuration the robot travels and looks in: folded back over the
 #: base, out of the head camera's view and clear of the furniture in front.
 HOME = (0.0, -1.57, 0.0, -1.19, 0.0, 3.7, math.pi / 4)
-#: The ready pose in front of the base every reach starts from (and ends at).
+#: The ready poses in front of the base a reach starts from (and ends at): hand low, or
+#: high (when something carried at the low one would hit the furniture).
 READY = (0.0, -1.76, 0.0, -3.0, 0.0, 1.3, math.pi / 4)
+READY_HIGH = (0.0, -1.63, 0.0, -2.54, 0.0, 2.46, math.pi / 4)
 #: Extents (m) of the mobile base box; the arm stands on its top.
 BASE_SIZE = (0.5, 0.5, 0.45)
 #: Where the arm's base sits in the base frame (m; x forward).
@@ -485,17 +487,23 @@ class Robot:
             line.append(way)
             last = way
         swing: list[Waypoint] = []
-        for a, b, n in ((HOME, READY, 2), (READY, first.joints, s.joint_waypoints)):
-            for i in range(1, n + 2):
-                t = i / (n + 1)
-                joints = tuple(u + t * (v - u) for u, v in zip(a, b, strict=True))
-                if joints == first.joints:
-                    break
-                way = Waypoint(joints, first.position, orientation)
-                hit = check(way)
+        for ready in (READY, READY_HIGH):
+            hit = None
+            swing = []
+            for a, b, n in ((HOME, ready, 2), (ready, first.joints, s.joint_waypoints)):
+                for i in range(1, n + 2):
+                    joints = tuple(u + i / (n + 1) * (v - u) for u, v in zip(a, b, strict=True))
+                    way = Waypoint(joints, first.position, orientation)
+                    hit = check(way)
+                    if hit is not None:
+                        break
+                    swing.append(way)
                 if hit is not None:
-                    return hit
-                swing.append(way)
+                    break
+            if hit is None:
+                break
+        if hit is not None:
+            return hit
         approach = (*swing, first, *line, end)
         back = (*reversed(line), first, *reversed(swing))
         if lift is None:
