@@ -7,7 +7,6 @@ directory, then a rename, so a failed render leaves no partial picture.
 
 from __future__ import annotations
 
-import math
 import os
 import struct
 import tempfile
@@ -48,11 +47,9 @@ def overview(kitchen: Kitchen, width: int = 1024, height: int = 640) -> View:
     cx = (x0 + x1) / 2
     depth = y1 - y0
     fov = 60.0
-    # Far enough back that the room's width fits the horizontal field of view.
-    half_h = math.atan(math.tan(math.radians(fov) / 2) * width / height)
-    back = max(depth, (x1 - x0) / 2 / math.tan(half_h) * 0.9)
-    eye = (cx, y1 - back, 2.6)
-    target = (cx, y1 - 0.25 * depth, 0.6)
+    # From just outside the open side, high enough to see over the robot at the table.
+    eye = (cx, y0 - 0.7, 3.1)
+    target = (cx, y1 - 0.5 * depth, 0.45)
     return View(eye, target, fov, width, height)
 
 
