@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.gaussian import frozen_array
-from groundsym.reduction import from_sym6, inverse6, merge_pair6, to_sym6
+from groundsym.reduction import from_sym6, inverse6, to_sym6
 
 Array = NDArray[np.float64]
 
@@ -234,31 +234,45 @@ class ComponentBuffer:
         # d² = diffᵀ S⁻¹ diff ≥ |diff|² / tr(S): only these can be closer than the limit.
         near = dist2 < (limit * limit) * (self.trace[:n] + self.trace[k])
         near[k] = False
-        idx = np.flatnonzero(near)
-        if len(idx) == 0:
+        idx = np.flatnonzero(near).tolist()
+        if not idx:
             return -1
-        inv, _ = inverse6(self.c6[idx] + self.c6[k])
-        d = diff[idx]
-        x, y, z = d[:, 0], d[:, 1], d[:, 2]
-        q = (
-            inv[:, 0] * x * x
-            + inv[:, 1] * y * y
-            + inv[:, 2] * z * z
-            + 2.0 * (inv[:, 3] * x * y + inv[:, 4] * x * z + inv[:, 5] * y * z)
-        )
-        best = int(np.argmin(q))
-        if q[best] >= limit * limit:
-            return -1
-        return int(idx[best])
+        # Few candidates (the usual case): plain float arithmetic beats array overhead.
+        ck = self.c6[k].tolist()
+        best, best_q = -1, limit * limit
+        for j in idx:
+            a, b, c, d, e, f = (x + y for x, y in zip(self.c6[j].tolist(), ck, strict=True))
+            x, y, z = diff[j].tolist()
+            A = b * c - f * f
+            D = e * f - d * c
+            E = d * f - b * e
+            det = a * A + d * D + e * E
+            q = (
+                A * x * x
+                + (a * c - e * e) * y * y
+                + (a * b - d * d) * z * z
+                + 2.0 * (D * x * y + E * x * z + (d * e - a * f) * y * z)
+            ) / det
+            if q < best_q:
+                best, best_q = j, q
+        return best
 
     def _merge(self, i: int, j: int) -> int:
         """Merge components i and j (moment-preserving) into the lower slot; return it."""
         a, b = (i, j) if i < j else (j, i)
-        w, mu, c6 = merge_pair6(
-            self.raw[a], self.mu[a], self.c6[a], self.raw[b], self.mu[b], self.c6[b]
-        )
+        wa, wb = float(self.raw[a]), float(self.raw[b])
+        w = wa + wb
+        sa, sb = wa / w, wb / w
+        ma, mb = self.mu[a].tolist(), self.mu[b].tolist()
+        d = [p - q for p, q in zip(ma, mb, strict=True)]
+        ab = sa * sb
+        outer = [d[0] * d[0], d[1] * d[1], d[2] * d[2], d[0] * d[1], d[0] * d[2], d[1] * d[2]]
+        c6 = [
+            sa * p + sb * q + ab * o
+            for p, q, o in zip(self.c6[a].tolist(), self.c6[b].tolist(), outer, strict=True)
+        ]
         self.raw[a] = w
-        self.mu[a] = mu
+        self.mu[a] = [sa * p + sb * q for p, q in zip(ma, mb, strict=True)]
         self.c6[a] = c6
         self.trace[a] = c6[0] + c6[1] + c6[2]
         big, small = self.sources[a], self.sources[b]
