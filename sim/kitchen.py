@@ -583,11 +583,23 @@ class Kitchen:
                         physicsClientId=self.client,
                     )
                     pos, orn = state[4], state[5]
+                    joint = piece.layout.joint
+                    assert joint is not None
+                    # A drawer's place is all the room its inside sweeps, open or shut, so
+                    # what was put into it open is still in it once it is closed.
+                    q = float(p.getJointState(piece.body, 0, physicsClientId=self.client)[0])
+                    travel: list[tuple[float, float, float]] = [(0.0, 0.0, 0.0)]
+                    if joint.kind == "prismatic":
+                        ax, ay, az = joint.axis
+                        travel = [(ax * s, ay * s, az * s) for s in (-q, joint.upper - q)]
                     corners = [
                         np.asarray(p.multiplyTransforms(pos, orn, (x, y, z), (0, 0, 0, 1))[0])
+                        + piece.to_world(shift)
+                        - piece.to_world((0.0, 0.0, 0.0))
                         for x in (place.lo[0], place.hi[0])
                         for y in (place.lo[1], place.hi[1])
                         for z in (place.lo[2], place.hi[2])
+                        for shift in travel
                     ]
                 stack = np.array(corners)
                 boxes[place.name] = Box(stack.min(axis=0), stack.max(axis=0))

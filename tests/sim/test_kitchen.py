@@ -201,3 +201,16 @@ def test_the_camera_does_not_see_into_a_closed_fridge() -> None:
             assert float(error @ np.linalg.solve(o.cov, error)) < 16.0  # within 4 σ
             assert o.action == "seen" and o.label == k.truth.objects[name].label
         assert float(np.median(errors)) < 0.03
+
+
+def test_what_is_in_the_drawer_moves_with_it_and_stays_in_its_place() -> None:
+    with Kitchen(seed=0) as k:
+        before = k.truth
+        assert before.place_of("knife-1") == "drawer"
+        k.move_to("counter")
+        assert k.open("drawer").success
+        after = k.truth
+        moved = after.position("knife-1") - before.position("knife-1")
+        assert moved[1] == pytest.approx(-0.26, abs=0.005)  # the drawer's travel, outwards
+        assert after.place_of("knife-1") == "drawer"
+        assert np.allclose(after.places["drawer"].lo, before.places["drawer"].lo, atol=1e-6)
