@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import time
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
@@ -117,6 +118,16 @@ def fast_groups(method: str, mix: Mix, k: int) -> list[list[int]]:
     return out
 
 
+def _keep(
+    out: list[list[list[int]]],
+    run: Callable[[str, Mix, int], list[list[int]]],
+    method: str,
+    mix: Mix,
+    k: int,
+) -> None:
+    out.append(run(method, mix, k))
+
+
 def timed(run: Callable[[], object], repeat: int) -> float:
     """Return the best wall time of repeat runs (one run if it takes over 5 s)."""
     start = time.perf_counter()
@@ -143,14 +154,15 @@ def main() -> None:
         fast: dict[int, float] = {}
         for n in sizes:
             if n <= fast_limit[method]:
-                mix = kitchen_components(n)
-                fast[n] = timed(lambda mix=mix: reduce_mixture(*mix, method, clusters=k), repeat)
+                run = partial(reduce_mixture, *kitchen_components(n), method, clusters=k)
+                fast[n] = timed(run, repeat)
         base: dict[int, float] = {}
         agree = True
         for n in base_sizes[method]:
             mix = kitchen_components(n, seed=1)
-            base[n] = timed(lambda mix=mix: baseline(method, mix, k), 1)
-            agree &= baseline(method, mix, k) == fast_groups(method, mix, k)
+            result: list[list[list[int]]] = []
+            base[n] = timed(partial(_keep, result, baseline, method, mix, k), 1)
+            agree &= result[0] == fast_groups(method, mix, k)
         fit_fast = growth_exponent(list(fast), list(fast.values()))
         fit_base = growth_exponent(list(base), list(base.values()))
         for n in sizes:
