@@ -44,9 +44,25 @@ def _count_task(path: str, spec: CountSpec) -> Tally | _Failure:
         return _Failure(str(exc), type(exc).__name__)
 
 
+def _same_groundsym_preload() -> str:
+    """Return a worker preload script that imports groundsym from where this process does.
+
+    Worker processes inherit this process's sys.path; a directory named ``groundsym``
+    without ``__init__.py`` earlier on it (a test tree mirroring the package, say) would
+    otherwise be imported as an empty namespace package and every task would fail to load.
+    """
+    import groundsym
+
+    root = str(Path(groundsym.__file__).resolve().parents[1])
+    return f"import sys; sys.path.insert(0, {root!r})"
+
+
 @contextmanager
 def local_cluster(workers: int) -> Iterator[Any]:
-    """Yield a Client of a local Dask cluster of `workers` single-threaded worker processes."""
+    """Yield a Client of a local Dask cluster of `workers` single-threaded worker processes.
+
+    The workers import groundsym from the same directory as this process.
+    """
     if workers < 1:
         raise ClusterError(f"expected at least 1 worker, got {workers}")
     try:
@@ -59,6 +75,7 @@ def local_cluster(workers: int) -> Iterator[Any]:
         processes=True,
         dashboard_address=None,
         silence_logs=logging.ERROR,
+        preload=[_same_groundsym_preload()],
     )
     try:
         with Client(cluster) as client:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import gzip
 import json
-import shutil
 import sys
 from pathlib import Path
 
@@ -238,28 +237,22 @@ def test_show_broken_kb(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
 
 
 @pytest.mark.slow
-def test_two_workers_and_a_joined_cluster_write_the_same_file_as_one(
+def test_two_workers_write_the_same_file_as_one(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    # the three fixture files, renamed so the tasks' file names are distinct and long enough
-    files = []
-    for f in FILES:
-        copy = tmp_path / Path(f).name
-        shutil.copy(f, copy)
-        files.append(str(copy))
-    outs = {}
-    for label, extra in (("local", []), ("one", ["--workers", "1"]), ("two", ["--workers", "2"])):
-        out = tmp_path / f"{label}.json"
-        argv = ["corpus", "count", *files, *ARGS, *SYN, "-o", str(out), *extra]
-        assert main(argv) == 0
-        outs[label] = out.read_bytes()
-    assert outs["two"] == outs["one"] == outs["local"]
-    assert json.loads(outs["two"])["counts"]["milk"]["fridge"] == 65
-
     from groundsym.corpus.distributed import local_cluster
 
+    argv = ["corpus", "count", *FILES, *ARGS, *SYN, "-o"]
+    outs = {}
+    for label, extra in (("in-process", []), ("one worker", ["--workers", "1"])):
+        out = tmp_path / f"{label}.json"
+        assert main([*argv, str(out), *extra]) == 0
+        outs[label] = out.read_bytes()
+    # two workers, joined through --scheduler as a user would join a cluster
     with local_cluster(2) as client:
-        out = tmp_path / "joined.json"
-        argv = ["corpus", "count", *files, *ARGS, *SYN, "-o", str(out)]
-        assert main([*argv, "--scheduler", client.scheduler.address]) == 0
-    assert out.read_bytes() == outs["local"]
+        assert len(client.scheduler_info()["workers"]) == 2
+        out = tmp_path / "two.json"
+        assert main([*argv, str(out), "--scheduler", client.scheduler.address]) == 0
+        outs["two workers"] = out.read_bytes()
+    assert outs["two workers"] == outs["one worker"] == outs["in-process"]
+    assert json.loads(outs["two workers"])["counts"]["milk"]["fridge"] == 65
