@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from groundsym.errors import InputError
 
 
@@ -138,6 +140,25 @@ class Verdict:
         return {"success": self.success, "failures": list(self.failures)}
 
 
+def true_place(truth: Any, point: Any, slack: float = 0.15) -> str | None:
+    """Return the true place whose volume holds point, else the one nearest it within slack m.
+
+    A region's mean can fall in a gap between two volumes (between a drawer and the
+    counter top above it); the nearest volume is then the place the symbol stands for.
+    """
+    place = truth.place_at(point)
+    if place is not None:
+        return str(place)
+    q = np.asarray(point, dtype=np.float64)
+    best, best_distance = None, slack
+    for name, box in truth.places.items():
+        gap = np.maximum(np.maximum(box.lo - q, q - box.hi), 0.0)
+        distance = float(np.linalg.norm(gap))
+        if distance <= best_distance:
+            best, best_distance = str(name), distance
+    return best
+
+
 def judge(
     truth: Any,
     symbols: Any,
@@ -148,14 +169,15 @@ def judge(
 
     ``truth`` is the simulator's ground truth (``place_at``, ``place_of``, ``open``):
     a goal ``(at x y)`` holds when x rests inside the true volume of the place that
-    holds the region mean of symbol y; ``(not (open c))`` when the door tied to c is
-    closed (``doors``: symbol -> articulation). The executive's belief plays no part.
+    holds the region mean of symbol y (see :func:`true_place`); ``(not (open c))`` when
+    the door tied to c is closed (``doors``: symbol -> articulation). The executive's
+    belief plays no part.
     """
     failures = []
     for fact, positive in goals:
         if fact[0] == "at" and len(fact) == 3 and positive:
             item, symbol = fact[1], fact[2]
-            place = truth.place_at(symbols.get(symbol).mean)
+            place = true_place(truth, symbols.get(symbol).mean)
             if place is None:
                 failures.append(f"no true place holds the region of {symbol}")
                 continue

@@ -191,6 +191,7 @@ class SkillContext:
     choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
     clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
     reach_around: float = 0.45  # m: radius of the last round of putdown candidates
+    height_tolerance: float = 0.08  # m: a rest outside the region stays this near its height
     stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
     perceived: Callable[[Perception], None] | None = field(default=None)
 
@@ -267,6 +268,12 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         perception = _look(ctx, target)
         perceptions.append(perception)
         seen = next((o for o in perception.observations if o.object == item), None)
+        if seen is None and memory.place_of(item) != location and _open_here(ctx) is not None:
+            # Not in sight, but a drawer or door here was closed: look inside it first.
+            memory.add_object(item, belief.cls if belief else None, at=location)
+            perception = _look(ctx, target)
+            perceptions.append(perception)
+            seen = next((o for o in perception.observations if o.object == item), None)
         if seen is None and memory.place_of(item) != location:
             # Looked where it should be and it is not there: the world memory moved it.
             outcome = Outcome.fail(
@@ -375,13 +382,24 @@ def _sample_rest(
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
             return False
-        crowded = _crowding(ctx, name_of_item, rest)
+        # Room for the hand is asked for in the first half of the attempts only: on a
+        # crowded place any free spot is better than none.
+        crowded = (
+            _crowding(ctx, name_of_item, rest)
+            if len(candidates) < ctx.place_attempts // 2
+            else None
+        )
         if crowded is not None:
             candidates.append(Candidate(raised, rest, False, "crowded", f"too close to {crowded}"))
             return False
-        # Accepted where perception will later say the object is at this symbol (the
-        # region itself, or a spot of its place that no other symbol's region holds).
-        if ctx.memory.symbols.locate(rest) != name:
+        # Accepted inside the region, or where perception will say the object is at this
+        # symbol (a spot of its place no other region holds) at the region's own height:
+        # never on another board, or down in an open drawer below it.
+        inside = symbol.contains(rest)
+        if not inside and (
+            ctx.memory.symbols.locate(rest) != name
+            or abs(float(rest[2]) - float(symbol.mean[2])) > ctx.height_tolerance
+        ):
             candidates.append(Candidate(raised, rest, False, "rests outside the region"))
             return False
         candidates.append(Candidate(raised, rest, True, "ok"))
@@ -417,14 +435,17 @@ def _sample_rest(
                 break
     if not accepted:
         return None, candidates
-    # Of the accepted poses, the one nearest its stand leaves the most room to reach it
-    # again (to pick it up later), not only to put it down.
+    # Of the accepted poses: the most typical of the region (where things were put
+    # before, by Mahalanobis distance), and the nearest its stand (room to reach it again).
     stands = [s.position for s in ctx.world.stands()]
+    measure = getattr(symbol, "mahalanobis", None)
 
-    def margin(rest: NDArray[np.float64]) -> float:
-        return min(float(np.linalg.norm(rest[:2] - s[:2])) for s in stands) if stands else 0.0
+    def score(rest: NDArray[np.float64]) -> float:
+        typical = float(measure(rest)) if callable(measure) else 0.0
+        near = min(float(np.linalg.norm(rest[:2] - s[:2])) for s in stands) if stands else 0.0
+        return typical + 2.0 * near
 
-    return min(accepted, key=margin), candidates
+    return min(accepted, key=score), candidates
 
 
 def _crowding(ctx: SkillContext, item: str, rest: NDArray[np.float64]) -> str | None:
