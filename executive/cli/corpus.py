@@ -89,19 +89,24 @@ def run_count(args: argparse.Namespace) -> int:
     from groundsym.corpus.counting import CountSpec, count_files, parse_synonyms, parse_years
 
     default = KnowledgeBase.default()
-    objects = _names(args.objects) or list(default.objects)
+    objects = _names(args.objects)
     names = _names(args.locations)
     locations: Sequence[str] | dict[str, tuple[str, ...]] = (
-        names if names else dict(default.locations)
+        names if names is not None else dict(default.locations)
     )
     spec = CountSpec.build(
-        objects,
+        objects if objects is not None else list(default.objects),
         locations,
         synonyms=parse_synonyms(args.synonyms),
         plurals=parse_synonyms(args.plurals),
         years=parse_years(args.years) if args.years else None,
     )
     paths: list[Path] = list(args.files)
+    seen: set[str] = set()
+    for path in paths:
+        if str(path) in seen:
+            raise CorpusError(f"{path}: given twice; each corpus file is counted once")
+        seen.add(str(path))
     if args.scheduler is None:
         for path in paths:
             if not path.is_file():

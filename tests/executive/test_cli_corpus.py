@@ -153,6 +153,23 @@ def test_count_option_errors(
     assert not out.exists()
 
 
+def test_a_file_given_twice(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "kb.json"
+    assert main(["corpus", "count", FILES[0], FILES[0], *ARGS, "-o", str(out)]) == 2
+    assert capsys.readouterr().err == (
+        f"groundsym corpus: {FILES[0]}: given twice; each corpus file is counted once\n"
+    )
+    assert not out.exists()
+
+
+def test_empty_object_list(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "kb.json"
+    assert main(["corpus", "count", FILES[0], "--objects", "", "-o", str(out)]) == 2
+    assert capsys.readouterr().err == (
+        "groundsym corpus: expected at least one object to count, got none\n"
+    )
+
+
 def test_missing_corpus_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "nope.gz"
     assert main(["corpus", "count", str(missing), *ARGS, "-o", str(tmp_path / "k.json")]) == 2
