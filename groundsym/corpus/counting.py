@@ -10,11 +10,11 @@ For every line matching pattern (7) (see :mod:`groundsym.corpus.ngrams`) with we
   the object-location pair when the first word is an object.
 
 Speed comes from scanning each decompressed buffer once with a regular expression that
-finds every surface word of interest right before ``/NN/`` (a superset of the matching
-lines); only those candidate lines are split and parsed. A line the scanner does not select
-cannot match the pattern, so it is counted in ``lines`` but never parsed: malformed lines
-are detected (and counted, the first few reported as ``file:line``) among the candidate
-lines. :func:`count_file_reference` parses every line, the slow and plain version of the
+finds every surface word of interest right before ``/NN/``; of the lines it finds, those
+holding a ``/prep/`` label are the candidates (a superset of the matching lines), and only
+they are split and parsed. Any other line cannot match the pattern, so it is counted in
+``lines`` but never parsed: malformed lines are detected (and counted, the first few
+reported as ``file:line``) among the candidate lines. :func:`count_file_reference` parses every line, the slow and plain version of the
 same count, and the tests hold the two equal.
 """
 
@@ -361,6 +361,8 @@ def _scan_block(
         if line_end < 0:
             line_end = end
         next_line = line_end + 1
+        if find(b"/prep/", line_start, line_end) < 0:
+            continue  # no preposition: the line cannot match pattern (7)
         line = data[line_start:line_end]
         # -- the exact check of one line (kept inline: this is the hot path) --------------
         if line.endswith(b"\r"):
