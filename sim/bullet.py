@@ -65,6 +65,11 @@ p: Any = _import()
 
 def connect(gui: bool = False) -> int:
     """Return a new physics client id: headless (DIRECT) or with a window (GUI)."""
+    if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+        # PyBullet would end the whole process when it finds no X server.
+        raise WorldError(
+            "--gui needs a display, but DISPLAY is not set; run without --gui (headless)"
+        )
     with quiet():
         client = p.connect(p.GUI if gui else p.DIRECT)
     if client < 0:

@@ -214,3 +214,20 @@ def test_what_is_in_the_drawer_moves_with_it_and_stays_in_its_place() -> None:
         assert moved[1] == pytest.approx(-0.26, abs=0.005)  # the drawer's travel, outwards
         assert after.place_of("knife-1") == "drawer"
         assert np.allclose(after.places["drawer"].lo, before.places["drawer"].lo, atol=1e-6)
+
+
+def test_gui_without_a_display_is_a_clear_world_error(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: object
+) -> None:
+    import sys
+
+    from executive.cli import main
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the DISPLAY check is for X11")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    assert main(["sim", "render", "--gui", "-o", f"{tmp_path}/k.png"]) == 7
+    assert capsys.readouterr().err == (
+        "groundsym sim: --gui needs a display, but DISPLAY is not set; "
+        "run without --gui (headless)\n"
+    )
