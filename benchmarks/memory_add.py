@@ -112,36 +112,47 @@ def main() -> None:
     observations = stream(n, seed=1)
     rows = []
 
-    best = np.inf
+    best, best_cpu = np.inf, np.inf
     size = 0
     for _ in range(args.repeat):
         memory = prepared(settings)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         memory.add_many(observations)
         best = min(best, time.perf_counter() - start)
+        best_cpu = min(best_cpu, time.process_time() - cpu)
         size = len(memory.mixture("cup"))
     memory_rate = rate(n, best)
-    rows.append(["in memory (SpatialMemory.add)", n, size, f"{memory_rate:,.0f}", "1.0x"])
+    rows.append(
+        [
+            "in memory (SpatialMemory.add)",
+            n,
+            size,
+            f"{memory_rate:,.0f}",
+            f"{rate(n, best_cpu):,.0f}",
+            "1.0x",
+        ]
+    )
 
     few = observations[: max(200, n // 50)]
     start = time.perf_counter()
     size = straightforward(few, settings)
     slow = rate(len(few), time.perf_counter() - start)
     rows.append(
-        ["straightforward update", len(few), size, f"{slow:,.0f}", f"{slow / memory_rate:.3f}x"]
+        ["straightforward update", len(few), size, f"{slow:,.0f}", "", f"{slow / memory_rate:.3f}x"]
     )
 
     for batch in (1_000, 10_000):
-        best = np.inf
+        best, best_cpu = np.inf, np.inf
         for _ in range(args.repeat):
             with tempfile.TemporaryDirectory() as folder:
                 path = Path(folder) / "m.db"
                 with open_memory(path, settings, create=True) as ltm:
                     ltm.add(Observation.isotropic("cup", p, 0.02, "putdown") for p in places())
-                    start = time.perf_counter()
+                    start, cpu = time.perf_counter(), time.process_time()
                     for lo in range(0, n, batch):
                         ltm.add(observations[lo : lo + batch])
                     best = min(best, time.perf_counter() - start)
+                    best_cpu = min(best_cpu, time.process_time() - cpu)
                     size = len(ltm.memory.mixture("cup"))
         value = rate(n, best)
         rows.append(
@@ -150,6 +161,7 @@ def main() -> None:
                 n,
                 size,
                 f"{value:,.0f}",
+                f"{rate(n, best_cpu):,.0f}",
                 f"{value / memory_rate:.2f}x",
             ]
         )
@@ -170,11 +182,22 @@ def main() -> None:
             len(single),
             size,
             f"{value:,.0f}",
+            "",
             f"{value / memory_rate:.3f}x",
         ]
     )
     print(f"adding observations to a class holding {PLACES} components (best of {args.repeat})")
-    print_table(["update", "observations", "components after", "obs/s", "vs in memory"], rows)
+    print_table(
+        [
+            "update",
+            "observations",
+            "components after",
+            "obs/s (wall)",
+            "obs/s (CPU)",
+            "vs in memory",
+        ],
+        rows,
+    )
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ from functools import partial
 import numpy as np
 from numpy.typing import NDArray
 
-from benchmarks.common import best_time, growth_exponent, print_table
+from benchmarks.common import growth_exponent, print_table
 from groundsym.gaussian import Cluster
 from groundsym.reduction import (
     integral_squared_difference,
@@ -128,14 +128,21 @@ def _keep(
     out.append(run(method, mix, k))
 
 
-def timed(run: Callable[[], object], repeat: int) -> float:
-    """Return the best wall time of repeat runs (one run if it takes over 5 s)."""
-    start = time.perf_counter()
-    run()
-    first = time.perf_counter() - start
-    if first > 5.0 or repeat <= 1:
-        return first
-    return min(first, best_time(run, repeat - 1))
+def timed(run: Callable[[], object], repeat: int) -> tuple[float, float]:
+    """Return the best (wall, CPU) times in s of repeat runs (one run if it takes over 5 s).
+
+    The CPU time of this process is shown too: on a machine shared with other jobs, the
+    wall time also counts the time the process waited for a core.
+    """
+    best_wall, best_cpu = np.inf, np.inf
+    for attempt in range(max(1, repeat)):
+        wall, cpu = time.perf_counter(), time.process_time()
+        run()
+        best_wall = min(best_wall, time.perf_counter() - wall)
+        best_cpu = min(best_cpu, time.process_time() - cpu)
+        if attempt == 0 and best_wall > 5.0:
+            break
+    return best_wall, best_cpu
 
 
 def main() -> None:
@@ -152,25 +159,26 @@ def main() -> None:
     rows = []
     for method in ("runnalls", "west", "williams"):
         fast: dict[int, float] = {}
+        cpu: dict[int, float] = {}
         for n in sizes:
             if n <= fast_limit[method]:
                 run = partial(reduce_mixture, *kitchen_components(n), method, clusters=k)
-                fast[n] = timed(run, repeat)
+                fast[n], cpu[n] = timed(run, repeat)
         base: dict[int, float] = {}
         agree = True
         for n in base_sizes[method]:
             mix = kitchen_components(n, seed=1)
             result: list[list[list[int]]] = []
-            base[n] = timed(partial(_keep, result, baseline, method, mix, k), 1)
+            base[n], _ = timed(partial(_keep, result, baseline, method, mix, k), 1)
             agree &= result[0] == fast_groups(method, mix, k)
         fit_fast = growth_exponent(list(fast), list(fast.values()))
         fit_base = growth_exponent(list(base), list(base.values()))
         for n in sizes:
             if n in fast:
-                t_fast, fast_note = fast[n], ""
+                t_fast, t_cpu, note = fast[n], f"{cpu[n]:.3f}", ""
             else:
                 last = max(fast)
-                t_fast, fast_note = fast[last] * (n / last) ** fit_fast, " (extrapolated)"
+                t_fast, t_cpu, note = fast[last] * (n / last) ** fit_fast, "", " (extrapolated)"
             if n in base:
                 t_base, base_note = base[n], ""
             else:
@@ -180,7 +188,8 @@ def main() -> None:
                 [
                     method,
                     n,
-                    f"{t_fast:.3f}{fast_note}",
+                    f"{t_fast:.3f}{note}",
+                    t_cpu,
                     f"{t_base:.3g}{base_note}",
                     f"{t_base / t_fast:.0f}x",
                 ]
@@ -190,12 +199,16 @@ def main() -> None:
                 method,
                 "exponent",
                 f"{fit_fast:.2f}",
+                "",
                 f"{fit_base:.2f} (fit on N = {', '.join(map(str, base))})",
                 "same result" if agree else "DIFFERENT RESULT",
             ]
         )
-    print(f"reduction of N components to {k} clusters: wall time (s), best of {repeat}")
-    print_table(["method", "N", "groundsym (s)", "recompute-all baseline (s)", "ratio"], rows)
+    print(f"reduction of N components to {k} clusters: times in s, best of {repeat}")
+    print_table(
+        ["method", "N", "groundsym wall", "groundsym CPU", "recompute-all baseline wall", "ratio"],
+        rows,
+    )
 
 
 if __name__ == "__main__":
