@@ -146,8 +146,8 @@ class Kitchen:
         self._picked_from: NDArray[np.float64] | None = None
         self._closed = False
         self.fault_log: list[str] = []
-        self._assets = tempfile.TemporaryDirectory(prefix="groundsym-kitchen-")
         self.client = connect(gui)
+        self._assets = tempfile.TemporaryDirectory(prefix="groundsym-kitchen-")
         try:
             self._build()
         except BaseException:
