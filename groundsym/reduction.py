@@ -247,6 +247,7 @@ class _State:
         self.max_deviation = max_deviation
 
     def admissible(self, i: int, j: int) -> bool:
+        """Return True if merging clusters i and j keeps the deviation within the limit."""
         if self.max_deviation is None:
             return True
         idx = sorted(self.groups[i] + self.groups[j])
@@ -259,10 +260,18 @@ class _State:
     def merge(self, i: int, j: int) -> int:
         """Merge clusters i and j into the lower slot; return that slot."""
         a, b = (i, j) if i < j else (j, i)
-        w, mu, c6 = merge_pair6(
-            self.w[a], self.mu[a], self.c6[a], self.w[b], self.mu[b], self.c6[b]
-        )
-        self.w[a], self.mu[a], self.c6[a] = w, mu, c6
+        # Plain floats: for one pair they are much faster than small-array arithmetic.
+        wa, wb = float(self.w[a]), float(self.w[b])
+        w = wa + wb
+        sa, sb = wa / w, wb / w
+        ma, mb = self.mu[a].tolist(), self.mu[b].tolist()
+        dx, dy, dz = ma[0] - mb[0], ma[1] - mb[1], ma[2] - mb[2]
+        ab = sa * sb
+        outer = (dx * dx, dy * dy, dz * dz, dx * dy, dx * dz, dy * dz)
+        ca, cb = self.c6[a].tolist(), self.c6[b].tolist()
+        self.w[a] = w
+        self.mu[a] = [sa * p + sb * q for p, q in zip(ma, mb, strict=True)]
+        self.c6[a] = [sa * p + sb * q + ab * o for p, q, o in zip(ca, cb, outer, strict=True)]
         self.groups[a].extend(self.groups[b])
         self.groups[b] = []
         self.active[b] = False

@@ -116,18 +116,15 @@ def test_each_reduction_reaches_exactly_k(
 @given(mixtures(2, 10), st.sampled_from(METHODS), st.floats(0.0, 2.5))
 def test_max_deviation_guarantees(mix: tuple[np.ndarray, ...], method: str, limit: float) -> None:
     w, m, c = mix
-    result = reduce_mixture(w, m, c, method, max_deviation=limit)
+    # Each component's member label is its index, so a cluster tells which it holds.
+    members = [{str(i): 1.0} for i in range(len(w))]
+    result = reduce_mixture(w, m, c, method, max_deviation=limit, members=members)
     assert all(cluster.deviation <= limit for cluster in result)
+    held = [sorted(int(i) for i in cluster.members) for cluster in result]
     for x in range(len(result)):
         for y in range(x + 1, len(result)):
-            a, b = result[x], result[y]
-            both = Cluster.from_components(
-                np.concatenate([a.weights, b.weights]),
-                np.concatenate([a.means, b.means]),
-                np.concatenate([a.covs, b.covs]),
-                {},
-            )
-            assert both.deviation > limit
+            both = sorted(held[x] + held[y])
+            assert Cluster.from_components(w[both], m[both], c[both], {}).deviation > limit
 
 
 @settings(max_examples=25, deadline=None)
