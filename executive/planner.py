@@ -580,6 +580,29 @@ def _up_plan(problem: Any, steps: tuple[PlanStep, ...]) -> Any:
     return SequentialPlan(instances)
 
 
+def _read_up_plan(problem: Any, plan_text: str, get_item_named: Callable[[str], Any]) -> Any:
+    """Return the sequential plan of a plan file's text, names resolved by get_item_named.
+
+    What unified-planning's PDDL engines do with the plan file (``PDDLReader``'s
+    ``parse_plan_string`` for sequential plans), without building the reader's grammar
+    on every call: one ``(action arg ...)`` a line, ``;`` comments, names lower-cased.
+    """
+    import unified_planning.model as up_model
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    em = problem.environment.expression_manager
+    instances = []
+    for step in read_plan(plan_text):
+        action = get_item_named(step.action)
+        objects = [get_item_named(arg) for arg in step.args]
+        if not isinstance(action, up_model.Action) or not all(
+            isinstance(o, up_model.Object) for o in objects
+        ):
+            raise PlanningError(f"the plan file names what the task does not have: {step}")
+        instances.append(ActionInstance(action, tuple(em.ObjectExp(o) for o in objects)))
+    return SequentialPlan(instances)
+
+
 def _has_action_costs(problem: Any) -> bool:
     from unified_planning.model.metrics import MinimizeActionCosts
 
@@ -1230,6 +1253,8 @@ class Planner:
             planner = OneshotPlanner(
                 name="fast-downward", params={"fast_downward_search_time_limit": f"{seconds}s"}
             )
+        if hasattr(planner, "_plan_from_str"):
+            planner._plan_from_str = _read_up_plan  # no PDDL grammar built for plan lines
         with planner, warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             answer = planner.solve(problem, timeout=left)

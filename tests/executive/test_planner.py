@@ -374,3 +374,24 @@ def test_both_validators_pass_the_plans_of_either_backend(
     assert results[0].steps == results[1].steps
     with pytest.raises(ValueError, match="validator must be one of groundsym, unified-planning"):
         Planner(validator="val")  # type: ignore[arg-type]
+
+
+def test_the_default_planner_runs_fast_downward_without_importing_unified_planning() -> None:
+    import subprocess
+    import sys
+
+    program = (
+        "import sys\n"
+        "from executive.planner import Planner, plan\n"
+        "from groundsym.pddl import load_domain, load_problem\n"
+        f"domain = load_domain({str(ROOT / 'domains' / 'kitchen.pddl')!r})\n"
+        f"problem = load_problem({str(ROOT / 'problems' / 'set-table-1.pddl')!r}, domain)\n"
+        "result = plan(domain, problem)\n"
+        "print(result.status, result.engine, Planner().backend)\n"
+        "print(sorted(m for m in ('unified_planning', 'up_fast_downward') if m in sys.modules))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", program], capture_output=True, text=True, check=True, timeout=60
+    )
+    # the plan was checked on the trees; finding the binary imported nothing else
+    assert done.stdout == "solved fast-downward (direct) direct\n[]\n"
