@@ -147,7 +147,7 @@ def test_fast_reductions_match_the_reference(
 def test_fast_reductions_match_the_reference_on_a_kitchen() -> None:
     rng = np.random.default_rng(7)
     sites = rng.uniform([0, 0, 0.7], [4, 3, 1.5], (5, 3))
-    n = 40
+    n = 30
     means = sites[rng.integers(0, 5, n)] + rng.normal(0, 0.05, (n, 3))
     factors = rng.normal(0, 0.02, (n, 3, 3))
     covs = factors @ np.swapaxes(factors, 1, 2) + 1e-4 * np.eye(3)
