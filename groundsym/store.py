@@ -294,6 +294,12 @@ def open_memory(
             db.execute("PRAGMA journal_mode = WAL")
         db.execute("PRAGMA synchronous = FULL")
         memory = LongTermMemory(path, db)
+    except sqlite3.OperationalError as exc:
+        db.close()
+        raise MemoryFileError(
+            f"{path}: cannot open the memory ({exc}); if another process is writing it, "
+            f"try again when it has finished"
+        ) from None
     except sqlite3.DatabaseError as exc:
         db.close()
         raise MemoryFileError(f"{path}: the memory is corrupt ({exc}); {_way_out(path)}") from None
