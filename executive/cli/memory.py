@@ -60,7 +60,7 @@ def register(subparsers: Any) -> None:
     add = commands.add_parser(
         "add",
         help="add observations (JSON Lines) to a memory, creating it if needed",
-        description="Add observations from JSON Lines files to a memory (one transaction "
+        description="Add observations from JSON Lines files to a memory (one transaction\n"
         "per run: all or nothing), creating the memory file if it does not exist.",
         epilog=ADD_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
