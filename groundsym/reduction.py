@@ -24,10 +24,13 @@ it); the reduction ends when no admissible merge remains. So every cluster has
 deviation ≤ M and merging any two final clusters would exceed M. Both may be given:
 the reduction then stops at whichever comes first.
 
-The fast implementations compute the pairwise costs once, vectorised, and then update
-only the row and column of the merged cluster, caching row minima (Runnalls) or
-cached per-pair terms of the squared difference (Williams). :func:`reference_reduction`
-recomputes every cost at every step; tests compare the two and the benchmark times both.
+The fast implementations are vectorised and do O(n) work per merge where they can:
+Runnalls computes the pair costs once and then only the merged row and column, with
+row minima cached; West needs only the KL row of the lightest cluster, one vectorised
+pass per step (no matrix); Williams caches per-pair terms of the squared difference and
+updates them with the three components a merge changed (O(n²) per merge).
+:func:`reference_reduction` recomputes every cost at every step; tests compare the two,
+and ``benchmarks/reduction.py`` times them.
 """
 
 from __future__ import annotations
