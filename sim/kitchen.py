@@ -143,7 +143,7 @@ class Kitchen:
         self._travel = 0.0
         self._boxes: dict[str, Box] | None = None
         self._slip_pending = False
-        self._picked_from: NDArray[np.float64] | None = None
+        self._picked_from: tuple[NDArray[np.float64], tuple[float, ...]] | None = None
         self._closed = False
         self.fault_log: list[str] = []
         self.client = connect(gui)
@@ -722,8 +722,20 @@ class Kitchen:
         return modes
 
     def _grasp_point(
-        self, cls: ObjectClass, centre: NDArray[np.float64], quat: Sequence[float], mode: str
+        self,
+        cls: ObjectClass,
+        centre: NDArray[np.float64],
+        quat: Sequence[float],
+        mode: str,
+        yaw: float,
     ) -> NDArray[np.float64]:
+        """Return where the hand holds an object at (centre, quat) from a base with yaw.
+
+        A round object without a handle (cup, plate, bowl, bottles) is held at the point
+        of its rim nearest the robot, however it has turned.
+        """
+        if cls.shape == "cylinder" and cls.handle is None:
+            quat = yaw_quat(yaw - math.pi / 2)
         rotation = np.asarray(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
         g = centre + rotation @ np.asarray(cls.grasp_offset)
         bottom = centre[2] - cls.half_height
@@ -743,6 +755,7 @@ class Kitchen:
         ignore: int | None,
         modes: Sequence[tuple[str, bool]] | None = None,
         lift: bool = True,
+        extra: Sequence[int] = (),
     ) -> tuple[Reach, tuple[tuple[float, ...], tuple[float, ...]] | None]:
         """Return the best reach plan for an object at (centre, quat) from stand, and its carry.
 
@@ -756,7 +769,7 @@ class Kitchen:
         moved = saved_stand is None or saved_stand.name != stand
         if moved:
             robot.place_base(piece.stand)
-        obstacles = self._obstacles(*(b for b in (ignore, held) if b is not None))
+        obstacles = self._obstacles(*(b for b in (ignore, held) if b is not None)) + list(extra)
         failure: Reach | None = None
         try:
             options = (
@@ -765,7 +778,7 @@ class Kitchen:
                 else list(modes)
             )
             for mode, flip in options:
-                g = self._grasp_point(cls, centre, quat, mode)
+                g = self._grasp_point(cls, centre, quat, mode, piece.stand.yaw)
                 hand = hand_orientation(piece.stand.yaw, mode, cls.pinch, flip)
                 inv = p.invertTransform(g.tolist(), hand)
                 carry = p.multiplyTransforms(inv[0], inv[1], centre.tolist(), list(quat))
@@ -809,8 +822,13 @@ class Kitchen:
         stand: str | None,
         ignore: int | None,
         closed_ok: bool = False,
+        guard: bool = True,
     ) -> _Assessment:
-        """Return the placement check of label at position (from stand, or the serving stand)."""
+        """Return the placement check of label at position (from stand, or the serving stand).
+
+        guard also refuses a spot where the object would keep the hand from a neighbour
+        it can pick now (the layout checks that afterwards, for all objects at once).
+        """
         cls = object_class(label)
         serving = stand or self.stand_for(position)
         yaw = self.pieces[serving].stand.yaw - math.pi / 2
@@ -854,6 +872,11 @@ class Kitchen:
         for name in candidates:
             reach, _ = self._reach(cls, centre, quat, name, ignore, lift=False)
             if reach.ok:
+                blocked = self._blocks(cls, centre, quat, ignore) if guard else ""
+                if blocked:
+                    return _Assessment(
+                        PlacementCheck(True, False, True, centre, FailureReason.OCCUPIED, blocked)
+                    )
                 return _Assessment(
                     PlacementCheck(True, True, True, centre, None, f"reachable from {name}"),
                     reach,
@@ -863,6 +886,45 @@ class Kitchen:
             first = first or reach
         assert first is not None
         return _Assessment(PlacementCheck(True, True, False, centre, first.reason, first.message))
+
+    def _blocks(
+        self,
+        cls: ObjectClass,
+        centre: NDArray[np.float64],
+        quat: Sequence[float],
+        ignore: int | None,
+    ) -> str:
+        """Return which pickable neighbour an object at (centre, quat) would block, or ""."""
+        held = self.robot.held
+        near = []
+        for thing in self.things.values():
+            if thing.body in (ignore, held):
+                continue
+            there, orn = self._pose(thing)
+            if (
+                float(np.linalg.norm(there[:2] - centre[:2])) < 0.3
+                and abs(there[2] - centre[2]) < 0.2
+            ):
+                near.append((thing, there, orn))
+        if not near:
+            return ""
+        ghost = p.createMultiBody(
+            0, self._probe(cls), -1, centre.tolist(), list(quat), physicsClientId=self.client
+        )
+        try:
+            for thing, there, orn in near:
+                stand = self.stand_for(there)
+                with_ghost, _ = self._reach(
+                    thing.cls, there, orn, stand, thing.body, extra=(ghost,)
+                )
+                if with_ghost.ok:
+                    continue
+                without, _ = self._reach(thing.cls, there, orn, stand, thing.body)
+                if without.ok:
+                    return f"it would keep the hand from {thing.name}"
+        finally:
+            p.removeBody(ghost, physicsClientId=self.client)
+        return ""
 
     # ------------------------------------------------------------------ internals: actions
     def _thing_of(self, body: int) -> Thing:
@@ -933,7 +995,7 @@ class Kitchen:
         robot.attach(thing.body)
         self._run(reach.retreat, carry=True)
         observation = self._observation(thing, centre, "pickup")
-        self._picked_from = centre
+        self._picked_from = (centre, quat)
         self._slip_pending = bool(self._fault_rng.random() < self.faults.slip)
         del now_quat
         return Outcome.ok(
@@ -952,10 +1014,9 @@ class Kitchen:
         thing = self._thing_of(held)
         robot.release()
         self._touch(thing, True)
-        where = self._picked_from if self._picked_from is not None else self._pose(thing)[0]
-        self._teleport(
-            thing, (tuple((where + np.array([0.0, 0.0, 0.01])).tolist()), self._pose(thing)[1])
-        )
+        # It falls back onto the spot it was lifted from, the way it stood there.
+        where, upright = self._picked_from or self._pose(thing)
+        self._teleport(thing, (tuple((where + np.array([0.0, 0.0, 0.01])).tolist()), upright))
         self._step(self.settings.settle_steps)
         self.fault_log.append(f"slip: {thing.name} dropped at {self.time():.1f} s")
         return Outcome.fail(
@@ -1205,6 +1266,7 @@ class Kitchen:
         rng: np.random.Generator,
         strict: bool,
         attempts: int | None = None,
+        guard: bool = False,
     ) -> bool:
         """Move thing to a random free spot in place that its stand reaches; False if none."""
         self._teleport(thing, ((0.0, 0.0, -5.0 - thing.body), (0, 0, 0, 1)))
@@ -1221,6 +1283,7 @@ class Kitchen:
                 self._piece_of_place(place).furniture.name,
                 thing.body,
                 closed_ok=True,
+                guard=guard,
             )
             if not assessment.check.ok or assessment.pose is None:
                 continue
@@ -1329,7 +1392,7 @@ class Kitchen:
         before = self._pose(thing)
         for index in rng.permutation(len(places)):
             target = places[int(index)]
-            if self._put_somewhere(thing, target, rng, strict=False, attempts=60):
+            if self._put_somewhere(thing, target, rng, strict=False, attempts=60, guard=True):
                 self._step(6)
                 self.fault_log.append(
                     f"displace: {thing.name} moved to {target} at {self.time():.1f} s"
