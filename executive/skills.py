@@ -307,12 +307,39 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
     return SkillResult(outcome, observations, tuple(perceptions), (), stand)
 
 
-def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[Observation]:
-    """Move aside the known neighbour of item nearest the stand; return the observations made.
+def _in_unmodelled_compartment(ctx: SkillContext, rest: NDArray[np.float64]) -> str | None:
+    """Return the open drawer or door (tied to no symbol) whose inside rest is in, or None.
 
-    Neighbours are the objects the robot knows within ctx.clearance × 2 of the item; the
-    one nearest the robot's stand is picked and put down elsewhere on the same place
-    (away from the item). Nothing is done when there is no such neighbour.
+    The robot opens such a compartment only to take something out of it (the domain
+    has no symbol for it); nothing is put into it, or it would be lost to the plan.
+    """
+    tied = set(ctx.memory.doors.values())
+    for art in ctx.world.articulations():
+        if not art.is_open or art.name in tied:
+            continue
+        near = float(np.linalg.norm(rest[:2] - art.position[:2])) < 0.35
+        if near and float(rest[2]) < float(art.position[2]) + 0.1:
+            return art.name
+    return None
+
+
+def _off_path(
+    start: NDArray[np.float64], end: NDArray[np.float64], point: NDArray[np.float64]
+) -> float:
+    """Return the distance (m) from point to the segment start-end, all (2,) in the floor plane."""
+    along = end - start
+    length = float(along @ along)
+    t = 0.0 if length == 0 else float(np.clip((point - start) @ along / length, 0.0, 1.0))
+    return float(np.linalg.norm(point - (start + t * along)))
+
+
+def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[Observation]:
+    """Move aside what may block the hand on its way to item; return the observations made.
+
+    Candidates are the objects the robot knows on the way from its stand to the item
+    (within ctx.clearance of that path, in the floor plane) or next to it; the one
+    nearest the stand is picked and put down elsewhere on the same place (away from the
+    item). Nothing is done when there is no such object.
     """
     memory = ctx.memory
     belief = memory.objects.get(item)
@@ -321,13 +348,15 @@ def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[
     base = next((s.position for s in ctx.world.stands() if s.name == stand), None)
     if base is None:
         return []
+    goal = np.asarray(belief.position[:2], dtype=np.float64)
     near = [
         (float(np.linalg.norm(other.position[:2] - base[:2])), name)
         for name, other in memory.objects.items()
         if name != item
         and other.position is not None
         and other.confirmed
-        and float(np.linalg.norm(other.position - belief.position)) < 2 * ctx.clearance
+        and abs(float(other.position[2] - belief.position[2])) < 0.4
+        and _off_path(base[:2], goal, np.asarray(other.position[:2])) < ctx.clearance
     ]
     if not near:
         return []
@@ -381,6 +410,12 @@ def _sample_rest(
             elif not check.reachable:
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
+            return False
+        compartment = _in_unmodelled_compartment(ctx, rest)
+        if compartment is not None:
+            candidates.append(
+                Candidate(raised, rest, False, "compartment", f"inside {compartment}")
+            )
             return False
         # Room for the hand is asked for in the first half of the attempts only: on a
         # crowded place any free spot is better than none.
