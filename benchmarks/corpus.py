@@ -165,16 +165,29 @@ def interleaved(path: Path, spec: CountSpec, repeat: int) -> tuple[list[float], 
     return zcat, ours
 
 
-def cluster_seconds(paths: list[Path], spec: CountSpec, workers: int) -> tuple[float, float]:
-    """Return (start-up seconds, counting seconds) of the files on a local Dask cluster."""
+def cluster_seconds(paths: list[Path], spec: CountSpec, workers: int) -> tuple[float, float, float]:
+    """Return (start-up s, counting s, task s) of the files on a local Dask cluster.
+
+    Task s is the sum of the tasks' compute times: task s / counting s is the parallelism
+    the machine actually gave (2 at best with 2 idle cores).
+    """
+    from dask.distributed import get_task_stream
+
     from groundsym.corpus.distributed import count_on_cluster, local_cluster
 
     start = time.perf_counter()
     with local_cluster(workers) as client:
         ready = time.perf_counter()
-        count_on_cluster(client, paths, spec)
+        with get_task_stream(client) as stream:
+            count_on_cluster(client, paths, spec)
         done = time.perf_counter()
-    return ready - start, done - ready
+    busy = sum(
+        part["stop"] - part["start"]
+        for task in stream.data
+        for part in task["startstops"]
+        if part["action"] == "compute"
+    )
+    return ready - start, done - ready, busy
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -233,8 +246,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"(weight of lines naming an object: {matched:,}; malformed: {tally.malformed})")
 
         if not args.skip_cluster and len(paths) > 1:
-            up1, run1 = cluster_seconds(paths, spec, 1)
-            up2, run2 = cluster_seconds(paths, spec, 2)
+            up1, run1, busy1 = cluster_seconds(paths, spec, 1)
+            up2, run2, busy2 = cluster_seconds(paths, spec, 2)
             print()
             print(
                 f"{len(paths)} files on a local Dask cluster; load average "
@@ -248,13 +261,24 @@ def main(argv: list[str] | None = None) -> int:
                     "total s",
                     "speed-up (counting)",
                     "speed-up (total)",
+                    "parallelism",
                     "target",
                 ],
                 [
-                    [1, up1, run1, up1 + run1, 1.0, 1.0, ""],
-                    [2, up2, run2, up2 + run2, run1 / run2, (up1 + run1) / (up2 + run2), ">= 1.7"],
+                    [1, up1, run1, up1 + run1, 1.0, 1.0, busy1 / run1, ""],
+                    [
+                        2,
+                        up2,
+                        run2,
+                        up2 + run2,
+                        run1 / run2,
+                        (up1 + run1) / (up2 + run2),
+                        busy2 / run2,
+                        ">= 1.7",
+                    ],
                 ],
             )
+            print("(parallelism: the tasks' compute seconds over the counting seconds)")
     finally:
         if args.dir is None:
             shutil.rmtree(workdir, ignore_errors=True)
