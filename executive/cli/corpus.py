@@ -54,6 +54,12 @@ def register(subparsers: Any) -> None:
         help="comma-separated plural=singular pairs; admits NNS tokens (off by default)",
     )
     count.add_argument("--years", help="count only the year entries in FROM-TO (e.g. 1900-2008)")
+    count.add_argument(
+        "--check-every-line",
+        action="store_true",
+        help="parse every line (slower) and count every malformed line, not only those "
+        "among the lines that could match",
+    )
     count.add_argument("-o", "--output", type=Path, required=True, help="knowledge base to write")
     where = count.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="count on a local Dask cluster of N workers")
@@ -100,6 +106,7 @@ def run_count(args: argparse.Namespace) -> int:
         synonyms=parse_synonyms(args.synonyms),
         plurals=parse_synonyms(args.plurals),
         years=parse_years(args.years) if args.years else None,
+        every_line=args.check_every_line,
     )
     paths: list[Path] = list(args.files)
     seen: set[str] = set()

@@ -75,7 +75,8 @@ class CountSpec:
     ``object_words`` / ``location_words`` map a lower-case surface word (bytes, as in the
     files) to its symbol; ``plural_objects`` / ``plural_locations`` do the same for words
     tagged ``NNS``, which are admitted only when a plural map was given. ``years`` is an
-    inclusive (from, to) span or None for the total count.
+    inclusive (from, to) span or None for the total count. ``every_line`` makes every line
+    a candidate (slower): then every malformed line of a file is counted and reported.
     """
 
     objects: tuple[str, ...]
@@ -85,6 +86,7 @@ class CountSpec:
     plural_objects: Mapping[bytes, str] = field(default_factory=dict)
     plural_locations: Mapping[bytes, str] = field(default_factory=dict)
     years: tuple[int, int] | None = None
+    every_line: bool = False
 
     def __post_init__(self) -> None:
         if not self.objects:
@@ -106,6 +108,7 @@ class CountSpec:
         plurals: Mapping[str, str] | None = None,
         years: tuple[int, int] | None = None,
         object_words: Mapping[str, Sequence[str]] | None = None,
+        every_line: bool = False,
     ) -> CountSpec:
         """Return the spec of objects and locations (each its own surface word), plus synonyms.
 
@@ -181,6 +184,7 @@ class CountSpec:
             plural_objects=plural_objs,
             plural_locations=plural_locs,
             years=years,
+            every_line=every_line,
         )
 
     @property
@@ -205,6 +209,8 @@ class CountSpec:
         on the words' last letters rejects most nouns, and look-behinds grouped by word
         length (a look-behind must have a fixed width) check the word.
         """
+        if self.every_line:
+            return re.compile(b"(?m)^")  # the start of every line
         words = set(self.object_words) | set(self.location_words)
         plural = set(self.plural_objects) | set(self.plural_locations)
         singular = _last_letter(words, b"/NN/") + _lookbehinds(words, b"/NN/")
@@ -352,8 +358,11 @@ def _scan_block(
     obj_words, loc_words = spec.object_words, spec.location_words
     plurals = spec.admits_plurals
     years = spec.years
+    every_line = spec.every_line
     for m in scanner.finditer(data, start, end):
         hit = m.start()
+        if hit >= end:
+            break  # the every-line scanner also matches just after the last newline
         if hit < next_line:
             continue  # another word of a line already counted
         line_start = rfind(b"\n", start, hit) + 1 or start
@@ -361,7 +370,7 @@ def _scan_block(
         if line_end < 0:
             line_end = end
         next_line = line_end + 1
-        if find(b"/prep/", line_start, line_end) < 0:
+        if not every_line and find(b"/prep/", line_start, line_end) < 0:
             continue  # no preposition: the line cannot match pattern (7)
         line = data[line_start:line_end]
         # -- the exact check of one line (kept inline: this is the hot path) --------------

@@ -72,6 +72,17 @@ def test_count_writes_the_schema_with_hand_worked_counts(
     ]
 
 
+def test_check_every_line_reports_every_malformed_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, out = count(tmp_path, "--check-every-line")
+    assert code == 0
+    err = capsys.readouterr().err
+    assert "skipped 3 malformed lines; the first:" in err
+    assert f"  {FILES[0]}:14: expected at least 3 tab-separated fields" in err
+    assert json.loads(out.read_text())["malformed_lines"] == 3
+
+
 def test_count_with_years(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, out = count(tmp_path, "--years", "1900-2008")
     assert code == 0

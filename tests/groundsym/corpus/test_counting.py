@@ -137,6 +137,25 @@ def test_reference_parses_every_line_and_agrees() -> None:
     )
 
 
+@pytest.mark.parametrize("years", [None, (1900, 2008)])
+def test_every_line_mode_reports_what_the_reference_reports(years: tuple[int, int] | None) -> None:
+    strict, slow = (
+        count_files(FILES, spec(years=years, every_line=True)),
+        reference(spec(years=years)),
+    )
+    assert (strict.pairs, strict.totals, strict.prepositions, strict.pair_prepositions) == (
+        slow.pairs,
+        slow.totals,
+        slow.prepositions,
+        slow.pair_prepositions,
+    )
+    assert (strict.lines, strict.malformed, strict.examples) == (
+        slow.lines,
+        slow.malformed,
+        slow.examples,
+    )
+
+
 def test_years_restrict_the_weights() -> None:
     t = count_files(FILES, spec(years=(1900, 2008)))
     assert t.totals == {"milk": 44, "juice": 35, "knife": 12}
@@ -325,11 +344,25 @@ def test_the_prefilter_never_loses_a_matching_line(
     lines: list[str], years: tuple[int, int] | None, plurals: bool, read_size: int
 ) -> None:
     s = spec(years=years, plurals={"knives": "knife"} if plurals else None)
+    strict_spec = spec(
+        years=years, plurals={"knives": "knife"} if plurals else None, every_line=True
+    )
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "random.txt"
         path.write_text("\n".join(lines) + "\n")
         fast = count_file(path, s, read_size=read_size)
         slow = count_file_reference(path, s)
+        strict = count_file(path, strict_spec, read_size=read_size)
+    assert (strict.pairs, strict.totals, strict.prepositions) == (
+        slow.pairs,
+        slow.totals,
+        slow.prepositions,
+    )
+    assert (strict.lines, strict.malformed, strict.examples) == (
+        slow.lines,
+        slow.malformed,
+        slow.examples,
+    )
     assert fast.pairs == slow.pairs
     assert fast.totals == slow.totals
     assert fast.prepositions == slow.prepositions
