@@ -14,8 +14,10 @@ finds every surface word of interest right before ``/NN/``; of the lines it find
 holding a ``/prep/`` label are the candidates (a superset of the matching lines), and only
 they are split and parsed. Any other line cannot match the pattern, so it is counted in
 ``lines`` but never parsed: malformed lines are detected (and counted, the first few
-reported as ``file:line``) among the candidate lines. :func:`count_file_reference` parses
-every line, the slow and plain version of the same count, and the tests hold the two equal.
+reported as ``file:line``) among the candidate lines; with ``CountSpec(every_line=True)``
+(``--check-every-line``) every line is a candidate and every malformed line is counted.
+:func:`count_file_reference` parses every line, the slow and plain version of the same
+count, and the tests hold them equal.
 """
 
 from __future__ import annotations
