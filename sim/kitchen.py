@@ -142,6 +142,9 @@ class Kitchen:
         self._steps = 0
         self._travel = 0.0
         self._boxes: dict[str, Box] | None = None
+        # The last spot check_placement cleared (label, position, physics step): a
+        # put-down there right after need not ask again whether it blocks a neighbour.
+        self._cleared: tuple[str, tuple[float, ...], int] | None = None
         self._slip_pending = False
         self._picked_from: tuple[NDArray[np.float64], tuple[float, ...]] | None = None
         self._closed = False
@@ -498,7 +501,10 @@ class Kitchen:
         the stand that reaches it.
         """
         cls = object_class(label)
-        return self._assess(cls.label, np.asarray(position, dtype=np.float64), None, None).check
+        check = self._assess(cls.label, np.asarray(position, dtype=np.float64), None, None).check
+        if check.ok and check.position is not None:
+            self._cleared = (cls.label, tuple(np.round(check.position, 6).tolist()), self._steps)
+        return check
 
     # ------------------------------------------------------------------ ground truth
     @property
@@ -896,15 +902,18 @@ class Kitchen:
     ) -> str:
         """Return which pickable neighbour an object at (centre, quat) would block, or ""."""
         held = self.robot.held
+        radius = 0.5 * math.hypot(*cls.footprint)
         near = []
         for thing in self.things.values():
             if thing.body in (ignore, held):
                 continue
             there, orn = self._pose(thing)
-            if (
-                float(np.linalg.norm(there[:2] - centre[:2])) < 0.3
-                and abs(there[2] - centre[2]) < 0.2
-            ):
+            if abs(there[2] - centre[2]) > 0.2:
+                continue
+            # The hand reaches at most ~0.12 m around the point it holds.
+            yaw = self.pieces[self.stand_for(there)].stand.yaw
+            grip = self._grasp_point(thing.cls, there, orn, "top", yaw)
+            if float(np.linalg.norm(grip[:2] - centre[:2])) - radius < 0.13:
                 near.append((thing, there, orn))
         if not near:
             return ""
@@ -1034,7 +1043,14 @@ class Kitchen:
         if self._slip_pending:
             return self._drop()
         thing = self._thing_of(robot.held)
-        assessment = self._assess(thing.cls.label, position, self._stand, thing.body)
+        cleared = self._cleared == (
+            thing.cls.label,
+            tuple(np.round(position, 6).tolist()),
+            self._steps,
+        )
+        assessment = self._assess(
+            thing.cls.label, position, self._stand, thing.body, guard=not cleared
+        )
         check = assessment.check
         if not check.ok or assessment.reach is None or assessment.pose is None:
             assert check.reason is not None
