@@ -100,17 +100,19 @@ def main() -> None:
             / 240
         )
 
-    speeds, walls, sims, success = [], [], [], []
+    speeds, cpu_speeds, walls, sims, success = [], [], [], [], []
     for seed in range(args.seeds):
         with Kitchen(seed=seed) as kitchen:
             start_sim = kitchen.time()
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             done, total = set_table(kitchen, np.random.default_rng(seed))
             wall = time.perf_counter() - start
+            cpu = time.process_time() - start_cpu
             sim = kitchen.time() - start_sim
         walls.append(wall)
         sims.append(sim)
         speeds.append(sim / wall)
+        cpu_speeds.append(sim / cpu)
         success.append(done / total)
 
     print_table(
@@ -123,6 +125,12 @@ def main() -> None:
             [f"set-table episode, sim time (mean of {args.seeds})", statistics.mean(sims), "s", ""],
             ["set-table episode, wall time", statistics.mean(walls), "s", ""],
             ["set-table episode speed vs real time", statistics.mean(speeds), "x", "target >= 20"],
+            [
+                "  the same per CPU second (load-independent)",
+                statistics.mean(cpu_speeds),
+                "x",
+                "",
+            ],
             ["set-table actions that succeeded", statistics.mean(success) * 100, "%", ""],
         ],
     )

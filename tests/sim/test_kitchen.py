@@ -231,3 +231,17 @@ def test_gui_without_a_display_is_a_clear_world_error(
         "groundsym sim: --gui needs a display, but DISPLAY is not set; "
         "run without --gui (headless)\n"
     )
+
+
+def test_a_put_down_may_not_keep_the_hand_from_a_neighbour() -> None:
+    with Kitchen(seed=0) as k:
+        k.move_to("fridge")
+        k.open("fridge-door")
+        assert k.pick("milk-1").success
+        k.move_to("table")
+        spot = k.check_placement("milk", np.array([0.0, -0.35, 0.9]))
+        assert spot.position is not None and k.place(spot.position).success
+        beside = k.check_placement("juice", np.array([0.11, -0.35, 0.9]))
+        assert (beside.free, beside.reason) == (False, FailureReason.OCCUPIED)
+        assert beside.message == "it would keep the hand from milk-1"
+        assert k.check_placement("juice", np.array([0.2, -0.35, 0.9])).ok
