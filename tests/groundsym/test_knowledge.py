@@ -8,6 +8,8 @@ from pathlib import Path
 from typing import ClassVar
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from groundsym.errors import KnowledgeBaseError, UnknownNameError
 from groundsym.knowledge import (
@@ -378,3 +380,28 @@ def test_load_reports_a_malformed_entry(tmp_path: Path) -> None:
         f"{path}: expected a groundsym knowledge base, found a malformed entry ('path'); "
         "regenerate the file with `groundsym corpus count`"
     )
+
+
+@given(
+    counts=st.lists(st.integers(0, 1000), min_size=4, max_size=4),
+    extra=st.integers(0, 1000),
+    subset=st.sets(st.sampled_from(["a", "b", "c", "d"]), min_size=1),
+)
+def test_eq6_is_eq5_renormalised_over_l(counts: list[int], extra: int, subset: set[str]) -> None:
+    locs = ("a", "b", "c", "d")
+    kb = KnowledgeBase(
+        objects=("o",),
+        locations={loc: (loc,) for loc in locs},
+        counts={"o": dict(zip(locs, counts, strict=True))},
+        object_totals={"o": sum(counts) + extra},
+    )
+    chosen = [loc for loc in locs if loc in subset]
+    restricted = kb.p_restricted("o", chosen)
+    eq5 = kb.p_loc_given_obj("o")
+    mass = sum(eq5[loc] for loc in chosen)
+    if mass == 0:
+        assert set(restricted.values()) == {0.0}
+    else:
+        assert sum(restricted.values()) == pytest.approx(1.0)
+        for loc in chosen:
+            assert restricted[loc] == pytest.approx(eq5[loc] / mass)
