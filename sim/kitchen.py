@@ -15,9 +15,17 @@ returns the robot's own ``pickup``/``putdown`` observation (label, centre, a sma
 isotropic covariance from the arm's kinematics). :meth:`Kitchen.perceive` renders the
 head camera (:mod:`sim.perception`) and reports what is visible.
 
+:meth:`Kitchen.check_placement` snaps a candidate onto the support below it and answers
+whether it is supported (a level surface of furniture under the whole footprint, not the
+floor), free (1 cm from other objects, clear of the furniture, and not keeping the hand
+from a neighbour it could pick), reachable (a collision-free reach from the stand of the
+place it is in, else the nearest other stand; the message names the stand) and not
+behind a closed door (``CLOSED``).
+
 When a put-down changes a carried object between a top and a side grasp, the hand is
 assumed to re-grip it on the way (the regrasp itself is not simulated). The ground truth
-(:attr:`Kitchen.truth`) is for tests and evaluators only.
+(:attr:`Kitchen.truth`) is for tests and evaluators only; ``close()`` without a name (or
+leaving the ``with`` block) disconnects the kitchen.
 """
 
 from __future__ import annotations

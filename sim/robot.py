@@ -2,12 +2,13 @@
 
 The base is a box that stops at stand poses; the arm is mounted on its top, towards its
 front, and a head camera sits on a mast (see :class:`sim.perception.HeadMount`). Reaching
-uses PyBullet's inverse kinematics refined a few times from the last solution; a pose
-whose remaining position or orientation error exceeds the tolerances is *unreachable*.
-Arm motions are coarse but not teleports: a path is a handful of configurations (joint
-space from the tucked home pose to a pre-grasp pose, then a straight Cartesian approach)
-and every configuration is checked for collisions of the arm — and of the object in its
-hand — with furniture and other objects.
+uses PyBullet's inverse kinematics, finished by a damped least-squares refinement within
+the joint limits (restarting from a few seeds); a pose whose remaining position or
+orientation error exceeds the tolerances is *unreachable*. Arm motions are coarse but not
+teleports: a path is a handful of configurations — joint space from the home pose (arm
+folded back over the base, out of the camera's view) through a ready pose in front to a
+pre-grasp pose, then a straight Cartesian approach — and every configuration is checked
+for collisions of the arm, and of the object in its hand, with furniture and objects.
 
 A grasp holds the object by a fixed constraint at the point its class names (the rim of
 a plate or bowl, the pot's handle). The hand approaches either from above ("top", where
