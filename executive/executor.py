@@ -48,6 +48,9 @@ from .skills import (
 )
 from .world_memory import WorldMemory, memory_prior
 
+#: Failures that happen by chance: coming back is no sign of a dead end (the replan
+#: bound still holds).
+CHANCE = ("slipped", "grasp-failed")
 #: How an episode can end.
 STATUSES = (
     "reached",
@@ -268,6 +271,25 @@ class Executive:
                 )
             )
 
+    def _close_extra(self) -> None:
+        """Close what the skills opened outside the plan (a drawer no symbol stands for)."""
+        for name in sorted(self.memory.opened_extra):
+            art = next((a for a in self.world.articulations() if a.name == name), None)
+            if art is None or not art.is_open or self.world.holding() is not None:
+                continue
+            if self.world.current_stand() != art.stand:
+                self.world.move_to(art.stand)
+            outcome = self.world.close(name)
+            self.log.add(
+                "close",
+                articulation=name,
+                success=outcome.success,
+                message=outcome.message,
+                time=self.world.time(),
+            )
+            if outcome.success:
+                self.memory.opened_extra.discard(name)
+
     def _survey(self) -> None:
         """Look around from every stand, the current one first (refreshes a stale memory)."""
         here = self.world.current_stand()
@@ -414,6 +436,8 @@ class Executive:
                 best_unmet = now_unmet
                 seen_signatures.clear()
             signature = discrepancy.signature()
+            if discrepancy.kind == "failure" and discrepancy.message.startswith(CHANCE):
+                signature = (*signature, len(discrepancies))  # chance, not a dead end
             seen_signatures[signature] = seen_signatures.get(signature, 0) + 1
             if seen_signatures[signature] >= self.settings.no_progress:
                 status = "no-progress"
@@ -427,6 +451,8 @@ class Executive:
                 message = f"gave up after {steps_done} steps (the bound)"
                 break
 
+        if status == "reached":
+            self._close_extra()
         final = self.memory.facts()
         unconfirmed = {(("at", o, p), True) for o, p in self._unconfirmed(goals)}
         unmet = tuple(g for g in goals if g in unconfirmed) + goals_unmet(final, goals)

@@ -239,9 +239,11 @@ def _open_here(ctx: SkillContext) -> str | None:
     here = ctx.world.current_stand()
     for art in ctx.world.articulations():
         if art.stand == here and not art.is_open and ctx.world.open(art.name).success:
-            for symbol, door in ctx.memory.doors.items():
-                if door == art.name:
-                    ctx.memory.open[symbol] = True
+            tied = [s for s, door in ctx.memory.doors.items() if door == art.name]
+            for symbol in tied:
+                ctx.memory.open[symbol] = True
+            if not tied:
+                ctx.memory.opened_extra.add(art.name)
             return art.name
     return None
 

@@ -156,6 +156,7 @@ class WorldMemory:
     doors: dict[str, str] = field(default_factory=dict)
     open: dict[str, bool] = field(default_factory=dict)
     held: dict[str, str | None] = field(default_factory=dict)
+    opened_extra: set[str] = field(default_factory=set)  # opened by skills, outside the plan
 
     def __post_init__(self) -> None:
         for hand in self.hands:
