@@ -327,7 +327,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Print the parse and plan tables."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] if __doc__ else "")
     parser.add_argument("--quick", action="store_true", help="5 and 20 items only")
-    parser.add_argument("--repeat", type=int, default=3, help="plan runs per cell (best kept)")
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="rounds per size (best and median shown)"
+    )
     args = parser.parse_args(argv)
     sizes = (5, 20) if args.quick else (5, 20, 50, 200)
     with tempfile.TemporaryDirectory(prefix="groundsym-bench-") as name:
