@@ -18,10 +18,13 @@ def register(subparsers: Any) -> None:
         "plan",
         help="plan for a PDDL domain and problem with Fast Downward",
         description=(
-            "Plan with Fast Downward through unified-planning (lama-first; with --optimal "
-            "A* with LM-cut, plan length minimised unless the problem has a metric). The "
-            "plan is checked with unified-planning's validator and printed, or written "
-            "with -o, in the standard format: one (action arg ...) a line, then the cost."
+            "Plan with Fast Downward (lama-first; with --optimal A* with LM-cut, plan "
+            "length minimised unless the problem has a metric), by default calling its "
+            "translator and search directly; --backend unified-planning goes through "
+            "unified-planning's OneshotPlanner instead. The plan is checked with "
+            "unified-planning's plan validator (--validator groundsym: a faster check on "
+            "groundsym's own trees, tested to agree with it) and printed, or written with "
+            "-o, in the standard format: one (action arg ...) a line, then the cost."
         ),
     )
     p.add_argument("domain", metavar="DOMAIN", help="PDDL domain file")
@@ -37,11 +40,17 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--backend",
         choices=("unified-planning", "direct"),
-        default="unified-planning",
+        default="direct",
         help=(
-            "unified-planning's OneshotPlanner (default), or Fast Downward's translator and "
-            "search called directly (faster; the plan is validated the same way)"
+            "Fast Downward's translator and search called directly (default, fastest), or "
+            "unified-planning's OneshotPlanner; the plan is validated the same way"
         ),
+    )
+    p.add_argument(
+        "--validator",
+        choices=("unified-planning", "groundsym"),
+        default="unified-planning",
+        help="who checks the plan: unified-planning's PlanValidator (default) or groundsym",
     )
     p.add_argument("-o", "--output", metavar="PLAN", help="write the plan here")
     p.set_defaults(handler=plan_command)
@@ -125,7 +134,12 @@ def plan_command(args: argparse.Namespace) -> int:
 
     domain = load_domain(args.domain)
     problem = load_problem(args.problem, domain)
-    with Planner(optimal=args.optimal, timeout=args.timeout, backend=args.backend) as planner:
+    with Planner(
+        optimal=args.optimal,
+        timeout=args.timeout,
+        backend=args.backend,
+        validator=args.validator,
+    ) as planner:
         result = planner.solve(domain, problem)
     for warning in result.warnings:
         print(warning, file=sys.stderr)
