@@ -376,7 +376,8 @@ class Kitchen:
                 # Placed again, it is last: nothing placed earlier can block it now.
                 del self.things[thing.name]
                 self.things[thing.name] = thing
-                self._put_somewhere(thing, place, self._layout_rng, strict=True)
+                # This time it may not keep the hand from any other (no ping-pong).
+                self._put_somewhere(thing, place, self._layout_rng, strict=True, guard=True)
         raise WorldError(
             "cannot lay the objects out so that the robot reaches every one; "
             f"give some of them other places in {self.scene.path or 'the scene'}"
@@ -837,11 +838,13 @@ class Kitchen:
         ignore: int | None,
         closed_ok: bool = False,
         guard: bool = True,
+        lift: bool = False,
     ) -> _Assessment:
         """Return the placement check of label at position (from stand, or the serving stand).
 
         guard also refuses a spot where the object would keep the hand from a neighbour
-        it can pick now (the layout checks that afterwards, for all objects at once).
+        it can pick now (the layout checks that afterwards, for all objects at once);
+        lift asks that the object can be picked up from there again, not only put down.
         """
         cls = object_class(label)
         serving = stand or self.stand_for(position)
@@ -884,7 +887,7 @@ class Kitchen:
             candidates += others[:1]
         first: Reach | None = None
         for name in candidates:
-            reach, _ = self._reach(cls, centre, quat, name, ignore, lift=False)
+            reach, _ = self._reach(cls, centre, quat, name, ignore, lift=lift)
             if reach.ok:
                 blocked = self._blocks(cls, centre, quat, ignore) if guard else ""
                 if blocked:
@@ -1308,6 +1311,7 @@ class Kitchen:
                 thing.body,
                 closed_ok=True,
                 guard=guard,
+                lift=True,
             )
             if not assessment.check.ok or assessment.pose is None:
                 continue
