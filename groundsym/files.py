@@ -1,0 +1,95 @@
+"""Atomic file output: a temporary file in the target's folder, flushed, then renamed.
+
+Every file groundsym writes goes through here, so that a reader never sees half a
+file and a failed write leaves the old file (or nothing) behind:
+
+- :func:`write_text_atomic` and :func:`write_bytes_atomic` for content in memory;
+- :func:`atomic_output` for writers that need a path of their own (matplotlib's
+  ``savefig``, image writers, SQLite): it yields the temporary path and publishes
+  it when the ``with`` block ends without an exception.
+
+The temporary file (``.NAME.XXXX`` plus a suffix) lives in the target's folder, so
+the final :func:`os.replace` is a rename within one file system. It is written to
+disk (fsync) before the rename and removed on any failure. A missing folder raises
+:class:`~groundsym.errors.InputError` saying to create it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+from groundsym.errors import InputError
+
+__all__ = ["atomic_output", "write_bytes_atomic", "write_text_atomic"]
+
+
+@contextlib.contextmanager
+def atomic_output(
+    path: str | Path, suffix: str = ".tmp", *, overwrite: bool = True
+) -> Iterator[Path]:
+    """Yield a temporary path beside path; on success it becomes path, on failure it is removed.
+
+    The suffix is the temporary file's ending (``".png"`` lets a writer infer the
+    format from it). With ``overwrite=False`` an existing path is kept as it is (the
+    new file is linked into place only where none exists yet), for files that must
+    be created once, however many processes race to create them.
+    """
+    target = Path(path)
+    folder = target.parent
+    try:
+        handle, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=folder)
+    except FileNotFoundError:
+        if folder.is_dir():
+            raise
+        raise InputError(f"{target}: the folder {folder} does not exist; create it first") from None
+    os.close(handle)
+    temporary = Path(name)
+    try:
+        yield temporary
+        _sync(temporary)
+        if overwrite:
+            os.replace(temporary, target)
+        else:
+            _publish_new(temporary, target)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def write_text_atomic(path: str | Path, text: str, *, encoding: str = "utf-8") -> Path:
+    """Write text to path atomically; return the path written."""
+    target = Path(path)
+    with atomic_output(target) as temporary:
+        temporary.write_text(text, encoding=encoding)
+    return target
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
+    """Write bytes to path atomically; return the path written."""
+    target = Path(path)
+    with atomic_output(target) as temporary:
+        temporary.write_bytes(data)
+    return target
+
+
+def _sync(path: Path) -> None:
+    # Flush the finished file to disk so that the rename never publishes an empty file.
+    handle = os.open(path, os.O_RDWR)
+    try:
+        os.fsync(handle)
+    finally:
+        os.close(handle)
+
+
+def _publish_new(temporary: Path, target: Path) -> None:
+    try:
+        os.link(temporary, target)
+    except FileExistsError:
+        pass  # created meanwhile by someone else: theirs stands
+    except OSError:
+        # A file system without hard links: fall back to a rename where none exists yet.
+        if not target.exists():
+            os.replace(temporary, target)
