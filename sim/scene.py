@@ -17,8 +17,10 @@ A scene file has a ``[kitchen]`` table (name, room size, the robot's start stand
     colour = [0.93, 0.94, 0.96]
     bottom = 0.3                     # cabinet/shelf: height of the lowest board (m)
     boards = [0.75, 1.15]            # cabinet/shelf: heights of the boards above it
-    door = { name = "fridge-door", hinge = "left" }
-    # counter: drawer = { name = "drawer", width = 0.5, bottom = 0.68, depth = 0.45 }
+    door = { name = "fridge-door", hinge = "left" }   # optional: angle = 100 (degrees)
+    stand_distance = 0.5             # from the front face to the robot's base centre (m)
+    # counter: drawer = { name = "drawer", width = 0.6, depth = 0.45, height = 0.12,
+    #                     bottom = 0.68, travel = 0.26 }
 
     [[objects]]
     class = "milk"                   # a class of sim.objects
@@ -26,8 +28,12 @@ A scene file has a ``[kitchen]`` table (name, room size, the robot's start stand
     # name = "milk-1"                # default: class-N, numbered per class
     # position = [x, y, z]           # optional exact centre instead of a random spot
 
-Every piece of furniture has a stand pose in front of it; the default kitchen ships in
-``sim/scenes/default/kitchen.toml``.
+Kinds: a ``table`` (top on four legs), a ``counter`` (a block with a worktop, perhaps a
+drawer), a ``cabinet`` (walls, boards, perhaps a hinged door: fridge, cupboard) and a
+``shelf`` (a cabinet without a door). Every piece of furniture is a place (the drawer is
+one too) and has a stand pose in front of it; the default kitchen ships in
+``sim/scenes/default/kitchen.toml``. The Panda reaches front grasps poorly between about
+0.15 and 0.4 m above its mount (0.45 m): boards at 0.3, 0.95 and 1.3 m suit it.
 """
 
 from __future__ import annotations
