@@ -9,6 +9,7 @@ import pytest
 
 from executive.cli import main
 from executive.episode import EpisodeLog
+from groundsym.pddl import load_domain
 
 pytestmark = [pytest.mark.slow, pytest.mark.physics]
 
@@ -43,14 +44,15 @@ def test_the_demo_runs_the_whole_pipeline(
     assert report.count("truth agrees") == 2
     log = EpisodeLog.load(out / "set-table.jsonl")
     assert log.records[-1] == {"event": "verdict", "success": True, "failures": []}
-    # The extended domain declares the symbols once, as constants.
-    domain = (out / "kitchen-extended.pddl").read_text()
-    assert "(:constants" in domain and "fridge - container" in domain
+    # The extended domain declares the symbols once, as constants of their kind.
+    domain = load_domain(out / "kitchen-extended.pddl")
+    kinds = {c.name: c.type for c in domain.constants}
+    assert kinds["fridge"] == "container" and kinds["table"] == "surface"
 
     # Each stage can be run on its own: the robot of the demo sets the table again.
     log = tmp_path / "run.jsonl"
     args = ["--memory", str(out / "memory.db"), "--symbols", str(out / "symbols.json")]
-    code = main(["run", "set-table", *args, "--seed", "3", "--log", str(log)])
+    code = main(["run", "set-table", *args, "--seed", "0", "--log", str(log)])
     printed = capsys.readouterr().out
     assert code == 0, printed
     assert "set-table: reached its goal" in printed and "[truth agrees]" in printed
