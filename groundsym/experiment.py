@@ -18,6 +18,7 @@ from typing import Any, Final
 
 import numpy as np
 
+from groundsym.files import atomic_output
 from groundsym.grounding import MAX_DEVIATION, bind, kb_functions, kb_rows, query_clusters
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import MemorySettings, SpatialMemory
@@ -161,9 +162,6 @@ def format_fridge(results: Sequence[FridgeResult]) -> str:
 
 def plot_fridge(result: FridgeResult, path: str | Path) -> None:
     """Write the Fig. 7 analogue of one run to a PNG: observations, clusters, P(fridge)."""
-    import os
-    import tempfile
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -243,16 +241,8 @@ def plot_fridge(result: FridgeResult, path: str | Path) -> None:
     fig.suptitle(
         f"spatial generalization at M = 0.4 m, seed {result.seed}: {result.clusters} clusters"
     )
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".png", dir=target.parent if str(target.parent) else "."
-    )
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=100, bbox_inches="tight")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_output(path, suffix=".png") as temporary:
+            fig.savefig(temporary, dpi=100, bbox_inches="tight")
     finally:
         plt.close(fig)

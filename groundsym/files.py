@@ -45,7 +45,7 @@ def atomic_output(
     except FileNotFoundError:
         if folder.is_dir():
             raise
-        raise InputError(f"{target}: the folder {folder} does not exist; create it first") from None
+        raise InputError(f"{path}: the folder {folder} does not exist; create it first") from None
     os.close(handle)
     temporary = Path(name)
     try:

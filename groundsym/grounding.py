@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from groundsym.errors import InputError, KnowledgeBaseError, UnknownNameError
+from groundsym.files import atomic_output
 from groundsym.gaussian import Cluster
 from groundsym.ontology import Ontology
 from groundsym.symbols import (
@@ -743,10 +744,6 @@ def plot_table(
     Each cluster's components are drawn as 2-sigma ellipses and its merged Gaussian as a
     dashed ellipse at the membership quantile, labelled with its name and P.
     """
-    import os
-    import tempfile
-    from pathlib import Path
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -806,16 +803,8 @@ def plot_table(
     ax.set_ylabel("y (m)")
     ax.set_title(title or "grounded location symbols (top view)")
     ax.grid(True, linewidth=0.3)
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".png", dir=target.parent if str(target.parent) else "."
-    )
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_output(path, suffix=".png") as temporary:
+            fig.savefig(temporary, dpi=110, bbox_inches="tight")
     finally:
         plt.close(fig)

@@ -6,9 +6,6 @@ groundsym never loads it.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -17,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from groundsym.errors import InputError
+from groundsym.files import atomic_output
 from groundsym.gaussian import Cluster
 from groundsym.memory import SpatialMemory
 from groundsym.ontology import Ontology
@@ -172,19 +170,13 @@ def plot_memory(
             ax.legend(loc="best", fontsize=8)
         fig.tight_layout()
         suffix = target.suffix.lstrip(".").lower() or "png"
-        directory = target.parent if str(target.parent) else Path(".")
-        fd, temp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
-        os.close(fd)
         try:
-            fig.savefig(temp, format=suffix)
-            os.replace(temp, target)
+            with atomic_output(target) as temporary:
+                fig.savefig(temporary, format=suffix)
         except ValueError as exc:
             raise InputError(
                 f"cannot write a figure of type {suffix!r} ({exc}); use .png, .pdf or .svg"
             ) from None
-        finally:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(temp)
     finally:
         plt.close(fig)
     return target

@@ -16,9 +16,7 @@ it, every container is closed and every hand empty unless the caller says otherw
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import InputError, SourceError, UnknownNameError
+from groundsym.files import write_text_atomic
 from groundsym.observation import Observation
 
 #: A legal PDDL name as groundsym writes it: a lower-case letter, then letters, digits, - or _.
@@ -249,19 +248,7 @@ class WorldState:
 
     def save(self, path: str | Path) -> None:
         """Write this state to path as world.json, atomically."""
-        write_atomic(Path(path), json.dumps(self.to_json(), indent=2) + "\n")
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write text to path through a temporary file in the same folder and a rename."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+        write_text_atomic(path, json.dumps(self.to_json(), indent=2) + "\n")
 
 
 class LatestObservations(Protocol):

@@ -26,10 +26,8 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
 import sqlite3
 import sys
-import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
@@ -38,6 +36,7 @@ from typing import Any, Final
 import numpy as np
 
 from groundsym.errors import MemoryFileError, ObservationError, RecordError, SourceError
+from groundsym.files import atomic_output
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.mixture import ComponentBuffer
 from groundsym.observation import Observation
@@ -337,45 +336,33 @@ def _check_header(path: Path) -> None:
 
 def _create(path: Path, settings: MemorySettings) -> None:
     """Create an empty memory at path, atomically (a temporary file, then a link)."""
-    directory = path.parent if str(path.parent) else Path(".")
     try:
-        fd, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    except OSError as exc:
-        raise MemoryFileError(f"{path}: cannot create the memory ({exc.strerror or exc})") from None
-    os.close(fd)
-    try:
-        db = sqlite3.connect(temp, isolation_level=None)
-        try:
-            db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
-            db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
-            db.execute("PRAGMA journal_mode = WAL")
-            db.executescript("BEGIN;" + _SCHEMA + "COMMIT;")
-            with _transaction(db):
-                db.executemany(
-                    "INSERT INTO meta VALUES (?, ?)",
-                    [
-                        ("format", _FORMAT),
-                        ("schema_version", str(SCHEMA_VERSION)),
-                        ("gamma", repr(settings.gamma)),
-                        ("prune_below", repr(settings.prune_below)),
-                        ("merge_below", repr(settings.merge_below)),
-                        ("observations", "0"),
-                    ],
-                )
-        finally:
-            db.close()
-        try:
-            os.link(temp, path)
-        except FileExistsError:
-            pass  # someone created it meanwhile: open theirs
-        except OSError:
-            if not path.exists():
-                os.replace(temp, path)
+        # overwrite=False: when someone created the memory meanwhile, open theirs.
+        with atomic_output(path, overwrite=False) as temp:
+            db = sqlite3.connect(temp, isolation_level=None)
+            try:
+                db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+                db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+                db.execute("PRAGMA journal_mode = WAL")
+                db.executescript("BEGIN;" + _SCHEMA + "COMMIT;")
+                with _transaction(db):
+                    db.executemany(
+                        "INSERT INTO meta VALUES (?, ?)",
+                        [
+                            ("format", _FORMAT),
+                            ("schema_version", str(SCHEMA_VERSION)),
+                            ("gamma", repr(settings.gamma)),
+                            ("prune_below", repr(settings.prune_below)),
+                            ("merge_below", repr(settings.merge_below)),
+                            ("observations", "0"),
+                        ],
+                    )
+            finally:
+                db.close()
     except sqlite3.Error as exc:
         raise MemoryFileError(f"{path}: cannot create the memory ({exc})") from None
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temp)
+    except OSError as exc:
+        raise MemoryFileError(f"{path}: cannot create the memory ({exc.strerror or exc})") from None
 
 
 def _settings_of(meta: dict[str, str], path: Path) -> MemorySettings:
@@ -489,19 +476,9 @@ def read_observations(path: str | Path) -> list[Observation]:
 
 def write_observations(path: str | Path, observations: Iterable[Observation]) -> int:
     """Write observations as JSON Lines atomically; return how many were written."""
-    target = Path(path)
-    fd, temp = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".tmp", dir=target.parent if str(target.parent) else "."
-    )
     count = 0
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            for obs in observations:
-                handle.write(json.dumps(obs.to_json()) + "\n")
-                count += 1
-        os.replace(temp, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temp)
-        raise
+    with atomic_output(path) as temp, temp.open("w", encoding="utf-8") as handle:
+        for obs in observations:
+            handle.write(json.dumps(obs.to_json()) + "\n")
+            count += 1
     return count

@@ -18,9 +18,7 @@ from __future__ import annotations
 import functools
 import json
 import math
-import os
 import re
-import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -31,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import SamplingError, SourceError, UnknownNameError
+from groundsym.files import write_text_atomic
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
 
 #: A legal location name: a lower-case letter, then letters, digits, '-' or '_'.
@@ -509,17 +508,7 @@ class SymbolTable:
 
 def write_json_atomic(path: str | Path, data: Any) -> None:
     """Write data as indented JSON to path via a temp file in the same directory."""
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as stream:
-            json.dump(data, stream, indent=1)
-            stream.write("\n")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(path, json.dumps(data, indent=1) + "\n")
 
 
 def _expect(condition: bool, message: str, path: str | Path | None) -> None:

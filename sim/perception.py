@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from groundsym.files import atomic_output
 from groundsym.gaussian import frozen_array
 from groundsym.observation import Observation
 from groundsym.world import Perception, View
@@ -488,9 +489,6 @@ def perceive(
 
 def save_png(frame: Frame, path: str, what: str = "rgb") -> None:
     """Write the frame's rgb, depth or segmentation image to a PNG file (atomically)."""
-    import os
-    import tempfile
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -505,12 +503,5 @@ def save_png(frame: Frame, path: str, what: str = "rgb") -> None:
         image, cmap = frame.segmentation % 20, "tab20"
     else:
         raise ValueError(f"what must be rgb, depth or segmentation, got {what!r}")
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=directory)
-    os.close(fd)
-    try:
-        plt.imsave(tmp, image, cmap=cmap)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_output(path, suffix=".png") as temporary:
+        plt.imsave(temporary, image, cmap=cmap)

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from groundsym.errors import InputError
+from groundsym.files import write_text_atomic
 
 
 def register(subparsers: Any) -> None:
@@ -95,19 +94,6 @@ def _planner_line(domain: Any, problem: Any) -> str:
     return "planner: ready" + (f" (renamed {', '.join(renamed)})" if renamed else "")
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write text to path through a temporary file in the same directory."""
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent or ".", prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def extend_command(args: argparse.Namespace) -> int:
     """Write the domain extended with the symbols of symbols.json; return 0."""
     from groundsym.pddl import extend_domain, load_domain, spatial_signature, write_domain
@@ -121,7 +107,7 @@ def extend_command(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if not out.parent.is_dir():
         raise InputError(f"{out}: directory {out.parent} does not exist: create it first")
-    write_atomic(out, write_domain(extended))
+    write_text_atomic(out, write_domain(extended))
     added = len(extended.constants) - len(domain.constants)
     print(f"wrote {out}: {added} location constants added to domain {domain.name}")
     return 0

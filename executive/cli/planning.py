@@ -6,7 +6,6 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 from groundsym.errors import InputError
@@ -114,13 +113,10 @@ def register(subparsers: Any) -> None:
 
 
 def _write(path: str, text: str) -> None:
-    from groundsym.snapshot import write_atomic
+    from groundsym.files import write_text_atomic
 
-    target = Path(path)
-    if target.parent and not target.parent.exists():
-        raise InputError(f"{path}: the folder {target.parent} does not exist; create it first")
     try:
-        write_atomic(target, text)
+        write_text_atomic(path, text)
     except OSError as exc:
         raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
 
