@@ -1263,6 +1263,10 @@ class Kitchen:
                 if body in self.furniture_bodies:
                     return "furniture (an open door?) is in the way"
                 return f"{self._thing_of(body).name} is in the way"
+        held = self.robot.held
+        hit = self.robot.collision(self._obstacles(*(() if held is None else (held,))), held)
+        if hit is not None:
+            return f"the folded arm would touch {self.robot.names.get(hit, f'body {hit}')}"
         return ""
 
     # ------------------------------------------------------------------ internals: layout
