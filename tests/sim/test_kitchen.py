@@ -70,6 +70,7 @@ def test_objects_settle_where_they_are(kitchen: Kitchen) -> None:
         assert drift < 0.005, f"{name} drifted {drift * 1000:.1f} mm"
 
 
+@pytest.mark.slow
 def test_the_same_seed_lays_the_kitchen_out_the_same_way() -> None:
     with Kitchen(seed=3) as one, Kitchen(seed=3) as two, Kitchen(seed=4) as other:
         first, second, different = one.truth, two.truth, other.truth
