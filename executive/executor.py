@@ -354,18 +354,14 @@ class Executive:
 
         self._sync()
         self.memory.door_states(self.world.articulations())
+        start = self.log.add("start", task=label, goals=[], memory=self.memory.to_json(), time=t0)
         if self.settings.survey:
             self._survey()
         elif self.world.current_stand() is not None:
             self._look(None)
         goals = self.backend.goals(task, self.memory)
-        self.log.add(
-            "start",
-            task=label,
-            goals=[fact_text(f, p) for f, p in goals],
-            memory=self.memory.to_json(),
-            time=t0,
-        )
+        start["goals"] = [fact_text(f, p) for f, p in goals]
+        start["believed"] = self.memory.to_json()
         self._say(f"{label}: {len(goals)} goal(s): " + " ".join(fact_text(f, p) for f, p in goals))
         discrepancies: list[Discrepancy] = []
         seen_signatures: dict[tuple[Any, ...], int] = {}
