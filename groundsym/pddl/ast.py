@@ -50,6 +50,14 @@ def _check_name(name: str, what: str) -> None:
         )
 
 
+def _freeze_tuples(node: object, *names: str) -> None:
+    # The fields of a frozen node are tuples even where the caller passed a list.
+    for name in names:
+        value = getattr(node, name)
+        if type(value) is not tuple:
+            object.__setattr__(node, name, tuple(value))
+
+
 def _check_term(term: str) -> None:
     if not isinstance(term, str) or (
         NAME_PATTERN.fullmatch(term) is None and _VARIABLE_PATTERN.fullmatch(term) is None
@@ -73,8 +81,7 @@ class TypedName:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.types) is not tuple:
-            object.__setattr__(self, "types", tuple(self.types))
+        _freeze_tuples(self, "types")
         if self.types == (OBJECT,):
             # "- object" says no more than no type at all: one spelling in the tree
             object.__setattr__(self, "types", ())
@@ -106,8 +113,7 @@ class Atom:
     arg_positions: tuple[Position, ...] = field(default=(), compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.args) is not tuple:
-            object.__setattr__(self, "args", tuple(self.args))
+        _freeze_tuples(self, "args")
         if self.predicate != "=":
             _check_name(self.predicate, "predicate")
         elif len(self.args) != 2:
@@ -138,8 +144,7 @@ class And:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.parts) is not tuple:
-            object.__setattr__(self, "parts", tuple(self.parts))
+        _freeze_tuples(self, "parts")
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,8 +155,7 @@ class Or:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.parts) is not tuple:
-            object.__setattr__(self, "parts", tuple(self.parts))
+        _freeze_tuples(self, "parts")
 
 
 @dataclass(frozen=True, slots=True)
@@ -199,8 +203,7 @@ class FunctionTerm:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.args) is not tuple:
-            object.__setattr__(self, "args", tuple(self.args))
+        _freeze_tuples(self, "args")
         _check_name(self.name, "function")
         for a in self.args:
             _check_term(a)
@@ -296,8 +299,7 @@ class Predicate:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.parameters) is not tuple:
-            object.__setattr__(self, "parameters", tuple(self.parameters))
+        _freeze_tuples(self, "parameters")
         _check_name(self.name, "predicate")
 
     @property
@@ -316,8 +318,7 @@ class Function:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.parameters) is not tuple:
-            object.__setattr__(self, "parameters", tuple(self.parameters))
+        _freeze_tuples(self, "parameters")
         _check_name(self.name, "function")
 
 
@@ -332,8 +333,7 @@ class Action:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
     def __post_init__(self) -> None:
-        if type(self.parameters) is not tuple:
-            object.__setattr__(self, "parameters", tuple(self.parameters))
+        _freeze_tuples(self, "parameters")
         _check_name(self.name, "action")
 
 
@@ -392,7 +392,8 @@ class Domain:
     )
 
     def __post_init__(self) -> None:
-        for name in (
+        _freeze_tuples(
+            self,
             "requirements",
             "types",
             "constants",
@@ -400,9 +401,7 @@ class Domain:
             "functions",
             "actions",
             "derived",
-        ):
-            if type(getattr(self, name)) is not tuple:
-                object.__setattr__(self, name, tuple(getattr(self, name)))
+        )
         _check_name(self.name, "domain name")
 
     @property
@@ -525,9 +524,7 @@ class Problem:
     )
 
     def __post_init__(self) -> None:
-        for name in ("requirements", "objects", "init"):
-            if type(getattr(self, name)) is not tuple:
-                object.__setattr__(self, name, tuple(getattr(self, name)))
+        _freeze_tuples(self, "requirements", "objects", "init")
         _check_name(self.name, "problem name")
         _check_name(self.domain_name, "domain name")
 
