@@ -8,6 +8,9 @@ file and a failed write leaves the old file (or nothing) behind:
   ``savefig``, image writers, SQLite): it yields the temporary path and publishes
   it when the ``with`` block ends without an exception.
 
+:func:`parse_json` reads back what was written: bad JSON becomes the caller's
+:class:`~groundsym.errors.SourceError` at the offending line and column.
+
 The temporary file (``.NAME.XXXX`` plus a suffix) lives in the target's folder, so
 the final :func:`os.replace` is a rename within one file system. It is written to
 disk (fsync) before the rename and removed on any failure. A missing folder raises
@@ -17,14 +20,16 @@ disk (fsync) before the rename and removed on any failure. A missing folder rais
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
-from groundsym.errors import InputError
+from groundsym.errors import InputError, SourceError
 
-__all__ = ["atomic_output", "write_bytes_atomic", "write_text_atomic"]
+__all__ = ["atomic_output", "parse_json", "write_bytes_atomic", "write_text_atomic"]
 
 
 @contextlib.contextmanager
@@ -93,3 +98,26 @@ def _publish_new(temporary: Path, target: Path) -> None:
         # A file system without hard links: fall back to a rename where none exists yet.
         if not target.exists():
             os.replace(temporary, target)
+
+
+def _expected_json(reason: str) -> str:
+    return f"expected JSON: {reason}"
+
+
+def parse_json(
+    text: str,
+    path: str | Path | None,
+    error: type[SourceError],
+    message: Callable[[str], str] = _expected_json,
+) -> Any:
+    """Return the JSON value in text, or raise error at the offending line with a caret.
+
+    ``message`` turns the decoder's reason (``"Expecting value"``) into the error's
+    message; the default reads ``expected JSON: Expecting value``.
+    """
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        lines = text.splitlines()
+        source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
+        raise error(message(exc.msg), path, exc.lineno, exc.colno, source) from None

@@ -35,6 +35,7 @@ from groundsym.symbols import (
     LocationSymbol,
     SymbolTable,
     UnnamedCluster,
+    root_of,
 )
 
 if TYPE_CHECKING:
@@ -236,13 +237,6 @@ def merge_confirmed(
     """
     alias = dict(merged or {})
 
-    def root(cid: str) -> str:
-        seen = set()
-        while cid in alias and cid not in seen:
-            seen.add(cid)
-            cid = alias[cid]
-        return cid
-
     present = set(ids)
     primary_of: dict[str, str] = {}
     symbol_of: dict[str, str] = {}
@@ -250,7 +244,7 @@ def merge_confirmed(
     for answer in answers:
         if not answer.answer:
             continue
-        cid = root(answer.cluster)
+        cid = root_of(alias, answer.cluster)
         if cid not in present or cid in symbol_of:
             continue
         symbol_of[cid] = answer.symbol
@@ -264,7 +258,7 @@ def merge_confirmed(
     result: list[Cluster] = []
     kept: list[str] = []
     for cid in ids:
-        if root(cid) != cid:
+        if root_of(alias, cid) != cid:
             continue
         if cid in groups:
             parts = [by_id[k] for k in groups[cid]]
@@ -317,19 +311,12 @@ def bind_matrix(
         rows_now.append(sum(weight_of[k] * row_of[k] for k in parts) / total)
     matrix = np.array(rows_now).reshape(len(ids), len(names))
 
-    def root(cid: str) -> str:
-        seen = set()
-        while cid in alias and cid not in seen:
-            seen.add(cid)
-            cid = alias[cid]
-        return cid
-
     index_of_cluster = {cid: i for i, cid in enumerate(ids)}
     index_of_symbol = {s: j for j, s in enumerate(names)}
     yes: list[tuple[int, int]] = []
     no: list[tuple[int, int]] = []
     for answer in answers:
-        ci = index_of_cluster.get(root(answer.cluster))
+        ci = index_of_cluster.get(root_of(alias, answer.cluster))
         si = index_of_symbol.get(answer.symbol)
         if ci is None or si is None:
             continue  # about a cluster or symbol that is no longer in the table

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import InputError, SourceError, UnknownNameError
-from groundsym.files import write_text_atomic
+from groundsym.files import parse_json, write_text_atomic
 from groundsym.observation import Observation
 
 #: A legal PDDL name as groundsym writes it: a lower-case letter, then letters, digits, - or _.
@@ -229,18 +229,7 @@ class WorldState:
             ) from None
         except (OSError, UnicodeDecodeError) as exc:
             raise WorldFileError(f"cannot read the world state: {exc}", path) from None
-        try:
-            document = json.loads(text)
-        except json.JSONDecodeError as exc:
-            lines = text.splitlines()
-            source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
-            raise WorldFileError(
-                f"expected a JSON world state, {exc.msg[0].lower()}{exc.msg[1:]}",
-                path,
-                exc.lineno,
-                exc.colno,
-                source,
-            ) from None
+        document = parse_json(text, path, WorldFileError, _expected_world_state)
         try:
             return cls.from_json(document)
         except WorldStateError as exc:
@@ -249,6 +238,10 @@ class WorldState:
     def save(self, path: str | Path) -> None:
         """Write this state to path as world.json, atomically."""
         write_text_atomic(path, json.dumps(self.to_json(), indent=2) + "\n")
+
+
+def _expected_world_state(reason: str) -> str:
+    return f"expected a JSON world state, {reason[0].lower()}{reason[1:]}"
 
 
 class LatestObservations(Protocol):

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import SamplingError, SourceError, UnknownNameError
-from groundsym.files import write_text_atomic
+from groundsym.files import parse_json, write_text_atomic
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
 
 #: A legal location name: a lower-case letter, then letters, digits, '-' or '_'.
@@ -325,6 +325,15 @@ def sample_pose(
     )
 
 
+def root_of(merged: Mapping[str, str], cid: str) -> str:
+    """Return the id cluster cid lives on as after the merges {merged id: kept id} (cid if none)."""
+    seen = set()
+    while cid in merged and cid not in seen:
+        seen.add(cid)
+        cid = merged[cid]
+    return cid
+
+
 def _frozen_matrix(matrix: Mapping[str, Mapping[str, float]]) -> Mapping[str, Mapping[str, float]]:
     return MappingProxyType(
         {
@@ -382,11 +391,7 @@ class SymbolTable:
 
     def root(self, cid: str) -> str:
         """Return the id of the cluster that cluster cid was merged into (cid if none)."""
-        seen = set()
-        while cid in self.merged and cid not in seen:
-            seen.add(cid)
-            cid = self.merged[cid]
-        return cid
+        return root_of(self.merged, cid)
 
     def names(self) -> tuple[str, ...]:
         """Return the names of the bound symbols, in table order."""
@@ -495,15 +500,7 @@ class SymbolTable:
             ) from None
         except OSError as exc:
             raise SymbolFileError(f"cannot read the symbols file: {exc.strerror}", file) from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            lines = text.splitlines()
-            source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
-            raise SymbolFileError(
-                f"expected JSON: {exc.msg}", file, exc.lineno, exc.colno, source
-            ) from None
-        return _table_from_json(data, file)
+        return _table_from_json(parse_json(text, file, SymbolFileError), file)
 
 
 def write_json_atomic(path: str | Path, data: Any) -> None:

@@ -21,7 +21,6 @@ ground-truth regions (axis-aligned boxes), as a simulator can.
 
 from __future__ import annotations
 
-import json
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -32,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import InputError, SourceError
+from groundsym.files import parse_json
 from groundsym.gaussian import frozen_array
 from groundsym.grounding import (
     CONFIRM_MARGIN,
@@ -165,15 +165,7 @@ class OracleTeacher:
             raise GroundTruthError(
                 f"cannot read the ground-truth regions: {exc.strerror}", file
             ) from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            lines = text.splitlines()
-            source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
-            raise GroundTruthError(
-                f"expected JSON: {exc.msg}", file, exc.lineno, exc.colno, source
-            ) from None
-        return cls(places_from_json(data, file), slack)
+        return cls(places_from_json(parse_json(text, file, GroundTruthError), file), slack)
 
 
 def places_from_json(data: Any, path: str | Path | None = None) -> dict[str, Box]:

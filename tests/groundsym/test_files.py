@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from groundsym.errors import InputError
-from groundsym.files import atomic_output, write_bytes_atomic, write_text_atomic
+from groundsym.errors import InputError, SourceError
+from groundsym.files import atomic_output, parse_json, write_bytes_atomic, write_text_atomic
 
 
 def test_text_and_bytes_are_written_and_replace_the_old_file(tmp_path: Path) -> None:
@@ -74,3 +74,19 @@ def test_a_relative_path_in_the_working_folder(
     write_text_atomic("here.txt", "x")
     assert (tmp_path / "here.txt").read_text() == "x"
     assert [p.name for p in tmp_path.iterdir()] == ["here.txt"]
+
+
+class _DemoError(SourceError):
+    """A test file of the wrong kind."""
+
+
+def test_parse_json_returns_the_value_or_points_at_the_bad_place() -> None:
+    assert parse_json('{"a": [1, 2]}', "x.json", _DemoError) == {"a": [1, 2]}
+    with pytest.raises(_DemoError) as error:
+        parse_json('{\n  "a": ,\n}', "x.json", _DemoError)
+    assert str(error.value) == (
+        'x.json:2:8: expected JSON: Expecting value\n      "a": ,\n' + " " * 11 + "^"
+    )
+    with pytest.raises(_DemoError) as error:
+        parse_json("", None, _DemoError, lambda reason: f"expected a list, {reason.lower()}")
+    assert str(error.value) == "<input>:1:1: expected a list, expecting value"
