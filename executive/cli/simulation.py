@@ -1,6 +1,7 @@
-"""Subcommands of the simulation stage: ``groundsym sim render`` and ``groundsym explore``.
+"""Subcommands of the simulation stage: ``groundsym sim render|places`` and ``groundsym explore``.
 
 ``sim render`` draws the kitchen (the shipped one or ``--scene FILE``) as a PNG picture;
+``sim places`` writes each place's true volume (the answers of a scripted teacher);
 ``explore`` (in :mod:`executive.cli.explore`) fills the spatial memory by demonstrations.
 PyBullet is imported only inside the handlers.
 """
@@ -20,7 +21,7 @@ def register(subparsers: Any) -> None:
     """Add this stage's subcommands to the groundsym parser."""
     sim = subparsers.add_parser(
         "sim",
-        help="the simulated kitchen: draw it",
+        help="the simulated kitchen: draw it, write its places' true volumes",
         description="Commands about the PyBullet kitchen itself.",
     )
     commands = sim.add_subparsers(dest="sim_command", metavar="SIMCOMMAND")
@@ -43,6 +44,21 @@ def register(subparsers: Any) -> None:
     render.add_argument("--open", action="store_true", help="open every door and drawer first")
     render.add_argument("--gui", action="store_true", help="show the PyBullet window too")
     render.set_defaults(handler=render_command)
+    places = commands.add_parser(
+        "places",
+        help="write each place's true volume as JSON (for symbols confirm --oracle)",
+        description=(
+            "Write the simulator's ground truth of where each place is, as "
+            '{"fridge": {"min": [x, y, z], "max": [x, y, z]}, ...} (metres, world frame): '
+            "what `groundsym symbols confirm --oracle FILE` answers from. It is for "
+            "evaluation and scripted teachers; the executive never reads it."
+        ),
+    )
+    places.add_argument("--scene", metavar="FILE", help="scene file (default: the shipped one)")
+    places.add_argument(
+        "-o", "--output", default="places.json", metavar="JSON", help="file to write"
+    )
+    places.set_defaults(handler=places_command)
 
     # Demonstrations: `groundsym explore` lives in its own module.
     register_explore(subparsers)
@@ -75,4 +91,26 @@ def render_command(args: argparse.Namespace) -> int:
             kitchen.open_all()
         render_kitchen(kitchen, output, args.width, args.height)
     print(f"wrote {output} ({args.width}×{args.height})")
+    return 0
+
+
+def places_command(args: argparse.Namespace) -> int:
+    """Write the true volume of every place of the kitchen as JSON."""
+    import json
+
+    from groundsym.files import write_text_atomic
+
+    output = Path(args.output)
+    if args.scene is not None and not Path(args.scene).is_file():
+        raise InputError(f"--scene {args.scene}: no such file")
+    from sim.kitchen import Kitchen
+
+    with Kitchen(args.scene, seed=0) as kitchen:
+        boxes = kitchen.truth.places
+    data = {
+        name: {"min": box.lo.tolist(), "max": box.hi.tolist()}
+        for name, box in sorted(boxes.items())
+    }
+    write_text_atomic(output, json.dumps(data, indent=2) + "\n")
+    print(f"wrote {output}: {len(data)} places ({', '.join(data)})")
     return 0
