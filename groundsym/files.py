@@ -9,7 +9,8 @@ file and a failed write leaves the old file (or nothing) behind:
   it when the ``with`` block ends without an exception.
 
 :func:`parse_json` reads back what was written: bad JSON becomes the caller's
-:class:`~groundsym.errors.SourceError` at the offending line and column.
+:class:`~groundsym.errors.SourceError` at the offending line and column, quoted with
+:func:`source_line`.
 
 The temporary file (``.NAME.XXXX`` plus a suffix) lives in the target's folder, so
 the final :func:`os.replace` is a rename within one file system. It is written to
@@ -29,7 +30,13 @@ from typing import Any
 
 from groundsym.errors import InputError, SourceError
 
-__all__ = ["atomic_output", "parse_json", "write_bytes_atomic", "write_text_atomic"]
+__all__ = [
+    "atomic_output",
+    "parse_json",
+    "source_line",
+    "write_bytes_atomic",
+    "write_text_atomic",
+]
 
 
 @contextlib.contextmanager
@@ -118,6 +125,13 @@ def parse_json(
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
-        lines = text.splitlines()
-        source = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
+        source = source_line(text, exc.lineno)
         raise error(message(exc.msg), path, exc.lineno, exc.colno, source) from None
+
+
+def source_line(text: str | None, number: int) -> str | None:
+    """Return line number (1-based) of text, or None when there is no text or no such line."""
+    if text is None or number <= 0:
+        return None
+    lines = text.splitlines()
+    return lines[number - 1] if number <= len(lines) else None

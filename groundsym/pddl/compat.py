@@ -33,6 +33,7 @@ from types import MappingProxyType
 from typing import TypeVar
 
 from groundsym.errors import SourceError
+from groundsym.files import source_line
 
 from .ast import (
     OBJECT,
@@ -125,18 +126,11 @@ class PlannerTask:
     problem: Problem | None = field(default=None, compare=False, repr=False)
 
 
-def _source_line(tree: Domain | Problem, pos: Position) -> str | None:
-    if tree.source is None or pos.line <= 0:
-        return None
-    lines = tree.source.splitlines()
-    return lines[pos.line - 1] if pos.line <= len(lines) else None
-
-
 def _refuse(tree: Domain | Problem, message: str, pos: Position) -> UnsupportedFeatureError:
     if pos.line <= 0:
         return UnsupportedFeatureError(message, tree.path)
     return UnsupportedFeatureError(
-        message, tree.path, pos.line, pos.column, _source_line(tree, pos)
+        message, tree.path, pos.line, pos.column, source_line(tree.source, pos.line)
     )
 
 
@@ -474,7 +468,7 @@ class _Rewrite:
                         d.path,
                         x.pos.line or None,
                         x.pos.column or None,
-                        _source_line(d, x.pos),
+                        source_line(d.source, x.pos.line),
                     )
                 )
                 params.append(

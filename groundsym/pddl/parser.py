@@ -21,6 +21,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from groundsym.errors import InputError, ParseError
+from groundsym.files import source_line
 
 from .ast import (
     Action,
@@ -392,11 +393,6 @@ def _parser() -> Lark:
     )
 
 
-def _line(text: str, line: int) -> str | None:
-    lines = text.splitlines()
-    return lines[line - 1] if 0 < line <= len(lines) else None
-
-
 def _describe(expected: set[str] | frozenset[str]) -> str:
     names = [_TERMINALS.get(t, repr(t)) for t in _TERMINALS if t in expected]
     names += sorted(repr(t) for t in expected if t not in _TERMINALS)
@@ -426,7 +422,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseErr
             message = f"unexpected end of file: expected {_describe(expected)}"
             if "RP" in expected:
                 message += " (a parenthesis is not closed)"
-            return ParseError(message, path, line, column, _line(text, line))
+            return ParseError(message, path, line, column, source_line(text, line))
         line, column = tok.line, tok.column
         found = f"{tok.value!r}"
         message = f"expected {_describe(expected)}, got {found}"
@@ -447,7 +443,9 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseErr
             message += f": expected {_describe(allowed)}"
     else:  # pragma: no cover - lark raises only the two above with LALR
         message = str(exc)
-    return ParseError(message, path, line, column, None if line is None else _line(text, line))
+    return ParseError(
+        message, path, line, column, None if line is None else source_line(text, line)
+    )
 
 
 def _parse(text: str, path: str | Path | None) -> Domain | Problem:
@@ -464,7 +462,7 @@ def _parse(text: str, path: str | Path | None) -> Domain | Problem:
             where,
             1,
             1,
-            _line(text, 1),
+            source_line(text, 1),
         )
     nul = text.find("\x00")
     if nul >= 0:
@@ -476,16 +474,23 @@ def _parse(text: str, path: str | Path | None) -> Domain | Problem:
             line,
             column,
         )
+    tree: Domain | Problem = _run_parser(text, "start", where)
+    return tree
+
+
+def _run_parser(text: str, start: str, where: str | None) -> Any:
+    """Return the tree of text from grammar rule start; raise ParseError on any failure."""
     try:
-        tree: Domain | Problem = _parser().parse(text, start="start")  # type: ignore[assignment]
+        return _parser().parse(text, start=start)
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, where) from None
     except _LocatedError as exc:
-        raise ParseError(exc.message, where, exc.line, exc.column, _line(text, exc.line)) from None
+        raise ParseError(
+            exc.message, where, exc.line, exc.column, source_line(text, exc.line)
+        ) from None
     except InputError as exc:
         # a node refused a value (an illegal name the lexer let through)
         raise ParseError(str(exc), where) from None
-    return tree
 
 
 def parse_formula(text: str, path: str | Path | None = None) -> Formula:
@@ -493,14 +498,7 @@ def parse_formula(text: str, path: str | Path | None = None) -> Formula:
     where = None if path is None else str(path)
     if not text.strip():
         raise ParseError("empty formula: expected one like '(at cup-1 table)'", where, 1, 1, "")
-    try:
-        formula: Formula = _parser().parse(text, start="formula")  # type: ignore[assignment]
-    except UnexpectedInput as exc:
-        raise _syntax_error(exc, text, where) from None
-    except _LocatedError as exc:
-        raise ParseError(exc.message, where, exc.line, exc.column, _line(text, exc.line)) from None
-    except InputError as exc:
-        raise ParseError(str(exc), where) from None
+    formula: Formula = _run_parser(text, "formula", where)
     return formula
 
 
@@ -519,7 +517,7 @@ def parse_domain(text: str, path: str | Path | None = None, *, check: bool = Tru
             where,
             tree.pos.line,
             tree.pos.column,
-            _line(text, tree.pos.line),
+            source_line(text, tree.pos.line),
         )
     tree = replace(tree, path=where, source=text)
     return check_domain(tree) if check else tree
@@ -541,7 +539,7 @@ def parse_problem(
             where,
             tree.pos.line,
             tree.pos.column,
-            _line(text, tree.pos.line),
+            source_line(text, tree.pos.line),
         )
     tree = replace(tree, path=where, source=text)
     return check_problem(tree, domain) if check else tree

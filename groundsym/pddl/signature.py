@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from groundsym.errors import SemanticError, unknown_message
+from groundsym.files import source_line
 
 from .ast import (
     OBJECT,
@@ -71,11 +72,8 @@ class SpatialSignature:
 
 
 def _error(domain: Domain, message: str, line: int = 0, column: int = 0) -> SignatureError:
-    source_line = None
-    if domain.source is not None and line > 0:
-        lines = domain.source.splitlines()
-        source_line = lines[line - 1] if line <= len(lines) else None
-    return SignatureError(message, domain.path, line or None, column or None, source_line)
+    quoted = source_line(domain.source, line)
+    return SignatureError(message, domain.path, line or None, column or None, quoted)
 
 
 def _toggled(domain: Domain) -> tuple[set[str], set[str]]:

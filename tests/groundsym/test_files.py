@@ -5,7 +5,13 @@ from pathlib import Path
 import pytest
 
 from groundsym.errors import InputError, SourceError
-from groundsym.files import atomic_output, parse_json, write_bytes_atomic, write_text_atomic
+from groundsym.files import (
+    atomic_output,
+    parse_json,
+    source_line,
+    write_bytes_atomic,
+    write_text_atomic,
+)
 
 
 def test_text_and_bytes_are_written_and_replace_the_old_file(tmp_path: Path) -> None:
@@ -90,3 +96,11 @@ def test_parse_json_returns_the_value_or_points_at_the_bad_place() -> None:
     with pytest.raises(_DemoError) as error:
         parse_json("", None, _DemoError, lambda reason: f"expected a list, {reason.lower()}")
     assert str(error.value) == "<input>:1:1: expected a list, expecting value"
+
+
+def test_source_line_quotes_a_line_or_none() -> None:
+    text = "first\nsecond\n"
+    assert source_line(text, 1) == "first"
+    assert source_line(text, 2) == "second"
+    assert [source_line(text, n) for n in (0, -1, 3)] == [None, None, None]
+    assert source_line(None, 1) is None
