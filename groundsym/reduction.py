@@ -500,7 +500,14 @@ def _runnalls_fast(s: _State, target: int) -> None:
             rowmin[k] = B[k, rowarg[k]]
 
 
-def _runnalls_ref(s: _State, target: int) -> None:
+def _cheapest_pairs_ref(
+    s: _State, target: int, cost: Callable[[list[int], int, int], float]
+) -> None:
+    """Merge the cheapest admissible pair of live clusters until target remain (reference).
+
+    ``cost(alive, i, j)`` is the cost of merging clusters i < j given the live ones; it is
+    recomputed for every pair at every step.
+    """
     blocked: set[tuple[int, int]] = set()
     while s.count > target:
         alive = [int(k) for k in np.flatnonzero(s.active)]
@@ -509,13 +516,9 @@ def _runnalls_ref(s: _State, target: int) -> None:
             for j in alive[x + 1 :]:
                 if (i, j) in blocked:
                     continue
-                cost = float(
-                    runnalls_cost(
-                        s.w[i], s.mu[i], from_sym6(s.c6[i]), s.w[j], s.mu[j], from_sym6(s.c6[j])
-                    )
-                )
-                if best is None or cost < best[0]:
-                    best = (cost, i, j)
+                value = cost(alive, i, j)
+                if best is None or value < best[0]:
+                    best = (value, i, j)
         if best is None:
             return
         _, i, j = best
@@ -524,6 +527,15 @@ def _runnalls_ref(s: _State, target: int) -> None:
             continue
         a = s.merge(i, j)
         blocked = {p for p in blocked if a not in p}
+
+
+def _runnalls_ref(s: _State, target: int) -> None:
+    def cost(alive: list[int], i: int, j: int) -> float:
+        return float(
+            runnalls_cost(s.w[i], s.mu[i], from_sym6(s.c6[i]), s.w[j], s.mu[j], from_sym6(s.c6[j]))
+        )
+
+    _cheapest_pairs_ref(s, target, cost)
 
 
 # --------------------------------------------------------------------------- West
@@ -613,32 +625,18 @@ def _west_ref(s: _State, target: int) -> None:
 
 def _williams_ref(s: _State, target: int) -> None:
     f = (s.w.copy(), s.mu.copy(), s.c6.copy())
-    blocked: set[tuple[int, int]] = set()
-    while s.count > target:
-        alive = [int(k) for k in np.flatnonzero(s.active)]
-        best: tuple[float, int, int] | None = None
-        for x, i in enumerate(alive):
-            for j in alive[x + 1 :]:
-                if (i, j) in blocked:
-                    continue
-                keep = np.array([k for k in alive if k != i and k != j], dtype=np.intp)
-                wm, mm, cm = merge_pair6(s.w[i], s.mu[i], s.c6[i], s.w[j], s.mu[j], s.c6[j])
-                g = (
-                    np.append(s.w[keep], wm),
-                    np.vstack([s.mu[keep], mm[None]]),
-                    np.vstack([s.c6[keep], cm[None]]),
-                )
-                cost = _isd6(*f, *g)
-                if best is None or cost < best[0]:
-                    best = (cost, i, j)
-        if best is None:
-            return
-        _, i, j = best
-        if not s.admissible(i, j):
-            blocked.add((i, j))
-            continue
-        a = s.merge(i, j)
-        blocked = {p for p in blocked if a not in p}
+
+    def cost(alive: list[int], i: int, j: int) -> float:
+        keep = np.array([k for k in alive if k != i and k != j], dtype=np.intp)
+        wm, mm, cm = merge_pair6(s.w[i], s.mu[i], s.c6[i], s.w[j], s.mu[j], s.c6[j])
+        g = (
+            np.append(s.w[keep], wm),
+            np.vstack([s.mu[keep], mm[None]]),
+            np.vstack([s.c6[keep], cm[None]]),
+        )
+        return _isd6(*f, *g)
+
+    _cheapest_pairs_ref(s, target, cost)
 
 
 def _overlap(wa: Array, Xa: Array, Ca: Array, wb: Array, Xb: Array, Cb: Array) -> Array:
