@@ -168,6 +168,7 @@ def plot_fridge(result: FridgeResult, path: str | Path) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.patches import Ellipse, Rectangle
 
+    from groundsym.plotting import ellipse_shape
     from groundsym.symbols import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
 
     fig, (top, side) = plt.subplots(1, 2, figsize=(13, 4.5))
@@ -202,9 +203,7 @@ def plot_fridge(result: FridgeResult, path: str | Path) -> None:
         for region in result.table.regions():
             cov = region.cov + REGION_TOLERANCE**2 * np.eye(3)
             sub = cov[np.ix_([a, b], [a, b])]
-            values, vectors = np.linalg.eigh(sub)
-            angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
-            width, height = 2 * radius * np.sqrt(np.clip(values[::-1], 1e-12, None))
+            width, height, angle = ellipse_shape(sub, radius, floor=1e-12)
             ax.add_patch(
                 Ellipse(
                     (region.mean[a], region.mean[b]),

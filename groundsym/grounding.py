@@ -737,13 +737,11 @@ def plot_table(
     import matplotlib.pyplot as plt
     from matplotlib.patches import Ellipse
 
+    from groundsym.plotting import ellipse_shape
     from groundsym.symbols import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
 
     def ellipse(ax: Any, mean: Any, cov: Any, scale: float, **style: Any) -> None:
-        values, vectors = np.linalg.eigh(np.asarray(cov)[:2, :2])
-        values = np.clip(values, 1e-12, None)
-        angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
-        width, height = 2 * scale * np.sqrt(values[::-1])
+        width, height, angle = ellipse_shape(np.asarray(cov)[:2, :2], scale, floor=1e-12)
         ax.add_patch(Ellipse((mean[0], mean[1]), width, height, angle=angle, **style))
 
     # the x-y shadow of the 3-D membership ellipsoid: the marginal ellipse at the same radius

@@ -20,6 +20,17 @@ from groundsym.memory import SpatialMemory
 from groundsym.ontology import Ontology
 
 
+def ellipse_shape(cov: ArrayLike, scale: float, floor: float = 0.0) -> tuple[float, float, float]:
+    """Return (width, height, angle in degrees) of the scale-sigma ellipse of a 2x2 covariance.
+
+    The variances are clipped at floor first (a degenerate covariance draws a flat ellipse).
+    """
+    values, vectors = np.linalg.eigh(np.asarray(cov, dtype=float))
+    values = np.clip(values, floor, None)
+    angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
+    return 2.0 * scale * float(np.sqrt(values[1])), 2.0 * scale * float(np.sqrt(values[0])), angle
+
+
 def draw_ellipses(
     ax: Any,
     means: ArrayLike,
@@ -50,13 +61,11 @@ def draw_ellipses(
         share = w / np.max(w) if len(w) and np.max(w) > 0 else np.ones(len(m))
     patches = []
     for k in range(len(m)):
-        values, vectors = np.linalg.eigh(c[k, :2, :2])
-        values = np.clip(values, 0.0, None)
-        angle = float(np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1])))
+        width, height, angle = ellipse_shape(c[k, :2, :2], sigma)
         patch = Ellipse(
             (float(m[k, 0]), float(m[k, 1])),
-            width=2.0 * sigma * float(np.sqrt(values[1])),
-            height=2.0 * sigma * float(np.sqrt(values[0])),
+            width=width,
+            height=height,
             angle=angle,
             facecolor=color if fill else "none",
             edgecolor=color,
