@@ -294,11 +294,15 @@ class Executive:
         """Look around from every stand, the current one first (refreshes a stale memory)."""
         here = self.world.current_stand()
         stands = sorted((s.name for s in self.world.stands()), key=lambda n: (n != here, n))
+        seen: set[str] = set()
+        visited: set[str] = set()
         for stand in stands:
             if self.world.current_stand() != stand and not self.world.move_to(stand).success:
                 continue
+            visited.add(stand)
             self._sync()
             perception = self._look(None)
+            seen |= {o.object for o in perception.observations}
             self.log.add(
                 "look",
                 stand=stand,
@@ -306,6 +310,15 @@ class Executive:
                 perceived=_perception_summary(perception, self.memory),
                 time=self.world.time(),
             )
+        # Whatever was believed at a place looked at from its own stand, and not seen
+        # there, is probably elsewhere (a closed door proves nothing).
+        for name in list(self.memory.objects):
+            place = self.memory.place_of(name)
+            if name in seen or place is None or not self.memory.place_in_view_possible(place):
+                continue
+            mean = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
+            if stands_near(self.world, mean)[0] in visited:
+                self.memory.missed(name, place)
 
     def _sweep(self, goals: Sequence[Goal]) -> None:
         """Look once more at every visible goal place (what was placed may have been moved)."""

@@ -258,6 +258,7 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         target = np.asarray(belief.position)
     perceptions: list[Perception] = []
     extra: list[Observation] = []
+    seen_any = False
     outcome = Outcome.fail(FailureReason.UNREACHABLE, f"no stand reaches {item}")
     stand = None
     for stand in stands_near(ctx.world, target)[: ctx.stands_tried]:
@@ -276,6 +277,7 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             perception = _look(ctx, target)
             perceptions.append(perception)
             seen = next((o for o in perception.observations if o.object == item), None)
+        seen_any = seen_any or seen is not None
         if seen is None and memory.place_of(item) != location:
             # Looked where it should be and it is not there: the world memory moved it.
             outcome = Outcome.fail(
@@ -303,7 +305,10 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             break
     if outcome.success:
         memory.picked(item, hand)
-    elif outcome.reason is FailureReason.NOT_FOUND and memory.place_of(item) == location:
+    elif memory.place_of(item) == location and (
+        outcome.reason is FailureReason.NOT_FOUND or not seen_any
+    ):
+        # Not seen there and not picked there: it is probably elsewhere.
         memory.missed(item, location)
     observations = tuple(extra) + tuple(outcome.observations)
     return SkillResult(outcome, observations, tuple(perceptions), (), stand)
