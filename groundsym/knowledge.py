@@ -28,12 +28,9 @@ the file are derived from them.
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import json
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
@@ -42,6 +39,7 @@ from types import MappingProxyType
 from typing import Any, Literal, Protocol
 
 from groundsym.errors import KnowledgeBaseError, SourceError, UnknownNameError
+from groundsym.files import write_text_atomic
 
 __all__ = [
     "DEFAULT_KB_NAME",
@@ -390,7 +388,7 @@ class KnowledgeBase:
         p = Path(path)
         text = json.dumps(self.to_json(), indent=1, sort_keys=False) + "\n"
         try:
-            write_atomically(p, text)
+            write_text_atomic(p, text)
         except OSError as exc:
             raise KnowledgeBaseError(
                 f"{p}: cannot write the knowledge base: {exc.strerror or exc}; check that the "
@@ -574,22 +572,6 @@ def read_tables(probabilities_csv: str | Path, prepositions_csv: str | Path) -> 
         preposition_shares=shares,
         sources=(Source(p1.name, rows), Source(p2.name, rows2)),
     )
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """Write text to path through a temporary file in the same directory and a rename."""
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def _normalise(values: Mapping[str, float]) -> dict[str, float]:

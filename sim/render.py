@@ -7,9 +7,7 @@ directory, then a rename, so a failed render leaves no partial picture.
 
 from __future__ import annotations
 
-import os
 import struct
-import tempfile
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from groundsym.errors import InputError
+from groundsym.files import write_bytes_atomic
 from sim.bullet import p
 from sim.kitchen import Kitchen
 
@@ -107,15 +106,7 @@ def write_png(image: NDArray[np.uint8], path: str | Path) -> Path:
             f"cannot write {str(target)!r}: directory {str(directory)!r} does not exist; "
             "create it or choose another output path"
         )
-    data = png_bytes(image)
-    fd, tmp = tempfile.mkstemp(prefix=".render-", suffix=".png", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as out:
-            out.write(data)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_bytes_atomic(target, png_bytes(image))
     return target
 
 

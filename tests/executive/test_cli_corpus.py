@@ -191,8 +191,7 @@ def test_unwritable_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     out = tmp_path / "no-dir" / "kb.json"
     assert main(["corpus", "count", FILES[0], *ARGS, "-o", str(out)]) == 2
     assert capsys.readouterr().err == (
-        f"groundsym corpus: {out}: cannot write the knowledge base: No such file or directory; "
-        "check that the directory exists and is writable\n"
+        f"groundsym corpus: {out}: the folder {out.parent} does not exist; create it first\n"
     )
 
 
