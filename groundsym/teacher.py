@@ -214,10 +214,10 @@ def confirm(
 
     ``everything`` asks about every cluster; ``max_questions`` bounds the number of new
     questions. ``order`` is "prior" or "uniform" (random, from rng). With ``merge`` a
-    cluster is also asked about its most probable symbol when that symbol is bound to
-    another cluster ("is this cluster the fridge?" for a second fridge shelf): a yes merges
-    it into that symbol's region. Without ``merge`` the loop stops once every symbol of L
-    is confirmed.
+    cluster is also asked about the symbols already bound to other clusters, most probable
+    first, after the free symbols it has evidence for ("is this cluster the fridge?" for a
+    second fridge shelf): a yes merges it into that symbol's region. Without ``merge`` the
+    loop stops once every symbol of L is confirmed.
     """
     if order not in ORDERS:
         raise ValueError(f"order must be one of {', '.join(ORDERS)}, got {order!r}")
@@ -282,9 +282,15 @@ def confirm(
             for s in range(n_symbols)
             if s not in done and (c, s) not in no and not (unbound_only and s in taken)
         ]
-        # the most probable symbol, bound elsewhere: this cluster may be another part of it
-        best = int(np.argmax(matrix[c]))
-        extra = best if merge and best not in candidates and (c, best) not in no else None
+        # symbols bound elsewhere, most probable first: this cluster may be another part
+        extras = (
+            sorted(
+                (s for s in range(n_symbols) if s not in candidates and (c, s) not in no),
+                key=lambda s: (-matrix[c, s], names[s]),
+            )
+            if merge
+            else []
+        )
         if order == "prior":
             # the symbol whose best joint binding (this cluster being that symbol) is the most
             # probable comes first: the assignment's own choice, then its runners-up
@@ -292,15 +298,13 @@ def confirm(
                 return value(constraints((c, s)))
 
             candidates.sort(key=lambda s: (-joint(s), -matrix[c, s], names[s]))
-            if extra is not None:
-                # places are mostly one cluster: "another part of it?" comes after every
-                # candidate with evidence (P at least the binding threshold)
-                at = sum(1 for s in candidates if matrix[c, s] >= table.threshold)
-                candidates.insert(at, extra)
+            # places are mostly one cluster: "another part of it?" comes after every
+            # candidate with evidence (P at least the binding threshold)
+            at = sum(1 for s in candidates if matrix[c, s] >= table.threshold)
+            candidates[at:at] = extras
         else:
             assert rng is not None
-            if extra is not None:
-                candidates.append(extra)
+            candidates += extras
             candidates = [candidates[k] for k in rng.permutation(len(candidates))]
         for s in candidates:
             if max_questions is not None and asked >= max_questions:

@@ -171,11 +171,13 @@ def test_by_default_only_uncertain_bindings_are_asked_about() -> None:
     assert done.answers == (Answer(table.get("table").cluster, "table", True),)
     assert oracle.questions == 1
     assert uncertain(done) == []
-    # by default the unnamed cluster is also asked whether it is part of its best symbol
+    # by default the unnamed cluster is also asked whether it is part of a bound symbol,
+    # the most probable first
     merged = confirm(table, OracleTeacher(PLACES))
     assert merged.answers == (
         Answer(table.get("table").cluster, "table", True),
         Answer(table.unnamed[0].cluster, "table", False),
+        Answer(table.unnamed[0].cluster, "fridge", False),
     )
 
 
