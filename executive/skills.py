@@ -553,8 +553,16 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
         )
     symbol: SymbolLike = memory.symbols.get(location)
     label = memory.objects[item].cls if item in memory.objects else item
-    rest, candidates = _sample_rest(ctx, location, label, symbol, item)
+    # Each putdown of this item that found no pose earns the next one more attempts.
+    tries = memory.place_failures.get(item, 0)
+    base_attempts = ctx.place_attempts
+    ctx.place_attempts = base_attempts * (1 + min(tries, 3))
+    try:
+        rest, candidates = _sample_rest(ctx, location, label, symbol, item)
+    finally:
+        ctx.place_attempts = base_attempts
     if rest is None:
+        memory.place_failures[item] = tries + 1
         reasons = Counter(c.why for c in candidates)
         common = ", ".join(f"{why} ×{n}" for why, n in reasons.most_common(3)) or "no candidates"
         reason = {

@@ -157,6 +157,7 @@ class WorldMemory:
     open: dict[str, bool] = field(default_factory=dict)
     held: dict[str, str | None] = field(default_factory=dict)
     opened_extra: set[str] = field(default_factory=set)  # opened by skills, outside the plan
+    place_failures: dict[str, int] = field(default_factory=dict)  # putdowns without a pose
 
     def __post_init__(self) -> None:
         for hand in self.hands:
