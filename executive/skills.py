@@ -404,8 +404,15 @@ def _sample_rest(
     """Return an accepted resting position in the symbol's region (or None) and every candidate."""
     candidates: list[Candidate] = []
 
+    # Raised above the region before looking for the support below: more where the
+    # region is tall (a few low putdowns pull its height under the surface), but never
+    # by a whole shelf's height.
+    cov = getattr(symbol, "cov", None)
+    spread_z = 0.0 if cov is None else float(np.sqrt(np.asarray(cov)[2, 2]))
+    lift = ctx.lift + min(2.0 * spread_z, 0.15)
+
     def accept(sample: NDArray[np.float64]) -> bool:
-        raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, ctx.lift])
+        raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, lift])
         check = ctx.world.check_placement(label, raised)
         rest = check.position
         if not check.ok or rest is None:
