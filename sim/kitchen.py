@@ -332,7 +332,7 @@ class Kitchen:
         self._step(self.settings.initial_settle_steps)
         self._steps = 0  # the episode's clock starts once the kitchen has settled
 
-    def _fill(self, place: str, things: list[Thing], rounds: int = 5) -> None:
+    def _fill(self, place: str, things: list[Thing], rounds: int = 20) -> None:
         """Lay things out in place; when the last ones find no room, start the place again."""
         for _ in range(rounds):
             for thing in things:
@@ -771,14 +771,17 @@ class Kitchen:
         modes: Sequence[tuple[str, bool]] | None = None,
         lift: bool = True,
         extra: Sequence[int] = (),
+        load: int | None = None,
     ) -> tuple[Reach, tuple[tuple[float, ...], tuple[float, ...]] | None]:
         """Return the best reach plan for an object at (centre, quat) from stand, and its carry.
 
-        lift plans the lift of a grasped object (a pick); a put-down needs none.
+        lift plans the lift of a grasped object (a pick); a put-down needs none. load is
+        the body carried along the path when the hand holds nothing at planning time (a
+        put-down planned again after the re-grip): it is checked for collisions, too.
         """
         piece = self.pieces[stand]
         robot = self.robot
-        held = robot.held
+        held = robot.held if load is None else load
         saved_stand = robot.stand
         saved_joints = robot.arm_joints()
         moved = saved_stand is None or saved_stand.name != stand
@@ -1072,8 +1075,10 @@ class Kitchen:
         robot.release()
         robot.set_arm(HOME)
         modes = [(assessment.reach.mode, assessment.reach.flip)]
+        # Planned again with the load in the hand, so that what it carries is checked
+        # along the path that is run (not only along the assessment's).
         reach, carry = self._reach(
-            thing.cls, centre, quat, self._stand, thing.body, modes, lift=False
+            thing.cls, centre, quat, self._stand, thing.body, modes, lift=False, load=thing.body
         )
         if not reach.ok or carry is None:
             self._teleport(thing, (tuple(centre.tolist()), quat))
