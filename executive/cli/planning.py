@@ -193,6 +193,15 @@ def problem_command(args: argparse.Namespace) -> int:
     _write(args.output, text)
     goals = _goal_count(problem)
     print(f"wrote {args.output}: {len(problem.objects)} objects, {goals} goals")
+    held = {name for name in state.holding.values() if name}
+    lost = sorted(o.name for o in state.objects if o.at is None and o.name not in held)
+    if lost:
+        print(
+            f"warning: {len(lost)} object(s) at no known place, which no plan can move: "
+            f"{', '.join(lost)} (their latest observations lie in no symbol's region; "
+            "confirm the symbols or add demonstrations)",
+            file=sys.stderr,
+        )
     return 0
 
 

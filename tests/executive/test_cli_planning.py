@@ -170,3 +170,23 @@ def test_malformed_options_are_input_errors(
         "groundsym problem: --item is for --task set-table; give other goals with --goal\n"
     )
     assert not (tmp_path / "w.json").exists() and not (tmp_path / "p.pddl").exists()
+
+
+def test_problem_warns_about_objects_at_no_known_place(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    world = tmp_path / "world.json"
+    objects = [
+        {"name": "cup-1", "class": "cup", "at": "table"},
+        {"name": "milk-1", "class": "milk", "at": None},
+    ]
+    world.write_text(json.dumps({"objects": objects}))
+    out = tmp_path / "p.pddl"
+    goal = ["problem", "--goal", "(at cup-1 table)", "--world", str(world)]
+    assert main([*goal, "--domain", KITCHEN, "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert (
+        "warning: 1 object(s) at no known place, which no plan can move: milk-1 (their latest "
+        "observations lie in no symbol's region; confirm the symbols or add demonstrations)\n"
+    ) in err
+    assert out.exists()
