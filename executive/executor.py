@@ -646,7 +646,6 @@ class PddlBackend:
         kb: Any = None,
         items: Sequence[str] | None = None,
         planner: Any = None,
-        backend: str = "unified-planning",
     ) -> None:
         from .planner import Planner
 
@@ -655,7 +654,8 @@ class PddlBackend:
         self.memory = memory
         self.kb = kb
         self.items = items
-        self.planner = planner if planner is not None else Planner(backend=backend)  # type: ignore[arg-type]
+        # a kept planner (warm translator, direct search) makes every replan cheap
+        self.planner = planner if planner is not None else Planner()
         self.problem: Any = None
         self.first_problem: Any = None
 

@@ -64,6 +64,12 @@ def register(subparsers: Any) -> None:
     register_explore(subparsers)
 
 
+def _check_scene(scene: str | None) -> None:
+    """Raise InputError when a scene file was named but does not exist."""
+    if scene is not None and not Path(scene).is_file():
+        raise InputError(f"--scene {scene}: no such file")
+
+
 def _missing(parser: argparse.ArgumentParser) -> int:
     parser.print_help()
     return 2
@@ -80,8 +86,7 @@ def render_command(args: argparse.Namespace) -> int:
         raise InputError(
             f"-o {args.output}: the folder {output.parent} does not exist; create it first"
         )
-    if args.scene is not None and not Path(args.scene).is_file():
-        raise InputError(f"--scene {args.scene}: no such file")
+    _check_scene(args.scene)
 
     from sim.kitchen import Kitchen
     from sim.render import render_kitchen
@@ -101,8 +106,7 @@ def places_command(args: argparse.Namespace) -> int:
     from groundsym.files import write_text_atomic
 
     output = Path(args.output)
-    if args.scene is not None and not Path(args.scene).is_file():
-        raise InputError(f"--scene {args.scene}: no such file")
+    _check_scene(args.scene)
     from sim.kitchen import Kitchen
 
     with Kitchen(args.scene, seed=0) as kitchen:
