@@ -123,6 +123,8 @@ def summary_line(end: dict[str, Any]) -> str:
         f"{replans} replan{'s' * (replans != 1)}, {end.get('plans', 0)} plan(s), "
         f"{end.get('wall', 0.0):.1f} s wall, {end.get('world_time', 0.0):.1f} s world time"
     )
+    if end.get("rehomed"):
+        text += f" ({'; '.join(end['rehomed'])})"
     if not end.get("success") and end.get("message"):
         text += f": {end['message']}"
     return text

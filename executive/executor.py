@@ -7,10 +7,13 @@ compares the believed state with the state the plan expects (progressed by
 unified-planning's simulator); it also runs the rest of the plan from the believed
 state (the look-ahead), so a displaced object is noticed before the robot reaches for
 it. A discrepancy regenerates the problem from the world memory and replans, with the
-goals fixed when the episode started. Replanning is bounded, and the same discrepancy
-coming back without any goal gained ends the episode (no progress), so an episode
-never loops. An episode that cannot reach its goal ends with a report of what failed
-and why. Every pickup and putdown the robot performs is added to the spatial memory.
+goals fixed when the episode started — except that a stow-away item whose home has no
+room left (its putdown found no pose there twice) is given its next most likely home
+(:meth:`PddlBackend.rehome`; a ``rehome`` record in the log). Replanning is bounded,
+and the same discrepancy coming back without any goal gained ends the episode (no
+progress), so an episode never loops. An episode that cannot reach its goal ends
+with a report of what failed and why. Every pickup and putdown the robot performs is
+added to the spatial memory.
 """
 
 from __future__ import annotations
@@ -40,13 +43,14 @@ from .monitor import (
 from .skills import (
     KITCHEN_SKILLS,
     SkillContext,
+    SkillKind,
     SkillMap,
     articulate,
     run_skill,
     searched_from_here,
     stands_near,
 )
-from .world_memory import WorldMemory, memory_prior
+from .world_memory import ELSEWHERE, WorldMemory, class_of, memory_prior
 
 #: Failures that happen by chance: coming back is no sign of a dead end (the replan
 #: bound still holds).
@@ -77,7 +81,9 @@ class ExecutiveSettings:
 
     ``max_replans`` bounds the replans after the first plan; ``no_progress`` ends the
     episode when the same discrepancy comes back that many times with no goal gained;
-    ``max_steps`` bounds the steps dispatched; ``place_attempts`` the putdown samples.
+    ``max_steps`` bounds the steps dispatched; ``place_attempts`` the putdown samples;
+    after ``full_after`` putdowns of one item that found no pose at one place, the
+    backend is asked for another home for it (stow-away only).
     """
 
     max_replans: int = 10
@@ -86,9 +92,10 @@ class ExecutiveSettings:
     no_progress: int = 3
     max_steps: int = 120
     survey: bool = False  # look at every place once before planning
+    full_after: int = 2  # putdowns with no pose at a place before a new home is asked for
 
     def __post_init__(self) -> None:
-        for name in ("max_replans", "place_attempts", "no_progress", "max_steps"):
+        for name in ("max_replans", "place_attempts", "no_progress", "max_steps", "full_after"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < (0 if name == "max_replans" else 1):
                 raise ValueError(f"{name} must be a whole number ≥ 1, got {value!r}")
@@ -119,6 +126,19 @@ class TaskBackend(Protocol):
         ...
 
 
+class Rehoming(Protocol):
+    """A backend that can give an item another goal place when its own has no room.
+
+    Optional: the executive asks only backends that have ``rehome``.
+    """
+
+    def rehome(
+        self, task: str | Sequence[Goal], item: str, full: Sequence[str], memory: WorldMemory
+    ) -> tuple[str, str] | None:
+        """Return (new place, why) for item, avoiding the full places, or None (keep it)."""
+        ...
+
+
 @dataclass(frozen=True, slots=True)
 class EpisodeReport:
     """How an episode ended: status, whether the robot believes it reached its goal, why not."""
@@ -135,6 +155,7 @@ class EpisodeReport:
     discrepancies: tuple[Discrepancy, ...]
     wall: float
     world_time: float
+    rehomed: tuple[str, ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         """Return the report as the ``end`` record of the episode log."""
@@ -149,6 +170,7 @@ class EpisodeReport:
             "replans": self.replans,
             "plans": self.plans,
             "discrepancies": len(self.discrepancies),
+            "rehomed": list(self.rehomed),
             "wall": round(self.wall, 4),
             "world_time": round(self.world_time, 3),
         }
@@ -186,6 +208,7 @@ class Executive:
     progress: Callable[[str], None] | None = None
     learned: int = 0
     _looks: int = 0
+    _failed: tuple[str, str] | None = None  # (item, place) of the last putdown with no pose
 
     def _say(self, text: str) -> None:
         if self.progress is not None:
@@ -314,7 +337,9 @@ class Executive:
         # there, is probably elsewhere (a closed door proves nothing).
         for name in list(self.memory.objects):
             place = self.memory.place_of(name)
-            if name in seen or place is None or not self.memory.place_in_view_possible(place):
+            if name in seen or place in (None, ELSEWHERE):
+                continue  # a spot of its own was judged by what came into view
+            if not self.memory.place_in_view_possible(place):
                 continue
             mean = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
             if stands_near(self.world, mean)[0] in visited:
@@ -383,6 +408,8 @@ class Executive:
         swept = False
         plans = 0
         replans = 0
+        full: dict[tuple[str, str], int] = {}
+        rehomed: list[str] = []
         status = "reached"
         message = ""
 
@@ -440,6 +467,12 @@ class Executive:
                 continue
             discrepancies.append(discrepancy)
             self.log.add("discrepancy", plan=plans, **discrepancy.to_json())
+            moved = self._rehome(task, goals, full)
+            if moved is not None:
+                goals = moved
+                rehomed.append(self.log.records[-1]["text"])
+                seen_signatures.clear()
+                best_unmet = len(goals_unmet(self.memory.facts(), goals)) + 1
             now_unmet = len(goals_unmet(self.memory.facts(), goals))
             if now_unmet < best_unmet:
                 best_unmet = now_unmet
@@ -485,10 +518,43 @@ class Executive:
             discrepancies=tuple(discrepancies),
             wall=time.monotonic() - started,
             world_time=self.world.time() - t0,
+            rehomed=tuple(rehomed),
         )
         self.log.add("end", **report.to_json(), learned=self.learned, memory=self.memory.to_json())
         self._say("  " + report.summary)
         return report
+
+    def _rehome(
+        self,
+        task: str | Sequence[Goal],
+        goals: tuple[Goal, ...],
+        full: dict[tuple[str, str], int],
+    ) -> tuple[Goal, ...] | None:
+        """Return the goals with a new home for an item whose putdown found no room, or None.
+
+        Counts the putdowns that found no pose per (item, place); at
+        ``settings.full_after`` of them, a backend with ``rehome`` is asked for another
+        place (every place already found full is avoided) and the goal is changed.
+        """
+        failed, self._failed = self._failed, None
+        rehome = getattr(self.backend, "rehome", None)
+        if failed is None or not callable(rehome):
+            return None
+        full[failed] = full.get(failed, 0) + 1
+        item, place = failed
+        old = (("at", item, place), True)
+        if full[failed] < self.settings.full_after or old not in goals:
+            return None
+        avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
+        answer = rehome(task, item, avoid, self.memory)
+        if answer is None:
+            return None
+        home, why = answer
+        new = (("at", item, home), True)
+        text = f"{item} goes to {home} instead of {place}: {place} has no room ({why})"
+        self.log.add("rehome", object=item, old=place, new=home, text=text, time=self.world.time())
+        self._say(f"  rehome: {text}")
+        return tuple(new if g == old else g for g in goals)
 
     def _execute(
         self,
@@ -540,6 +606,16 @@ class Executive:
                 changes=changes,
                 time=self.world.time(),
             )
+            if (
+                not result.success
+                and skill.kind is SkillKind.PLACE
+                and result.outcome.position is None
+                and result.candidates
+                and not any(c.accepted for c in result.candidates)
+            ):
+                item, location = skill.arg("item", step.args), skill.arg("location", step.args)
+                if item is not None and location is not None:
+                    self._failed = (item, location)
             state = "ok" if result.success else f"failed: {record['reason']}: {record['message']}"
             self._say(f"    {index + 1}. {step} {state}")
             if not result.success:
@@ -681,6 +757,29 @@ class PddlBackend:
         if not isinstance(task, str):
             return tuple(task)
         return goals_of(self._problem(memory, task))
+
+    def rehome(
+        self, task: str | Sequence[Goal], item: str, full: Sequence[str], memory: WorldMemory
+    ) -> tuple[str, str] | None:
+        """Return (next home, why) of a stow-away item whose home is full, or None.
+
+        Only the stow-away task chooses homes, so only its goals move: the next most
+        likely home by memory, then by the knowledge base (:func:`home_of`), among the
+        symbols other than the table and the places found full.
+        """
+        from .problems import TABLE, ProblemError, home_of
+
+        if task != "stow-away":
+            return None
+        candidates = [n for n in self.symbols.names() if n != TABLE and n not in set(full)]
+        if not candidates:
+            return None
+        entry = memory.objects.get(item)
+        cls = entry.cls if entry is not None else class_of(item)
+        try:
+            return home_of(cls, candidates, memory=self.memory, symbols=self.symbols, kb=self.kb)
+        except ProblemError:
+            return None
 
     def plan(self, memory: WorldMemory, goals: Sequence[Goal], timeout: float) -> Planned:
         """Return a plan from the believed state to the goals, with its simulator."""

@@ -43,6 +43,8 @@ from groundsym.pddl import (
 )
 from groundsym.snapshot import WorldState
 
+from .world_memory import ELSEWHERE
+
 #: The items of the set-table task when none are named.
 SET_TABLE_ITEMS: Final = ("cup", "plate", "knife", "milk", "cereal")
 #: The place the set-table task fills and the stow-away task clears.
@@ -308,7 +310,8 @@ def stow_away_goals(
     open_predicate: str | None = "open",
 ) -> tuple[Formula, ...]:
     """Return the goals putting every item at place at its home, and every container closed."""
-    candidates = [loc for loc in locations if loc != place]
+    # Symbols only: never the place being cleared, nor a spot no symbol stands for.
+    candidates = [loc for loc in locations if loc != place and loc != ELSEWHERE]
     members = None
     if symbols is not None:
         members = {

@@ -32,7 +32,7 @@ from groundsym.errors import InputError, UnknownNameError
 from groundsym.observation import Observation
 from groundsym.world import FailureReason, Outcome, Perception, World
 
-from .world_memory import SymbolLike, WorldMemory
+from .world_memory import ELSEWHERE, SymbolLike, WorldMemory
 
 
 class SkillMapError(InputError):
@@ -249,13 +249,28 @@ def _open_here(ctx: SkillContext) -> str | None:
 
 
 def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
-    """Go where the item is believed to be, look, and pick it up."""
+    """Go where the item is believed to be, look, and pick it up.
+
+    From :data:`~executive.world_memory.ELSEWHERE` (a spot no symbol stands for) the
+    robot goes by the position the item was last seen at.
+    """
     memory = ctx.memory
     belief = memory.objects.get(item)
-    symbol: SymbolLike = memory.symbols.get(location)
-    target = np.asarray(symbol.mean, dtype=np.float64)
-    if belief is not None and belief.position is not None and belief.place == location:
-        target = np.asarray(belief.position)
+    if location == ELSEWHERE:
+        if belief is None or belief.position is None or belief.place != ELSEWHERE:
+            return SkillResult(
+                Outcome.fail(
+                    FailureReason.NOT_FOUND,
+                    f"{item} is not believed at a spot of its own any more "
+                    f"(now believed at {memory.place_of(item) or 'an unknown place'})",
+                )
+            )
+        target = np.asarray(belief.position, dtype=np.float64)
+    else:
+        symbol: SymbolLike = memory.symbols.get(location)
+        target = np.asarray(symbol.mean, dtype=np.float64)
+        if belief is not None and belief.position is not None and belief.place == location:
+            target = np.asarray(belief.position)
     perceptions: list[Perception] = []
     extra: list[Observation] = []
     seen_any = False
@@ -271,7 +286,12 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         perception = _look(ctx, target)
         perceptions.append(perception)
         seen = next((o for o in perception.observations if o.object == item), None)
-        if seen is None and memory.place_of(item) != location and _open_here(ctx) is not None:
+        if (
+            seen is None
+            and location != ELSEWHERE
+            and memory.place_of(item) != location
+            and _open_here(ctx) is not None
+        ):
             # Not in sight, but a drawer or door here was closed: look inside it first.
             memory.add_object(item, belief.cls if belief else None, at=location)
             perception = _look(ctx, target)
@@ -350,7 +370,7 @@ def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[
     """
     memory = ctx.memory
     belief = memory.objects.get(item)
-    if belief is None or belief.position is None:
+    if belief is None or belief.position is None or location not in memory.symbol_names():
         return []
     base = next((s.position for s in ctx.world.stands() if s.name == stand), None)
     if base is None:
@@ -532,8 +552,11 @@ def region_draws(
     """Return n candidate positions (n, 3) from a symbol's region, alternating two draws.
 
     Even draws come from the region's components (where things were put before), odd
-    draws from the region's merged Gaussian widened ``spread`` times (the region as a
-    whole: room beside earlier putdowns, which a few centimetre-wide components lack).
+    draws from the region's merged Gaussian widened ``spread`` times in the floor plane
+    (the region as a whole: room beside earlier putdowns, which a few centimetre-wide
+    components lack), at the height of a component draw: a region spanning several
+    boards is tall, and its widened height would lie between boards, above the place
+    or under the floor.
     """
     from_components = np.asarray(symbol.sample(rng, n), dtype=np.float64).reshape(n, 3)
     cov = getattr(symbol, "cov", None)
@@ -543,7 +566,7 @@ def region_draws(
         np.asarray(symbol.mean, dtype=np.float64), spread**2 * np.asarray(cov), size=n
     )
     out = from_components.copy()
-    out[1::2] = wide[1::2]
+    out[1::2, :2] = wide[1::2, :2]
     return out
 
 
@@ -556,6 +579,14 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
             Outcome.fail(
                 FailureReason.HAND_EMPTY if held is None else FailureReason.HAND_FULL,
                 f"cannot put down {item}: the hand holds {held or 'nothing'}",
+            )
+        )
+    if location not in memory.symbol_names():
+        return SkillResult(
+            Outcome.fail(
+                FailureReason.NOT_SUPPORTED,
+                f"cannot put {item} down at {location}: it stands for no region to sample "
+                "a pose from",
             )
         )
     symbol: SymbolLike = memory.symbols.get(location)

@@ -7,6 +7,12 @@ the place was really in view: a closed door proves nothing); the prior that refi
 comes from the spatial memory (where objects of the class were put down before) and the
 knowledge base (where text says they are). Bottom-up the world memory becomes the PDDL
 state (:meth:`WorldMemory.facts`, :meth:`WorldMemory.to_world_state`).
+
+An object seen where no symbol's region is (a shelf or drawer nobody named yet) is at
+:data:`ELSEWHERE`, a location of the problem that stands for "its last seen position":
+the pickup skill goes there by that position, so the plan can still fetch it. No goal is
+ever at it and nothing is put down there. Seen missing from that position, the object's
+belief falls back to the prior over the symbols.
 """
 
 from __future__ import annotations
@@ -38,6 +44,8 @@ NEGLIGIBLE = 1e-6
 PRIOR_FLOOR = 0.05
 #: An object that left the hand unseen is believed back where it came from with this share.
 FROM_SHARE = 0.6
+#: The location of an object seen at a spot no symbol's region holds (see the module doc).
+ELSEWHERE = "elsewhere"
 #: The name of the robot's hand in the kitchen domain.
 DEFAULT_HANDS = ("hand",)
 
@@ -78,7 +86,9 @@ class ObjectBelief:
     """One object: instance name, class, belief over symbols (sums to 1), last known position.
 
     ``confirmed`` says the most probable place comes from seeing or placing the object
-    there (not from a prior): only a confirmed place counts towards a goal.
+    there (not from a prior): only a confirmed place counts towards a goal. ``spot``
+    says it was seen at ``position``, where no symbol's region is: its place is then
+    :data:`ELSEWHERE`, and ``belief`` is where it would be otherwise.
     """
 
     name: str
@@ -87,6 +97,7 @@ class ObjectBelief:
     position: NDArray[np.float64] | None = None
     seen_at: float | None = None
     confirmed: bool = False
+    spot: bool = False
 
     def __post_init__(self) -> None:
         if not self.name or not self.cls:
@@ -101,10 +112,17 @@ class ObjectBelief:
         object.__setattr__(self, "belief", MappingProxyType(belief))
         if self.position is not None:
             object.__setattr__(self, "position", frozen_array(self.position, (3,), "position"))
+        if self.spot and self.position is None:
+            raise ValueError(f"{self.name} is at a spot of its own but has no position")
 
     @property
     def place(self) -> str | None:
-        """Return the most probable symbol (ties: alphabetical), or None when nothing is known."""
+        """Return the most probable symbol (ties: alphabetical), or None when nothing is known.
+
+        An object seen at a spot no symbol's region holds is at :data:`ELSEWHERE`.
+        """
+        if self.spot:
+            return ELSEWHERE
         if not self.belief:
             return None
         return max(sorted(self.belief), key=lambda k: self.belief[k])
@@ -117,6 +135,7 @@ class ObjectBelief:
             "belief": {k: round(v, 6) for k, v in self.belief.items()},
             "position": None if self.position is None else self.position.tolist(),
             "confirmed": self.confirmed,
+            "spot": self.spot,
         }
 
 
@@ -170,11 +189,13 @@ class WorldMemory:
         return tuple(self.symbols.names())
 
     def is_container(self, symbol: str) -> bool:
-        """Return True when symbol is a container (function "in")."""
+        """Return True when symbol is a container (function "in"); ELSEWHERE is not."""
+        if symbol == ELSEWHERE:
+            return False
         return str(self.symbols.get(symbol).function) == "in"
 
     def accessible(self, symbol: str) -> bool:
-        """Return True for a surface, an open container, or a container without a door."""
+        """Return True for a surface, an open container, a container without a door, ELSEWHERE."""
         if not self.is_container(symbol):
             return True
         return symbol not in self.doors or self.open.get(symbol, False)
@@ -225,22 +246,25 @@ class WorldMemory:
         """Add (or replace) an object, at a symbol, at a position, or else by the class prior.
 
         The place is confirmed when it comes from a position (unless ``confirmed`` says
-        otherwise); a place given by name or drawn from the prior is not.
+        otherwise); a place given by name or drawn from the prior is not. A position no
+        symbol locates puts the object at :data:`ELSEWHERE` (a spot of its own).
         """
         if confirmed is None:
             confirmed = position is not None
         cls = cls or class_of(name)
         pos = None if position is None else np.asarray(position, dtype=np.float64)
+        spot = False
         if at is None and pos is not None:
             located = self.symbols.locate(pos)
             at = None if located == "unknown" else located
+            spot = at is None
         if at is not None:
             self.symbols.get(at)  # raises UnknownNameError with a suggestion
             belief: Mapping[str, float] = {at: 1.0}
         else:
             belief = self.prior_of(cls)
-            confirmed = False
-        entry = ObjectBelief(name, cls, belief, pos, time, confirmed=confirmed)
+            confirmed = confirmed and spot
+        entry = ObjectBelief(name, cls, belief, pos, time, confirmed=confirmed, spot=spot)
         self.objects[name] = entry
         return entry
 
@@ -325,6 +349,15 @@ class WorldMemory:
     def missed(self, name: str, *places: str) -> BeliefChange:
         """Lower the belief that the named object is at places (searched in vain); renormalise."""
         old = self.require(name)
+        if ELSEWHERE in places:
+            # Not at the spot it was seen at: where it is, the prior over the symbols says.
+            spot = old.spot
+            places = tuple(p for p in places if p != ELSEWHERE)
+            if spot:
+                old = ObjectBelief(name, old.cls, old.belief, None, old.seen_at)
+                self.objects[name] = old
+                if not places:
+                    return BeliefChange(name, ELSEWHERE, old.place, "not-seen")
         belief = dict(old.belief)
         for place in places:
             belief[place] = belief.get(place, 0.0) * MISS_FACTOR
@@ -342,6 +375,16 @@ class WorldMemory:
     def place_in_view_possible(self, place: str) -> bool:
         """Return True unless the place is a container behind a closed door."""
         return not self._hidden(place)
+
+    def spot_in_view(self, name: str, perception: Perception) -> bool:
+        """Return True when the named object is at a spot of its own and that spot was in view."""
+        entry = self.objects.get(name)
+        return (
+            entry is not None
+            and entry.spot
+            and entry.position is not None
+            and perception.covers(entry.position)
+        )
 
     def _hidden(self, place: str) -> bool:
         return self.is_container(place) and place in self.doors and not self.open.get(place, False)
@@ -378,6 +421,10 @@ class WorldMemory:
             place = entry.place
             if place is None:
                 continue
+            if place == ELSEWHERE:
+                if self.spot_in_view(name, perception):
+                    changes.append(self.missed(name, ELSEWHERE))
+                continue
             looked = []
             for candidate, p in entry.belief.items():
                 if p < SEARCHED_ABOVE and candidate != place:
@@ -403,6 +450,8 @@ class WorldMemory:
             place = self.place_of(name)
             if place is not None:
                 facts.add((at, name, place))
+                if place == ELSEWHERE:
+                    facts.add(("accessible", ELSEWHERE))  # it was seen there
         for hand, held in self.held.items():
             facts.add(("holding", hand, held) if held is not None else ("handempty", hand))
         for symbol in self.symbol_names():

@@ -154,6 +154,7 @@ class ScriptedWorld:
     actions: int = 0
     calls: dict[str, int] = field(default_factory=dict)
     trace: list[str] = field(default_factory=list)
+    full: frozenset[str] = frozenset()  # places with no room left for a putdown
 
     def __post_init__(self) -> None:
         for p in self.places:
@@ -374,6 +375,10 @@ class ScriptedWorld:
                 False, True, True, None, FailureReason.NOT_SUPPORTED, "no support"
             )
         rest = np.array([p[0], p[1], target.lo[2] + 0.05])
+        if target.name in self.full:
+            return PlacementCheck(
+                False, False, True, rest, FailureReason.OCCUPIED, f"{target.name} is full"
+            )
         free = all(
             np.linalg.norm(rest - q) > 0.06 for n, q in self.positions.items() if n != self.hand
         )

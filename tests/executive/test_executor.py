@@ -8,7 +8,16 @@ from typing import Any
 
 import numpy as np
 import pytest
-from scripted_world import Displacement, Failure, ScriptedWorld, at, box_symbols, world
+from scripted_world import (
+    Displacement,
+    Failure,
+    ScriptedWorld,
+    at,
+    box_symbols,
+    kitchen_places,
+    world,
+)
+from scripted_world import place as scripted_place
 
 from executive.episode import EpisodeLog
 from executive.executor import (
@@ -19,7 +28,7 @@ from executive.executor import (
     require_success,
 )
 from executive.planner import Planner
-from executive.world_memory import WorldMemory
+from executive.world_memory import ELSEWHERE, WorldMemory
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
@@ -251,3 +260,49 @@ def test_a_last_look_catches_what_was_moved_behind_the_robots_back(planner: Plan
     assert w.truth() == {"cup-1": "table", "plate-1": "counter"}
     looks = [r for r in ex.log.events("look") if "object" not in r]
     assert {r["place"] for r in looks} == {"table", "counter"}
+
+
+def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Planner) -> None:
+    home = executive(world({"cup-1": "table"}), planner).run("stow-away").goals[0][0][2]
+    w = world({"cup-1": "table"}, full=frozenset({home}))
+    ex = executive(w, planner)
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    new = w.truth()["cup-1"]
+    assert new not in (home, "table", None)
+    assert (("at", "cup-1", new), True) in report.goals
+    assert (("at", "cup-1", home), True) not in report.goals
+    (moved,) = ex.log.events("rehome")
+    assert (moved["object"], moved["old"], moved["new"]) == ("cup-1", home, new)
+    assert report.rehomed == (moved["text"],)
+    assert f"{home} has no room" in report.summary
+    # Two putdowns found no pose at the full home before the goal moved.
+    fails = [s for s in ex.log.events("step") if s["action"] == "putdown" and not s["success"]]
+    assert [s["args"][1] for s in fails] == [home] * ExecutiveSettings().full_after
+
+
+def test_a_set_table_goal_never_moves_when_the_table_is_full(planner: Planner) -> None:
+    w = world({"cup-1": "shelf"}, full=frozenset({"table"}))
+    ex = executive(w, planner)
+    report = ex.run("set-table")
+    assert not report.success and report.status == "no-progress"
+    assert report.rehomed == () and not ex.log.events("rehome")
+    assert w.truth()["cup-1"] != "table"
+
+
+def test_an_object_seen_where_no_symbol_is_is_fetched_from_its_spot(planner: Planner) -> None:
+    # A second shelf nobody named: the cup is seen there during the survey.
+    places = (*kitchen_places(), scripted_place("shelf2", 10.0, z=1.0))
+    w = ScriptedWorld(places, {"cup-1": at(places, "shelf2")})
+    symbols = box_symbols(p for p in places if p.name != "shelf2")
+    wm = WorldMemory(symbols, prior=prior)
+    wm.add_object("cup-1", at="shelf")  # believed on the named shelf
+    wm.tie_doors(w.articulations())
+    backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
+    ex = Executive(w, wm, backend, settings=ExecutiveSettings(survey=True))
+    report = ex.run([(("at", "cup-1", "table"), True)])
+    assert report.success, report.message
+    assert w.truth()["cup-1"] == "table"
+    picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
+    assert picks == [ELSEWHERE]
+    assert "(at cup-1 elsewhere)" in ex.log.events("plan")[0]["state"]

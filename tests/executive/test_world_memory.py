@@ -7,6 +7,7 @@ import pytest
 from scripted_world import at, box_symbols, kitchen_places, world
 
 from executive.world_memory import (
+    ELSEWHERE,
     MISS_FACTOR,
     PRIOR_FLOOR,
     ObjectBelief,
@@ -43,8 +44,30 @@ def test_an_object_at_a_position_is_at_the_symbol_holding_it() -> None:
     places = kitchen_places()
     wm = WorldMemory(box_symbols(places), prior=milk_prior)
     assert wm.add_object("milk-1", position=at(places, "counter")).place == "counter"
-    # Outside every region: the class prior decides.
-    assert wm.add_object("milk-2", position=[50.0, 50.0, 0.0]).place == "fridge"
+    # Outside every region: a spot of its own, the prior kept for when it is gone from it.
+    milk = wm.add_object("milk-2", position=[50.0, 50.0, 0.0])
+    assert milk.place == ELSEWHERE and milk.spot and milk.confirmed
+    assert max(milk.belief, key=lambda k: milk.belief[k]) == "fridge"
+    facts = wm.facts()
+    assert ("at", "milk-2", ELSEWHERE) in facts and ("accessible", ELSEWHERE) in facts
+    assert wm.to_world_state().get("milk-2").at == ELSEWHERE
+    # Without a position the class prior decides.
+    assert wm.add_object("milk-3").place == "fridge"
+
+
+def test_an_object_gone_from_its_spot_falls_back_to_the_prior() -> None:
+    places = kitchen_places()
+    wm = WorldMemory(box_symbols(places), prior=milk_prior)
+    spot = np.array([3.0, 0.2, 0.8])  # between the table and the counter, no region's
+    wm.add_object("milk-1", position=spot)
+    seen_elsewhere = Perception((), views=())
+    assert wm.perceived(seen_elsewhere) == []  # nothing was in view: still there
+    assert wm.place_of("milk-1") == ELSEWHERE
+    change = wm.missed("milk-1", ELSEWHERE)
+    assert (change.before, change.after, change.why) == (ELSEWHERE, "fridge", "not-seen")
+    entry = wm.objects["milk-1"]
+    assert not entry.spot and entry.position is None and not entry.confirmed
+    assert ("accessible", ELSEWHERE) not in wm.facts()
 
 
 def test_facts_give_the_pddl_state() -> None:
