@@ -9,7 +9,7 @@ state (the look-ahead), so a displaced object is noticed before the robot reache
 it. A discrepancy regenerates the problem from the world memory and replans, with the
 goals fixed when the episode started — except that a stow-away item whose home has no
 room left (its putdown found no pose there twice) is given its next most likely home
-(:meth:`PddlBackend.rehome`; a ``rehome`` record in the log). Replanning is bounded,
+(:meth:`PddlBackend.homes`; a ``rehome`` record in the log). Replanning is bounded,
 and the same discrepancy coming back without any goal gained ends the episode (no
 progress), so an episode never loops. An episode that cannot reach its goal ends
 with a report of what failed and why. Every pickup and putdown the robot performs is
@@ -29,6 +29,7 @@ from groundsym.errors import ExecutionError
 from groundsym.observation import Observation
 from groundsym.world import Perception, World
 
+from . import skills
 from .episode import EpisodeLog, summary_line
 from .monitor import (
     ActionModel,
@@ -46,6 +47,7 @@ from .skills import (
     SkillKind,
     SkillMap,
     articulate,
+    room_for,
     run_skill,
     searched_from_here,
     stands_near,
@@ -129,13 +131,16 @@ class TaskBackend(Protocol):
 class Rehoming(Protocol):
     """A backend that can give an item another goal place when its own has no room.
 
-    Optional: the executive asks only backends that have ``rehome``.
+    Optional: the executive asks only backends that have ``homes``.
     """
 
-    def rehome(
+    def homes(
         self, task: str | Sequence[Goal], item: str, full: Sequence[str], memory: WorldMemory
-    ) -> tuple[str, str] | None:
-        """Return (new place, why) for item, avoiding the full places, or None (keep it)."""
+    ) -> list[tuple[str, str]]:
+        """Return the item's other goal places, most likely first, as (place, why).
+
+        The full places are left out; an empty list keeps the goal where it is.
+        """
         ...
 
 
@@ -470,7 +475,7 @@ class Executive:
             moved = self._rehome(task, goals, full)
             if moved is not None:
                 goals = moved
-                rehomed.append(self.log.records[-1]["text"])
+                rehomed.append(self.log.events("rehome")[-1]["text"])
                 seen_signatures.clear()
                 best_unmet = len(goals_unmet(self.memory.facts(), goals)) + 1
             now_unmet = len(goals_unmet(self.memory.facts(), goals))
@@ -533,12 +538,15 @@ class Executive:
         """Return the goals with a new home for an item whose putdown found no room, or None.
 
         Counts the putdowns that found no pose per (item, place); at
-        ``settings.full_after`` of them, a backend with ``rehome`` is asked for another
-        place (every place already found full is avoided) and the goal is changed.
+        ``settings.full_after`` of them, a backend with ``homes`` is asked for the
+        item's other places (every place already found full is left out), and the goal
+        moves to the most likely one where a pose for the item can be sampled now. The
+        item, still in the hand, is first put back where it was picked up from, so the
+        new plan starts with the hand free (not parking it somewhere at random).
         """
         failed, self._failed = self._failed, None
-        rehome = getattr(self.backend, "rehome", None)
-        if failed is None or not callable(rehome):
+        homes = getattr(self.backend, "homes", None)
+        if failed is None or not callable(homes):
             return None
         full[failed] = full.get(failed, 0) + 1
         item, place = failed
@@ -546,15 +554,71 @@ class Executive:
         if full[failed] < self.settings.full_after or old not in goals:
             return None
         avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
-        answer = rehome(task, item, avoid, self.memory)
-        if answer is None:
-            return None
-        home, why = answer
-        new = (("at", item, home), True)
-        text = f"{item} goes to {home} instead of {place}: {place} has no room ({why})"
-        self.log.add("rehome", object=item, old=place, new=home, text=text, time=self.world.time())
-        self._say(f"  rehome: {text}")
-        return tuple(new if g == old else g for g in goals)
+        ctx = SkillContext(self.world, self.memory, self.rng, self.settings.place_attempts)
+        cls = self.memory.objects[item].cls if item in self.memory.objects else class_of(item)
+        tried = []
+        others = homes(task, item, avoid, self.memory)
+        if not others:
+            return None  # the task's goals are fixed (or no other place is left)
+        for home, why in others:
+            if home not in self.memory.symbol_names():
+                continue
+            if room_for(ctx, item, cls, home) is None:
+                tried.append(home)
+                full[(item, home)] = self.settings.full_after
+                continue
+            text = f"{item} goes to {home} instead of {place}: {place} has no room ({why})"
+            if tried:
+                text += f"; no room at {', '.join(tried)} either"
+            self.log.add(
+                "rehome", object=item, old=place, new=home, text=text, time=self.world.time()
+            )
+            self._say(f"  rehome: {text}")
+            self._put_back(ctx, item)
+            new = (("at", item, home), True)
+            return tuple(new if g == old else g for g in goals)
+        self.log.add(
+            "rehome",
+            object=item,
+            old=place,
+            new=None,
+            text=f"no other home of {item} has room"
+            + (f" (tried {', '.join(tried)})" if tried else ""),
+            time=self.world.time(),
+        )
+        return None
+
+    def _put_back(self, ctx: SkillContext, item: str) -> None:
+        """Put the held item back where the last pickup of it took it from (if that was a place)."""
+        if self.world.holding() != item:
+            return
+        picks = [
+            r
+            for r in self.log.records
+            if r["event"] == "step" and r["action"] in self.skills.skills and r["success"]
+        ]
+        origin, hand = None, None
+        for record in reversed(picks):
+            skill = self.skills.get(record["action"])
+            args = tuple(record["args"])
+            if skill.kind is SkillKind.PICK and skill.arg("item", args) == item:
+                origin, hand = skill.arg("location", args), skill.arg("hand", args)
+                break
+        if origin is None or origin not in self.memory.symbol_names():
+            return
+        result = skills.place(ctx, item, origin, hand)
+        self._sync()
+        self._learn(result.observations)
+        at = result.outcome.position
+        self._look(at if at is not None else np.asarray(self.memory.symbols.get(origin).mean))
+        self.log.add(
+            "put-back",
+            object=item,
+            place=origin,
+            success=result.success,
+            message=result.outcome.message,
+            time=self.world.time(),
+        )
 
     def _execute(
         self,
@@ -758,28 +822,33 @@ class PddlBackend:
             return tuple(task)
         return goals_of(self._problem(memory, task))
 
-    def rehome(
+    def homes(
         self, task: str | Sequence[Goal], item: str, full: Sequence[str], memory: WorldMemory
-    ) -> tuple[str, str] | None:
-        """Return (next home, why) of a stow-away item whose home is full, or None.
+    ) -> list[tuple[str, str]]:
+        """Return the other homes of a stow-away item whose home is full, most likely first.
 
-        Only the stow-away task chooses homes, so only its goals move: the next most
-        likely home by memory, then by the knowledge base (:func:`home_of`), among the
-        symbols other than the table and the places found full.
+        Only the stow-away task chooses homes, so only its goals move: the symbols other
+        than the table and the places found full, ranked as :func:`home_of` ranks them
+        (by memory, then by the knowledge base). Other tasks get an empty list.
         """
         from .problems import TABLE, ProblemError, home_of
 
         if task != "stow-away":
-            return None
+            return []
         candidates = [n for n in self.symbols.names() if n != TABLE and n not in set(full)]
-        if not candidates:
-            return None
         entry = memory.objects.get(item)
         cls = entry.cls if entry is not None else class_of(item)
-        try:
-            return home_of(cls, candidates, memory=self.memory, symbols=self.symbols, kb=self.kb)
-        except ProblemError:
-            return None
+        ranked: list[tuple[str, str]] = []
+        while candidates:
+            try:
+                home, why = home_of(
+                    cls, candidates, memory=self.memory, symbols=self.symbols, kb=self.kb
+                )
+            except ProblemError:
+                break
+            ranked.append((home, why))
+            candidates.remove(home)
+        return ranked
 
     def plan(self, memory: WorldMemory, goals: Sequence[Goal], timeout: float) -> Planned:
         """Return a plan from the believed state to the goals, with its simulator."""

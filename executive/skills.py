@@ -517,6 +517,18 @@ def _sample_rest(
     return min(accepted, key=score), candidates
 
 
+def room_for(ctx: SkillContext, item: str, label: str, location: str) -> NDArray[np.float64] | None:
+    """Return a resting position the world accepts for item in location's region, or None.
+
+    A dry run of the putdown's sampling (the world is only asked, nothing moves): is
+    there room for it there now?
+    """
+    if location not in ctx.memory.symbol_names():
+        return None
+    rest, _ = _sample_rest(ctx, location, label, ctx.memory.symbols.get(location), item)
+    return rest
+
+
 def _crowding(ctx: SkillContext, item: str, rest: NDArray[np.float64]) -> str | None:
     """Return an object whose known position is within ctx.clearance of rest, or None.
 

@@ -276,9 +276,40 @@ def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Plan
     assert (moved["object"], moved["old"], moved["new"]) == ("cup-1", home, new)
     assert report.rehomed == (moved["text"],)
     assert f"{home} has no room" in report.summary
-    # Two putdowns found no pose at the full home before the goal moved.
+    # Two putdowns found no pose at the full home before the goal moved; the cup was
+    # put back on the table first, so the new plan started with the hand free.
     fails = [s for s in ex.log.events("step") if s["action"] == "putdown" and not s["success"]]
     assert [s["args"][1] for s in fails] == [home] * ExecutiveSettings().full_after
+    (back,) = ex.log.events("put-back")
+    assert (back["object"], back["place"], back["success"]) == ("cup-1", "table", True)
+
+
+def test_a_new_home_is_one_with_room_now(planner: Planner) -> None:
+    w = world({"cup-1": "table"})
+    ex = executive(w, planner)
+    first = ex.run("stow-away").goals[0][0][2]
+    ranked = [h for h, _ in ex.backend.homes("stow-away", "cup-1", [first], ex.memory)]  # type: ignore[attr-defined]
+    assert first not in ranked and "table" not in ranked and len(ranked) >= 2
+    w = world({"cup-1": "table"}, full=frozenset({first, ranked[0]}))
+    ex = executive(w, planner)
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    assert w.truth()["cup-1"] == ranked[1]
+    (moved,) = ex.log.events("rehome")
+    assert moved["new"] == ranked[1] and f"no room at {ranked[0]} either" in moved["text"]
+    # The full next home was only asked (a dry run): the robot never went to put it there.
+    puts = [s["args"][1] for s in ex.log.events("step") if s["action"] == "putdown"]
+    assert ranked[0] not in puts
+
+
+def test_no_home_with_room_ends_the_episode_with_a_report(planner: Planner) -> None:
+    everywhere = frozenset(p.name for p in kitchen_places() if p.name != "table")
+    w = world({"cup-1": "table"}, full=everywhere)
+    ex = executive(w, planner)
+    report = ex.run("stow-away")
+    assert not report.success
+    (moved,) = ex.log.events("rehome")
+    assert moved["new"] is None and moved["text"].startswith("no other home of cup-1 has room")
 
 
 def test_a_set_table_goal_never_moves_when_the_table_is_full(planner: Planner) -> None:
