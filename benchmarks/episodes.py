@@ -204,8 +204,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     with Planner(backend="direct") as planner:
         for condition, count in conditions:
             t0 = time.monotonic()
-            for seed in range(args.first_seed, args.first_seed + count):
+            for n, seed in enumerate(range(args.first_seed, args.first_seed + count), 1):
                 outcomes.extend(run_seed(prepared, seed, condition, planner))
+                if n % 25 == 0 and n < count:
+                    ok = sum(o.success for o in outcomes if o.condition == condition)
+                    print(
+                        f"    {condition}: {n}/{count} seeds, {ok}/{2 * n} episodes succeeded "
+                        f"({time.monotonic() - t0:.0f} s)",
+                        flush=True,
+                    )
             done = [o for o in outcomes if o.condition == condition]
             counts = ", ".join(
                 f"{task} {sum(o.success for o in done if o.task == task)}/"

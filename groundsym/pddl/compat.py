@@ -757,6 +757,8 @@ def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
         ("object", rename_objects),
     ):
         for old, new in table.items():
+            if any(f"{old!r} has the name of" in str(w) for w in warnings):
+                continue  # the parser's warning at the name's position says it already
             warnings.append(
                 Diagnostic(
                     f"{kind} {old!r} is called {new!r} in the planner's task (unified-planning "

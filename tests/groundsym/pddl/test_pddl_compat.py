@@ -82,11 +82,12 @@ def test_the_kitchen_clashes_are_renamed_and_mapped_back() -> None:
     assert "(open-p ?c - container)" in task.domain_text
     assert "(:action open\n" in task.domain_text
     assert "hand - hand-t" in task.problem_text
+    # Each clash is said once: where the parser found it (the rename is in task.names).
     messages = [w.message for w in task.warnings]
-    assert (
-        "predicate 'open' is called 'open-p' in the planner's task (unified-planning needs "
-        "distinct names for types, predicates, functions, actions and objects)"
-    ) in messages
+    assert sum("'open'" in m for m in messages) == 1
+    assert sum("'hand'" in m for m in messages) == 1
+    assert any(m.startswith("action 'open' has the name of a predicate") for m in messages)
+    assert not any("is called 'open-p'" in m for m in messages)
 
 
 def test_a_fresh_name_avoids_names_already_taken() -> None:
