@@ -324,7 +324,10 @@ def stow_away_goals(
         )
         goals.append(Atom(at, (obj.name, home)))
     if not goals:
-        raise ProblemError(f"nothing to stow away: no object is at {place!r} in the world state")
+        raise ProblemError(
+            f"nothing to stow away: no object is at {place!r} in the world state (stow-away "
+            "clears what set-table brought: 'groundsym run set-table stow-away')"
+        )
     if open_predicate is not None:
         goals.extend(Not(Atom(open_predicate, (c,))) for c in containers)
     return tuple(goals)

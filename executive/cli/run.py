@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from groundsym.errors import ExecutionError, InputError
+from groundsym.files import write_text_atomic
 
 TASKS = ("set-table", "stow-away")
 
@@ -26,7 +27,16 @@ def register(subparsers: Any) -> None:
             "is judged against the simulator's ground truth; exit code 6 when it failed."
         ),
     )
-    p.add_argument("task", choices=TASKS, help="the task")
+    p.add_argument(
+        "task",
+        nargs="+",
+        choices=TASKS,
+        help=(
+            "the task; several run one after another in the same kitchen (a fresh kitchen "
+            "has nothing on the table, so stow-away comes after set-table: "
+            "'groundsym run set-table stow-away')"
+        ),
+    )
     p.add_argument(
         "--memory",
         default="memory.db",
@@ -138,29 +148,37 @@ def run_command(args: argparse.Namespace) -> int:
         if render is not None:
             Path(args.render_dir).mkdir(parents=True, exist_ok=True)
             render(Path(args.render_dir) / "before.png")
-        result = run_task(
-            kitchen,
-            domain,
-            symbols,
-            args.task,
-            spatial=store.memory,
-            learn=store.add,
-            kb=kb,
-            settings=settings,
-            seed=args.seed,
-            items=args.item,
-            say=_say,
-        )
-        if render is not None:
-            render(Path(args.render_dir) / "after.png")
         elif args.render_dir:
             print("groundsym run: this kitchen draws no pictures", file=sys.stderr)
+        results = []
+        for task in args.task:
+            result = run_task(
+                kitchen,
+                domain,
+                symbols,
+                task,
+                spatial=store.memory,
+                learn=store.add,
+                kb=kb,
+                settings=settings,
+                seed=args.seed,
+                items=args.item,
+                say=_say,
+            )
+            results.append((task, result))
+            if render is not None:
+                render(Path(args.render_dir) / f"after-{task}.png")
+            if not result.success:
+                break  # the next task would start from a kitchen the robot left half done
     if args.log:
-        result.log.save(args.log)
-    print(result.summary())
-    if not result.success:
-        reason = result.report.message or "; ".join(result.verdict.failures)
-        raise ExecutionError(f"{args.task} did not reach its goal: {reason}")
+        text = "".join(r.log.to_text() for _, r in results)
+        write_text_atomic(Path(args.log), text)
+    for _, result in results:
+        print(result.summary())
+    for task, result in results:
+        if not result.success:
+            reason = result.report.message or "; ".join(result.verdict.failures)
+            raise ExecutionError(f"{task} did not reach its goal: {reason}")
     return 0
 
 

@@ -49,11 +49,14 @@ def test_the_demo_runs_the_whole_pipeline(
     kinds = {c.name: c.type for c in domain.constants}
     assert kinds["fridge"] == "container" and kinds["table"] == "surface"
 
-    # Each stage can be run on its own: the robot of the demo sets the table again.
+    # Each stage can be run on its own: the robot of the demo sets the table again, and
+    # clears it in the same kitchen.
     log = tmp_path / "run.jsonl"
     args = ["--memory", str(out / "memory.db"), "--symbols", str(out / "symbols.json")]
-    code = main(["run", "set-table", *args, "--seed", "0", "--log", str(log)])
+    code = main(["run", "set-table", "stow-away", *args, "--seed", "0", "--log", str(log)])
     printed = capsys.readouterr().out
     assert code == 0, printed
-    assert "set-table: reached its goal" in printed and "[truth agrees]" in printed
-    assert EpisodeLog.load(log).records[0]["event"] == "start"
+    assert "set-table: reached its goal" in printed and "stow-away: reached its goal" in printed
+    assert printed.count("[truth agrees]") == 2
+    records = EpisodeLog.load(log).records
+    assert [r["task"] for r in records if r["event"] == "start"] == ["set-table", "stow-away"]
