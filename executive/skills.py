@@ -317,7 +317,7 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         if outcome.reason is FailureReason.COLLISION:
             # Something stands in the way of the hand: move the neighbour nearest the
             # robot aside on the same place, then try once more.
-            cleared = _make_room(ctx, item, location, stand)
+            cleared = _make_room(ctx, item, location, stand, outcome.obstacle)
             extra += cleared
             if cleared:
                 outcome = ctx.world.pick(item)
@@ -360,13 +360,16 @@ def _off_path(
     return float(np.linalg.norm(point - (start + t * along)))
 
 
-def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[Observation]:
+def _make_room(
+    ctx: SkillContext, item: str, location: str, stand: str, obstacle: str | None = None
+) -> list[Observation]:
     """Move aside what may block the hand on its way to item; return the observations made.
 
-    Candidates are the objects the robot knows on the way from its stand to the item
-    (within ctx.clearance of that path, in the floor plane) or next to it; the one
-    nearest the stand is picked and put down elsewhere on the same place (away from the
-    item). Nothing is done when there is no such object.
+    The object the world named as the obstacle is moved when it is on the same place;
+    otherwise the candidates are the objects the robot knows on the way from its stand
+    to the item (within ctx.clearance of that path, in the floor plane) or next to it,
+    and the one nearest the stand is picked. It is put down elsewhere on the same place
+    (away from the item). Nothing is done when there is no such object.
     """
     memory = ctx.memory
     belief = memory.objects.get(item)
@@ -385,9 +388,18 @@ def _make_room(ctx: SkillContext, item: str, location: str, stand: str) -> list[
         and abs(float(other.position[2] - belief.position[2])) < 0.4
         and _off_path(base[:2], goal, np.asarray(other.position[:2])) < ctx.clearance
     ]
-    if not near:
+    named = memory.objects.get(obstacle or "")
+    if (
+        obstacle is not None
+        and named is not None
+        and named.position is not None
+        and (memory.place_of(obstacle) == location and obstacle != item)
+    ):
+        blocker = obstacle
+    elif near:
+        blocker = min(near)[1]
+    else:
         return []
-    blocker = min(near)[1]
     where = memory.objects[blocker].position
     taken = ctx.world.pick(blocker)
     if not taken.success:

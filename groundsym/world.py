@@ -72,7 +72,9 @@ class Outcome:
 
     ``observations`` holds the robot's own ``pickup``/``putdown`` observations of
     the action (and anything seen on the way); ``position`` is where a placed object
-    came to rest (3,) or None; ``duration`` is the simulated or real time taken (s).
+    came to rest (3,) or None; ``duration`` is the simulated or real time taken (s);
+    ``obstacle`` names the object an arm motion would have collided with (None when
+    it was furniture, or not known).
     """
 
     success: bool
@@ -81,6 +83,7 @@ class Outcome:
     observations: tuple[Observation, ...] = ()
     position: NDArray[np.float64] | None = None
     duration: float = 0.0
+    obstacle: str | None = None
 
     def __post_init__(self) -> None:
         if self.success == (self.reason is not None):

@@ -571,6 +571,7 @@ class Kitchen:
             outcome.observations,
             outcome.position,
             self.time() - start,
+            outcome.obstacle,
         )
 
     # ------------------------------------------------------------------ internals: places
@@ -1004,7 +1005,10 @@ class Kitchen:
         reach, _ = self._reach(thing.cls, centre, quat, self._stand, thing.body)
         if not reach.ok:
             assert reach.reason is not None
-            return Outcome.fail(reach.reason, f"cannot pick {name}: {reach.message}")
+            blocker = next((t.name for t in self.things.values() if t.body == reach.obstacle), None)
+            return Outcome.fail(
+                reach.reason, f"cannot pick {name}: {reach.message}", obstacle=blocker
+            )
         self._touch(thing, False)  # the fingers close around it, not through it
         self._run(reach.approach, carry=False)
         robot.set_fingers(thing.cls.grasp_width / 2)

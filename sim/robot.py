@@ -110,6 +110,7 @@ class Reach:
     flip: bool = False
     reason: FailureReason | None = None
     message: str = ""
+    obstacle: int | None = None  # the body a collision was found with
 
 
 def heading_vectors(yaw: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -541,6 +542,7 @@ class Robot:
         return Reach(
             False,
             reason=FailureReason.COLLISION,
+            obstacle=hit,
             message=f"the arm would collide with {self.names.get(hit, f'body {hit}')} near "
             f"({way.position[0]:.2f}, {way.position[1]:.2f}, {way.position[2]:.2f})",
         )

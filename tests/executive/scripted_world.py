@@ -155,6 +155,7 @@ class ScriptedWorld:
     calls: dict[str, int] = field(default_factory=dict)
     trace: list[str] = field(default_factory=list)
     full: frozenset[str] = frozenset()  # places with no room left for a putdown
+    blocked_by: dict[str, str] = field(default_factory=dict)  # item -> neighbour in the way
 
     def __post_init__(self) -> None:
         for p in self.places:
@@ -292,6 +293,11 @@ class ScriptedWorld:
                 return Outcome.fail(FailureReason.CLOSED, f"{here.name} is closed")
             if failure is not None and not failure.silent:
                 return Outcome.fail(failure.reason, "scripted failure")
+            other = self.blocked_by.get(name)
+            if other is not None and np.linalg.norm(self.positions[other] - pos) < 0.15:
+                return Outcome.fail(
+                    FailureReason.COLLISION, f"the arm would collide with {other}", obstacle=other
+                )
             self.hand = name
             obs = Observation.isotropic(
                 self.labels[name], pos, 0.01, "pickup", object=name, time=self.clock

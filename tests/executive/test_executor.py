@@ -337,3 +337,16 @@ def test_an_object_seen_where_no_symbol_is_is_fetched_from_its_spot(planner: Pla
     picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
     assert picks == [ELSEWHERE]
     assert "(at cup-1 elsewhere)" in ex.log.events("plan")[0]["state"]
+
+
+def test_the_neighbour_the_world_names_as_in_the_way_is_moved_aside(planner: Planner) -> None:
+    # The milk stands 13 cm behind the cup (off the hand's way in the floor plane, so
+    # only the world's word tells that the arm would hit it).
+    w = world({"cup-1": "shelf", "milk-1": "shelf"}, blocked_by={"cup-1": "milk-1"})
+    w.positions["milk-1"] = w.positions["cup-1"] + np.array([0.0, 0.13, 0.0])
+    ex = executive(w, planner)
+    report = ex.run([(("at", "cup-1", "table"), True)])
+    assert report.success, report.message
+    assert w.truth() == {"cup-1": "table", "milk-1": "shelf"}
+    picks = [t for t in w.trace if t.startswith("pick")]
+    assert picks == ["pick cup-1", "pick milk-1", "pick cup-1"]
