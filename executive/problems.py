@@ -309,7 +309,13 @@ def stow_away_goals(
     containers: Iterable[str] = (),
     open_predicate: str | None = "open",
 ) -> tuple[Formula, ...]:
-    """Return the goals putting every item at place at its home, and every container closed."""
+    """Return the goals putting every item at place at its home, and every container closed.
+
+    The items are those seen at the place (an object with a position there); an object
+    believed there only by a prior (never seen: it may well be elsewhere) is not one.
+    When no object at the place has a position (a world file written by hand), every
+    object at it is an item.
+    """
     # Symbols only: never the place being cleared, nor a spot no symbol stands for.
     candidates = [loc for loc in locations if loc != place and loc != ELSEWHERE]
     members = None
@@ -318,7 +324,9 @@ def stow_away_goals(
             name: dict(getattr(symbols.get(name), "members", {})) for name in symbols.names()
         }
     goals: list[Formula] = []
-    for obj in state.at(place):
+    there = state.at(place)
+    seen = tuple(obj for obj in there if obj.position is not None)
+    for obj in seen or there:
         home, _why = home_of(
             obj.cls, candidates, memory=memory, symbols=symbols, kb=kb, members=members
         )

@@ -250,3 +250,34 @@ def test_set_table_declares_the_table_while_nothing_is_on_it(domain: Domain) -> 
         "hand": "hand",
     }
     assert facts(problem) == {"(at milk-1 fridge)", "(handempty hand)", "(accessible table)"}
+
+
+def test_stow_away_clears_what_was_seen_on_the_table_not_what_a_prior_put_there(
+    domain: Domain,
+) -> None:
+    seen = np.array(PLACES["table"][1])
+    state = WorldState(
+        objects=(
+            ObjectState("cup-1", "cup", "table", seen),
+            ObjectState("milk-1", "milk", "table", None),  # believed there, never seen
+        ),
+        open={"fridge": False, "cupboard": False, "drawer": False},
+        holding={"hand": None},
+    )
+    problem = make_problem(
+        domain, state, "stow-away", symbols=kitchen_symbols(), kb=KnowledgeBase.default()
+    )
+    assert [g for g in goals_of(problem) if g.startswith("(at")] == ["(at cup-1 cupboard)"]
+    # Without any position (a world written by hand), every object at the table counts.
+    blind = WorldState(
+        objects=tuple(ObjectState(o.name, o.cls, o.at) for o in state.objects),
+        open=state.open,
+        holding=state.holding,
+    )
+    problem = make_problem(
+        domain, blind, "stow-away", symbols=kitchen_symbols(), kb=KnowledgeBase.default()
+    )
+    assert [g for g in goals_of(problem) if g.startswith("(at")] == [
+        "(at cup-1 cupboard)",
+        "(at milk-1 fridge)",
+    ]
