@@ -23,8 +23,11 @@ def register(subparsers: Any) -> None:
             "the symbols, plan it with Fast Downward, and execute it in the kitchen: every "
             "putdown samples a pose from the symbol's region, every step is monitored from "
             "perception and the rest of the plan looked ahead; a discrepancy replans "
-            "(bounded). The robot's pickups and putdowns are added to the memory. Success "
-            "is judged against the simulator's ground truth; exit code 6 when it failed."
+            "(bounded). A stow-away item whose home has no room goes to its next most "
+            "likely home that has; an object seen where no symbol is is fetched from "
+            "there ('elsewhere'). The robot's pickups and putdowns are added to the memory. "
+            "Success is judged against the simulator's ground truth; exit code 6 when it "
+            "failed."
         ),
     )
     p.add_argument(
