@@ -191,6 +191,8 @@ class SkillContext:
     choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
     clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
     reach_around: float = 0.45  # m: radius of the last round of putdown candidates
+    grid_step: float = 0.03  # m between the grid points swept when no draw was accepted
+    grid_points: int = 600  # at most this many grid points (0: no sweep)
     height_tolerance: float = 0.08  # m: a rest outside the region stays this near its height
     stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
     perceived: Callable[[Perception], None] | None = field(default=None)
@@ -514,6 +516,15 @@ def _sample_rest(
                 accepted.append(rest)
             if len(accepted) >= ctx.choose_among:
                 break
+    if not accepted and ctx.grid_points > 0:
+        # A crowded place leaves narrow gaps that random draws seldom hit: sweep a grid
+        # over the region, most typical spots first, until one is accepted.
+        for draw in region_grid(symbol, ctx.grid_step, ctx.grid_points):
+            if accept(draw):
+                rest = candidates[-1].rest
+                if rest is not None:
+                    accepted.append(rest)
+                    break
     if not accepted:
         return None, candidates
     # Of the accepted poses: the most typical of the region (where things were put
@@ -568,6 +579,42 @@ def _rounds(attempts: int) -> tuple[int, int, int, int]:
     second = attempts // 6
     third = attempts // 6
     return first, second, third, attempts - first - second - third
+
+
+def region_grid(
+    symbol: SymbolLike, step: float = 0.03, limit: int = 600, extent: float = 2.5
+) -> NDArray[np.float64]:
+    """Return candidate positions (n, 3) on a grid over a symbol's region, most typical first.
+
+    The grid covers the region's mean ± ``extent`` standard deviations in the floor
+    plane, ``step`` m apart (wider when that would give more than ``limit`` points), at
+    each height where things were put down before (the heights of the region's
+    components, 5 cm apart or more). Points are ordered by their Mahalanobis distance
+    in the floor plane (the heights of one spot one after another).
+    """
+    mean = np.asarray(symbol.mean, dtype=np.float64)
+    cov = getattr(symbol, "cov", None)
+    if cov is None:
+        return np.empty((0, 3))
+    plane = np.asarray(cov, dtype=np.float64)[:2, :2]
+    sx, sy = (float(np.sqrt(max(plane[i, i], 1e-8))) for i in (0, 1))
+    means = np.asarray(getattr(symbol, "means", mean[None, :]), dtype=np.float64).reshape(-1, 3)
+    heights: list[float] = []
+    for z in sorted(means[:, 2]):
+        if not heights or z - heights[-1] >= 0.05:
+            heights.append(float(z))
+    per_height = max(1, limit // len(heights))
+    area = (2 * extent * sx) * (2 * extent * sy)
+    step = max(step, float(np.sqrt(area / per_height)))
+    xs = np.arange(mean[0] - extent * sx, mean[0] + extent * sx + 1e-9, step)
+    ys = np.arange(mean[1] - extent * sy, mean[1] + extent * sy + 1e-9, step)
+    gx, gy = np.meshgrid(xs, ys)
+    flat = np.column_stack([gx.ravel(), gy.ravel()])
+    offset = flat - mean[:2]
+    distance = np.einsum("ni,ij,nj->n", offset, np.linalg.inv(plane), offset)
+    points = np.concatenate([np.column_stack([flat, np.full(len(flat), z)]) for z in heights])
+    order = np.argsort(np.tile(distance, len(heights)), kind="stable")
+    return np.asarray(points[order][:limit])
 
 
 def region_draws(
