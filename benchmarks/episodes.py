@@ -6,9 +6,12 @@ out from that seed (objects at other spots of their places), optionally with fau
 runs set-table and then stow-away with the prepared memory and symbols. An episode
 succeeds when the simulator's ground truth has every goal object inside the true volume
 of its goal place (and the containers closed, for stow-away) — never by the executive's
-own belief. Printed per task and condition: success rate with its Wilson 95 % interval,
-mean replans, mean wall time per episode, and the episodes where the executive believed
-it had succeeded while the truth disagreed (a defect; should be 0).
+own belief. A symbol's place is the one whose volume holds its region mean; when the
+region spans two places (the counter's, which also took in the knife's drawer below it,
+has its mean inside the drawer), the one holding most of the region's weight
+(executive.episode.symbol_place). Printed per task and condition: success rate with its
+Wilson 95 % interval, mean replans, mean wall time per episode, and the episodes where
+the executive believed it had succeeded while the truth disagreed (a defect; should be 0).
 
 Fault rates (per sim/faults.py), documented here as the benchmark's conditions::
 

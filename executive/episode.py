@@ -161,6 +161,30 @@ def true_place(truth: Any, point: Any, slack: float = 0.15) -> str | None:
     return best
 
 
+def symbol_place(truth: Any, symbol: Any) -> str | None:
+    """Return the true place a location symbol stands for.
+
+    It is the place whose volume holds the symbol's region mean (:func:`true_place`)
+    when the region lies in one place. A region over two places — a counter's that also
+    took in the drawer below it — can have its mean inside the smaller one; the place
+    then is the one holding most of the region's weight (its components' means, each
+    located by :func:`true_place`). Ties go to the mean's place.
+    """
+    at_mean = true_place(truth, symbol.mean)
+    weights = getattr(symbol, "weights", None)
+    means = getattr(symbol, "means", None)
+    if weights is None or means is None:
+        return at_mean
+    share: dict[str, float] = {}
+    for weight, mean in zip(np.asarray(weights), np.asarray(means).reshape(-1, 3), strict=True):
+        place = true_place(truth, mean)
+        if place is not None:
+            share[place] = share.get(place, 0.0) + float(weight)
+    if not share:
+        return at_mean
+    return max(sorted(share), key=lambda p: (share[p], p == at_mean))
+
+
 def judge(
     truth: Any,
     symbols: Any,
@@ -170,8 +194,9 @@ def judge(
     """Return the verdict of the ground truth on an episode's goals.
 
     ``truth`` is the simulator's ground truth (``place_at``, ``place_of``, ``open``):
-    a goal ``(at x y)`` holds when x rests inside the true volume of the place that
-    holds the region mean of symbol y (see :func:`true_place`); ``(not (open c))`` when
+    a goal ``(at x y)`` holds when x rests inside the true volume of the place symbol y
+    stands for (:func:`symbol_place`: the place holding its region mean, or most of its
+    region when that spans two places); ``(not (open c))`` when
     the door tied to c is closed (``doors``: symbol -> articulation). The executive's
     belief plays no part.
     """
@@ -179,7 +204,7 @@ def judge(
     for fact, positive in goals:
         if fact[0] == "at" and len(fact) == 3 and positive:
             item, symbol = fact[1], fact[2]
-            place = true_place(truth, symbols.get(symbol).mean)
+            place = symbol_place(truth, symbols.get(symbol))
             if place is None:
                 failures.append(f"no true place holds the region of {symbol}")
                 continue
