@@ -540,9 +540,11 @@ class Executive:
         Counts the putdowns that found no pose per (item, place); at
         ``settings.full_after`` of them, a backend with ``homes`` is asked for the
         item's other places (every place already found full is left out), and the goal
-        moves to the most likely one where a pose for the item can be sampled now. The
-        item, still in the hand, is first put back where it was picked up from, so the
-        new plan starts with the hand free (not parking it somewhere at random).
+        moves to the most likely one where a pose for the item can be sampled now (that
+        pose is kept for the next putdown there, which tries it first). When the new
+        home is closed, the item, still in the hand, is first put back where it was
+        picked up from, so the new plan starts with the hand free (not parking it
+        somewhere at random to open the door).
         """
         failed, self._failed = self._failed, None
         homes = getattr(self.backend, "homes", None)
@@ -563,7 +565,8 @@ class Executive:
         for home, why in others:
             if home not in self.memory.symbol_names():
                 continue
-            if room_for(ctx, item, cls, home) is None:
+            spot = room_for(ctx, item, cls, home)
+            if spot is None:
                 tried.append(home)
                 full[(item, home)] = self.settings.full_after
                 continue
@@ -574,7 +577,9 @@ class Executive:
                 "rehome", object=item, old=place, new=home, text=text, time=self.world.time()
             )
             self._say(f"  rehome: {text}")
-            self._put_back(ctx, item)
+            self.memory.reserved[item] = (home, spot)
+            if not self.memory.accessible(home):
+                self._put_back(ctx, item)  # the plan must open the home: hands free first
             new = (("at", item, home), True)
             return tuple(new if g == old else g for g in goals)
         self.log.add(

@@ -188,7 +188,8 @@ class SkillContext:
     place_attempts: int = 60
     lift: float = 0.05  # candidates are raised this much (m) before looking for the support
     spread: float = 2.0  # half the candidates come from the region's Gaussian widened so
-    choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
+    choose_among: int = 6  # accepted putdown poses to choose the best reachable one from
+    packing: float = 6.0  # weight (per m) of the gap to the nearest neighbour in that choice
     clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
     reach_around: float = 0.45  # m: radius of the last round of putdown candidates
     grid_step: float = 0.03  # m between the grid points swept when no draw was accepted
@@ -489,6 +490,11 @@ def _sample_rest(
         return True
 
     accepted: list[NDArray[np.float64]] = []
+    kept = ctx.memory.reserved.pop(name_of_item, None)
+    if kept is not None and kept[0] == name and accept(np.asarray(kept[1]) - [0.0, 0.0, lift]):
+        rest = candidates[-1].rest
+        if rest is not None:
+            return rest, candidates  # the pose a room check found is still free
     rounds = _rounds(ctx.place_attempts)
     mean = np.asarray(symbol.mean, dtype=np.float64)
     angle = ctx.rng.uniform(0.0, 2 * np.pi, rounds[3])
@@ -528,14 +534,23 @@ def _sample_rest(
     if not accepted:
         return None, candidates
     # Of the accepted poses: the most typical of the region (where things were put
-    # before, by Mahalanobis distance), and the nearest its stand (room to reach it again).
+    # before, by Mahalanobis distance), the nearest its stand (room to reach it again),
+    # and the one packed closest against the objects already there (best fit: the
+    # place's free room stays in one piece for a big object later).
     stands = [s.position for s in ctx.world.stands()]
     measure = getattr(symbol, "mahalanobis", None)
+    others = [
+        np.asarray(b.position, dtype=np.float64)
+        for n, b in ctx.memory.objects.items()
+        if n != name_of_item and b.position is not None and b.confirmed
+    ]
 
     def score(rest: NDArray[np.float64]) -> float:
         typical = float(measure(rest)) if callable(measure) else 0.0
         near = min(float(np.linalg.norm(rest[:2] - s[:2])) for s in stands) if stands else 0.0
-        return typical + 2.0 * near
+        level = [o for o in others if abs(float(o[2] - rest[2])) < 0.25]
+        gap = min((float(np.linalg.norm(o[:2] - rest[:2])) for o in level), default=0.5)
+        return typical + 2.0 * near + ctx.packing * min(gap, 0.5)
 
     return min(accepted, key=score), candidates
 

@@ -177,6 +177,8 @@ class WorldMemory:
     held: dict[str, str | None] = field(default_factory=dict)
     opened_extra: set[str] = field(default_factory=set)  # opened by skills, outside the plan
     place_failures: dict[str, int] = field(default_factory=dict)  # putdowns without a pose
+    #: item -> (symbol, rest): a pose a room check found, tried first by the next putdown
+    reserved: dict[str, tuple[str, NDArray[np.float64]]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for hand in self.hands:

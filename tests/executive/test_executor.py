@@ -276,12 +276,20 @@ def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Plan
     assert (moved["object"], moved["old"], moved["new"]) == ("cup-1", home, new)
     assert report.rehomed == (moved["text"],)
     assert f"{home} has no room" in report.summary
-    # Two putdowns found no pose at the full home before the goal moved; the cup was
-    # put back on the table first, so the new plan started with the hand free.
+    # Two putdowns found no pose at the full home before the goal moved.
     fails = [s for s in ex.log.events("step") if s["action"] == "putdown" and not s["success"]]
     assert [s["args"][1] for s in fails] == [home] * ExecutiveSettings().full_after
-    (back,) = ex.log.events("put-back")
-    assert (back["object"], back["place"], back["success"]) == ("cup-1", "table", True)
+    # A closed new home: the cup was put back on the table first, so the new plan
+    # started with the hand free; an open one takes it straight from the hand.
+    backs = ex.log.events("put-back")
+    if new in ("fridge", "cupboard"):
+        assert [(b["object"], b["place"], b["success"]) for b in backs] == [
+            ("cup-1", "table", True)
+        ]
+    else:
+        assert backs == []
+        after = ex.log.events("step")[len(fails) + 1 :]  # after the pickup and the failures
+        assert (after[0]["action"], after[0]["args"][1]) == ("putdown", new)
 
 
 def test_a_new_home_is_one_with_room_now(planner: Planner) -> None:

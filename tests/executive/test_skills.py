@@ -112,3 +112,18 @@ def test_a_narrow_gap_random_draws_miss_is_found_by_the_grid_sweep() -> None:
     assert 60 < world.asked <= 60 + 600
     # Nothing but the asking: no place the symbol does not stand for has room.
     assert room_for(context(OneGap(gap)), "cup-1", "cup", "drawer") is None
+
+
+def test_a_pose_a_room_check_kept_is_tried_first_and_only_once() -> None:
+    gap = np.array([1.21, 2.09, 0.9])
+    world = OneGap(gap)
+    ctx = context(world)
+    ctx.memory.reserved["cup-1"] = ("shelf", gap)
+    rest = room_for(ctx, "cup-1", "cup", "shelf")
+    assert rest is not None and np.allclose(rest, gap) and world.asked == 1
+    assert "cup-1" not in ctx.memory.reserved
+    # Kept for another place, it is dropped and the place sampled as usual.
+    ctx.memory.reserved["cup-1"] = ("counter", gap)
+    ctx.grid_points = 0
+    assert room_for(ctx, "cup-1", "cup", "shelf") is None  # random draws miss the gap
+    assert "cup-1" not in ctx.memory.reserved
