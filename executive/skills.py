@@ -188,8 +188,7 @@ class SkillContext:
     place_attempts: int = 60
     lift: float = 0.05  # candidates are raised this much (m) before looking for the support
     spread: float = 2.0  # half the candidates come from the region's Gaussian widened so
-    choose_among: int = 6  # accepted putdown poses to choose the best reachable one from
-    packing: float = 6.0  # weight (per m) of the gap to the nearest neighbour in that choice
+    choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
     clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
     reach_around: float = 0.45  # m: radius of the last round of putdown candidates
     grid_step: float = 0.03  # m between the grid points swept when no draw was accepted
@@ -534,23 +533,14 @@ def _sample_rest(
     if not accepted:
         return None, candidates
     # Of the accepted poses: the most typical of the region (where things were put
-    # before, by Mahalanobis distance), the nearest its stand (room to reach it again),
-    # and the one packed closest against the objects already there (best fit: the
-    # place's free room stays in one piece for a big object later).
+    # before, by Mahalanobis distance), and the nearest its stand (room to reach it again).
     stands = [s.position for s in ctx.world.stands()]
     measure = getattr(symbol, "mahalanobis", None)
-    others = [
-        np.asarray(b.position, dtype=np.float64)
-        for n, b in ctx.memory.objects.items()
-        if n != name_of_item and b.position is not None and b.confirmed
-    ]
 
     def score(rest: NDArray[np.float64]) -> float:
         typical = float(measure(rest)) if callable(measure) else 0.0
         near = min(float(np.linalg.norm(rest[:2] - s[:2])) for s in stands) if stands else 0.0
-        level = [o for o in others if abs(float(o[2] - rest[2])) < 0.25]
-        gap = min((float(np.linalg.norm(o[:2] - rest[:2])) for o in level), default=0.5)
-        return typical + 2.0 * near + ctx.packing * min(gap, 0.5)
+        return typical + 2.0 * near
 
     return min(accepted, key=score), candidates
 

@@ -76,7 +76,6 @@ class RobotSettings:
     steps_per_waypoint: int = 3  # physics steps while the arm passes a waypoint
     approach: float = 0.1  # distance of the pre-grasp pose from the grasp (m)
     reach: float = 0.95  # no grasp point farther than this from the shoulder (m)
-    ik_restarts: int = 3  # other arm configurations tried when a path collides
 
     def __post_init__(self) -> None:
         if self.position_tolerance <= 0 or self.orientation_tolerance <= 0:
@@ -460,43 +459,12 @@ class Robot:
         mode: str,
         flip: bool,
     ) -> Reach:
-        """Return the first collision-free plan of the arm configurations tried, or why not.
-
-        The pre-grasp is solved from the ready pose first; when that configuration's
-        path collides, it is solved again from each seed of the mode (the arm's other
-        configurations: elbow, wrist), up to ``settings.ik_restarts`` of them.
-        """
-        starts = [READY, *SEEDS[mode][: self.settings.ik_restarts]]
-        failure: Reach | None = None
-        for start in starts:
-            reach = self._plan_from(
-                start, pre, grasp, lift, orientation, obstacles, held, carry, mode, flip
-            )
-            if reach.ok or reach.reason is not FailureReason.COLLISION:
-                return reach if reach.ok or failure is None else failure
-            failure = failure or reach
-        assert failure is not None
-        return failure
-
-    def _plan_from(
-        self,
-        start: Sequence[float],
-        pre: NDArray[np.float64],
-        grasp: NDArray[np.float64],
-        lift: NDArray[np.float64] | None,
-        orientation: tuple[float, float, float, float],
-        obstacles: Sequence[int],
-        held: int | None,
-        carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
-        mode: str,
-        flip: bool,
-    ) -> Reach:
         s = self.settings
 
         def check(way: Waypoint, carrying: bool = True) -> Reach | None:
             return self._check(way, obstacles, held if carrying else None, carry)
 
-        first, error, angle = self.solve(pre, orientation, start, SEEDS[mode])
+        first, error, angle = self.solve(pre, orientation, READY, SEEDS[mode])
         if first is None:
             return _unreachable(pre, error, angle, f"pre-grasp ({mode})")
         hit = check(first)
