@@ -19,7 +19,7 @@ from __future__ import annotations
 import enum
 import tomllib
 from collections import Counter
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -408,21 +408,38 @@ def _make_room(
         return []
     observations = list(taken.observations)
     memory.picked(blocker)
-    symbol: SymbolLike = memory.symbols.get(location)
+    cls = memory.objects[blocker].cls
+    away = ((np.asarray(base[:2], dtype=np.float64), np.asarray(goal, dtype=np.float64)),)
+    # Elsewhere on the same place, well clear of the item; failing that, on the
+    # nearest other open place (set aside there, to be found by the plan again).
+    here = np.asarray(memory.symbols.get(location).mean, dtype=np.float64)
+    others = sorted(
+        (n for n in memory.symbol_names() if n != location and memory.accessible(n)),
+        key=lambda n: float(np.linalg.norm(memory.symbols.get(n).mean[:2] - here[:2])),
+    )
     keep_clear = ctx.clearance
     ctx.clearance = 2 * keep_clear  # leave the item room, too
     try:
-        rest, _ = _sample_rest(ctx, location, memory.objects[blocker].cls, symbol, blocker)
+        for target in (location, *others[:2]):
+            rest, _ = _sample_rest(
+                ctx, target, cls, memory.symbols.get(target), blocker, keep_away=away
+            )
+            if rest is None:
+                continue
+            put = _place_from_nearest_stand(ctx, rest)
+            observations += list(put.observations)
+            if put.success:
+                memory.released(
+                    blocker, put.position if put.position is not None else rest, ctx.world.time()
+                )
+                return observations
+            if ctx.world.holding() != blocker:
+                memory.released(blocker, None, ctx.world.time())
+                return observations
     finally:
         ctx.clearance = keep_clear
-    if rest is not None:
-        put = ctx.world.place(rest)
-        observations += list(put.observations)
-        if put.success:
-            memory.released(
-                blocker, put.position if put.position is not None else rest, ctx.world.time()
-            )
-            return observations
+    if ctx.world.current_stand() != stand:
+        _go(ctx, stand)
     # Could not put it elsewhere here: put it back where it was.
     if where is None:  # pragma: no cover - neighbours have known positions
         return observations
@@ -432,10 +449,28 @@ def _make_room(
     return observations if back.success else []
 
 
+def _place_from_nearest_stand(ctx: SkillContext, rest: NDArray[np.float64]) -> Outcome:
+    """Put the held object at rest from the stand nearest it (going there first)."""
+    stand = stands_near(ctx.world, rest)[0]
+    moved = _go(ctx, stand)
+    if not moved.success:
+        return moved
+    return ctx.world.place(rest)
+
+
 def _sample_rest(
-    ctx: SkillContext, name: str, label: str, symbol: SymbolLike, name_of_item: str = ""
+    ctx: SkillContext,
+    name: str,
+    label: str,
+    symbol: SymbolLike,
+    name_of_item: str = "",
+    keep_away: Sequence[tuple[NDArray[np.float64], NDArray[np.float64]]] = (),
 ) -> tuple[NDArray[np.float64] | None, list[Candidate]]:
-    """Return an accepted resting position in the symbol's region (or None) and every candidate."""
+    """Return an accepted resting position in the symbol's region (or None) and every candidate.
+
+    Every candidate within ``ctx.clearance`` (floor plane) of a segment of
+    ``keep_away`` (the hand's way from a stand to an item) is refused, in every round.
+    """
     candidates: list[Candidate] = []
 
     # Raised above the region before looking for the support below: more where the
@@ -459,6 +494,10 @@ def _sample_rest(
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
             return False
+        for start, end in keep_away:
+            if _off_path(start[:2], end[:2], np.asarray(rest[:2])) < ctx.clearance:
+                candidates.append(Candidate(raised, rest, False, "crowded", "keeps clear"))
+                return False
         compartment = _in_unmodelled_compartment(ctx, rest)
         if compartment is not None:
             candidates.append(

@@ -358,3 +358,21 @@ def test_the_neighbour_the_world_names_as_in_the_way_is_moved_aside(planner: Pla
     assert w.truth() == {"cup-1": "table", "milk-1": "shelf"}
     picks = [t for t in w.trace if t.startswith("pick")]
     assert picks == ["pick cup-1", "pick milk-1", "pick cup-1"]
+
+
+def test_a_neighbour_with_no_room_left_on_its_place_is_set_aside_on_the_nearest_open_one(
+    planner: Planner,
+) -> None:
+    w = world(
+        {"cup-1": "shelf", "milk-1": "shelf"},
+        blocked_by={"cup-1": "milk-1"},
+        full=frozenset({"shelf"}),
+    )
+    w.positions["milk-1"] = w.positions["cup-1"] + np.array([0.0, 0.13, 0.0])
+    ex = executive(w, planner)
+    report = ex.run([(("at", "cup-1", "table"), True)])
+    assert report.success, report.message
+    # The cupboard is nearer but closed: the milk went to the counter, and the robot
+    # believes it there.
+    assert w.truth() == {"cup-1": "table", "milk-1": "counter"}
+    assert ex.memory.place_of("milk-1") == "counter" and ex.memory.confirmed("milk-1")
