@@ -214,6 +214,8 @@ class Executive:
     learned: int = 0
     _looks: int = 0
     _failed: tuple[str, str] | None = None  # (item, place) of the last putdown with no pose
+    #: goal -> the goal it waits for (an item's, until a neighbour made room for it)
+    _deferred: dict[Goal, Goal] = field(default_factory=dict)
 
     def _say(self, text: str) -> None:
         if self.progress is not None:
@@ -390,6 +392,7 @@ class Executive:
         t0 = self.world.time()
         first_record = len(self.log.records)
         self._looks = 0
+        self._deferred = {}
         label = name or (task if isinstance(task, str) else "goals")
 
         def steps_so_far() -> int:
@@ -445,7 +448,8 @@ class Executive:
                 why = discrepancies[-1].describe() if discrepancies else "the goal is not reached"
                 self.log.add("replan", replans=replans, why=why, time=self.world.time())
                 self._say(f"  replan {replans}: {why}")
-            planned = self.backend.plan(self.memory, goals, self.settings.planner_timeout)
+            active = self._active(goals)
+            planned = self.backend.plan(self.memory, active, self.settings.planner_timeout)
             plans += 1
             self.log.add(
                 "plan",
@@ -466,7 +470,7 @@ class Executive:
             self._say(f"  plan {plans}: {len(planned.steps)} steps ({planned.seconds:.2f} s)")
             model = planned.model
             swept = False
-            discrepancy = self._execute(planned.steps, model, goals, plans)
+            discrepancy = self._execute(planned.steps, model, active, plans)
             steps_done = steps_so_far()
             if discrepancy is None:
                 continue
@@ -558,10 +562,8 @@ class Executive:
         avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
         ctx = SkillContext(self.world, self.memory, self.rng, self.settings.place_attempts)
         cls = self.memory.objects[item].cls if item in self.memory.objects else class_of(item)
-        tried = []
+        tried: list[str] = []
         others = homes(task, item, avoid, self.memory)
-        if not others:
-            return None  # the task's goals are fixed (or no other place is left)
         for home, why in others:
             if home not in self.memory.symbol_names():
                 continue
@@ -582,6 +584,8 @@ class Executive:
                 self._put_back(ctx, item)  # the plan must open the home: hands free first
             new = (("at", item, home), True)
             return tuple(new if g == old else g for g in goals)
+        if not others:
+            return None  # the task's goals are fixed (or no other place is left)
         self.log.add(
             "rehome",
             object=item,
@@ -591,6 +595,66 @@ class Executive:
             + (f" (tried {', '.join(tried)})" if tried else ""),
             time=self.world.time(),
         )
+        return self._make_room_at(ctx, task, goals, item, place, homes)
+
+    def _active(self, goals: Sequence[Goal]) -> tuple[Goal, ...]:
+        """Return the goals to plan for now: all but those waiting for a goal not yet met."""
+        believed = self.memory.facts()
+        for goal, waits_for in list(self._deferred.items()):
+            if waits_for not in goals or not goals_unmet(believed, [waits_for]):
+                del self._deferred[goal]
+        return tuple(g for g in goals if g not in self._deferred)
+
+    def _make_room_at(
+        self,
+        ctx: SkillContext,
+        task: str | Sequence[Goal],
+        goals: tuple[Goal, ...],
+        item: str,
+        place: str,
+        homes: Callable[..., list[tuple[str, str]]],
+    ) -> tuple[Goal, ...] | None:
+        """Return the goals with a neighbour at place sent to its next home, or None.
+
+        When no home of item has room, one of the other goal objects already at its
+        goal ``place`` (nearest the region's middle first) that has another home with
+        room goes there instead, freeing room for item, which is first put back where
+        it came from; item's goal waits until the neighbour is believed at its new home
+        (so the plan moves the neighbour first). None when no neighbour can move.
+        """
+        middle = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
+        neighbours = []
+        for fact, positive in goals:
+            if not positive or fact[0] != "at" or len(fact) != 3 or fact[2] != place:
+                continue
+            other = fact[1]
+            entry = self.memory.objects.get(other)
+            if other == item or entry is None or entry.position is None:
+                continue
+            if self.memory.place_of(other) != place or not self.memory.confirmed(other):
+                continue
+            neighbours.append((float(np.linalg.norm(entry.position[:2] - middle[:2])), other))
+        for _, other in sorted(neighbours):
+            cls = self.memory.objects[other].cls
+            for home, why in homes(task, other, [place], self.memory):
+                if home not in self.memory.symbol_names():
+                    continue
+                spot = room_for(ctx, other, cls, home)
+                if spot is None:
+                    continue
+                text = (
+                    f"{other} goes to {home} instead of {place} to make room there for "
+                    f"{item} ({why})"
+                )
+                self.log.add(
+                    "rehome", object=other, old=place, new=home, text=text, time=self.world.time()
+                )
+                self._say(f"  rehome: {text}")
+                self.memory.reserved[other] = (home, spot)
+                self._put_back(ctx, item)
+                old, new = (("at", other, place), True), (("at", other, home), True)
+                self._deferred[(("at", item, place), True)] = new
+                return tuple(new if g == old else g for g in goals)
         return None
 
     def _put_back(self, ctx: SkillContext, item: str) -> None:

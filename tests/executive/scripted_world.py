@@ -155,6 +155,7 @@ class ScriptedWorld:
     calls: dict[str, int] = field(default_factory=dict)
     trace: list[str] = field(default_factory=list)
     full: frozenset[str] = frozenset()  # places with no room left for a putdown
+    capacity: dict[str, int] = field(default_factory=dict)  # place -> objects it holds at most
     blocked_by: dict[str, str] = field(default_factory=dict)  # item -> neighbour in the way
 
     def __post_init__(self) -> None:
@@ -381,7 +382,8 @@ class ScriptedWorld:
                 False, True, True, None, FailureReason.NOT_SUPPORTED, "no support"
             )
         rest = np.array([p[0], p[1], target.lo[2] + 0.05])
-        if target.name in self.full:
+        holding = sum(1 for n, q in self.positions.items() if n != self.hand and target.holds(q))
+        if target.name in self.full or holding >= self.capacity.get(target.name, 99):
             return PlacementCheck(
                 False, False, True, rest, FailureReason.OCCUPIED, f"{target.name} is full"
             )

@@ -376,3 +376,58 @@ def test_a_neighbour_with_no_room_left_on_its_place_is_set_aside_on_the_nearest_
     # believes it there.
     assert w.truth() == {"cup-1": "table", "milk-1": "counter"}
     assert ex.memory.place_of("milk-1") == "counter" and ex.memory.confirmed("milk-1")
+
+
+class FixedHomes(PddlBackend):
+    """Stow-away with given goals and given other homes (the knowledge base left out)."""
+
+    def __init__(self, *args: Any, goals: tuple[Any, ...], others: dict[str, str], **kw: Any):
+        super().__init__(*args, **kw)
+        self.fixed = goals
+        self.others = others
+
+    def goals(self, task: Any, memory: WorldMemory) -> tuple[Any, ...]:
+        return self.fixed
+
+    def homes(self, task: Any, item: str, full: Any, memory: WorldMemory) -> list[tuple[str, str]]:
+        home = self.others[item]
+        return [] if home in full else [(home, "given")]
+
+
+def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_other(
+    planner: Planner,
+) -> None:
+    # The counter holds one object, the cup is on it; the plate's only other home is full.
+    w = world(
+        {"cup-1": "counter", "plate-1": "table"},
+        capacity={"counter": 1},
+        full=frozenset({"fridge"}),
+    )
+    symbols = box_symbols(w.places)
+    wm = WorldMemory(symbols, prior=prior)
+    for name, pos in w.positions.items():
+        wm.add_object(name, position=pos)
+    wm.tie_doors(w.articulations())
+    goals = ((("at", "cup-1", "counter"), True), (("at", "plate-1", "counter"), True))
+    backend = FixedHomes(
+        load_domain(DOMAIN),
+        symbols,
+        planner=planner,
+        goals=goals,
+        others={"plate-1": "fridge", "cup-1": "shelf"},
+    )
+    ex = Executive(w, wm, backend, rng=np.random.default_rng(3))
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    texts = [r["text"] for r in ex.log.events("rehome")]
+    assert texts[0] == "no other home of plate-1 has room (tried fridge)"
+    assert (
+        texts[1] == "cup-1 goes to shelf instead of counter to make room there for plate-1 (given)"
+    )
+    # The plate went back to the table first, and waited until the cup had moved.
+    picks = [
+        s["args"][0] for s in ex.log.events("step") if s["action"] == "pickup" and s["success"]
+    ]
+    assert picks == ["plate-1", "cup-1", "plate-1"]
+    assert [b["place"] for b in ex.log.events("put-back")] == ["table"]
