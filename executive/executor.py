@@ -616,20 +616,18 @@ class Executive:
     ) -> tuple[Goal, ...] | None:
         """Return the goals with a neighbour at place sent to its next home, or None.
 
-        When no home of item has room, one of the other goal objects already at its
-        goal ``place`` (nearest the region's middle first) that has another home with
-        room goes there instead, freeing room for item, which is first put back where
+        When no home of item has room, one of the objects seen at ``place`` (a goal
+        object whose goal is there, or one the task has no goal for; nearest the
+        region's middle first) that has another home with room goes there instead — its
+        goal moves, or is added — freeing room for item, which is first put back where
         it came from; item's goal waits until the neighbour is believed at its new home
         (so the plan moves the neighbour first). None when no neighbour can move.
         """
         middle = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
+        goal_of = {f[1]: f[2] for f, positive in goals if positive and f[0] == "at" and len(f) == 3}
         neighbours = []
-        for fact, positive in goals:
-            if not positive or fact[0] != "at" or len(fact) != 3 or fact[2] != place:
-                continue
-            other = fact[1]
-            entry = self.memory.objects.get(other)
-            if other == item or entry is None or entry.position is None:
+        for other, entry in self.memory.objects.items():
+            if other == item or entry.position is None or goal_of.get(other, place) != place:
                 continue
             if self.memory.place_of(other) != place or not self.memory.confirmed(other):
                 continue
@@ -654,6 +652,8 @@ class Executive:
                 self._put_back(ctx, item)
                 old, new = (("at", other, place), True), (("at", other, home), True)
                 self._deferred[(("at", item, place), True)] = new
+                if old not in goals:
+                    return (*goals, new)
                 return tuple(new if g == old else g for g in goals)
         return None
 

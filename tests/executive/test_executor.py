@@ -431,3 +431,28 @@ def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_othe
     ]
     assert picks == ["plate-1", "cup-1", "plate-1"]
     assert [b["place"] for b in ex.log.events("put-back")] == ["table"]
+
+
+def test_a_neighbour_the_task_has_no_goal_for_gets_one_to_make_room(planner: Planner) -> None:
+    w = world(
+        {"cup-1": "counter", "plate-1": "table"},
+        capacity={"counter": 1},
+        full=frozenset({"fridge"}),
+    )
+    symbols = box_symbols(w.places)
+    wm = WorldMemory(symbols, prior=prior)
+    for name, pos in w.positions.items():
+        wm.add_object(name, position=pos)
+    backend = FixedHomes(
+        load_domain(DOMAIN),
+        symbols,
+        planner=planner,
+        goals=((("at", "plate-1", "counter"), True),),
+        others={"plate-1": "fridge", "cup-1": "shelf"},
+    )
+    ex = Executive(w, wm, backend, rng=np.random.default_rng(3))
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    # The cup's new goal is the episode's, and the truth is asked about it too.
+    assert report.goals == ((("at", "plate-1", "counter"), True), (("at", "cup-1", "shelf"), True))
