@@ -394,10 +394,8 @@ class FixedHomes(PddlBackend):
         return [] if home in full else [(home, "given")]
 
 
-def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_other(
-    planner: Planner,
-) -> None:
-    # The counter holds one object, the cup is on it; the plate's only other home is full.
+def crowded_counter(planner: Planner, goals: tuple[Any, ...]) -> tuple[ScriptedWorld, Executive]:
+    """The counter holds one object, the cup is on it; the plate's only other home is full."""
     w = world(
         {"cup-1": "counter", "plate-1": "table"},
         capacity={"counter": 1},
@@ -408,15 +406,16 @@ def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_othe
     for name, pos in w.positions.items():
         wm.add_object(name, position=pos)
     wm.tie_doors(w.articulations())
+    others = {"plate-1": "fridge", "cup-1": "shelf"}
+    backend = FixedHomes(load_domain(DOMAIN), symbols, planner=planner, goals=goals, others=others)
+    return w, Executive(w, wm, backend, rng=np.random.default_rng(3))
+
+
+def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_other(
+    planner: Planner,
+) -> None:
     goals = ((("at", "cup-1", "counter"), True), (("at", "plate-1", "counter"), True))
-    backend = FixedHomes(
-        load_domain(DOMAIN),
-        symbols,
-        planner=planner,
-        goals=goals,
-        others={"plate-1": "fridge", "cup-1": "shelf"},
-    )
-    ex = Executive(w, wm, backend, rng=np.random.default_rng(3))
+    w, ex = crowded_counter(planner, goals)
     report = ex.run("stow-away")
     assert report.success, report.message
     assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
@@ -434,23 +433,7 @@ def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_othe
 
 
 def test_a_neighbour_the_task_has_no_goal_for_gets_one_to_make_room(planner: Planner) -> None:
-    w = world(
-        {"cup-1": "counter", "plate-1": "table"},
-        capacity={"counter": 1},
-        full=frozenset({"fridge"}),
-    )
-    symbols = box_symbols(w.places)
-    wm = WorldMemory(symbols, prior=prior)
-    for name, pos in w.positions.items():
-        wm.add_object(name, position=pos)
-    backend = FixedHomes(
-        load_domain(DOMAIN),
-        symbols,
-        planner=planner,
-        goals=((("at", "plate-1", "counter"), True),),
-        others={"plate-1": "fridge", "cup-1": "shelf"},
-    )
-    ex = Executive(w, wm, backend, rng=np.random.default_rng(3))
+    w, ex = crowded_counter(planner, ((("at", "plate-1", "counter"), True),))
     report = ex.run("stow-away")
     assert report.success, report.message
     assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
