@@ -27,7 +27,7 @@ import numpy as np
 
 from groundsym.errors import ExecutionError
 from groundsym.observation import Observation
-from groundsym.world import Perception, World
+from groundsym.world import FailureReason, Perception, World
 
 from . import skills
 from .episode import EpisodeLog, summary_line
@@ -85,7 +85,9 @@ class ExecutiveSettings:
     episode when the same discrepancy comes back that many times with no goal gained;
     ``max_steps`` bounds the steps dispatched; ``place_attempts`` the putdown samples;
     after ``full_after`` putdowns of one item that found no pose at one place, the
-    backend is asked for another home for it (stow-away only).
+    backend is asked for another home for it (stow-away only); after ``survey_after``
+    picks that did not find their item where it was believed, the robot looks around
+    from every stand once more (once an episode).
     """
 
     max_replans: int = 10
@@ -95,9 +97,17 @@ class ExecutiveSettings:
     max_steps: int = 120
     survey: bool = False  # look at every place once before planning
     full_after: int = 2  # putdowns with no pose at a place before a new home is asked for
+    survey_after: int = 2  # picks that found no object before one more look from every stand
 
     def __post_init__(self) -> None:
-        for name in ("max_replans", "place_attempts", "no_progress", "max_steps", "full_after"):
+        for name in (
+            "max_replans",
+            "place_attempts",
+            "no_progress",
+            "max_steps",
+            "full_after",
+            "survey_after",
+        ):
             value = getattr(self, name)
             if not isinstance(value, int) or value < (0 if name == "max_replans" else 1):
                 raise ValueError(f"{name} must be a whole number ≥ 1, got {value!r}")
@@ -214,6 +224,7 @@ class Executive:
     learned: int = 0
     _looks: int = 0
     _failed: tuple[str, str] | None = None  # (item, place) of the last putdown with no pose
+    _lost: str | None = None  # the item the last pick did not find where it was believed
     #: goal -> the goal it waits for (an item's, until a neighbour made room for it)
     _deferred: dict[Goal, Goal] = field(default_factory=dict)
 
@@ -418,6 +429,8 @@ class Executive:
         replans = 0
         full: dict[tuple[str, str], int] = {}
         rehomed: list[str] = []
+        searches: dict[str, int] = {}
+        resurveyed = False
         status = "reached"
         message = ""
 
@@ -476,6 +489,17 @@ class Executive:
                 continue
             discrepancies.append(discrepancy)
             self.log.add("discrepancy", plan=plans, **discrepancy.to_json())
+            lost, self._lost = self._lost, None
+            if lost is not None:
+                searches[lost] = searches.get(lost, 0) + 1
+                if searches[lost] == self.settings.survey_after and not resurveyed:
+                    # Searched in vain where it was believed, twice: it may be at a spot
+                    # no symbol stands for. Look around from every stand once more.
+                    resurveyed = True
+                    self.log.add("resurvey", object=lost, time=self.world.time())
+                    self._say(f"  {lost} not found where believed: looking around again")
+                    self._survey()
+                    seen_signatures.clear()
             moved = self._rehome(task, goals, full)
             if moved is not None:
                 goals = moved
@@ -749,6 +773,12 @@ class Executive:
                 item, location = skill.arg("item", step.args), skill.arg("location", step.args)
                 if item is not None and location is not None:
                     self._failed = (item, location)
+            if (
+                not result.success
+                and skill.kind is SkillKind.PICK
+                and result.outcome.reason is FailureReason.NOT_FOUND
+            ):
+                self._lost = skill.arg("item", step.args)
             state = "ok" if result.success else f"failed: {record['reason']}: {record['message']}"
             self._say(f"    {index + 1}. {step} {state}")
             if not result.success:

@@ -439,3 +439,29 @@ def test_a_neighbour_the_task_has_no_goal_for_gets_one_to_make_room(planner: Pla
     assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
     # The cup's new goal is the episode's, and the truth is asked about it too.
     assert report.goals == ((("at", "plate-1", "counter"), True), (("at", "cup-1", "shelf"), True))
+
+
+def test_an_object_searched_for_in_vain_twice_is_looked_for_from_every_stand(
+    planner: Planner,
+) -> None:
+    # The cup is on a second shelf nobody named; the robot believes it on the shelf and,
+    # without a survey, searches the places its prior names first.
+    places = (*kitchen_places(), scripted_place("shelf2", 10.0, z=1.0))
+    w = ScriptedWorld(places, {"cup-1": at(places, "shelf2")})
+    symbols = box_symbols(p for p in places if p.name != "shelf2")
+    wm = WorldMemory(symbols, prior=prior)
+    wm.add_object("cup-1", at="shelf")
+    wm.tie_doors(w.articulations())
+    backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
+    ex = Executive(w, wm, backend, rng=np.random.default_rng(3))
+    report = ex.run([(("at", "cup-1", "table"), True)])
+    assert report.success, report.message
+    assert w.truth()["cup-1"] == "table"
+    (again,) = ex.log.events("resurvey")
+    assert again["object"] == "cup-1"
+    misses = [s for s in ex.log.events("step") if s["reason"] == "not-found"]
+    assert len(misses) == ExecutiveSettings().survey_after
+    picks = [
+        s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup" and s["success"]
+    ]
+    assert picks == [ELSEWHERE]
