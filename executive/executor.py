@@ -21,7 +21,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -138,6 +138,7 @@ class TaskBackend(Protocol):
         ...
 
 
+@runtime_checkable
 class Rehoming(Protocol):
     """A backend that can give an item another goal place when its own has no room.
 
@@ -428,7 +429,6 @@ class Executive:
         plans = 0
         replans = 0
         full: dict[tuple[str, str], int] = {}
-        rehomed: list[str] = []
         searches: dict[str, int] = {}
         resurveyed = False
         status = "reached"
@@ -503,7 +503,6 @@ class Executive:
             moved = self._rehome(task, goals, full)
             if moved is not None:
                 goals = moved
-                rehomed.append(self.log.events("rehome")[-1]["text"])
                 seen_signatures.clear()
                 best_unmet = len(goals_unmet(self.memory.facts(), goals)) + 1
             now_unmet = len(goals_unmet(self.memory.facts(), goals))
@@ -551,7 +550,11 @@ class Executive:
             discrepancies=tuple(discrepancies),
             wall=time.monotonic() - started,
             world_time=self.world.time() - t0,
-            rehomed=tuple(rehomed),
+            rehomed=tuple(
+                r["text"]
+                for r in self.log.records[first_record:]
+                if r["event"] == "rehome" and r["new"] is not None
+            ),
         )
         self.log.add("end", **report.to_json(), learned=self.learned, memory=self.memory.to_json())
         self._say("  " + report.summary)
@@ -575,9 +578,9 @@ class Executive:
         somewhere at random to open the door).
         """
         failed, self._failed = self._failed, None
-        homes = getattr(self.backend, "homes", None)
-        if failed is None or not callable(homes):
+        if failed is None or not isinstance(self.backend, Rehoming):
             return None
+        homes = self.backend.homes
         full[failed] = full.get(failed, 0) + 1
         item, place = failed
         old = (("at", item, place), True)
@@ -586,24 +589,16 @@ class Executive:
         avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
         ctx = SkillContext(self.world, self.memory, self.rng, self.settings.place_attempts)
         cls = self.memory.objects[item].cls if item in self.memory.objects else class_of(item)
-        tried: list[str] = []
         others = homes(task, item, avoid, self.memory)
-        for home, why in others:
-            if home not in self.memory.symbol_names():
-                continue
-            spot = room_for(ctx, item, cls, home)
-            if spot is None:
-                tried.append(home)
-                full[(item, home)] = self.settings.full_after
-                continue
+        found, tried = self._home_with_room(ctx, item, cls, others)
+        for home in tried:
+            full[(item, home)] = self.settings.full_after
+        if found is not None:
+            home, why = found
             text = f"{item} goes to {home} instead of {place}: {place} has no room ({why})"
             if tried:
                 text += f"; no room at {', '.join(tried)} either"
-            self.log.add(
-                "rehome", object=item, old=place, new=home, text=text, time=self.world.time()
-            )
-            self._say(f"  rehome: {text}")
-            self.memory.reserved[item] = (home, spot)
+            self._log_rehome(item, place, home, text)
             if not self.memory.accessible(home):
                 self._put_back(ctx, item)  # the plan must open the home: hands free first
             new = (("at", item, home), True)
@@ -620,6 +615,29 @@ class Executive:
             time=self.world.time(),
         )
         return self._make_room_at(ctx, task, goals, item, place, homes)
+
+    def _home_with_room(
+        self, ctx: SkillContext, item: str, cls: str, homes: Sequence[tuple[str, str]]
+    ) -> tuple[tuple[str, str] | None, list[str]]:
+        """Return the first (home, why) of homes with room for item now, and those without.
+
+        The pose the room check found is kept for item's next putdown there.
+        """
+        tried: list[str] = []
+        for home, why in homes:
+            if home not in self.memory.symbol_names():
+                continue
+            spot = room_for(ctx, item, cls, home)
+            if spot is None:
+                tried.append(home)
+                continue
+            self.memory.reserved[item] = (home, spot)
+            return (home, why), tried
+        return None, tried
+
+    def _log_rehome(self, item: str, old: str, new: str, text: str) -> None:
+        self.log.add("rehome", object=item, old=old, new=new, text=text, time=self.world.time())
+        self._say(f"  rehome: {text}")
 
     def _active(self, goals: Sequence[Goal]) -> tuple[Goal, ...]:
         """Return the goals to plan for now: all but those waiting for a goal not yet met."""
@@ -658,27 +676,24 @@ class Executive:
             neighbours.append((float(np.linalg.norm(entry.position[:2] - middle[:2])), other))
         for _, other in sorted(neighbours):
             cls = self.memory.objects[other].cls
-            for home, why in homes(task, other, [place], self.memory):
-                if home not in self.memory.symbol_names():
-                    continue
-                spot = room_for(ctx, other, cls, home)
-                if spot is None:
-                    continue
-                text = (
-                    f"{other} goes to {home} instead of {place} to make room there for "
-                    f"{item} ({why})"
-                )
-                self.log.add(
-                    "rehome", object=other, old=place, new=home, text=text, time=self.world.time()
-                )
-                self._say(f"  rehome: {text}")
-                self.memory.reserved[other] = (home, spot)
-                self._put_back(ctx, item)
-                old, new = (("at", other, place), True), (("at", other, home), True)
-                self._deferred[(("at", item, place), True)] = new
-                if old not in goals:
-                    return (*goals, new)
-                return tuple(new if g == old else g for g in goals)
+            found, _ = self._home_with_room(
+                ctx, other, cls, homes(task, other, [place], self.memory)
+            )
+            if found is None:
+                continue
+            home, why = found
+            self._log_rehome(
+                other,
+                place,
+                home,
+                f"{other} goes to {home} instead of {place} to make room there for {item} ({why})",
+            )
+            self._put_back(ctx, item)
+            old, new = (("at", other, place), True), (("at", other, home), True)
+            self._deferred[(("at", item, place), True)] = new
+            if old not in goals:
+                return (*goals, new)
+            return tuple(new if g == old else g for g in goals)
         return None
 
     def _put_back(self, ctx: SkillContext, item: str) -> None:

@@ -480,7 +480,8 @@ def _sample_rest(
     spread_z = 0.0 if cov is None else float(np.sqrt(np.asarray(cov)[2, 2]))
     lift = ctx.lift + min(2.0 * spread_z, 0.15)
 
-    def accept(sample: NDArray[np.float64]) -> bool:
+    def accept(sample: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """Return where the sample comes to rest when it is accepted, else None."""
         raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, lift])
         check = ctx.world.check_placement(label, raised)
         rest = check.position
@@ -493,17 +494,17 @@ def _sample_rest(
             elif not check.reachable:
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
-            return False
+            return None
         for start, end in keep_away:
             if _off_path(start[:2], end[:2], np.asarray(rest[:2])) < ctx.clearance:
                 candidates.append(Candidate(raised, rest, False, "crowded", "keeps clear"))
-                return False
+                return None
         compartment = _in_unmodelled_compartment(ctx, rest)
         if compartment is not None:
             candidates.append(
                 Candidate(raised, rest, False, "compartment", f"inside {compartment}")
             )
-            return False
+            return None
         # Room for the hand is asked for in the first half of the attempts only: on a
         # crowded place any free spot is better than none.
         crowded = (
@@ -513,7 +514,7 @@ def _sample_rest(
         )
         if crowded is not None:
             candidates.append(Candidate(raised, rest, False, "crowded", f"too close to {crowded}"))
-            return False
+            return None
         # Accepted inside the region, or where perception will say the object is at this
         # symbol (a spot of its place no other region holds) at the region's own height:
         # never on another board, or down in an open drawer below it.
@@ -523,14 +524,14 @@ def _sample_rest(
             or abs(float(rest[2]) - float(symbol.mean[2])) > ctx.height_tolerance
         ):
             candidates.append(Candidate(raised, rest, False, "rests outside the region"))
-            return False
+            return None
         candidates.append(Candidate(raised, rest, True, "ok"))
-        return True
+        return np.asarray(rest, dtype=np.float64)
 
     accepted: list[NDArray[np.float64]] = []
     kept = ctx.memory.reserved.pop(name_of_item, None)
-    if kept is not None and kept[0] == name and accept(np.asarray(kept[1]) - [0.0, 0.0, lift]):
-        rest = candidates[-1].rest
+    if kept is not None and kept[0] == name:
+        rest = accept(np.asarray(kept[1]) - [0.0, 0.0, lift])
         if rest is not None:
             return rest, candidates  # the pose a room check found is still free
     rounds = _rounds(ctx.place_attempts)
@@ -554,21 +555,19 @@ def _sample_rest(
         + [around]
     )
     for draw in draws:
-        if accept(draw):
-            rest = candidates[-1].rest
-            if rest is not None:
-                accepted.append(rest)
+        rest = accept(draw)
+        if rest is not None:
+            accepted.append(rest)
             if len(accepted) >= ctx.choose_among:
                 break
     if not accepted and ctx.grid_points > 0:
         # A crowded place leaves narrow gaps that random draws seldom hit: sweep a grid
         # over the region, most typical spots first, until one is accepted.
         for draw in region_grid(symbol, ctx.grid_step, ctx.grid_points):
-            if accept(draw):
-                rest = candidates[-1].rest
-                if rest is not None:
-                    accepted.append(rest)
-                    break
+            rest = accept(draw)
+            if rest is not None:
+                accepted.append(rest)
+                break
     if not accepted:
         return None, candidates
     # Of the accepted poses: the most typical of the region (where things were put
