@@ -18,32 +18,16 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from groundsym.pddl.plan import Fact, PlanStep, fact_text
 from groundsym.world import Perception
 
-from .world_memory import Fact, SymbolsLike
+from .world_memory import SymbolsLike
 
 #: A goal literal: a fact and whether it must hold (True) or must not (False).
 Goal = tuple[Fact, bool]
 
 #: The predicates perception and proprioception can tell (compared after every step).
 OBSERVABLE = frozenset({"at", "holding", "handempty", "open"})
-
-
-def fact_text(fact: Fact, positive: bool = True) -> str:
-    """Return a fact in PDDL: ``(at milk-1 fridge)`` or ``(not (open fridge))``."""
-    text = "(" + " ".join(fact) + ")"
-    return text if positive else f"(not {text})"
-
-
-@dataclass(frozen=True, slots=True)
-class PlanStep:
-    """One step of a plan: the action's name and its arguments (original names)."""
-
-    action: str
-    args: tuple[str, ...]
-
-    def __str__(self) -> str:
-        return "(" + " ".join((self.action, *self.args)) + ")"
 
 
 @dataclass(frozen=True, slots=True)

@@ -72,6 +72,7 @@ from groundsym.pddl import (
     parse_domain,
     parse_problem,
 )
+from groundsym.pddl.plan import PlanStep, read_plan
 
 Status = Literal["solved", "unsolvable", "timeout", "error"]
 Backend = Literal["unified-planning", "direct"]
@@ -98,22 +99,6 @@ _FD_INCOMPLETE = frozenset({12, 13})
 _FD_OUT_OF_TIME = frozenset({21, 23, 24})
 _FD_OUT_OF_MEMORY = frozenset({20, 22})
 _FD_UNSUPPORTED = 34
-
-
-@dataclass(frozen=True, slots=True)
-class PlanStep:
-    """One ground action of a plan: the action's name and its arguments."""
-
-    action: str
-    args: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.action, str) or not self.action:
-            raise ValueError(f"a plan step needs an action name, got {self.action!r}")
-        object.__setattr__(self, "args", tuple(self.args))
-
-    def __str__(self) -> str:
-        return "(" + " ".join((self.action, *self.args)) + ")"
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,24 +154,6 @@ class PlanResult:
             shown = int(self.cost) if float(self.cost).is_integer() else self.cost
             lines.append(f"; cost = {shown} ({'unit' if self.unit_cost else 'general'} cost)")
         return "\n".join(lines) + "\n"
-
-
-def read_plan(text: str) -> tuple[PlanStep, ...]:
-    """Return the steps of a plan file's text (``(action arg ...)`` lines; ``;`` comments)."""
-    steps = []
-    for number, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split(";", 1)[0].strip()
-        if not line:
-            continue
-        if not (line.startswith("(") and line.endswith(")")):
-            raise PlanningError(
-                f"plan line {number}: expected '(action arg ...)', got {raw.strip()!r}"
-            )
-        words = line[1:-1].split()
-        if not words:
-            raise PlanningError(f"plan line {number}: an empty step '()'")
-        steps.append(PlanStep(words[0].lower(), tuple(word.lower() for word in words[1:])))
-    return tuple(steps)
 
 
 # ---------------------------------------------------------------------------------------

@@ -29,10 +29,8 @@ from numpy.typing import NDArray
 from groundsym.errors import UnknownNameError
 from groundsym.gaussian import frozen_array
 from groundsym.observation import Observation
+from groundsym.pddl.plan import Fact
 from groundsym.world import Articulation, Perception
-
-#: A ground atom: predicate name followed by its arguments, e.g. ("at", "milk-1", "fridge").
-Fact = tuple[str, ...]
 
 #: How much a belief keeps of its mass at a place searched in vain (the rest moves elsewhere).
 MISS_FACTOR = 0.01
