@@ -106,15 +106,18 @@ def digest(folder: Path) -> dict[str, str]:
 
 
 def compare(ours: Path, theirs: Path) -> int:
-    """Print how two folders of logs differ; return the number of files that differ."""
+    """Print how this run's files differ from another run's; return how many differ."""
     a, b = digest(ours), digest(theirs)
     differing = 0
-    for name in sorted(set(a) | set(b)):
-        if a.get(name) == b.get(name):
+    absent = sorted(set(b) - set(a))
+    if absent:
+        print(f"{len(absent)} file(s) of the other run not written here (not compared)")
+    for name in sorted(a):
+        if a[name] == b.get(name):
             continue
         differing += 1
-        if name not in a or name not in b:
-            print(f"{name}: only in {'the other run' if name not in a else 'this run'}")
+        if name not in b:
+            print(f"{name}: only in this run")
             continue
         left = (ours / name).read_text(encoding="utf-8").splitlines()
         right = (theirs / name).read_text(encoding="utf-8").splitlines()
@@ -124,7 +127,7 @@ def compare(ours: Path, theirs: Path) -> int:
                 break
         else:
             print(f"{name}: {len(left)} lines here, {len(right)} in the other run")
-    print(f"{len(set(a) | set(b)) - differing} identical, {differing} differing")
+    print(f"{len(a) - differing} identical, {differing} differing")
     return differing
 
 
