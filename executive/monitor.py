@@ -19,9 +19,8 @@ from typing import Any, Protocol
 import numpy as np
 
 from groundsym.pddl.plan import Fact, PlanStep, fact_text
+from groundsym.region import Symbols
 from groundsym.world import Perception
-
-from .world_memory import SymbolsLike
 
 #: A goal literal: a fact and whether it must hold (True) or must not (False).
 Goal = tuple[Fact, bool]
@@ -98,7 +97,7 @@ class ActionModel(Protocol):
         ...
 
 
-def at_facts(perception: Perception, symbols: SymbolsLike, *, at: str = "at") -> frozenset[Fact]:
+def at_facts(perception: Perception, symbols: Symbols, *, at: str = "at") -> frozenset[Fact]:
     """Return the at-facts of a perception: each seen object at the symbol holding it."""
     facts = set()
     for observation in perception.observations:

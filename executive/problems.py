@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import Any, Final, Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from groundsym.errors import InputError, UnknownNameError
 from groundsym.pddl import (
@@ -41,6 +41,7 @@ from groundsym.pddl import (
     TypedName,
     spatial_signature,
 )
+from groundsym.region import Symbols
 from groundsym.snapshot import WorldState
 
 from .world_memory import ELSEWHERE
@@ -69,26 +70,6 @@ class MemoryLike(Protocol):
 
     def mixture(self, label: str, kind: str = "support") -> _Mixture:
         """Return the support mixture of a class (UnknownNameError if never observed)."""
-        ...
-
-
-class SymbolsLike(Protocol):
-    """What problem generation needs of a symbol table."""
-
-    def names(self) -> tuple[str, ...]:
-        """Return the symbols' names."""
-        ...
-
-    def function(self, name: str) -> str:
-        """Return 'in' (container) or 'on' (surface)."""
-        ...
-
-    def locate(self, position: ArrayLike) -> str:
-        """Return the symbol whose region holds position, or 'unknown'."""
-        ...
-
-    def get(self, name: str) -> Any:
-        """Return the symbol called name (with its class ``members`` weights)."""
         ...
 
 
@@ -253,7 +234,7 @@ def home_of(
     candidates: Sequence[str],
     *,
     memory: MemoryLike | None = None,
-    symbols: SymbolsLike | None = None,
+    symbols: Symbols | None = None,
     kb: KnowledgeLike | None = None,
     members: Mapping[str, Mapping[str, float]] | None = None,
 ) -> tuple[str, str]:
@@ -302,7 +283,7 @@ def stow_away_goals(
     locations: Sequence[str],
     *,
     memory: MemoryLike | None = None,
-    symbols: SymbolsLike | None = None,
+    symbols: Symbols | None = None,
     kb: KnowledgeLike | None = None,
     place: str = TABLE,
     at: str = "at",
@@ -349,7 +330,7 @@ def _location_kinds(
     sig: KitchenSignature,
     domain: Domain,
     state: WorldState,
-    symbols: SymbolsLike | None,
+    symbols: Symbols | None,
     kb: Any,
 ) -> dict[str, str]:
     """Return each location's type: the constant's type, else container or surface."""
@@ -384,7 +365,7 @@ def make_problem(
     task: str | Sequence[str | Formula],
     *,
     memory: MemoryLike | None = None,
-    symbols: SymbolsLike | None = None,
+    symbols: Symbols | None = None,
     kb: KnowledgeLike | None = None,
     items: Sequence[str] | None = None,
     name: str | None = None,

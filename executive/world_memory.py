@@ -21,15 +21,16 @@ import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import UnknownNameError
 from groundsym.gaussian import frozen_array
 from groundsym.observation import Observation
 from groundsym.pddl.plan import Fact
+from groundsym.region import NEAR, Symbol, Symbols, locate_near
 from groundsym.world import Articulation, Perception
 
 #: How much a belief keeps of its mass at a place searched in vain (the rest moves elsewhere).
@@ -46,33 +47,6 @@ FROM_SHARE = 0.6
 ELSEWHERE = "elsewhere"
 #: The name of the robot's hand in the kitchen domain.
 DEFAULT_HANDS = ("hand",)
-
-
-class SymbolLike(Protocol):
-    """What the executive needs of a location symbol (groundsym.symbols.LocationSymbol)."""
-
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def function(self) -> str: ...
-
-    @property
-    def mean(self) -> NDArray[np.float64]: ...
-
-    def contains(self, position: NDArray[np.float64]) -> bool: ...
-
-    def sample(self, rng: np.random.Generator, n: int = 1) -> NDArray[np.float64]: ...
-
-
-class SymbolsLike(Protocol):
-    """What the executive needs of a symbol table (groundsym.symbols.SymbolTable)."""
-
-    def names(self) -> tuple[str, ...]: ...
-
-    def get(self, name: str) -> Any: ...
-
-    def locate(self, position: NDArray[np.float64]) -> str: ...
 
 
 #: A prior over places for a class: class label -> {symbol: weight}.
@@ -166,7 +140,7 @@ class WorldMemory:
     (found by geometry) and ``open`` holds what the robot believes of each door.
     """
 
-    symbols: SymbolsLike
+    symbols: Symbols
     prior: Prior | None = None
     hands: tuple[str, ...] = DEFAULT_HANDS
     objects: dict[str, ObjectBelief] = field(default_factory=dict)
@@ -492,7 +466,7 @@ class WorldMemory:
 
 
 def memory_prior(
-    memory: Any, symbols: SymbolsLike, kb: Any | None = None, *, memory_share: float = 0.7
+    memory: Any, symbols: Symbols, kb: Any | None = None, *, memory_share: float = 0.7
 ) -> Prior:
     """Return a prior over symbols per class: memory's support mass per region, mixed with the KB.
 
@@ -551,7 +525,7 @@ class NearestSymbols:
     memory all locate through it, so they agree.
     """
 
-    def __init__(self, table: Any, near: float = 0.6) -> None:
+    def __init__(self, table: Symbols, near: float = NEAR) -> None:
         self.table = table
         self.near = near
 
@@ -559,7 +533,7 @@ class NearestSymbols:
         """Return the symbols' names."""
         return tuple(self.table.names())
 
-    def get(self, name: str) -> Any:
+    def get(self, name: str) -> Symbol:
         """Return the symbol called name."""
         return self.table.get(name)
 
@@ -567,28 +541,12 @@ class NearestSymbols:
         """Return "in" (container) or "on" (surface)."""
         return str(self.table.get(name).function)
 
-    def __iter__(self) -> Iterator[Any]:
+    def __iter__(self) -> Iterator[Symbol]:
         return iter(self.table.get(n) for n in self.names())
 
-    def locate(self, position: Any) -> str:
+    def locate(self, position: ArrayLike) -> str:
         """Return the symbol whose region holds position, else the nearest one, else "unknown"."""
-        point = np.asarray(position, dtype=np.float64)
-        found = str(self.table.locate(point))
-        if found != "unknown":
-            return found
-        best, best_distance = "unknown", math.inf
-        for name in self.names():
-            symbol = self.table.get(name)
-            mean = np.asarray(symbol.mean, dtype=np.float64)
-            if float(np.linalg.norm(point[:2] - mean[:2])) > self.near:
-                continue
-            measure = getattr(symbol, "mahalanobis", None)
-            distance = (
-                float(measure(point)) if callable(measure) else float(np.linalg.norm(point - mean))
-            )
-            if distance < best_distance:
-                best, best_distance = name, distance
-        return best
+        return locate_near(self.table, position, self.near)
 
 
 class OntologyKnowledge:

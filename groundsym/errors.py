@@ -110,12 +110,6 @@ class UnknownNameError(InputError, KeyError):
         return str(self.args[0])
 
 
-class SamplingError(GroundsymError):
-    """No sample from a region was accepted within the allowed number of attempts."""
-
-    exit_code = 6
-
-
 class PlanningError(GroundsymError):
     """The planner did not return a valid plan."""
 

@@ -169,7 +169,7 @@ def plot_fridge(result: FridgeResult, path: str | Path) -> None:
     from matplotlib.patches import Ellipse, Rectangle
 
     from groundsym.plotting import ellipse_shape
-    from groundsym.symbols import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
+    from groundsym.region import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
 
     fig, (top, side) = plt.subplots(1, 2, figsize=(13, 4.5))
     cmap = plt.get_cmap("tab10")

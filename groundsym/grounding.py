@@ -738,7 +738,7 @@ def plot_table(
     from matplotlib.patches import Ellipse
 
     from groundsym.plotting import ellipse_shape
-    from groundsym.symbols import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
+    from groundsym.region import MEMBERSHIP_QUANTILE, REGION_TOLERANCE, chi2_quantile
 
     def ellipse(ax: Any, mean: Any, cov: Any, scale: float, **style: Any) -> None:
         width, height, angle = ellipse_shape(np.asarray(cov)[:2, :2], scale, floor=1e-12)

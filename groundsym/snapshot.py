@@ -24,11 +24,12 @@ from types import MappingProxyType
 from typing import Any, Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from groundsym.errors import InputError, SourceError, UnknownNameError
 from groundsym.files import parse_json, write_text_atomic
 from groundsym.observation import Observation
+from groundsym.region import Symbols
 
 #: A legal PDDL name as groundsym writes it: a lower-case letter, then letters, digits, - or _.
 NAME = re.compile(r"[a-z][a-z0-9_-]*\Z")
@@ -252,39 +253,9 @@ class LatestObservations(Protocol):
         ...
 
 
-class LocationSymbolLike(Protocol):
-    """What :func:`snapshot` needs of a location symbol."""
-
-    @property
-    def name(self) -> str:
-        """The symbol's PDDL name."""
-        ...
-
-    @property
-    def function(self) -> str:
-        """'in' for a container, 'on' for a surface."""
-        ...
-
-
-class Locator(Protocol):
-    """What :func:`snapshot` needs of a symbol table."""
-
-    def locate(self, position: ArrayLike) -> str:
-        """Return the symbol whose region holds position, or 'unknown'."""
-        ...
-
-    def names(self) -> tuple[str, ...]:
-        """Return the symbols' names."""
-        ...
-
-    def get(self, name: str) -> LocationSymbolLike:
-        """Return the symbol called name."""
-        ...
-
-
 def snapshot(
     memory: LatestObservations,
-    symbols: Locator,
+    symbols: Symbols,
     *,
     hands: Iterable[str] = DEFAULT_HANDS,
     open: Mapping[str, bool] | None = None,

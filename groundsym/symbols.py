@@ -7,19 +7,16 @@ or ``on`` — a surface). A :class:`SymbolTable` holds every symbol, the cluster
 unnamed, the full probability matrix and the teacher's answers; it is what
 ``symbols.json`` stores and what every later stage reads.
 
-Region membership tests a position against the region as a whole — the moment-preserving
-merge of its components, widened by :data:`REGION_TOLERANCE` — at the χ² quantile
-:data:`MEMBERSHIP_QUANTILE` (3 degrees of freedom), not against the centimetre-wide
-components: a putdown 20 cm from earlier ones on the same table is still on the table.
+Region membership, putdown candidates and the protocols other stages use are defined in
+:mod:`groundsym.region`.
 """
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 import re
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
@@ -28,47 +25,26 @@ from typing import Any, Final
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from groundsym.errors import SamplingError, SourceError, UnknownNameError
+from groundsym.errors import SourceError, UnknownNameError
 from groundsym.files import parse_json, write_text_atomic
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
+from groundsym.region import (
+    MEMBERSHIP_QUANTILE,
+    REGION_TOLERANCE,
+    UNKNOWN,
+    GaussianRegion,
+    containing,
+    locate,
+)
 
 #: A legal location name: a lower-case letter, then letters, digits, '-' or '_'.
 NAME: Final = re.compile(r"[a-z][a-z0-9_-]*\Z")
 #: The functions a location can have: put things ``in`` it (a container) or ``on`` it.
 FUNCTIONS: Final = ("in", "on")
-#: Default χ² quantile of region membership: a position belongs to a region when its squared
-#: Mahalanobis distance to the region's merged Gaussian is at most χ²₃(0.99) ≈ 11.34
-#: (3.37 standard deviations).
-MEMBERSHIP_QUANTILE: Final = 0.99
-#: Standard deviation (m) added isotropically to a region's merged covariance before a
-#: membership test: a floor on the region's spread, because a table top is flat (its height
-#: varies by millimetres across putdowns) while the perceived centre of an object on it sits
-#: a few centimetres higher or lower depending on the object's size.
-REGION_TOLERANCE: Final = 0.03
-#: Default bound on the number of samples :func:`sample_pose` draws before giving up.
-SAMPLE_ATTEMPTS: Final = 100
-#: Where :meth:`LocationSymbol.sample` draws from: the region's components or its merged Gaussian.
-SPREADS: Final = ("components", "merged")
-#: The name :meth:`SymbolTable.locate` returns for a position no region contains.
-UNKNOWN: Final = "unknown"
 
 
 class SymbolFileError(SourceError):
     """A symbols file is not valid JSON or does not follow the symbols.json format."""
-
-
-def chi2_quantile(quantile: float, dof: int = 3) -> float:
-    """Return the χ² quantile with dof degrees of freedom (χ²ₖ(q) = 2·P⁻¹(k/2, q))."""
-    if not 0.0 < quantile < 1.0:
-        raise ValueError(f"quantile must be in (0, 1), got {quantile}")
-    return _chi2_quantile(float(quantile), int(dof))
-
-
-@functools.lru_cache(maxsize=64)
-def _chi2_quantile(quantile: float, dof: int) -> float:
-    from scipy.special import gammaincinv  # lazy: keeps the CLI quick to start
-
-    return float(2.0 * gammaincinv(dof / 2.0, quantile))
 
 
 def _positive_weights(weights: NDArray[np.float64]) -> None:
@@ -88,75 +64,6 @@ def _frozen_members(members: Mapping[str, float]) -> Mapping[str, float]:
     return MappingProxyType(clean)
 
 
-class _RegionMixin:
-    """Membership, distance and sampling shared by named and unnamed regions."""
-
-    __slots__ = ()
-    weights: NDArray[np.float64]
-    means: NDArray[np.float64]
-    covs: NDArray[np.float64]
-    mean: NDArray[np.float64]
-    cov: NDArray[np.float64]
-
-    @property
-    def region(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Return the region's components as (weights (n,), means (n, 3), covs (n, 3, 3))."""
-        return self.weights, self.means, self.covs
-
-    @property
-    def weight(self) -> float:
-        """Return the total memory weight of the region's components."""
-        return float(np.sum(self.weights))
-
-    def mahalanobis(self, position: ArrayLike, tolerance: float = REGION_TOLERANCE) -> float:
-        """Return the Mahalanobis distance of position (3,) to the region's merged Gaussian.
-
-        The merged covariance is widened by ``tolerance``² · I (m²), see
-        :data:`REGION_TOLERANCE`.
-        """
-        point = np.asarray(position, dtype=np.float64)
-        if point.shape != (3,):
-            raise ValueError(f"position must have shape (3,), got {point.shape}")
-        cov = self.cov + (tolerance**2) * np.eye(3)
-        diff = point - self.mean
-        return float(math.sqrt(max(float(diff @ np.linalg.solve(cov, diff)), 0.0)))
-
-    def contains(
-        self,
-        position: ArrayLike,
-        quantile: float = MEMBERSHIP_QUANTILE,
-        tolerance: float = REGION_TOLERANCE,
-    ) -> bool:
-        """Return True when position lies inside the region at the χ² quantile (3 dof)."""
-        return self.mahalanobis(position, tolerance) ** 2 <= chi2_quantile(quantile)
-
-    def sample(
-        self, rng: np.random.Generator, n: int = 1, spread: str = "components"
-    ) -> NDArray[np.float64]:
-        """Return n positions (n, 3) drawn from the region.
-
-        ``spread="components"`` draws from the mixture of the region's components: near the
-        spots where objects rested before, which are known to support them.
-        ``spread="merged"`` draws from the merged Gaussian: anywhere in the region, also
-        between and around earlier spots (a caller's filter must then check support).
-        """
-        if n < 0:
-            raise ValueError(f"n must be >= 0, got {n}")
-        if spread not in SPREADS:
-            raise ValueError(f"spread must be one of {', '.join(SPREADS)}, got {spread!r}")
-        if spread == "merged":
-            return rng.multivariate_normal(self.mean, self.cov, size=n, method="cholesky")
-        share = self.weights / np.sum(self.weights)
-        picks = rng.choice(len(share), size=n, p=share)
-        chol = np.linalg.cholesky(self.covs)
-        noise = rng.standard_normal((n, 3))
-        return self.means[picks] + np.einsum("nij,nj->ni", chol[picks], noise)
-
-    def to_cluster(self, members: Mapping[str, float]) -> Cluster:
-        """Return the region as a :class:`groundsym.gaussian.Cluster` with these members."""
-        return Cluster.from_components(self.weights, self.means, self.covs, members)
-
-
 def _region_json(
     weights: NDArray[np.float64], means: NDArray[np.float64], covs: NDArray[np.float64]
 ) -> dict[str, Any]:
@@ -164,7 +71,7 @@ def _region_json(
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class LocationSymbol(_RegionMixin):
+class LocationSymbol(GaussianRegion):
     """A location constant grounded in space: name, binding probability, function, region.
 
     ``weights`` (n,), ``means`` (n, 3) and ``covs`` (n, 3, 3) are the Gaussian components
@@ -224,7 +131,7 @@ class LocationSymbol(_RegionMixin):
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class UnnamedCluster(_RegionMixin):
+class UnnamedCluster(GaussianRegion):
     """A cluster no symbol was bound to: its region, members and best pooled probability."""
 
     probability: float
@@ -297,32 +204,6 @@ class Answer:
     def to_json(self) -> dict[str, Any]:
         """Return the answer as its entry of symbols.json's teacher record."""
         return {"cluster": self.cluster, "symbol": self.symbol, "answer": self.answer}
-
-
-def sample_pose(
-    symbol: Region,
-    rng: np.random.Generator,
-    accept: Callable[[NDArray[np.float64]], bool] | None = None,
-    attempts: int = SAMPLE_ATTEMPTS,
-    spread: str = "components",
-) -> NDArray[np.float64]:
-    """Return a position (3,) drawn from the symbol's region that accept (if given) accepts.
-
-    Draws at most ``attempts`` samples (see :meth:`LocationSymbol.sample` for ``spread``);
-    raises :class:`SamplingError` when none is accepted.
-    """
-    if attempts < 1:
-        raise ValueError(f"attempts must be >= 1, got {attempts}")
-    draws = symbol.sample(rng, attempts, spread)
-    for draw in draws:
-        draw.setflags(write=False)
-        if accept is None or accept(draw):
-            return draw
-    name = symbol.name if isinstance(symbol, LocationSymbol) else f"cluster {symbol.cluster}"
-    raise SamplingError(
-        f"no pose sampled from the region of {name!r} was accepted in {attempts} attempts; "
-        "free space in that region, loosen the acceptance test, or allow more attempts"
-    )
 
 
 def root_of(merged: Mapping[str, str], cid: str) -> str:
@@ -431,13 +312,7 @@ class SymbolTable:
         tolerance: float = REGION_TOLERANCE,
     ) -> list[str]:
         """Return the names of the symbols whose regions contain position, nearest first."""
-        limit = chi2_quantile(quantile)
-        hits = []
-        for symbol in self.symbols:
-            distance = symbol.mahalanobis(position, tolerance)
-            if distance**2 <= limit:
-                hits.append((distance, symbol.name))
-        return [name for _, name in sorted(hits)]
+        return containing(self.symbols, position, quantile, tolerance)
 
     def locate(
         self,
@@ -446,8 +321,7 @@ class SymbolTable:
         tolerance: float = REGION_TOLERANCE,
     ) -> str:
         """Return the symbol whose region contains position (the nearest one), or "unknown"."""
-        hits = self.containing(position, quantile, tolerance)
-        return hits[0] if hits else UNKNOWN
+        return locate(self.symbols, position, quantile, tolerance)
 
     def function(self, name: str) -> str:
         """Return the function ("in" | "on") of the symbol or location name."""

@@ -12,26 +12,15 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import replace
-from typing import Protocol
+from typing import TYPE_CHECKING
 
 from groundsym.errors import InputError
 
 from .ast import NAME_PATTERN, Atom, Domain, Problem, TypedName
 from .signature import SpatialSignature, spatial_signature
 
-
-class SymbolLike(Protocol):
-    """Anything with a PDDL name and a function (``in`` or ``on``): a LocationSymbol."""
-
-    @property
-    def name(self) -> str:
-        """Return the symbol's PDDL name."""
-        ...
-
-    @property
-    def function(self) -> str:
-        """Return "in" for a container, "on" for a surface."""
-        ...
+if TYPE_CHECKING:
+    from groundsym.region import Symbol
 
 
 class ExtensionError(InputError):
@@ -49,7 +38,7 @@ def constant_type(signature: SpatialSignature, function: str) -> str:
 
 def extend_domain(
     domain: Domain,
-    symbols: Iterable[SymbolLike],
+    symbols: Iterable[Symbol],
     *,
     at: str = "at",
     signature: SpatialSignature | None = None,
@@ -98,7 +87,7 @@ def extend_domain(
     return replace(domain, constants=tuple(constants))
 
 
-def location_facts(signature: SpatialSignature, symbols: Iterable[SymbolLike]) -> tuple[Atom, ...]:
+def location_facts(signature: SpatialSignature, symbols: Iterable[Symbol]) -> tuple[Atom, ...]:
     """Return the static facts a problem must state about the symbols, e.g. (openable fridge).
 
     Constants cannot carry facts in a domain, so where a domain tells places by a static

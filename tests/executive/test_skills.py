@@ -7,8 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from executive.skills import SkillContext, region_draws, region_grid, room_for
+from executive.skills import SkillContext, room_for
 from executive.world_memory import WorldMemory
+from groundsym.region import region_draws, region_grid
 from groundsym.world import Articulation, FailureReason, PlacementCheck, StandPose
 
 

@@ -8,15 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from groundsym.errors import SamplingError, UnknownNameError
+from groundsym.errors import UnknownNameError
+from groundsym.region import chi2_quantile
 from groundsym.symbols import (
     Answer,
     LocationSymbol,
     SymbolFileError,
     SymbolTable,
     UnnamedCluster,
-    chi2_quantile,
-    sample_pose,
     table_of,
     write_json_atomic,
 )
@@ -108,43 +107,8 @@ def test_merged_spread_covers_the_region_between_earlier_spots() -> None:
     assert np.cov(draws.T) == pytest.approx(symbol.cov, abs=0.005)
     nearest = np.min(np.linalg.norm(draws[:, None, :] - symbol.means[None], axis=2), axis=1)
     assert np.mean(nearest > 6 * SIGMA) > 0.5  # most are away from the earlier spots
-    pose = sample_pose(symbol, np.random.default_rng(1), lambda p: p[1] < 0.9, spread="merged")
-    assert pose[1] < 0.9
     with pytest.raises(ValueError, match="spread must be one of components, merged"):
         symbol.sample(np.random.default_rng(1), 1, spread="hull")
-
-
-def test_every_accepted_pose_passes_the_filter() -> None:
-    symbol = table_top()
-    rng = np.random.default_rng(0)
-    seen: list[np.ndarray] = []
-
-    def accept(p: np.ndarray) -> bool:
-        seen.append(p)
-        return bool(p[0] > 2.1)
-
-    poses = [sample_pose(symbol, rng, accept) for _ in range(40)]
-    assert all(p[0] > 2.1 for p in poses)
-    assert any(p[0] <= 2.1 for p in seen)  # the filter did reject some
-    assert len({tuple(p) for p in poses}) == 40
-
-
-def test_sampling_fails_clearly_after_the_bound() -> None:
-    calls = []
-
-    def never(p: np.ndarray) -> bool:
-        calls.append(p)
-        return False
-
-    with pytest.raises(SamplingError) as error:
-        sample_pose(table_top(), np.random.default_rng(0), never, attempts=7)
-    assert len(calls) == 7
-    assert str(error.value) == (
-        "no pose sampled from the region of 'table' was accepted in 7 attempts; "
-        "free space in that region, loosen the acceptance test, or allow more attempts"
-    )
-    with pytest.raises(ValueError, match="attempts must be >= 1"):
-        sample_pose(table_top(), np.random.default_rng(0), attempts=0)
 
 
 def test_get_unknown_symbol_suggests_a_name() -> None:

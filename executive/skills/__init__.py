@@ -1,0 +1,45 @@
+"""The skills that act in a World, and which PDDL action is which skill.
+
+The skills ground a plan step in the world: ``pick`` goes to where the item is believed
+to be, looks, and picks it (:mod:`.pick`); ``place`` samples candidate positions from the
+location symbol's region, lets the world's placement check move each onto the support
+below and refuse those that collide, float or cannot be reached (a bounded number of
+attempts), and puts the item down at the first accepted one (:mod:`.putdown`);
+``open``/``close`` operate the door tied to a container symbol (:mod:`.articulate`). The
+world memory follows every action. :mod:`.skill_map` says which action is which skill.
+"""
+
+from .articulate import articulate
+from .context import (
+    BASE_BLOCKED,
+    RETRY_ELSEWHERE,
+    Candidate,
+    SkillContext,
+    SkillResult,
+    searched_from_here,
+    stands_near,
+)
+from .dispatch import run_skill
+from .pick import pick
+from .putdown import place, room_for
+from .skill_map import KITCHEN_SKILLS, Skill, SkillKind, SkillMap, SkillMapError
+
+__all__ = [
+    "BASE_BLOCKED",
+    "KITCHEN_SKILLS",
+    "RETRY_ELSEWHERE",
+    "Candidate",
+    "Skill",
+    "SkillContext",
+    "SkillKind",
+    "SkillMap",
+    "SkillMapError",
+    "SkillResult",
+    "articulate",
+    "pick",
+    "place",
+    "room_for",
+    "run_skill",
+    "searched_from_here",
+    "stands_near",
+]

@@ -1,0 +1,139 @@
+"""What every skill acts with and returns, and the moves they share: go, look, open here.
+
+A :class:`SkillContext` holds the world, the world memory, the random generator and
+the bounds of the skills; a :class:`SkillResult` is the world's outcome with the robot's
+own observations, what it saw and, for a putdown, every :class:`Candidate` pose it tried.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from groundsym.observation import Observation
+from groundsym.world import FailureReason, Outcome, Perception, World
+
+from ..world_memory import WorldMemory
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Candidate:
+    """A sampled putdown position, where the placement check put it, and whether it passed."""
+
+    sample: NDArray[np.float64]
+    rest: NDArray[np.float64] | None
+    accepted: bool
+    why: str
+    detail: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the candidate as a JSON object."""
+        return {
+            "sample": [round(float(v), 4) for v in self.sample],
+            "rest": None if self.rest is None else [round(float(v), 4) for v in self.rest],
+            "accepted": self.accepted,
+            "why": self.why,
+            "detail": self.detail,
+        }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class SkillResult:
+    """What a skill did: the world's outcome, the robot's own observations, what it saw."""
+
+    outcome: Outcome
+    observations: tuple[Observation, ...] = ()
+    perceptions: tuple[Perception, ...] = ()
+    candidates: tuple[Candidate, ...] = ()
+    stand: str | None = None
+
+    @property
+    def success(self) -> bool:
+        """Return True when the skill succeeded."""
+        return self.outcome.success
+
+
+@dataclass(slots=True)
+class SkillContext:
+    """What skills act with: the world, the world memory, a random generator, the bounds."""
+
+    world: World
+    memory: WorldMemory
+    rng: np.random.Generator
+    place_attempts: int = 60
+    lift: float = 0.05  # candidates are raised this much (m) before looking for the support
+    spread: float = 2.0  # half the candidates come from the region's Gaussian widened so
+    choose_among: int = 4  # accepted putdown poses to choose the best reachable one from
+    clearance: float = 0.12  # m kept between a putdown and the objects the robot knows of
+    reach_around: float = 0.45  # m: radius of the last round of putdown candidates
+    grid_step: float = 0.03  # m between the grid points swept when no draw was accepted
+    grid_points: int = 600  # at most this many grid points (0: no sweep)
+    height_tolerance: float = 0.08  # m: a rest outside the region stays this near its height
+    stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
+    perceived: Callable[[Perception], None] | None = field(default=None)
+
+
+def stands_near(world: World, point: NDArray[np.float64]) -> list[str]:
+    """Return the world's stand names, nearest (in the floor plane) to point first."""
+    stands = list(world.stands())
+    stands.sort(key=lambda s: (float(np.linalg.norm(s.position[:2] - point[:2])), s.name))
+    return [s.name for s in stands]
+
+
+def go(ctx: SkillContext, stand: str) -> Outcome:
+    if ctx.world.current_stand() == stand:
+        return Outcome.ok()
+    return ctx.world.move_to(stand)
+
+
+def searched_from_here(world: World, memory: WorldMemory) -> Callable[[str], bool]:
+    """Return a test: is a symbol's place served by the stand the robot is at?"""
+    here = world.current_stand()
+
+    def test(symbol: str) -> bool:
+        mean = np.asarray(memory.symbols.get(symbol).mean, dtype=np.float64)
+        return here is not None and stands_near(world, mean)[0] == here
+
+    return test
+
+
+def look(ctx: SkillContext, target: NDArray[np.float64] | None) -> Perception:
+    perception = ctx.world.perceive(target)
+    ctx.memory.perceived(perception, searched_from_here(ctx.world, ctx.memory))
+    if ctx.perceived is not None:
+        ctx.perceived(perception)
+    return perception
+
+
+#: Failures after which the same action is tried from the next stand.
+RETRY_ELSEWHERE = frozenset({FailureReason.UNREACHABLE, FailureReason.NOT_AT_STAND})
+#: Failures of a base motion after which another stand may still do.
+BASE_BLOCKED = frozenset({FailureReason.COLLISION, FailureReason.UNREACHABLE})
+
+
+def open_here(ctx: SkillContext) -> str | None:
+    """Open a closed articulation operated from the current stand; return its name, or None."""
+    here = ctx.world.current_stand()
+    for art in ctx.world.articulations():
+        if art.stand == here and not art.is_open and ctx.world.open(art.name).success:
+            tied = [s for s, door in ctx.memory.doors.items() if door == art.name]
+            for symbol in tied:
+                ctx.memory.open[symbol] = True
+            if not tied:
+                ctx.memory.opened_extra.add(art.name)
+            return art.name
+    return None
+
+
+def off_path(
+    start: NDArray[np.float64], end: NDArray[np.float64], point: NDArray[np.float64]
+) -> float:
+    """Return the distance (m) from point to the segment start-end, all (2,) in the floor plane."""
+    along = end - start
+    length = float(along @ along)
+    t = 0.0 if length == 0 else float(np.clip((point - start) @ along / length, 0.0, 1.0))
+    return float(np.linalg.norm(point - (start + t * along)))

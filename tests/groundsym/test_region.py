@@ -1,0 +1,79 @@
+"""Region membership, the nearest-region fallback, the putdown's acceptance, boxes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from numpy.typing import ArrayLike
+
+from groundsym.region import UNKNOWN, Box, locate, locate_near, rests_at
+from groundsym.symbols import LocationSymbol, SymbolTable, table_of
+
+SIGMA = 0.01
+
+
+def board(name: str, x: float, z: float) -> LocationSymbol:
+    """Three putdowns 10 cm apart along x on a board at height z."""
+    means = np.array([[x - 0.1, 0.0, z], [x, 0.0, z], [x + 0.1, 0.0, z]])
+    covs = np.repeat((np.eye(3) * SIGMA**2)[None], 3, axis=0)
+    return LocationSymbol(name, 0.9, "on", np.ones(3), means, covs, {"cup": 3.0}, name)
+
+
+def test_locate_takes_the_nearest_region_holding_the_position() -> None:
+    low, high = board("low", 0.0, 0.4), board("high", 0.0, 0.9)
+    assert locate([low, high], [0.0, 0.0, 0.41]) == "low"
+    assert locate([low, high], [0.0, 0.0, 0.88]) == "high"
+    assert locate([low, high], [3.0, 0.0, 0.4]) == UNKNOWN
+
+
+def test_locate_near_falls_back_to_the_nearest_region_within_reach() -> None:
+    table = table_of([board("low", 0.0, 0.4), board("far", 2.0, 0.4)])
+    outside = np.array([0.45, 0.0, 0.4])  # beyond the low board's region, 0.45 m from its mean
+    assert table.locate(outside) == UNKNOWN
+    assert locate_near(table, outside) == "low"
+    assert locate_near(table, outside, near=0.3) == UNKNOWN
+    assert locate_near(table, [1.3, 0.0, 0.4]) == UNKNOWN  # 0.7 m from both
+
+
+@dataclass
+class Nearest:
+    """A symbol table whose locate also takes the nearest region (as the executive's does)."""
+
+    table: SymbolTable
+
+    def names(self) -> tuple[str, ...]:
+        return self.table.names()
+
+    def get(self, name: str) -> LocationSymbol:
+        return self.table.get(name)
+
+    def function(self, name: str) -> str:
+        return self.table.function(name)
+
+    def locate(self, position: ArrayLike) -> str:
+        return locate_near(self.table, position)
+
+
+def test_a_rest_is_at_a_symbol_inside_its_region_or_located_there_at_its_height() -> None:
+    low = board("low", 0.0, 0.4)
+    table = table_of([low, board("high", 0.0, 0.9)])
+    near = Nearest(table)
+    assert rests_at(low, "low", near, np.array([0.0, 0.0, 0.4]), 0.08)
+    # Beside the region, at its height: perception will say "low".
+    assert rests_at(low, "low", near, np.array([0.4, 0.0, 0.45]), 0.08)
+    # Beside it but 20 cm lower: on another board, or down in a drawer.
+    assert not rests_at(low, "low", near, np.array([0.4, 0.0, 0.2]), 0.08)
+    # Without the nearest-region fallback, beside the region is nowhere.
+    assert not rests_at(low, "low", table, np.array([0.4, 0.0, 0.45]), 0.08)
+
+
+def test_a_box_holds_points_within_its_corners_grown_by_a_margin() -> None:
+    box = Box(np.array([0.0, 0.0, 0.0]), np.array([1.0, 2.0, 0.5]))
+    assert box.contains([0.5, 1.0, 0.25]) and not box.contains([1.05, 1.0, 0.25])
+    assert box.contains([1.05, 1.0, 0.25], margin=0.1)
+    assert box.inside([[0.5, 1.0, 0.25], [2.0, 0.0, 0.0]]).tolist() == [True, False]
+    assert box.centre.tolist() == [0.5, 1.0, 0.25]
+    with pytest.raises(ValueError, match=r"box high corner \[0.0, 0.0, 0.0\] must be >= low"):
+        Box(np.ones(3), np.zeros(3))
