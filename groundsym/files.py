@@ -3,7 +3,8 @@
 Every file groundsym writes goes through here, so that a reader never sees half a
 file and a failed write leaves the old file (or nothing) behind:
 
-- :func:`write_text_atomic` and :func:`write_bytes_atomic` for content in memory;
+- :func:`write_text_atomic`, :func:`write_bytes_atomic` and :func:`write_json_atomic`
+  for content in memory;
 - :func:`atomic_output` for writers that need a path of their own (matplotlib's
   ``savefig``, image writers, SQLite): it yields the temporary path and publishes
   it when the ``with`` block ends without an exception.
@@ -35,6 +36,7 @@ __all__ = [
     "parse_json",
     "source_line",
     "write_bytes_atomic",
+    "write_json_atomic",
     "write_text_atomic",
 ]
 
@@ -85,6 +87,14 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
     with atomic_output(target) as temporary:
         temporary.write_bytes(data)
     return target
+
+
+def write_json_atomic(path: str | Path, data: Any, *, indent: int = 1) -> Path:
+    """Write data as indented JSON to path atomically; return the path written.
+
+    Nothing is written when data cannot be turned into JSON.
+    """
+    return write_text_atomic(path, json.dumps(data, indent=indent) + "\n")
 
 
 def _sync(path: Path) -> None:

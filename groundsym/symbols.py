@@ -13,7 +13,6 @@ Region membership, putdown candidates and the protocols other stages use are def
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -26,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import SourceError, UnknownNameError
-from groundsym.files import parse_json, write_text_atomic
+from groundsym.files import parse_json, write_json_atomic
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
 from groundsym.region import (
     MEMBERSHIP_QUANTILE,
@@ -375,11 +374,6 @@ class SymbolTable:
         except OSError as exc:
             raise SymbolFileError(f"cannot read the symbols file: {exc.strerror}", file) from None
         return _table_from_json(parse_json(text, file, SymbolFileError), file)
-
-
-def write_json_atomic(path: str | Path, data: Any) -> None:
-    """Write data as indented JSON to path via a temp file in the same directory."""
-    write_text_atomic(path, json.dumps(data, indent=1) + "\n")
 
 
 def _expect(condition: bool, message: str, path: str | Path | None) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from groundsym.errors import UnknownNameError
+from groundsym.files import write_json_atomic
 from groundsym.region import chi2_quantile
 from groundsym.symbols import (
     Answer,
@@ -17,7 +18,6 @@ from groundsym.symbols import (
     SymbolTable,
     UnnamedCluster,
     table_of,
-    write_json_atomic,
 )
 
 SIGMA = 0.01  # 1 cm putdown components
