@@ -80,10 +80,10 @@ def prepare(seed: int = 0, episodes: int = 6) -> Prepared:
     """Return the robot prepared by demonstrations and grounding in the nominal kitchen."""
     from executive.demo import DEMO_LOCATIONS, shipped_domain
     from groundsym.grounding import ground
+    from groundsym.grounding.teacher import Box, OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
     from groundsym.pddl import extend_domain, load_domain
-    from groundsym.teacher import Box, OracleTeacher, confirm
     from sim.kitchen import Kitchen
     from sim.operator import explore
 

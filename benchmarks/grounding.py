@@ -19,7 +19,7 @@ Printed, against the number of observations (10, 20, 50, 100, 200):
 * the margin rule (``groundsym symbols confirm``): how many answers it takes and the
   accuracy it reaches when only bindings with a margin below CONFIRM_MARGIN are asked about;
 * teacher effort: the answers ("is this cluster the fridge?") the active grounding loop
-  (:func:`groundsym.teacher.confirm` asking about every cluster) needs to reach a fully
+  (:func:`groundsym.grounding.teacher.confirm` asking about every cluster) needs to reach a fully
   correct binding, asking in the order of the common-sense prior against a uniform order.
 
 Run: ``/tmp/venv/bin/python benchmarks/grounding.py [--kitchens 30] [--seed 0]``.
@@ -39,11 +39,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import print_table
 from groundsym.grounding import CONFIRM_MARGIN, bind, kb_functions, kb_rows, query_clusters
+from groundsym.grounding.teacher import Box, OracleTeacher, binding_of, confirm
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import SpatialMemory
 from groundsym.observation import Observation
 from groundsym.symbols import SymbolTable
-from groundsym.teacher import Box, OracleTeacher, binding_of, confirm
 
 PLACES = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
 #: Size (x, y, z extent in m) and height of the bottom of each place's volume: where the

@@ -195,10 +195,10 @@ def _remove_memory(path: Path) -> None:
 def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
     """Return the report of the whole pipeline run from an empty memory in settings.out."""
     from groundsym.grounding import ground
+    from groundsym.grounding.teacher import Box, OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
     from groundsym.pddl import extend_domain, load_domain, write_domain
     from groundsym.store import open_memory
-    from groundsym.teacher import Box, OracleTeacher, confirm
     from sim.kitchen import Kitchen
     from sim.operator import explore
 
@@ -339,7 +339,7 @@ def pictures(out: Path, memory: Any, table: Any, kitchen: Any) -> list[str]:
     """Draw the memory, the symbols and the kitchen into out; return the files drawn."""
     drawn = []
     try:
-        from groundsym.grounding import plot_table
+        from groundsym.plotting import plot_table
 
         plot_table(table, out / "symbols.png", title="grounded location symbols")
         drawn.append("symbols.png")

@@ -20,11 +20,11 @@ import numpy as np
 
 from groundsym.files import atomic_output
 from groundsym.grounding import MAX_DEVIATION, bind, kb_functions, kb_rows, query_clusters
+from groundsym.grounding.teacher import Box
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.observation import Observation
 from groundsym.symbols import SymbolTable
-from groundsym.teacher import Box
 
 #: The objects kept in the fridge and those kept on the table (paper Fig. 6).
 FRIDGE_OBJECTS: Final = ("beer", "juice", "milk")

@@ -18,6 +18,13 @@ from groundsym.files import atomic_output
 from groundsym.gaussian import Cluster
 from groundsym.memory import SpatialMemory
 from groundsym.ontology import Ontology
+from groundsym.symbols import (
+    MEMBERSHIP_QUANTILE,
+    REGION_TOLERANCE,
+    LocationSymbol,
+    SymbolTable,
+    chi2_quantile,
+)
 
 
 def ellipse_shape(cov: ArrayLike, scale: float, floor: float = 0.0) -> tuple[float, float, float]:
@@ -44,11 +51,13 @@ def draw_ellipses(
     linestyle: str = "-",
     fill: bool = True,
     marker: str | None = ".",
+    floor: float = 0.0,
 ) -> list[Any]:
     """Draw the x–y (top view) sigma-contours of Gaussians on ax; return the patches.
 
     means (n, 3) and covs (n, 3, 3) in metres / m²; the default draws 2-sigma ellipses.
-    With weights, fill opacity grows with the weight (relative to the largest).
+    With weights, fill opacity grows with the weight (relative to the largest). The
+    variances are clipped at floor (m²) first, as in :func:`ellipse_shape`.
     """
     from matplotlib.patches import Ellipse
 
@@ -61,7 +70,7 @@ def draw_ellipses(
         share = w / np.max(w) if len(w) and np.max(w) > 0 else np.ones(len(m))
     patches = []
     for k in range(len(m)):
-        width, height, angle = ellipse_shape(c[k, :2, :2], sigma)
+        width, height, angle = ellipse_shape(c[k, :2, :2], sigma, floor)
         patch = Ellipse(
             (float(m[k, 0]), float(m[k, 1])),
             width=width,
@@ -189,3 +198,80 @@ def plot_memory(
     finally:
         plt.close(fig)
     return target
+
+
+def plot_table(
+    table: SymbolTable,
+    path: str | Path,
+    title: str | None = None,
+    quantile: float | None = None,
+) -> None:
+    """Write a top view (x-y) of the table's regions to a PNG at path, atomically.
+
+    Each cluster's components are drawn as 2-sigma ellipses and its merged Gaussian as a
+    dashed ellipse at the membership quantile, labelled with its name and P.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    # the x-y shadow of the 3-D membership ellipsoid: the marginal ellipse at the same radius
+    limit = float(np.sqrt(chi2_quantile(quantile or MEMBERSHIP_QUANTILE, 3)))
+    fig, ax = plt.subplots(figsize=(7, 6))
+    colours = plt.get_cmap("tab10")
+    points = []
+    for k, region in enumerate(table.regions()):
+        colour = colours(k % 10) if isinstance(region, LocationSymbol) else "0.5"
+        draw_ellipses(
+            ax,
+            region.means,
+            region.covs,
+            color=colour,
+            linewidth=0.8,
+            fill=False,
+            marker=None,
+            floor=1e-12,
+        )
+        widened = region.cov + REGION_TOLERANCE**2 * np.eye(3)
+        draw_ellipses(
+            ax,
+            region.mean[None],
+            widened[None],
+            color=colour,
+            sigma=limit,
+            linewidth=1.5,
+            linestyle="--",
+            fill=False,
+            marker=None,
+            floor=1e-12,
+        )
+        name = region.name if isinstance(region, LocationSymbol) else "(unnamed)"
+        top = region.mean[1] + limit * float(np.sqrt(widened[1, 1])) + 0.02
+        ax.annotate(
+            f"{region.cluster} {name} P={region.probability:.2f} (z {region.mean[2]:.2f} m)",
+            (region.mean[0], top),
+            ha="center",
+            va="bottom",
+            fontsize=8,
+            color=colour,
+            weight="bold",
+        )
+        points.append(region.means[:, :2])
+        points.append(np.array([[region.mean[0], top + 0.15]]))
+    if points:
+        stacked = np.vstack(points)
+        low, high = stacked.min(axis=0), stacked.max(axis=0)
+        pad = 0.3 + 0.1 * float(np.max(high - low))
+        ax.set_xlim(low[0] - pad, high[0] + pad)
+        ax.set_ylim(low[1] - pad, high[1] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or "grounded location symbols (top view)")
+    ax.grid(True, linewidth=0.3)
+    try:
+        with atomic_output(path, suffix=".png") as temporary:
+            fig.savefig(temporary, dpi=110, bbox_inches="tight")
+    finally:
+        plt.close(fig)

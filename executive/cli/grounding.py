@@ -277,7 +277,8 @@ def _check_positive(value: float | int | None, option: str) -> None:
 
 def ground_command(args: argparse.Namespace) -> int:
     """Ground the locations in a memory and write symbols.json."""
-    from groundsym.grounding import describe_table, ground, kb_rows, plot_table
+    from groundsym.grounding import describe_table, ground, kb_rows
+    from groundsym.plotting import plot_table
     from groundsym.store import open_memory
     from groundsym.symbols import SymbolTable
 
@@ -367,8 +368,8 @@ def confirm_command(args: argparse.Namespace) -> int:
     import numpy as np
 
     from groundsym.grounding import describe_table
+    from groundsym.grounding.teacher import OracleTeacher, Teacher, TerminalTeacher, confirm
     from groundsym.symbols import SymbolTable
-    from groundsym.teacher import OracleTeacher, Teacher, TerminalTeacher, confirm
 
     _check_positive(args.max_questions, "--max-questions")
     table = SymbolTable.load(args.symbols)

@@ -31,10 +31,10 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
     """
     from executive.demo import DEMO_EPISODES, DEMO_LOCATIONS, run_task, shipped_domain
     from groundsym.grounding import ground
+    from groundsym.grounding.teacher import Box, OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
     from groundsym.pddl import extend_domain, load_domain
-    from groundsym.teacher import Box, OracleTeacher, confirm
     from sim.faults import FaultSettings
     from sim.kitchen import Kitchen
     from sim.operator import explore

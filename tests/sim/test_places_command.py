@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from executive.cli import main
-from groundsym.teacher import OracleTeacher
+from groundsym.grounding.teacher import OracleTeacher
 
 
 @pytest.mark.physics

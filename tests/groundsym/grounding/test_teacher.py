@@ -10,17 +10,11 @@ import numpy as np
 import pytest
 
 from groundsym.gaussian import Cluster
-from groundsym.grounding import (
-    add_location,
-    bind,
-    describe_table,
-    kb_functions,
-    kb_rows,
-    uncertain,
-)
-from groundsym.knowledge import KnowledgeBase
-from groundsym.symbols import Answer, SymbolTable
-from groundsym.teacher import (
+from groundsym.grounding.binding import bind, uncertain
+from groundsym.grounding.describe import describe_table
+from groundsym.grounding.edits import add_location
+from groundsym.grounding.pool import kb_functions, kb_rows
+from groundsym.grounding.teacher import (
     Box,
     GroundTruthError,
     OracleTeacher,
@@ -28,6 +22,8 @@ from groundsym.teacher import (
     TerminalTeacher,
     confirm,
 )
+from groundsym.knowledge import KnowledgeBase
+from groundsym.symbols import Answer, SymbolTable
 
 KB = KnowledgeBase.default()
 PLACES = {

@@ -8,26 +8,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from groundsym.gaussian import Cluster
-from groundsym.grounding import (
-    BIND_THRESHOLD,
+from groundsym.grounding.answers import carry_answers
+from groundsym.grounding.assignment import BIND_THRESHOLD, assign, margins
+from groundsym.grounding.binding import (
     GroundingError,
-    add_location,
-    assign,
     bind,
     bind_matrix,
-    carry_answers,
     check_locations,
-    ground,
-    kb_functions,
-    kb_rows,
-    margins,
-    opinion_pool,
-    probability_matrix,
-    suggest_names,
     table_clusters,
     table_matrix,
     uncertain,
 )
+from groundsym.grounding.edits import add_location, suggest_names
+from groundsym.grounding.pool import kb_functions, kb_rows, opinion_pool, probability_matrix
+from groundsym.grounding.query import ground
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import SpatialMemory
 from groundsym.observation import Observation

@@ -33,14 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 from groundsym.errors import InputError, SourceError
 from groundsym.files import parse_json
 from groundsym.gaussian import frozen_array
-from groundsym.grounding import (
-    CONFIRM_MARGIN,
-    assign,
-    bind_matrix,
-    margins,
-    table_matrix,
-    uncertain,
-)
+from groundsym.grounding.assignment import CONFIRM_MARGIN, assign, margins
+from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
+from groundsym.grounding.describe import members_text
 from groundsym.symbols import Answer, Region, SymbolTable
 
 #: The orders in which :func:`confirm` can ask about a cluster's candidate symbols.
@@ -69,10 +64,7 @@ class Teacher(Protocol):
 def describe(region: Region) -> str:
     """Return a one-line description of a cluster for a person: id, centre, members."""
     x, y, z = region.mean.tolist()
-    members = sorted(region.members.items(), key=lambda kv: (-kv[1], kv[0]))
-    shown = ", ".join(f"{label} {weight:.3g}" for label, weight in members[:6])
-    if len(members) > 6:
-        shown += ", ..."
+    shown = members_text(region.members, 6)
     return (
         f"cluster {region.cluster} at ({x:.2f}, {y:.2f}, {z:.2f}) m, "
         f"{len(region.weights)} components, holding {shown or 'nothing known'}"
@@ -193,10 +185,6 @@ def places_from_json(data: Any, path: str | Path | None = None) -> dict[str, Box
         except (ValueError, TypeError) as exc:
             raise GroundTruthError(f"place {name!r}: {exc}", path) from None
     return places
-
-
-def _clusters(table: SymbolTable) -> list[Any]:
-    return [r.to_cluster(r.members) for r in table.regions()]
 
 
 def confirm(
@@ -323,7 +311,7 @@ def confirm(
             break
 
     return bind_matrix(
-        _clusters(table),
+        table_clusters(table),
         matrix,
         names,
         table.functions,

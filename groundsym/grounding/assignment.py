@@ -1,0 +1,87 @@
+"""The optimal assignment of symbols to clusters on P(symbol | cluster), and its margins.
+
+The binding is an optimal assignment on the matrix (one symbol per cluster, one cluster
+per symbol) maximising the summed probability (``scipy.optimize.linear_sum_assignment``),
+keeping only pairs whose probability is at least :data:`BIND_THRESHOLD`; other clusters
+stay unnamed. The binding is a prior: a bound symbol whose :func:`margins` value is below
+:data:`CONFIRM_MARGIN` is worth a teacher's answer (``groundsym symbols confirm``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+#: Smallest pooled probability a binding may have. A cluster whose assigned symbol is less
+#: likely than this stays unnamed; 0.1 is about chance level over Table I's eleven locations
+#: (1/11 ≈ 0.09), so a binding below it carries no evidence.
+BIND_THRESHOLD: Final = 0.1
+#: A bound symbol whose margin (see :func:`margins`) is below this value is uncertain, and
+#: ``symbols confirm`` asks the teacher about it.
+CONFIRM_MARGIN: Final = 0.15
+
+
+def assign(
+    matrix: NDArray[np.float64],
+    threshold: float = BIND_THRESHOLD,
+    yes: Iterable[tuple[int, int]] = (),
+    no: Iterable[tuple[int, int]] = (),
+) -> dict[int, int]:
+    """Return the binding {cluster index: symbol index} of the optimal assignment on matrix.
+
+    Maximises the summed probability with one symbol per cluster and one cluster per symbol;
+    pairs below threshold are dropped. ``yes`` pairs (a teacher's confirmations) are always
+    bound, ``no`` pairs never.
+    """
+    from scipy.optimize import linear_sum_assignment  # lazy: keeps the CLI quick to start
+
+    probs = np.asarray(matrix, dtype=np.float64)
+    if probs.ndim != 2:
+        raise ValueError(f"matrix must be 2-D, got shape {probs.shape}")
+    n_clusters, n_symbols = probs.shape
+    if n_clusters == 0 or n_symbols == 0:
+        return {}
+    forced = {(int(c), int(s)) for c, s in yes}
+    banned = {(int(c), int(s)) for c, s in no}
+    allowed = probs >= threshold
+    for c, s in banned:
+        allowed[c, s] = False
+    for c, s in forced:
+        allowed[c, :] = False
+        allowed[:, s] = False
+    for c, s in forced:
+        allowed[c, s] = True
+    # A confirmed pair scores more than any sum of probabilities; a pair that is not allowed
+    # scores far below anything allowed; one extra "unnamed" column per cluster scores 0, so
+    # a cluster stays unnamed rather than take a pair that is not allowed.
+    bonus = 2.0 + n_symbols
+    score = np.where(allowed, probs, -bonus * (n_clusters + n_symbols))
+    for c, s in forced:
+        score[c, s] = bonus
+    score = np.hstack([score, np.zeros((n_clusters, n_clusters))])
+    rows, cols = linear_sum_assignment(score, maximize=True)
+    binding = {}
+    for c, s in zip(rows.tolist(), cols.tolist(), strict=True):
+        if s < n_symbols and allowed[c, s]:
+            binding[c] = s
+    return binding
+
+
+def margins(matrix: NDArray[np.float64], binding: Mapping[int, int]) -> dict[int, float]:
+    """Return each bound cluster's margin: P(s|c) minus its runner-up's probability.
+
+    The runner-up of a binding (c, s) is the strongest competitor either for the cluster
+    (another symbol s' for c) or for the symbol (another cluster c' for s), so a small
+    margin says that the teacher should be asked.
+    """
+    probs = np.asarray(matrix, dtype=np.float64)
+    result = {}
+    for c, s in binding.items():
+        others = [probs[c, j] for j in range(probs.shape[1]) if j != s]
+        others += [probs[i, s] for i in range(probs.shape[0]) if i != c]
+        runner_up = max(others) if others else 0.0
+        result[c] = float(probs[c, s] - runner_up)
+    return result

@@ -1,0 +1,113 @@
+"""Grounding a spatial memory: the clusters of its support locations, bound to the set L."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Final
+
+import numpy as np
+
+from groundsym.gaussian import Cluster
+from groundsym.grounding.answers import carry_answers
+from groundsym.grounding.assignment import BIND_THRESHOLD
+from groundsym.grounding.binding import GroundingError, bind, check_locations
+from groundsym.grounding.pool import kb_functions, kb_rows
+from groundsym.ontology import Ontology
+from groundsym.symbols import Answer, SymbolTable
+
+if TYPE_CHECKING:
+    from groundsym.knowledge import KnowledgeBase
+    from groundsym.memory import SpatialMemory
+
+#: Default maximum deviation (m) of the spatial generalization (the paper's M = 400 mm).
+MAX_DEVIATION: Final = 0.4
+
+
+def query_clusters(
+    memory: SpatialMemory,
+    method: str = "runnalls",
+    max_deviation: float | None = None,
+    clusters: int | None = None,
+    include_seen: bool = False,
+    ontology: Ontology | None = None,
+) -> list[Cluster]:
+    """Return the memory's clusters of support locations (and seen ones), heaviest first.
+
+    Without ``clusters`` and ``max_deviation`` the reduction stops at :data:`MAX_DEVIATION`.
+    """
+    from groundsym.reduction import reduce_mixture
+
+    if clusters is None and max_deviation is None:
+        max_deviation = MAX_DEVIATION
+    if not include_seen:
+        found = list(
+            memory.query(
+                None,
+                method=method,
+                clusters=clusters,
+                max_deviation=max_deviation,
+                kind="support",
+                ontology=ontology,
+            )
+        )
+    else:
+        mixtures = [
+            memory.mixture(label, kind)
+            for kind in ("support", "seen")
+            for label in memory.classes(kind)
+        ]
+        mixtures = [m for m in mixtures if len(m)]
+        if not mixtures:
+            return []
+        found = reduce_mixture(
+            np.concatenate([m.weights for m in mixtures]),
+            np.concatenate([m.means for m in mixtures]),
+            np.concatenate([m.covs for m in mixtures]),
+            method,
+            clusters=clusters,
+            max_deviation=max_deviation,
+            members=[member for m in mixtures for member in m.members()],
+        )
+    found.sort(key=lambda c: -c.weight)
+    return found
+
+
+def ground(
+    memory: SpatialMemory,
+    kb: KnowledgeBase,
+    locations: Sequence[str] | None = None,
+    method: str = "runnalls",
+    max_deviation: float | None = None,
+    clusters: int | None = None,
+    include_seen: bool = False,
+    *,
+    threshold: float = BIND_THRESHOLD,
+    like: Mapping[str, str] | None = None,
+    ontology: Ontology | None = None,
+    answers: Sequence[Answer] = (),
+    functions: Mapping[str, str] | None = None,
+    previous: SymbolTable | None = None,
+) -> SymbolTable:
+    """Return the symbol table grounding locations (default: all of kb's) in memory.
+
+    Clusters come from ``memory.query`` over the support locations (pickup and putdown;
+    with ``include_seen`` also the seen positions), down to ``clusters`` K or with deviation
+    at most ``max_deviation`` M (m; default :data:`MAX_DEVIATION` unless K is given); they
+    are ordered by weight, heaviest first, and numbered c0, c1, ... The teacher's answers
+    of a ``previous`` table are kept for the clusters that cover the same places
+    (:func:`carry_answers`).
+    """
+    names = check_locations(tuple(locations) if locations is not None else kb.location_names())
+    found = query_clusters(memory, method, max_deviation, clusters, include_seen, ontology)
+    if not found:
+        raise GroundingError(
+            "expected support locations in memory, found none; add pickup or putdown "
+            "observations with `groundsym memory add`"
+        )
+    if previous is not None:
+        answers = [*carry_answers(previous, found), *answers]
+    labels = {label for c in found for label in c.members}
+    rows = kb_rows(kb, labels, names, like, ontology)
+    given = dict(kb_functions(kb, names, like))
+    given.update(functions or {})
+    return bind(found, names, rows, given, threshold=threshold, answers=answers, like=like)
