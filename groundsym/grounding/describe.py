@@ -24,7 +24,6 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
     index = {cid: i for i, cid in enumerate(ids)}
     margin_of = margins(matrix, binding)
     confirmed = {(a.cluster, a.symbol) for a in table.answers if a.answer}
-
     parts: dict[str, list[str]] = {}
     for part in table.merged:
         parts.setdefault(table.root(part), []).append(part)
