@@ -44,7 +44,7 @@ from .ast import (
     walk,
 )
 from .checks import check_domain, check_problem
-from .compat import NameMap, PlannerTask, UnsupportedFeatureError, for_planner, inline_derived
+from .compile import NameMap, PlannerTask, UnsupportedFeatureError, for_planner, inline_derived
 from .extend import (
     ExtensionError,
     constant_type,

@@ -1,0 +1,39 @@
+"""Each predicate, action, constant and object given to the planner once.
+
+The checks allow a declaration to be repeated only the same way, so the first one says
+all; an object that re-declares a domain constant is the constant, and is dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import replace
+from typing import TypeVar
+
+from ..ast import Action, Domain, Predicate, Problem, TypedName
+
+_Named = TypeVar("_Named", TypedName, Predicate, Action)
+
+
+def first_of_each(nodes: Iterable[_Named]) -> tuple[_Named, ...]:
+    """Return the nodes with a name not seen before, in order."""
+    seen: set[str] = set()
+    out = []
+    for n in nodes:
+        if n.name not in seen:
+            seen.add(n.name)
+            out.append(n)
+    return tuple(out)
+
+
+def drop_repeats(domain: Domain, problem: Problem) -> tuple[Domain, Problem]:
+    """Return domain and problem with repeated declarations and re-declared constants dropped."""
+    constants = {c.name for c in domain.constants}
+    new_domain = replace(
+        domain,
+        constants=first_of_each(domain.constants),
+        predicates=first_of_each(domain.predicates),
+        actions=first_of_each(domain.actions),
+    )
+    objects = tuple(o for o in first_of_each(problem.objects) if o.name not in constants)
+    return new_domain, replace(problem, objects=objects)
