@@ -80,7 +80,7 @@ def prepare(seed: int = 0, episodes: int = 6) -> Prepared:
     """Return the robot prepared by demonstrations and grounding in the nominal kitchen."""
     from executive.demo import DEMO_LOCATIONS, shipped_domain
     from groundsym.grounding import ground
-    from groundsym.grounding.teacher import Box, OracleTeacher, confirm
+    from groundsym.grounding.teacher import OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
     from groundsym.pddl import extend_domain, load_domain
@@ -90,7 +90,7 @@ def prepare(seed: int = 0, episodes: int = 6) -> Prepared:
     kb = KnowledgeBase.default()
     with Kitchen(seed=seed) as kitchen:
         observations = explore(kitchen, episodes, np.random.default_rng([seed, 11]))
-        places = {n: Box(b.lo, b.hi) for n, b in kitchen.truth.places.items()}
+        places = dict(kitchen.truth.places)
     memory = SpatialMemory()
     memory.add_many(observations)
     oracle = OracleTeacher(places)

@@ -39,10 +39,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.common import print_table
 from groundsym.grounding import CONFIRM_MARGIN, bind, kb_functions, kb_rows, query_clusters
-from groundsym.grounding.teacher import Box, OracleTeacher, binding_of, confirm
+from groundsym.grounding.teacher import OracleTeacher, binding_of, confirm
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import SpatialMemory
 from groundsym.observation import Observation
+from groundsym.region import Box
 from groundsym.symbols import SymbolTable
 
 PLACES = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
@@ -115,7 +116,7 @@ def observe(kitchen: Kitchen, count: int, rng: np.random.Generator) -> list[Obse
         names = sorted(homes)
         share = np.array([homes[p] for p in names])
         place = kitchen.places[names[int(rng.choice(len(names), p=share / share.sum()))]]
-        spot = rng.uniform(place.low, place.high)
+        spot = rng.uniform(place.lo, place.hi)
         for action in ("putdown", "pickup"):
             if len(observations) == count:
                 break

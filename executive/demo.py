@@ -195,7 +195,7 @@ def _remove_memory(path: Path) -> None:
 def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
     """Return the report of the whole pipeline run from an empty memory in settings.out."""
     from groundsym.grounding import ground
-    from groundsym.grounding.teacher import Box, OracleTeacher, confirm
+    from groundsym.grounding.teacher import OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
     from groundsym.pddl import extend_domain, load_domain, write_domain
     from groundsym.store import open_memory
@@ -256,7 +256,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
             table = ground(store.memory, kb, settings.locations)
             prior = {s.name: round(float(s.probability), 2) for s in table.symbols}
             truth = kitchen.truth
-            oracle = OracleTeacher({n: Box(b.lo, b.hi) for n, b in truth.places.items()})
+            oracle = OracleTeacher(dict(truth.places))
             table = confirm(table, oracle, everything=True)
             report.questions = oracle.questions
             table.save(out / "symbols.json")

@@ -20,10 +20,10 @@ import numpy as np
 
 from groundsym.files import atomic_output
 from groundsym.grounding import MAX_DEVIATION, bind, kb_functions, kb_rows, query_clusters
-from groundsym.grounding.teacher import Box
 from groundsym.knowledge import KnowledgeBase
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.observation import Observation
+from groundsym.region import Box
 from groundsym.symbols import SymbolTable
 
 #: The objects kept in the fridge and those kept on the table (paper Fig. 6).
@@ -73,7 +73,7 @@ def simulate_fridge(
             place = home[obj]
             if rng.random() < swap:
                 place = TABLE if place is FRIDGE else FRIDGE
-            spot = rng.uniform(place.low, place.high)
+            spot = rng.uniform(place.lo, place.hi)
             for action in ("putdown", "pickup"):
                 seen = spot + rng.normal(0.0, noise, 3)
                 observations.append(
@@ -181,16 +181,16 @@ def plot_fridge(result: FridgeResult, path: str | Path) -> None:
         for box, name in ((FRIDGE, "fridge volume"), (TABLE, "table top")):
             ax.add_patch(
                 Rectangle(
-                    (box.low[a], box.low[b]),
-                    box.high[a] - box.low[a],
-                    box.high[b] - box.low[b],
+                    (box.lo[a], box.lo[b]),
+                    box.hi[a] - box.lo[a],
+                    box.hi[b] - box.lo[b],
                     fill=False,
                     edgecolor="0.6",
                     linestyle=":",
                     label=None,
                 )
             )
-            ax.annotate(name, (box.low[a], box.high[b] + 0.02), fontsize=8, color="0.4")
+            ax.annotate(name, (box.lo[a], box.hi[b] + 0.02), fontsize=8, color="0.4")
         for obj, colour in colours.items():
             pick = [i for i, label in enumerate(labels) if label == obj]
             ax.scatter(

@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import WorldError
 from groundsym.observation import Observation
+from groundsym.region import Box
 from groundsym.world import (
     Articulation,
     FailureReason,
@@ -68,7 +69,7 @@ from sim.robot import (
 )
 from sim.robot import yaw_quaternion as yaw_quat
 from sim.scene import Furniture, Layout, Scene, layout, load_scene, room_parts, urdf
-from sim.truth import Box, GroundTruth, ObjectTruth
+from sim.truth import GroundTruth, ObjectTruth
 
 #: Speed (m/s) at which base travel is counted on the clock.
 BASE_SPEED = 0.5

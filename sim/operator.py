@@ -57,8 +57,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from groundsym.observation import Observation
+from groundsym.region import Box
 from groundsym.world import Articulation, Outcome, World
-from sim.truth import Box, GroundTruth
+from sim.truth import GroundTruth
 
 #: The operator's placement policy: class → homes with their weights (see the module doc).
 HOMES: Mapping[str, Mapping[str, float]] = MappingProxyType(

@@ -16,30 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import UnknownNameError
 from groundsym.gaussian import frozen_array
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class Box:
-    """An axis-aligned box in the world frame: lower and upper corners (3,) in m."""
-
-    lo: NDArray[np.float64]
-    hi: NDArray[np.float64]
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lo", frozen_array(self.lo, (3,), "lo"))
-        object.__setattr__(self, "hi", frozen_array(self.hi, (3,), "hi"))
-        if np.any(self.hi <= self.lo):
-            raise ValueError(f"box corners must satisfy lo < hi, got {self.lo} and {self.hi}")
-
-    def contains(self, point: ArrayLike, margin: float = 0.0) -> bool:
-        """Return True when point (3,) lies inside the box grown by margin (m)."""
-        q = np.asarray(point, dtype=np.float64)
-        return bool(np.all(q >= self.lo - margin) and np.all(q <= self.hi + margin))
-
-    @property
-    def centre(self) -> NDArray[np.float64]:
-        """Return the centre (3,) of the box."""
-        return (self.lo + self.hi) / 2
+from groundsym.region import Box
 
 
 @dataclass(frozen=True, slots=True, eq=False)

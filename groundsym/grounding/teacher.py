@@ -28,14 +28,13 @@ from pathlib import Path
 from typing import Any, Final, Protocol, TextIO
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import InputError, SourceError
 from groundsym.files import parse_json
-from groundsym.gaussian import frozen_array
 from groundsym.grounding.assignment import CONFIRM_MARGIN, assign, margins
 from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
 from groundsym.grounding.describe import members_text
+from groundsym.region import Box
 from groundsym.symbols import Answer, Region, SymbolTable
 
 #: The orders in which :func:`confirm` can ask about a cluster's candidate symbols.
@@ -97,27 +96,6 @@ class TerminalTeacher:
             if reply in ("n", "no"):
                 return False
             print("please answer y or n", file=self.stdout)
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class Box:
-    """An axis-aligned box (world frame, metres): the true volume of a place."""
-
-    low: NDArray[np.float64]
-    high: NDArray[np.float64]
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "low", frozen_array(self.low, (3,), "box low corner"))
-        object.__setattr__(self, "high", frozen_array(self.high, (3,), "box high corner"))
-        if np.any(self.high < self.low):
-            raise ValueError(
-                f"box high corner {self.high.tolist()} must be >= low {self.low.tolist()}"
-            )
-
-    def inside(self, points: ArrayLike, slack: float = 0.0) -> NDArray[np.bool_]:
-        """Return which of points (n, 3) lie in the box widened by slack (m)."""
-        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        return np.all((p >= self.low - slack) & (p <= self.high + slack), axis=1)
 
 
 @dataclass

@@ -31,7 +31,7 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
     """
     from executive.demo import DEMO_EPISODES, DEMO_LOCATIONS, run_task, shipped_domain
     from groundsym.grounding import ground
-    from groundsym.grounding.teacher import Box, OracleTeacher, confirm
+    from groundsym.grounding.teacher import OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
     from groundsym.pddl import extend_domain, load_domain
@@ -43,7 +43,7 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
     results: list[Any] = []
     with Kitchen(seed=seed) as kitchen:
         observations = explore(kitchen, DEMO_EPISODES, np.random.default_rng([seed, 11]))
-        oracle = OracleTeacher({n: Box(b.lo, b.hi) for n, b in kitchen.truth.places.items()})
+        oracle = OracleTeacher(dict(kitchen.truth.places))
         memory = SpatialMemory()
         memory.add_many(observations)
         table = confirm(ground(memory, kb, DEMO_LOCATIONS), oracle, everything=True)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from groundsym.observation import Observation
+from groundsym.region import Box
 from groundsym.world import (
     Articulation,
     FailureReason,
@@ -28,7 +29,7 @@ from sim.operator import (
     explore,
     plan_tasks,
 )
-from sim.truth import Box, GroundTruth, ObjectTruth
+from sim.truth import GroundTruth, ObjectTruth
 
 #: Half heights (m) of the scripted kitchen's objects.
 HALF = 0.05

@@ -36,7 +36,7 @@ PLACES = {
 
 def cluster_in(box: Box, members: dict[str, float], n: int = 4) -> Cluster:
     rng = np.random.default_rng(len(members) + n)
-    means = rng.uniform(box.low, box.high, size=(n, 3))
+    means = rng.uniform(box.lo, box.hi, size=(n, 3))
     covs = np.repeat((np.eye(3) * 0.01**2)[None], n, axis=0)
     return Cluster.from_components(np.ones(n), means, covs, members)
 
@@ -135,7 +135,7 @@ def test_oracle_file_and_its_errors(tmp_path: Path) -> None:
     path.write_text(json.dumps({"places": {"fridge": {"min": [0, 0, 0], "max": [1, 1, 1]}}}))
     assert set(OracleTeacher.load(path).places) == {"fridge"}
     path.write_text(json.dumps({"table": {"lo": [0, 0, 0], "hi": [1, 1, 1]}}))
-    assert OracleTeacher.load(path).places["table"].high.tolist() == [1.0, 1.0, 1.0]
+    assert OracleTeacher.load(path).places["table"].hi.tolist() == [1.0, 1.0, 1.0]
     path.write_text(json.dumps({"fridge": {"min": [0, 0, 0]}}))
     with pytest.raises(GroundTruthError) as error:
         OracleTeacher.load(path)
