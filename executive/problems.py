@@ -21,15 +21,13 @@ never declared again among the problem's objects.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any, Final, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from groundsym.errors import InputError, UnknownNameError
+from groundsym.errors import InputError, ParseError, UnknownNameError
 from groundsym.pddl import (
     OBJECT,
     And,
@@ -39,10 +37,11 @@ from groundsym.pddl import (
     Not,
     Problem,
     TypedName,
-    spatial_signature,
+    parse_formula,
 )
 from groundsym.snapshot import WorldState
 
+from .signature import KitchenSignature, kitchen_signature
 from .world_memory import ELSEWHERE
 
 #: The items of the set-table task when none are named.
@@ -100,64 +99,17 @@ class KnowledgeLike(Protocol):
         ...
 
 
-@dataclass(frozen=True, slots=True)
-class KitchenSignature:
-    """The names a kitchen-style domain uses for the ideas problem generation needs."""
-
-    at: str
-    item_type: str
-    location_type: str
-    container_type: str | None
-    surface_type: str | None
-    hand_type: str | None
-    holding: str | None
-    handempty: str | None
-    open: str | None
-    accessible: str | None
-
-
-def kitchen_signature(domain: Domain, at: str = "at") -> KitchenSignature:
-    """Return the predicate and type names of a kitchen-style domain; SignatureError if none."""
-    found = spatial_signature(domain, at=at)
-    opened = found.open_predicate
-    holding = domain.predicate("holding")
-    hand_type = holding.parameters[0].type if holding is not None and holding.arity == 2 else None
-    handempty = _unary(domain, "handempty")
-    if hand_type is None:
-        hand_type = handempty
-    return KitchenSignature(
-        at=at,
-        item_type=found.item_type,
-        location_type=found.location_type,
-        container_type=found.container_type,
-        surface_type=found.surface_type,
-        hand_type=hand_type,
-        holding="holding" if hand_type is not None and holding is not None else None,
-        handempty="handempty" if handempty is not None else None,
-        open=opened if opened is not None and _unary(domain, opened) is not None else None,
-        accessible="accessible" if _unary(domain, "accessible") is not None else None,
-    )
-
-
-def _unary(domain: Domain, name: str) -> str | None:
-    """Return the parameter type of the unary predicate name, or None when it is not declared."""
-    predicate = domain.predicate(name)
-    if predicate is None or predicate.arity != 1:
-        return None
-    return predicate.parameters[0].type
-
-
 # ---- goals ------------------------------------------------------------------------------
 
 
-_TOKEN = re.compile(r"\(|\)|[^\s()]+")
-
-
 def parse_goal(text: str) -> Formula:
-    """Return the atom or negated atom written as ``(pred arg ...)`` or ``(not (pred arg ...))``."""
-    tokens = _TOKEN.findall(text.lower())
-    if tokens and tokens[0] != "(":
-        tokens = ["(", *tokens, ")"]
+    """Return the atom or negated atom written as ``(pred arg ...)`` or ``(not (pred arg ...))``.
+
+    The parentheses of a bare atom may be left out (``at cup-1 table``).
+    """
+    written = text.strip()
+    if written and not written.startswith("("):
+        written = f"({written})"
 
     def fail(found: str) -> ProblemError:
         return ProblemError(
@@ -165,32 +117,15 @@ def parse_goal(text: str) -> Formula:
             f" ({found})"
         )
 
-    def literal(index: int) -> tuple[Formula, int]:
-        if index >= len(tokens) or tokens[index] != "(":
-            raise fail("missing '('")
-        if index + 1 >= len(tokens) or tokens[index + 1] in "()":
-            raise fail("missing predicate")
-        head = tokens[index + 1]
-        if head == "not":
-            inner, after = literal(index + 2)
-            if after >= len(tokens) or tokens[after] != ")":
-                raise fail("missing ')'")
-            return Not(inner), after + 1
-        args = []
-        position = index + 2
-        while position < len(tokens) and tokens[position] not in "()":
-            args.append(tokens[position])
-            position += 1
-        if position >= len(tokens) or tokens[position] != ")":
-            raise fail("missing ')'" if position >= len(tokens) else "nested term")
-        try:
-            return Atom(head, tuple(args)), position + 1
-        except ValueError as exc:
-            raise fail(str(exc)) from None
-
-    formula, end = literal(0)
-    if end != len(tokens):
-        raise fail("text after the goal")
+    try:
+        formula = parse_formula(written)
+    except ParseError as exc:
+        raise fail(exc.message) from None
+    literal = formula
+    while isinstance(literal, Not):
+        literal = literal.arg
+    if not isinstance(literal, Atom):
+        raise fail("not an atom or a negated atom")
     return formula
 
 

@@ -32,6 +32,8 @@ from groundsym.observation import Observation
 from groundsym.pddl.plan import Fact
 from groundsym.world import Articulation, Perception
 
+from .signature import KitchenSignature
+
 #: How much a belief keeps of its mass at a place searched in vain (the rest moves elsewhere).
 MISS_FACTOR = 0.01
 #: Places holding at least this much of a belief are searched when they come into view.
@@ -443,22 +445,30 @@ class WorldMemory:
 
     # -- towards the planner -------------------------------------------------------------
 
-    def facts(self, at: str = "at") -> frozenset[Fact]:
-        """Return the believed state as ground atoms of the kitchen domain's predicates."""
+    def facts(self, names: KitchenSignature) -> frozenset[Fact]:
+        """Return the believed state as ground atoms of the domain's predicates (names)."""
         facts: set[Fact] = set()
         for name in self.objects:
             place = self.place_of(name)
             if place is not None:
-                facts.add((at, name, place))
-                if place == ELSEWHERE:
-                    facts.add(("accessible", ELSEWHERE))  # it was seen there
+                facts.add((names.at, name, place))
+                if place == ELSEWHERE and names.accessible is not None:
+                    facts.add((names.accessible, ELSEWHERE))  # it was seen there
         for hand, held in self.held.items():
-            facts.add(("holding", hand, held) if held is not None else ("handempty", hand))
+            if held is not None:
+                if names.holding is not None:
+                    facts.add((names.holding, hand, held))
+            elif names.handempty is not None:
+                facts.add((names.handempty, hand))
         for symbol in self.symbol_names():
-            if self.is_container(symbol) and self.open.get(symbol, False):
-                facts.add(("open", symbol))
-            if self.accessible(symbol):
-                facts.add(("accessible", symbol))
+            if (
+                names.open is not None
+                and self.is_container(symbol)
+                and self.open.get(symbol, False)
+            ):
+                facts.add((names.open, symbol))
+            if names.accessible is not None and self.accessible(symbol):
+                facts.add((names.accessible, symbol))
         return frozenset(facts)
 
     def to_json(self) -> dict[str, Any]:

@@ -221,11 +221,16 @@ def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domai
 def test_goal_lists_are_parsed_and_checked(domain: Domain) -> None:
     assert parse_goal("(not (open fridge))") == Not(Atom("open", ("fridge",)))
     assert parse_goal("at cup-1 table") == Atom("at", ("cup-1", "table"))
+    with pytest.raises(
+        ProblemError, match=r"got '\(or \(a b\)\)' \(not an atom or a negated atom\)"
+    ):
+        parse_goal("(or (a b))")
     with pytest.raises(ProblemError) as error:
         parse_goal("(at cup-1 table")
     assert str(error.value) == (
         "expected a goal like '(at cup-1 table)' or '(not (open fridge))', "
-        "got '(at cup-1 table' (missing ')')"
+        "got '(at cup-1 table' (unexpected end of file: expected ')', a name or a ?variable "
+        "(a parenthesis is not closed))"
     )
     with pytest.raises(UnknownNameError) as unknown:
         make_problem(domain, breakfast_on_the_table(), ["(at cup-1 fridg)"])

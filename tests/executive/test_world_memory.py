@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import KITCHEN
 from scripted_world import at, box_symbols, kitchen_places, world
 
+from executive.signature import kitchen_signature
 from executive.world_memory import (
     ELSEWHERE,
     MISS_FACTOR,
@@ -17,7 +19,10 @@ from executive.world_memory import (
 )
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
+from groundsym.pddl import load_domain
 from groundsym.world import Perception
+
+SIGNATURE = kitchen_signature(load_domain(KITCHEN))
 
 
 def milk_prior(cls: str) -> dict[str, float]:
@@ -48,7 +53,7 @@ def test_an_object_at_a_position_is_at_the_symbol_holding_it() -> None:
     milk = wm.add_object("milk-2", position=[50.0, 50.0, 0.0])
     assert milk.place == ELSEWHERE and milk.spot and milk.confirmed
     assert max(milk.belief, key=lambda k: milk.belief[k]) == "fridge"
-    facts = wm.facts()
+    facts = wm.facts(SIGNATURE)
     assert ("at", "milk-2", ELSEWHERE) in facts and ("accessible", ELSEWHERE) in facts
     assert wm.to_world_state().get("milk-2").at == ELSEWHERE
     # Without a position the class prior decides.
@@ -67,7 +72,7 @@ def test_an_object_gone_from_its_spot_falls_back_to_the_prior() -> None:
     assert (change.before, change.after, change.why) == (ELSEWHERE, "fridge", "not-seen")
     entry = wm.objects["milk-1"]
     assert not entry.spot and entry.position is None and not entry.confirmed
-    assert ("accessible", ELSEWHERE) not in wm.facts()
+    assert ("accessible", ELSEWHERE) not in wm.facts(SIGNATURE)
 
 
 def test_facts_give_the_pddl_state() -> None:
@@ -77,13 +82,13 @@ def test_facts_give_the_pddl_state() -> None:
         wm.add_object(name, position=pos)
     wm.tie_doors(w.articulations())
     assert wm.doors == {"fridge": "fridge-door", "cupboard": "cupboard-door"}
-    facts = wm.facts()
+    facts = wm.facts(SIGNATURE)
     assert ("at", "milk-1", "fridge") in facts and ("at", "cup-1", "table") in facts
     assert ("handempty", "hand") in facts
     assert ("accessible", "table") in facts and ("accessible", "fridge") not in facts
     wm.open["fridge"] = True
     wm.picked("cup-1")
-    facts = wm.facts()
+    facts = wm.facts(SIGNATURE)
     assert ("open", "fridge") in facts and ("accessible", "fridge") in facts
     assert ("holding", "hand", "cup-1") in facts
     assert not any(f[0] == "at" and f[1] == "cup-1" for f in facts)
