@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from scripted_backend import ScriptedBackend
 from scripted_world import (
     Displacement,
     Failure,
@@ -20,27 +20,28 @@ from scripted_world import (
 from scripted_world import place as scripted_place
 
 from executive.episode import EpisodeLog
-from executive.executor import (
-    EpisodeFailedError,
-    Executive,
-    ExecutiveSettings,
-    PddlBackend,
-    require_success,
-)
+from executive.execution.backend import PddlBackend, TaskBackend
+from executive.execution.loop import Executive
+from executive.execution.monitor import DiscrepancyKind
+from executive.execution.report import EpisodeFailedError, EpisodeStatus, require_success
+from executive.execution.settings import ExecutiveSettings
 from executive.planner import Planner
+from executive.signature import kitchen_signature
 from executive.world_memory import ELSEWHERE, WorldMemory
+from groundsym.errors import InputError
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
+from groundsym.pddl.plan import Goal
 from groundsym.world import FailureReason
 
 DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
+SIGNATURE = kitchen_signature(load_domain(DOMAIN))
 
 
-@pytest.fixture(scope="module")
-def planner() -> Iterator[Planner]:
-    with Planner(backend="direct", timeout=20.0) as p:
-        yield p
+#: Scripted plans: the cup from the shelf to the table, and the held cup put on the table.
+FETCH_CUP = ["(pickup cup-1 shelf hand)", "(putdown cup-1 table hand)"]
+PUT_CUP = ["(putdown cup-1 table hand)"]
 
 
 def prior(cls: str) -> dict[str, float]:
@@ -54,12 +55,14 @@ def prior(cls: str) -> dict[str, float]:
 
 def executive(
     w: ScriptedWorld,
-    planner: Planner,
+    planner: Planner | None,
     *,
     believed: dict[str, str] | None = None,
     settings: ExecutiveSettings | None = None,
     learned: list[Observation] | None = None,
+    plans: list[list[str] | None] | None = None,
 ) -> Executive:
+    """The executive in a scripted world: Fast Downward plans, or the scripted plans given."""
     symbols = box_symbols(w.places)
     wm = WorldMemory(symbols, prior=prior)
     for name, pos in w.positions.items():
@@ -68,11 +71,17 @@ def executive(
         else:
             wm.add_object(name, position=pos)
     wm.tie_doors(w.articulations())
-    backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
+    kb = KnowledgeBase.default()
+    backend: TaskBackend
+    if plans is not None:
+        backend = ScriptedBackend(load_domain(DOMAIN), symbols, plans, kb=kb)
+    else:
+        backend = PddlBackend(load_domain(DOMAIN), symbols, kb=kb, planner=planner)
     return Executive(
         w,
         wm,
         backend,
+        SIGNATURE,
         settings=settings or ExecutiveSettings(),
         rng=np.random.default_rng(3),
         learn=None if learned is None else learned.extend,
@@ -111,10 +120,10 @@ def test_stow_away_puts_things_home_and_closes_the_doors(planner: Planner) -> No
     assert truth["milk-1"] == "fridge"  # the knowledge base's home for milk
     assert truth["cup-1"] != "table"
     assert not any(w.doors_open.values())
-    assert ("open", "fridge") in {g[0] for g in report.goals if not g[1]}
+    assert ("open", "fridge") in {g.fact for g in report.goals if not g.positive}
 
 
-def test_a_missing_effect_triggers_a_replan(planner: Planner) -> None:
+def test_a_missing_effect_triggers_a_replan() -> None:
     # The first putdown reports success, but the cup comes to rest on the counter.
     w = world(
         {"cup-1": "shelf"},
@@ -124,26 +133,38 @@ def test_a_missing_effect_triggers_a_replan(planner: Planner) -> None:
             )
         ],
     )
-    ex = executive(w, planner)
-    report = ex.run([(("at", "cup-1", "table"), True)])
+    plans = [FETCH_CUP, ["(pickup cup-1 counter hand)", "(putdown cup-1 table hand)"]]
+    ex = executive(w, None, plans=plans)
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert report.success and report.replans == 1
     first = report.discrepancies[0]
-    assert first.kind == "effect"
+    assert first.kind is DiscrepancyKind.EFFECT
     assert first.missing == {("at", "cup-1", "table")}
     assert first.unexpected == {("at", "cup-1", "counter")}
     assert w.truth()["cup-1"] == "table"
     assert [r["event"] for r in ex.log].count("replan") == 1
 
 
-def test_a_displaced_object_is_caught_by_the_look_ahead(planner: Planner) -> None:
+def test_a_displaced_object_is_caught_by_the_look_ahead() -> None:
     # After the robot's first action (picking the cup at the counter) a person moves the
     # plate from the counter to the shelf; the robot sees the counter without it.
     w = world(
         {"cup-1": "counter", "plate-1": "counter"},
         displacements=[Displacement(1, "plate-1", at_place("shelf"))],
     )
-    ex = executive(w, planner)
-    report = ex.run([(("at", "cup-1", "table"), True), (("at", "plate-1", "table"), True)])
+    first_plan = [
+        "(pickup cup-1 counter hand)",
+        "(putdown cup-1 table hand)",
+        "(pickup plate-1 counter hand)",
+        "(putdown plate-1 table hand)",
+    ]
+    then = [
+        "(putdown cup-1 table hand)",
+        "(pickup plate-1 shelf hand)",
+        "(putdown plate-1 table hand)",
+    ]
+    ex = executive(w, None, plans=[first_plan, then])
+    report = ex.run([Goal(("at", "cup-1", "table")), Goal(("at", "plate-1", "table"))])
     assert report.success, report.message
     first = report.discrepancies[0]
     assert first.kind == "look-ahead"
@@ -164,7 +185,7 @@ def test_search_by_belief_tries_the_next_likely_place(planner: Planner) -> None:
     # The robot believes the milk is in the fridge; it is on the counter.
     w = world({"milk-1": "counter"})
     ex = executive(w, planner, believed={"milk-1": "fridge"})
-    report = ex.run([(("at", "milk-1", "table"), True)])
+    report = ex.run([Goal(("at", "milk-1", "table"))])
     assert report.success, report.message
     assert report.discrepancies[0].kind in ("look-ahead", "failure")
     picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
@@ -176,7 +197,7 @@ def test_search_by_belief_tries_the_next_likely_place(planner: Planner) -> None:
 def test_an_impossible_goal_ends_with_a_report(planner: Planner) -> None:
     w = world({"cup-1": "shelf"})
     ex = executive(w, planner)
-    report = ex.run([(("at", "cup-1", "table"), True), (("at", "cup-1", "shelf"), True)])
+    report = ex.run([Goal(("at", "cup-1", "table")), Goal(("at", "cup-1", "shelf"))])
     assert not report.success and report.status == "unsolvable"
     assert report.message == (
         "goals not reached: (at cup-1 table): no plan from the believed state: "
@@ -188,20 +209,22 @@ def test_an_impossible_goal_ends_with_a_report(planner: Planner) -> None:
     assert failed.value.exit_code == 6
 
 
-def test_the_replan_bound_holds(planner: Planner) -> None:
+def test_the_replan_bound_holds() -> None:
     w = world({"cup-1": "shelf"}, failures=[Failure("place", FailureReason.COLLISION, every=True)])
     settings = ExecutiveSettings(max_replans=2, no_progress=100)
-    report = executive(w, planner, settings=settings).run([(("at", "cup-1", "table"), True)])
+    ex = executive(w, None, settings=settings, plans=[FETCH_CUP, PUT_CUP, PUT_CUP, PUT_CUP])
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert not report.success and report.status == "replan-bound"
     assert report.replans == 2 and report.plans == 3
     assert "gave up after 2 replans (the bound)" in report.message
     assert "collision: scripted failure" in report.message
 
 
-def test_the_same_failure_without_progress_ends_the_episode(planner: Planner) -> None:
+def test_the_same_failure_without_progress_ends_the_episode() -> None:
     w = world({"cup-1": "shelf"}, failures=[Failure("place", FailureReason.COLLISION, every=True)])
-    report = executive(w, planner).run([(("at", "cup-1", "table"), True)])
-    assert report.status == "no-progress"
+    ex = executive(w, None, plans=[FETCH_CUP, PUT_CUP, PUT_CUP, PUT_CUP])
+    report = ex.run([Goal(("at", "cup-1", "table"))])
+    assert report.status is EpisodeStatus.NO_PROGRESS
     assert report.plans == ExecutiveSettings().no_progress
     assert report.message == (
         "goals not reached: (at cup-1 table): the same discrepancy came back 3 times with no "
@@ -217,7 +240,7 @@ def test_a_slip_is_noticed_and_the_object_picked_again(planner: Planner) -> None
         failures=[Failure("place", FailureReason.SLIPPED, position=at_place("counter"))],
     )
     ex = executive(w, planner)
-    report = ex.run([(("at", "cup-1", "table"), True)])
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert report.success, report.message
     assert report.discrepancies[0].kind == "failure"
     assert report.discrepancies[0].missing == {("at", "cup-1", "table")}
@@ -227,11 +250,12 @@ def test_a_slip_is_noticed_and_the_object_picked_again(planner: Planner) -> None
     assert w.truth()["cup-1"] == "table"
 
 
-def test_the_episode_log_round_trips(planner: Planner, tmp_path: Path) -> None:
+def test_the_episode_log_round_trips(tmp_path: Path) -> None:
     w = world({"cup-1": "shelf"})
-    ex = executive(w, planner)
+    ex = executive(w, None, plans=[FETCH_CUP])
     report = ex.run("set-table")
-    path = tmp_path / "ep.jsonl"
+    assert ex.backend.asked == [(Goal(("at", "cup-1", "table")),)]  # type: ignore[attr-defined]
+    path = tmp_path / "logs" / "ep.jsonl"  # the folder is made
     ex.log.save(path)
     log = EpisodeLog.load(path)
     events = [r["event"] for r in log]
@@ -252,7 +276,7 @@ def test_a_last_look_catches_what_was_moved_behind_the_robots_back(planner: Plan
         ],
     )
     ex = executive(w, planner)
-    goals = [(("at", "cup-1", "table"), True), (("at", "plate-1", "counter"), True)]
+    goals = [Goal(("at", "cup-1", "table")), Goal(("at", "plate-1", "counter"))]
     report = ex.run(goals)
     assert report.success, report.message
     assert sum(t.startswith("displaced") for t in w.trace) == 1
@@ -263,15 +287,15 @@ def test_a_last_look_catches_what_was_moved_behind_the_robots_back(planner: Plan
 
 
 def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Planner) -> None:
-    home = executive(world({"cup-1": "table"}), planner).run("stow-away").goals[0][0][2]
+    home = executive(world({"cup-1": "table"}), planner).run("stow-away").goals[0].fact[2]
     w = world({"cup-1": "table"}, full=frozenset({home}))
     ex = executive(w, planner)
     report = ex.run("stow-away")
     assert report.success, report.message
     new = w.truth()["cup-1"]
     assert new not in (home, "table", None)
-    assert (("at", "cup-1", new), True) in report.goals
-    assert (("at", "cup-1", home), True) not in report.goals
+    assert Goal(("at", "cup-1", new)) in report.goals
+    assert Goal(("at", "cup-1", home)) not in report.goals
     (moved,) = ex.log.events("rehome")
     assert (moved["object"], moved["old"], moved["new"]) == ("cup-1", home, new)
     assert report.rehomed == (moved["text"],)
@@ -295,7 +319,7 @@ def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Plan
 def test_a_new_home_is_one_with_room_now(planner: Planner) -> None:
     w = world({"cup-1": "table"})
     ex = executive(w, planner)
-    first = ex.run("stow-away").goals[0][0][2]
+    first = ex.run("stow-away").goals[0].fact[2]
     ranked = [h for h, _ in ex.backend.homes("stow-away", "cup-1", [first], ex.memory)]  # type: ignore[attr-defined]
     assert first not in ranked and "table" not in ranked and len(ranked) >= 2
     w = world({"cup-1": "table"}, full=frozenset({first, ranked[0]}))
@@ -338,8 +362,8 @@ def test_an_object_seen_where_no_symbol_is_is_fetched_from_its_spot(planner: Pla
     wm.add_object("cup-1", at="shelf")  # believed on the named shelf
     wm.tie_doors(w.articulations())
     backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
-    ex = Executive(w, wm, backend, settings=ExecutiveSettings(survey=True))
-    report = ex.run([(("at", "cup-1", "table"), True)])
+    ex = Executive(w, wm, backend, SIGNATURE, settings=ExecutiveSettings(survey=True))
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert report.success, report.message
     assert w.truth()["cup-1"] == "table"
     picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
@@ -353,7 +377,7 @@ def test_the_neighbour_the_world_names_as_in_the_way_is_moved_aside(planner: Pla
     w = world({"cup-1": "shelf", "milk-1": "shelf"}, blocked_by={"cup-1": "milk-1"})
     w.positions["milk-1"] = w.positions["cup-1"] + np.array([0.0, 0.13, 0.0])
     ex = executive(w, planner)
-    report = ex.run([(("at", "cup-1", "table"), True)])
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert report.success, report.message
     assert w.truth() == {"cup-1": "table", "milk-1": "shelf"}
     picks = [t for t in w.trace if t.startswith("pick")]
@@ -370,7 +394,7 @@ def test_a_neighbour_with_no_room_left_on_its_place_is_set_aside_on_the_nearest_
     )
     w.positions["milk-1"] = w.positions["cup-1"] + np.array([0.0, 0.13, 0.0])
     ex = executive(w, planner)
-    report = ex.run([(("at", "cup-1", "table"), True)])
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert report.success, report.message
     # The cupboard is nearer but closed: the milk went to the counter, and the robot
     # believes it there.
@@ -408,13 +432,13 @@ def crowded_counter(planner: Planner, goals: tuple[Any, ...]) -> tuple[ScriptedW
     wm.tie_doors(w.articulations())
     others = {"plate-1": "fridge", "cup-1": "shelf"}
     backend = FixedHomes(load_domain(DOMAIN), symbols, planner=planner, goals=goals, others=others)
-    return w, Executive(w, wm, backend, rng=np.random.default_rng(3))
+    return w, Executive(w, wm, backend, SIGNATURE, rng=np.random.default_rng(3))
 
 
 def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_other(
     planner: Planner,
 ) -> None:
-    goals = ((("at", "cup-1", "counter"), True), (("at", "plate-1", "counter"), True))
+    goals = (Goal(("at", "cup-1", "counter")), Goal(("at", "plate-1", "counter")))
     w, ex = crowded_counter(planner, goals)
     report = ex.run("stow-away")
     assert report.success, report.message
@@ -433,12 +457,12 @@ def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_othe
 
 
 def test_a_neighbour_the_task_has_no_goal_for_gets_one_to_make_room(planner: Planner) -> None:
-    w, ex = crowded_counter(planner, ((("at", "plate-1", "counter"), True),))
+    w, ex = crowded_counter(planner, (Goal(("at", "plate-1", "counter")),))
     report = ex.run("stow-away")
     assert report.success, report.message
     assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
     # The cup's new goal is the episode's, and the truth is asked about it too.
-    assert report.goals == ((("at", "plate-1", "counter"), True), (("at", "cup-1", "shelf"), True))
+    assert report.goals == (Goal(("at", "plate-1", "counter")), Goal(("at", "cup-1", "shelf")))
 
 
 def test_an_object_searched_for_in_vain_twice_is_looked_for_from_every_stand(
@@ -453,8 +477,8 @@ def test_an_object_searched_for_in_vain_twice_is_looked_for_from_every_stand(
     wm.add_object("cup-1", at="shelf")
     wm.tie_doors(w.articulations())
     backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
-    ex = Executive(w, wm, backend, rng=np.random.default_rng(3))
-    report = ex.run([(("at", "cup-1", "table"), True)])
+    ex = Executive(w, wm, backend, SIGNATURE, rng=np.random.default_rng(3))
+    report = ex.run([Goal(("at", "cup-1", "table"))])
     assert report.success, report.message
     assert w.truth()["cup-1"] == "table"
     (again,) = ex.log.events("resurvey")
@@ -465,3 +489,40 @@ def test_an_object_searched_for_in_vain_twice_is_looked_for_from_every_stand(
         s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup" and s["success"]
     ]
     assert picks == [ELSEWHERE]
+
+
+@pytest.mark.parametrize(
+    ("bounds", "message"),
+    [
+        ({"max_replans": -1}, "max_replans must be a whole number ≥ 0, got -1"),
+        ({"place_attempts": 0}, "place_attempts must be a whole number ≥ 1, got 0"),
+        ({"no_progress": 0}, "no_progress must be a whole number ≥ 1, got 0"),
+        ({"max_steps": 2.5}, "max_steps must be a whole number ≥ 1, got 2.5"),
+        ({"full_after": 0}, "full_after must be a whole number ≥ 1, got 0"),
+        ({"survey_after": 0}, "survey_after must be a whole number ≥ 1, got 0"),
+        ({"planner_timeout": 0.0}, "planner_timeout must be > 0 s, got 0.0"),
+    ],
+)
+def test_settings_refuse_bounds_out_of_range(bounds: dict[str, Any], message: str) -> None:
+    with pytest.raises(InputError) as error:
+        ExecutiveSettings(**bounds)
+    assert str(error.value) == message and error.value.exit_code == 2
+
+
+def test_statuses_and_discrepancy_kinds_keep_their_log_values() -> None:
+    assert [str(s) for s in EpisodeStatus] == [
+        "reached",
+        "unsolvable",
+        "planner-timeout",
+        "planner-error",
+        "replan-bound",
+        "no-progress",
+        "step-bound",
+    ]
+    assert [str(k) for k in DiscrepancyKind] == [
+        "effect",
+        "failure",
+        "look-ahead",
+        "precondition",
+        "goal",
+    ]

@@ -7,20 +7,23 @@ from pathlib import Path
 import pytest
 from scripted_world import box_symbols, kitchen_places
 
-from executive.executor import goals_of, up_model
-from executive.monitor import (
+from executive.execution.backend import goals_of
+from executive.execution.monitor import (
     Discrepancy,
-    PlanStep,
+    DiscrepancyKind,
     at_facts,
     compare,
     effect_check,
-    fact_text,
     goals_unmet,
     look_ahead,
+    observable,
 )
+from executive.execution.up_model import up_model
 from executive.problems import make_problem
+from executive.signature import KitchenSignature
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
+from groundsym.pddl.plan import Goal, PlanStep, fact_text
 from groundsym.snapshot import ObjectState, WorldState
 from groundsym.world import Perception
 
@@ -50,9 +53,12 @@ def model():  # type: ignore[no-untyped-def]
         {"hand": None},
     )
     problem = make_problem(domain, state, ["(at milk-1 table)"])
-    assert goals_of(problem) == ((("at", "milk-1", "table"), True),)
+    assert goals_of(problem) == (Goal(("at", "milk-1", "table")),)
     return up_model(domain, problem)
 
+
+#: The predicates the kitchen's perception and proprioception tell.
+SEEN = frozenset({"at", "holding", "handempty", "open"})
 
 PLAN = (
     PlanStep("open", ("fridge", "hand")),
@@ -73,7 +79,7 @@ def test_the_simulator_progresses_the_state_in_original_names(model) -> None:  #
 
 
 def test_look_ahead_finds_the_first_step_that_no_longer_applies(model) -> None:  # type: ignore[no-untyped-def]
-    goals = [(("at", "milk-1", "table"), True)]
+    goals = [Goal(("at", "milk-1", "table"))]
     assert look_ahead(model, START, PLAN, 0, goals) is None
     # The milk was moved to the counter: picking it from the fridge (step 2) fails.
     moved = START - {("at", "milk-1", "fridge")} | {("at", "milk-1", "counter")}
@@ -89,7 +95,7 @@ def test_look_ahead_finds_the_first_step_that_no_longer_applies(model) -> None: 
 
 
 def test_look_ahead_reports_a_plan_that_would_miss_the_goal(model) -> None:  # type: ignore[no-untyped-def]
-    goals = [(("at", "milk-1", "table"), True), (("open", "fridge"), False)]
+    goals = [Goal(("at", "milk-1", "table")), Goal(("open", "fridge"), False)]
     found = look_ahead(model, START, PLAN, 0, goals)
     assert found is not None and found.kind == "goal"
     assert found.unexpected == {("open", "fridge")} and found.step == 2
@@ -101,12 +107,12 @@ def test_effect_check_names_the_fact_that_took_the_expected_ones_place(model) ->
     }
     step = PlanStep("putdown", ("cup-1", "counter", "hand"))
     expected = model.apply(held, step)
-    assert effect_check(2, str(step), held, expected, expected) is None
+    assert effect_check(2, str(step), held, expected, expected, observable=SEEN) is None
     believed = held - {("holding", "hand", "cup-1")} | {
         ("at", "cup-1", "table"),
         ("handempty", "hand"),
     }
-    found = effect_check(2, str(step), held, expected, believed)
+    found = effect_check(2, str(step), held, expected, believed, observable=SEEN)
     assert found is not None
     assert found.missing == {("at", "cup-1", "counter")}
     assert found.unexpected == {("at", "cup-1", "table")}
@@ -116,10 +122,11 @@ def test_effect_check_names_the_fact_that_took_the_expected_ones_place(model) ->
     )
 
 
-def test_compare_only_looks_at_what_can_be_observed() -> None:
+def test_compare_only_looks_at_what_can_be_observed(signature: KitchenSignature) -> None:
+    assert observable(signature) == SEEN
     expected = START | {("accessible", "fridge")}
-    assert compare(0, "x", expected, START) is None
-    found = compare(0, "x", START, START - {("at", "cup-1", "table")})
+    assert compare(0, "x", expected, START, observable=SEEN) is None
+    found = compare(0, "x", START, START - {("at", "cup-1", "table")}, observable=SEEN)
     assert found is not None and found.missing == {("at", "cup-1", "table")}
 
 
@@ -134,9 +141,9 @@ def test_perception_becomes_at_facts_by_region_membership() -> None:
 
 
 def test_goals_unmet_and_fact_text() -> None:
-    goals = [(("at", "cup-1", "table"), True), (("open", "fridge"), False)]
+    goals = [Goal(("at", "cup-1", "table")), Goal(("open", "fridge"), False)]
     assert goals_unmet(START, goals) == ()
-    assert goals_unmet(START | {("open", "fridge")}, goals) == ((("open", "fridge"), False),)
+    assert goals_unmet(START | {("open", "fridge")}, goals) == (Goal(("open", "fridge"), False),)
     assert fact_text(("open", "fridge"), False) == "(not (open fridge))"
 
 
@@ -145,3 +152,4 @@ def test_a_discrepancy_is_validated() -> None:
         Discrepancy(0, "oops")
     with pytest.raises(ValueError, match="step must be ≥ 0, got -1"):
         Discrepancy(-1, "effect")
+    assert Discrepancy(0, "look-ahead").kind is DiscrepancyKind.LOOK_AHEAD

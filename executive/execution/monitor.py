@@ -12,22 +12,39 @@ reaches for it.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+import enum
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
 
-from groundsym.pddl.plan import Fact, PlanStep, fact_text
+from groundsym.pddl.plan import Fact, Goal, PlanStep, fact_text
 from groundsym.world import Perception
 
-from .world_memory import SymbolsLike
+from ..signature import KitchenSignature
+from ..world_memory import SymbolsLike
 
-#: A goal literal: a fact and whether it must hold (True) or must not (False).
-Goal = tuple[Fact, bool]
 
-#: The predicates perception and proprioception can tell (compared after every step).
-OBSERVABLE = frozenset({"at", "holding", "handempty", "open"})
+class DiscrepancyKind(enum.StrEnum):
+    """Where a discrepancy was found: after a step, at a failure, ahead, before a step."""
+
+    EFFECT = "effect"
+    FAILURE = "failure"
+    LOOK_AHEAD = "look-ahead"
+    PRECONDITION = "precondition"
+    GOAL = "goal"
+
+
+def observable(names: KitchenSignature) -> frozenset[str]:
+    """Return the predicates perception and proprioception can tell (compared after every step).
+
+    They are the domain's ``at``, ``holding``, ``handempty`` and ``open`` (those it has);
+    derived bookkeeping such as ``accessible`` follows from them.
+    """
+    return frozenset(
+        name for name in (names.at, names.holding, names.handempty, names.open) if name is not None
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,18 +59,19 @@ class Discrepancy:
     """
 
     step: int
-    kind: str
+    kind: DiscrepancyKind
     missing: frozenset[Fact] = frozenset()
     unexpected: frozenset[Fact] = frozenset()
     action: str = ""
     message: str = ""
 
     def __post_init__(self) -> None:
-        kinds = ("effect", "failure", "look-ahead", "precondition", "goal")
+        kinds = tuple(DiscrepancyKind)
         if self.kind not in kinds:
             raise ValueError(
                 f"discrepancy kind must be one of {', '.join(kinds)}, got {self.kind!r}"
             )
+        object.__setattr__(self, "kind", DiscrepancyKind(self.kind))
         if self.step < 0:
             raise ValueError(f"step must be ≥ 0, got {self.step}")
 
@@ -114,8 +132,8 @@ def compare(
     expected: frozenset[Fact],
     believed: frozenset[Fact],
     *,
-    observable: Iterable[str] = OBSERVABLE,
-    kind: str = "effect",
+    observable: Iterable[str],
+    kind: DiscrepancyKind = DiscrepancyKind.EFFECT,
     message: str = "",
 ) -> Discrepancy | None:
     """Return the discrepancy between the expected and believed states, or None when they agree.
@@ -127,7 +145,7 @@ def compare(
     exp = frozenset(f for f in expected if f[0] in seen)
     bel = frozenset(f for f in believed if f[0] in seen)
     missing, unexpected = exp - bel, bel - exp
-    if not missing and not unexpected and kind == "effect":
+    if not missing and not unexpected and kind is DiscrepancyKind.EFFECT:
         return None
     return Discrepancy(step, kind, missing, unexpected, action, message)
 
@@ -139,7 +157,7 @@ def effect_check(
     expected: frozenset[Fact],
     believed: frozenset[Fact],
     *,
-    observable: Iterable[str] = OBSERVABLE,
+    observable: Iterable[str],
 ) -> Discrepancy | None:
     """Return the discrepancy when a step's effects do not show in the believed state.
 
@@ -159,13 +177,13 @@ def effect_check(
     if not missing and not unexpected:
         return None
     return Discrepancy(
-        step, "effect", missing, unexpected, action, "the step's effect did not show"
+        step, DiscrepancyKind.EFFECT, missing, unexpected, action, "the step's effect did not show"
     )
 
 
 def goals_unmet(state: frozenset[Fact], goals: Iterable[Goal]) -> tuple[Goal, ...]:
     """Return the goal literals the state does not satisfy."""
-    return tuple((f, positive) for f, positive in goals if (f in state) != positive)
+    return tuple(goal for goal in goals if not goal.holds(state))
 
 
 def look_ahead(
@@ -186,7 +204,7 @@ def look_ahead(
         if missing or unexpected:
             return Discrepancy(
                 start + offset,
-                "look-ahead",
+                DiscrepancyKind.LOOK_AHEAD,
                 missing,
                 unexpected,
                 str(step),
@@ -197,125 +215,10 @@ def look_ahead(
     if unmet:
         return Discrepancy(
             start + len(steps) - 1 if steps else start,
-            "goal",
-            frozenset(f for f, positive in unmet if positive),
-            frozenset(f for f, positive in unmet if not positive),
+            DiscrepancyKind.GOAL,
+            frozenset(goal.fact for goal in unmet if goal.positive),
+            frozenset(goal.fact for goal in unmet if not goal.positive),
             "",
             "the plan would end without reaching the goal",
         )
     return None
-
-
-class UPActionModel:
-    """A state progression by unified-planning's SequentialSimulator.
-
-    ``problem`` is a unified-planning problem; ``actions``, ``predicates`` and ``objects``
-    map original names to the planner's where they differ (unified-planning refuses an
-    action and a predicate of the same name, say).
-    """
-
-    def __init__(
-        self,
-        problem: Any,
-        *,
-        actions: Mapping[str, str] | None = None,
-        predicates: Mapping[str, str] | None = None,
-        objects: Mapping[str, str] | None = None,
-    ) -> None:
-        from unified_planning.model import UPState
-        from unified_planning.shortcuts import TRUE, SequentialSimulator
-
-        self._problem = problem
-        self._actions = dict(actions or {})
-        self._objects = dict(objects or {})
-        self._actions_back = {v: k for k, v in self._actions.items()}
-        self._predicates_back = {v: k for k, v in (predicates or {}).items()}
-        self._objects_back = {v: k for k, v in self._objects.items()}
-        self._state_cls = UPState
-        self._true = TRUE()
-        self._simulator = SequentialSimulator(problem=problem)
-        self._fluents = list(problem.initial_values)
-        self._fact_of = {exp: self._fact(exp) for exp in self._fluents}
-        self._exp_of = {fact: exp for exp, fact in self._fact_of.items()}
-
-    def _fact(self, exp: Any) -> Fact:
-        name = exp.fluent().name
-        head = self._predicates_back.get(name, name)
-        args = tuple(self._objects_back.get(a.object().name, a.object().name) for a in exp.args)
-        return (head, *args)
-
-    def _state(self, state: frozenset[Fact]) -> Any:
-        from unified_planning.shortcuts import FALSE
-
-        false = FALSE()
-        values = {
-            exp: (self._true if fact in state else false) for fact, exp in self._exp_of.items()
-        }
-        return self._state_cls(values, self._problem)
-
-    def _instance(self, step: PlanStep) -> tuple[Any, tuple[Any, ...]]:
-        from groundsym.errors import UnknownNameError
-
-        try:
-            action = self._problem.action(self._actions.get(step.action, step.action))
-        except Exception:
-            known = [self._actions_back.get(a.name, a.name) for a in self._problem.actions]
-            raise UnknownNameError("action", step.action, known) from None
-        names = [self._objects.get(a, a) for a in step.args]
-        unknown = [
-            a for a, n in zip(step.args, names, strict=True) if not self._problem.has_object(n)
-        ]
-        if unknown:
-            known = [self._objects_back.get(o.name, o.name) for o in self._problem.all_objects]
-            raise UnknownNameError("object", unknown[0], known)
-        objects = tuple(self._problem.object(n) for n in names)
-        return action, objects
-
-    def unsatisfied(
-        self, state: frozenset[Fact], step: PlanStep
-    ) -> tuple[frozenset[Fact], frozenset[Fact]]:
-        """Return (positive preconditions that fail, negative preconditions that fail)."""
-        action, objects = self._instance(step)
-        up_state = self._state(state)
-        if self._simulator.is_applicable(up_state, action, objects):
-            return frozenset(), frozenset()
-        conditions, _ = self._simulator.get_unsatisfied_conditions(up_state, action, objects)
-        missing: set[Fact] = set()
-        unexpected: set[Fact] = set()
-        for condition in conditions:
-            for positive, exp in _literals(condition):
-                fact = self._fact_of.get(exp)
-                if fact is None:
-                    continue
-                holds = fact in state
-                if positive and not holds:
-                    missing.add(fact)
-                elif not positive and holds:
-                    unexpected.add(fact)
-        return frozenset(missing), frozenset(unexpected)
-
-    def apply(self, state: frozenset[Fact], step: PlanStep) -> frozenset[Fact]:
-        """Return the state after the step (its preconditions are not checked)."""
-        action, objects = self._instance(step)
-        up_state = self._state(state)
-        after = self._simulator.apply_unsafe(up_state, action, objects)
-        return frozenset(
-            fact for exp, fact in self._fact_of.items() if after.get_value(exp).is_true()
-        )
-
-
-def _literals(condition: Any) -> list[tuple[bool, Any]]:
-    """Return the (positive, fluent expression) literals inside a condition (and/not of fluents)."""
-    if condition.is_fluent_exp():
-        return [(True, condition)]
-    if condition.is_not():
-        inner = condition.arg(0)
-        if inner.is_fluent_exp():
-            return [(False, inner)]
-        return []
-    if condition.is_and():
-        out: list[tuple[bool, Any]] = []
-        for arg in condition.args:
-            out.extend(_literals(arg))
-        return out
-    return []

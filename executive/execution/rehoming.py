@@ -1,0 +1,228 @@
+"""Re-homing: a stow-away item whose putdown found no room at its home gets another home.
+
+After ``full_after`` putdowns of an item that found no pose at one place, a backend
+that is :class:`~executive.execution.backend.Rehoming` is asked for the item's other
+homes; the goal moves to the most likely one where a pose can be sampled now. When
+none has room, a neighbour at the full place that has another home with room goes
+there first, and the item's goal waits for it (see :meth:`Rehomer.make_room_at`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from groundsym.pddl.plan import Goal
+
+from .. import skills
+from ..episode import EpisodeLog
+from ..signature import KitchenSignature
+from ..skills import SkillContext, SkillKind, SkillMap, room_for
+from ..world_memory import WorldMemory, class_of
+from .backend import Rehoming, TaskBackend
+from .monitor import goals_unmet
+from .senses import Senses
+from .settings import ExecutiveSettings
+from .state import EpisodeState
+
+Homes = Callable[[str | Sequence[Goal], str, Sequence[str], WorldMemory], list[tuple[str, str]]]
+
+
+@dataclass(slots=True)
+class Rehomer:
+    """The re-homing policy of an episode, acting in the world through the senses and skills."""
+
+    memory: WorldMemory
+    senses: Senses
+    skills: SkillMap
+    settings: ExecutiveSettings
+    rng: np.random.Generator
+    names: KitchenSignature
+    say: Callable[[str], None]
+
+    @property
+    def log(self) -> EpisodeLog:
+        """Return the episode log the senses write to."""
+        return self.senses.log
+
+    def _context(self) -> SkillContext:
+        world = self.senses.world
+        return SkillContext(world, self.memory, self.rng, self.settings.place_attempts)
+
+    def rehome(
+        self, backend: TaskBackend, task: str | Sequence[Goal], state: EpisodeState
+    ) -> tuple[Goal, ...] | None:
+        """Return the goals with a new home for an item whose putdown found no room, or None.
+
+        Counts the putdowns that found no pose per (item, place); at
+        ``settings.full_after`` of them, a backend with ``homes`` is asked for the
+        item's other places (every place already found full is left out), and the goal
+        moves to the most likely one where a pose for the item can be sampled now (that
+        pose is kept for the next putdown there, which tries it first). When the new
+        home is closed, the item, still in the hand, is first put back where it was
+        picked up from, so the new plan starts with the hand free (not parking it
+        somewhere at random to open the door).
+        """
+        failed, state.failed = state.failed, None
+        if failed is None or not isinstance(backend, Rehoming):
+            return None
+        homes = backend.homes
+        full, goals = state.full, state.goals
+        full[failed] = full.get(failed, 0) + 1
+        item, place = failed
+        old = Goal((self.names.at, item, place))
+        if full[failed] < self.settings.full_after or old not in goals:
+            return None
+        avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
+        ctx = self._context()
+        cls = self.memory.objects[item].cls if item in self.memory.objects else class_of(item)
+        others = homes(task, item, avoid, self.memory)
+        found, tried = self.home_with_room(ctx, item, cls, others)
+        for home in tried:
+            full[(item, home)] = self.settings.full_after
+        if found is not None:
+            home, why = found
+            text = f"{item} goes to {home} instead of {place}: {place} has no room ({why})"
+            if tried:
+                text += f"; no room at {', '.join(tried)} either"
+            self.log_rehome(item, place, home, text)
+            if not self.memory.accessible(home):
+                self.put_back(ctx, item)  # the plan must open the home: hands free first
+            new = Goal((self.names.at, item, home))
+            return tuple(new if g == old else g for g in goals)
+        if not others:
+            return None  # the task's goals are fixed (or no other place is left)
+        self.log.add(
+            "rehome",
+            object=item,
+            old=place,
+            new=None,
+            text=f"no other home of {item} has room"
+            + (f" (tried {', '.join(tried)})" if tried else ""),
+            time=self.senses.world.time(),
+        )
+        return self.make_room_at(ctx, task, state, item, place, homes)
+
+    def home_with_room(
+        self, ctx: SkillContext, item: str, cls: str, homes: Sequence[tuple[str, str]]
+    ) -> tuple[tuple[str, str] | None, list[str]]:
+        """Return the first (home, why) of homes with room for item now, and those without.
+
+        The pose the room check found is kept for item's next putdown there.
+        """
+        tried: list[str] = []
+        for home, why in homes:
+            if home not in self.memory.symbol_names():
+                continue
+            spot = room_for(ctx, item, cls, home)
+            if spot is None:
+                tried.append(home)
+                continue
+            self.memory.reserved[item] = (home, spot)
+            return (home, why), tried
+        return None, tried
+
+    def log_rehome(self, item: str, old: str, new: str, text: str) -> None:
+        """Log and say that item's goal moves from old to new."""
+        self.log.add(
+            "rehome", object=item, old=old, new=new, text=text, time=self.senses.world.time()
+        )
+        self.say(f"  rehome: {text}")
+
+    def active(self, state: EpisodeState) -> tuple[Goal, ...]:
+        """Return the goals to plan for now: all but those waiting for a goal not yet met."""
+        goals, deferred = state.goals, state.deferred
+        believed = self.memory.facts(self.names)
+        for goal, waits_for in list(deferred.items()):
+            if waits_for not in goals or not goals_unmet(believed, [waits_for]):
+                del deferred[goal]
+        return tuple(g for g in goals if g not in deferred)
+
+    def make_room_at(
+        self,
+        ctx: SkillContext,
+        task: str | Sequence[Goal],
+        state: EpisodeState,
+        item: str,
+        place: str,
+        homes: Homes,
+    ) -> tuple[Goal, ...] | None:
+        """Return the goals with a neighbour at place sent to its next home, or None.
+
+        When no home of item has room, one of the objects seen at ``place`` (a goal
+        object whose goal is there, or one the task has no goal for; nearest the
+        region's middle first) that has another home with room goes there instead — its
+        goal moves, or is added — freeing room for item, which is first put back where
+        it came from; item's goal waits until the neighbour is believed at its new home
+        (so the plan moves the neighbour first). None when no neighbour can move.
+        """
+        at, goals = self.names.at, state.goals
+        middle = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)
+        goal_of = {
+            g.fact[1]: g.fact[2]
+            for g in goals
+            if g.positive and g.fact[0] == at and len(g.fact) == 3
+        }
+        neighbours = []
+        for other, entry in self.memory.objects.items():
+            if other == item or entry.position is None or goal_of.get(other, place) != place:
+                continue
+            if self.memory.place_of(other) != place or not self.memory.confirmed(other):
+                continue
+            neighbours.append((float(np.linalg.norm(entry.position[:2] - middle[:2])), other))
+        for _, other in sorted(neighbours):
+            cls = self.memory.objects[other].cls
+            found, _ = self.home_with_room(
+                ctx, other, cls, homes(task, other, [place], self.memory)
+            )
+            if found is None:
+                continue
+            home, why = found
+            self.log_rehome(
+                other,
+                place,
+                home,
+                f"{other} goes to {home} instead of {place} to make room there for {item} ({why})",
+            )
+            self.put_back(ctx, item)
+            old, new = Goal((at, other, place)), Goal((at, other, home))
+            state.deferred[Goal((at, item, place))] = new
+            if old not in goals:
+                return (*goals, new)
+            return tuple(new if g == old else g for g in goals)
+        return None
+
+    def put_back(self, ctx: SkillContext, item: str) -> None:
+        """Put the held item back where the last pickup of it took it from (if that was a place)."""
+        world = self.senses.world
+        if world.holding() != item:
+            return
+        picks = [
+            r
+            for r in self.log.records
+            if r["event"] == "step" and r["action"] in self.skills.skills and r["success"]
+        ]
+        origin, hand = None, None
+        for record in reversed(picks):
+            skill = self.skills.get(record["action"])
+            args = tuple(record["args"])
+            if skill.kind is SkillKind.PICK and skill.arg("item", args) == item:
+                origin, hand = skill.arg("location", args), skill.arg("hand", args)
+                break
+        if origin is None or origin not in self.memory.symbol_names():
+            return
+        result = skills.place(ctx, item, origin, hand)
+        self.senses.sync()
+        self.senses.learn(result.observations)
+        at = result.outcome.position
+        self.senses.look(at if at is not None else np.asarray(self.memory.symbols.get(origin).mean))
+        self.log.add(
+            "put-back",
+            object=item,
+            place=origin,
+            success=result.success,
+            message=result.outcome.message,
+            time=world.time(),
+        )
