@@ -67,9 +67,9 @@ def demo_logs(out: Path) -> None:
 def seed_logs(out: Path, seeds: Sequence[int]) -> None:
     """Write the normalised logs of set-table then stow-away for each nominal seed into out."""
     from benchmarks.episodes import ITEMS, TASKS, prepare
-    from executive.demo import run_task
-    from executive.executor import ExecutiveSettings
+    from executive.execution.settings import ExecutiveSettings
     from executive.planner import Planner
+    from executive.task import run_task
     from sim.kitchen import Kitchen
 
     prepared = prepare()
@@ -83,6 +83,7 @@ def seed_logs(out: Path, seeds: Sequence[int]) -> None:
                         prepared.domain,
                         prepared.symbols,
                         task,
+                        truth=lambda: kitchen.truth,
                         spatial=memory,
                         learn=memory.add_many,
                         kb=prepared.kb,

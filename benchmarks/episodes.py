@@ -78,7 +78,8 @@ class Prepared:
 
 def prepare(seed: int = 0, episodes: int = 6) -> Prepared:
     """Return the robot prepared by demonstrations and grounding in the nominal kitchen."""
-    from executive.demo import DEMO_LOCATIONS, shipped_domain
+    from executive.cli.demo import DEMO_LOCATIONS
+    from executive.task import shipped_domain
     from groundsym.grounding import ground
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
@@ -115,8 +116,8 @@ class Outcome:
 
 def run_seed(prepared: Prepared, seed: int, condition: str, planner: Any) -> list[Outcome]:
     """Return the outcomes of set-table then stow-away in the kitchen of one seed."""
-    from executive.demo import run_task
-    from executive.executor import ExecutiveSettings
+    from executive.execution.settings import ExecutiveSettings
+    from executive.task import run_task
     from sim.faults import FaultSettings
     from sim.kitchen import Kitchen
 
@@ -136,6 +137,7 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Any) -> lis
                     prepared.domain,
                     prepared.symbols,
                     task,
+                    truth=lambda: kitchen.truth,
                     spatial=memory,
                     learn=memory.add_many,
                     kb=prepared.kb,

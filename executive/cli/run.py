@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from groundsym.errors import ExecutionError, InputError
+from groundsym.errors import ExecutionError
 from groundsym.files import write_text_atomic
 
 TASKS = ("set-table", "stow-away")
@@ -124,21 +124,17 @@ def run_command(args: argparse.Namespace) -> int:
     from groundsym.store import open_memory
     from groundsym.symbols import SymbolTable
 
-    from ..demo import run_task, shipped_domain
-    from ..executor import ExecutiveSettings
+    from ..execution.settings import ExecutiveSettings
+    from ..task import run_task, shipped_domain
 
-    if args.max_replans < 0:
-        raise InputError(f"--max-replans must be ≥ 0, got {args.max_replans}")
-    if not args.planner_timeout > 0:
-        raise InputError(f"--planner-timeout must be > 0 s, got {args.planner_timeout}")
-    symbols = SymbolTable.load(args.symbols)
-    kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
-    domain = extend_domain(load_domain(args.domain or shipped_domain()), symbols.symbols)
     settings = ExecutiveSettings(
         max_replans=args.max_replans,
         planner_timeout=args.planner_timeout,
         survey=not args.no_survey,
     )
+    symbols = SymbolTable.load(args.symbols)
+    kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
+    domain = extend_domain(load_domain(args.domain or shipped_domain()), symbols.symbols)
     from sim.faults import FaultSettings
     from sim.kitchen import Kitchen
 
@@ -160,6 +156,7 @@ def run_command(args: argparse.Namespace) -> int:
                 domain,
                 symbols,
                 task,
+                truth=lambda: kitchen.truth,
                 spatial=store.memory,
                 learn=store.add,
                 kb=kb,
@@ -187,7 +184,7 @@ def run_command(args: argparse.Namespace) -> int:
 
 def demo_command(args: argparse.Namespace) -> int:
     """Run the whole pipeline; return 0 when both tasks succeeded by the ground truth."""
-    from ..demo import DEMO_EPISODES, DemoSettings, run_demo
+    from .demo import DEMO_EPISODES, DemoSettings, run_demo
 
     settings = DemoSettings(
         out=Path(args.out),

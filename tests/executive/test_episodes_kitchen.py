@@ -29,7 +29,8 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
 
     Faults, if any, start after the demonstrations (the operator's chores are nominal).
     """
-    from executive.demo import DEMO_EPISODES, DEMO_LOCATIONS, run_task, shipped_domain
+    from executive.cli.demo import DEMO_EPISODES, DEMO_LOCATIONS
+    from executive.task import run_task, shipped_domain
     from groundsym.grounding import ground
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
@@ -56,6 +57,7 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
                 domain,
                 table,
                 task,
+                truth=lambda: kitchen.truth,
                 spatial=memory,
                 learn=memory.add_many,
                 kb=kb,
@@ -76,7 +78,7 @@ def test_set_table_then_stow_away_reach_their_goals_in_the_truth(planner: Any) -
     (set_table, truth1), (stow_away, truth2), _ = results
     assert set_table.success, set_table.summary()
     table_place = truth1.place_at(symbols.get("table").mean)
-    items = [f[1] for f, positive in set_table.report.goals if positive and f[0] == "at"]
+    items = [g.fact[1] for g in set_table.report.goals if g.positive and g.fact[0] == "at"]
     assert len(items) >= 3
     assert all(truth1.place_of(item) == table_place for item in items)
     assert stow_away.success, stow_away.summary()

@@ -11,12 +11,15 @@ import pytest
 from scripted_world import Place, ScriptedWorld, kitchen_places, place
 
 from executive.cli import main
-from executive.demo import shipped_domain
-from executive.executor import Executive, PddlBackend, initial_memory
+from executive.execution.backend import PddlBackend
+from executive.execution.loop import Executive, initial_memory
 from executive.planner import Planner
+from executive.signature import kitchen_signature
+from executive.task import shipped_domain
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import extend_domain, load_domain
+from groundsym.pddl.plan import Goal
 from groundsym.store import open_memory
 from groundsym.symbols import SymbolTable
 
@@ -93,8 +96,10 @@ def test_a_second_shelf_becomes_a_symbol_and_the_next_stow_away_uses_it(
             wm.add_object(name, position=latest[name].mean)
         with Planner(backend="direct") as planner:
             backend = PddlBackend(domain, table, memory=store.memory, kb=kb, planner=planner)
-            report = Executive(w, wm, backend, learn=store.add).run("stow-away")
+            report = Executive(w, wm, backend, kitchen_signature(domain), learn=store.add).run(
+                "stow-away"
+            )
         assert report.success, report.message
-        assert (("at", "cup-1", "shelf2"), True) in report.goals
+        assert Goal(("at", "cup-1", "shelf2")) in report.goals
         assert w.truth()["cup-1"] == "shelf2" and w.truth()["milk-1"] == "fridge"
         assert store.memory.latest_observations()["cup-1"].action == "putdown"

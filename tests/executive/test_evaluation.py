@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from executive.episode import judge, symbol_place, true_place
+from executive.evaluation import judge, symbol_place, true_place
+from groundsym.pddl.plan import Goal
 
 
 @dataclass(frozen=True)
@@ -90,9 +91,9 @@ def test_the_verdict_follows_the_truth_not_the_belief() -> None:
     truth = Truth(objects={"plate-1": "counter", "knife-1": "counter"}, open={"door": True})
     symbols = Symbols({"counter": counter_and_drawer()})
     goals = [
-        (("at", "plate-1", "counter"), True),
-        (("at", "knife-1", "counter"), True),
-        (("open", "counter"), False),
+        Goal(("at", "plate-1", "counter")),
+        Goal(("at", "knife-1", "counter")),
+        Goal(("open", "counter"), False),
     ]
     assert judge(truth, symbols, goals[:2]).success
     truth.objects["knife-1"] = "drawer"

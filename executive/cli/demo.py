@@ -1,4 +1,4 @@
-"""The whole pipeline, as ``groundsym demo`` runs it, and one task in a kitchen, as ``run`` does.
+"""The whole pipeline, as ``groundsym demo`` runs it, in the PyBullet kitchen.
 
 ``run_demo`` starts from an empty memory in an output folder (default
 ``./groundsym-demo/``) and writes every stage's file there, so each can be inspected
@@ -31,7 +31,7 @@ from __future__ import annotations
 import importlib
 import json
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,10 +39,13 @@ from typing import Any
 import numpy as np
 
 from groundsym.errors import InputError
+from groundsym.files import write_text_atomic
+from sim.kitchen import Kitchen
+from sim.operator import explore
 
-from .episode import EpisodeLog, Verdict, judge, write_atomic
-from .executor import EpisodeReport, Executive, ExecutiveSettings, PddlBackend, initial_memory
-from .world_memory import NearestSymbols, OntologyKnowledge
+from ..execution.settings import ExecutiveSettings
+from ..planner import Planner
+from ..task import TaskResult, run_task, shipped_domain
 
 #: The locations the demo grounds (the kitchen's places the knowledge base has words for).
 DEMO_LOCATIONS = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
@@ -50,93 +53,7 @@ DEMO_LOCATIONS = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
 DEMO_EPISODES = 6
 
 
-def shipped_domain() -> Path:
-    """Return the path of the shipped kitchen domain (domains/kitchen.pddl)."""
-    return Path(__file__).resolve().parents[1] / "domains" / "kitchen.pddl"
-
-
 Say = Callable[[str], None]
-
-
-def _quiet(_: str) -> None:
-    return None
-
-
-@dataclass(frozen=True, slots=True)
-class TaskResult:
-    """One task in a world with a ground truth: the executive's report and the truth's verdict."""
-
-    report: EpisodeReport
-    verdict: Verdict
-    log: EpisodeLog
-    problem_text: str | None = None
-    plan_text: str | None = None
-
-    @property
-    def success(self) -> bool:
-        """Return True when the ground truth agrees the goals were reached."""
-        return self.verdict.success
-
-    def summary(self) -> str:
-        """Return the summary line with the truth's verdict."""
-        truth = (
-            "truth agrees" if self.verdict.success else "truth: " + "; ".join(self.verdict.failures)
-        )
-        return f"{self.report.summary} [{truth}]"
-
-
-def run_task(
-    world: Any,
-    domain: Any,
-    symbols: Any,
-    task: str | Sequence[Any],
-    *,
-    spatial: Any = None,
-    learn: Callable[[Sequence[Any]], Any] | None = None,
-    kb: Any = None,
-    settings: ExecutiveSettings | None = None,
-    seed: int = 0,
-    items: Sequence[str] | None = None,
-    say: Say = _quiet,
-    planner: Any = None,
-) -> TaskResult:
-    """Return the result of one task (``set-table``, ``stow-away`` or goals) in a world.
-
-    The world must offer ``truth`` (the simulator's ground truth) for the verdict; the
-    robot's pickups and putdowns go to ``learn`` (e.g. the long-term memory's ``add``).
-    """
-    from groundsym.pddl import write_problem
-
-    from .planner import Planner
-
-    own = planner is None
-    planner = planner if planner is not None else Planner(backend="direct")
-    located = NearestSymbols(symbols)
-    knowledge = None if kb is None else OntologyKnowledge(kb)
-    try:
-        memory = initial_memory(world, located, spatial=spatial, kb=knowledge)
-        backend = PddlBackend(
-            domain, located, memory=spatial, kb=knowledge, items=items, planner=planner
-        )
-        executive = Executive(
-            world,
-            memory,
-            backend,
-            settings=settings or ExecutiveSettings(),
-            rng=np.random.default_rng([seed, 7]),
-            learn=learn,
-            progress=say,
-        )
-        report = executive.run(task)
-    finally:
-        if own:
-            planner.close()
-    verdict = judge(world.truth, symbols, report.goals, memory.doors)
-    executive.log.add("verdict", **verdict.to_json())
-    problem = None if backend.first_problem is None else write_problem(backend.first_problem)
-    plans = executive.log.events("plan")
-    plan_text = "".join(s + "\n" for s in plans[0]["steps"]) if plans else None
-    return TaskResult(report, verdict, executive.log, problem, plan_text)
 
 
 @dataclass(frozen=True, slots=True)
@@ -199,8 +116,6 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
     from groundsym.pddl import extend_domain, load_domain, write_domain
     from groundsym.store import open_memory
     from groundsym.teacher import Box, OracleTeacher, confirm
-    from sim.kitchen import Kitchen
-    from sim.operator import explore
 
     out = settings.out
     out.mkdir(parents=True, exist_ok=True)
@@ -234,7 +149,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
                 f"  episode {n}: {len(rec.observations)} observations so far"
             ),
         )
-        write_atomic(
+        write_text_atomic(
             out / "observations.jsonl",
             "".join(json.dumps(o.to_json()) + "\n" for o in observations),
         )
@@ -273,7 +188,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
 
             started = time.monotonic()
             domain = extend_domain(load_domain(shipped_domain()), table.symbols)
-            write_atomic(out / "kitchen-extended.pddl", write_domain(domain))
+            write_text_atomic(out / "kitchen-extended.pddl", write_domain(domain))
             stage(
                 "domain",
                 started,
@@ -282,8 +197,6 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
             )
 
             settings_x = ExecutiveSettings(planner_timeout=settings.planner_timeout)
-            from .planner import Planner
-
             with Planner(backend="direct") as planner:
                 for task in ("set-table", "stow-away"):
                     started = time.monotonic()
@@ -293,6 +206,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
                         domain,
                         table,
                         task,
+                        truth=lambda: kitchen.truth,
                         spatial=store.memory,
                         learn=store.add,
                         kb=kb,
@@ -305,10 +219,10 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
                     files = [f"{task}.jsonl"]
                     result.log.save(out / f"{task}.jsonl")
                     if result.problem_text is not None:
-                        write_atomic(out / f"{task}.pddl", result.problem_text)
+                        write_text_atomic(out / f"{task}.pddl", result.problem_text)
                         files.append(f"{task}.pddl")
                     if result.plan_text is not None:
-                        write_atomic(out / f"{task}.plan", result.plan_text)
+                        write_text_atomic(out / f"{task}.plan", result.plan_text)
                         files.append(f"{task}.plan")
                     if settings.pictures:
                         files += _render(kitchen, out, f"after-{task}.png")
@@ -319,7 +233,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
                 stage("pictures", started, ", ".join(drawn) or "none drawn", *drawn)
         finally:
             store.close()
-    write_atomic(out / "report.txt", report.text())
+    write_text_atomic(out / "report.txt", report.text())
     report.files.append("report.txt")
     say("")
     say(report.text().rstrip())
