@@ -69,7 +69,7 @@ def seed_logs(out: Path, seeds: Sequence[int]) -> None:
     from benchmarks.episodes import ITEMS, TASKS, prepare
     from executive.demo import run_task
     from executive.executor import ExecutiveSettings
-    from executive.planner import Planner
+    from executive.planning import Planner
     from sim.kitchen import Kitchen
 
     prepared = prepare()

@@ -188,7 +188,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--verbose", action="store_true", help="print every failed episode")
     args = parser.parse_args(argv)
 
-    from executive.planner import Planner
+    from executive.planning import Planner
 
     started = time.monotonic()
     prepared = prepare()

@@ -10,7 +10,7 @@ prints three tables:
    groundsym's ``plan()`` (a fresh planner per call: parse, translate, search,
    validate), the ``groundsym plan`` command as a process of its own, the
    unified-planning backend (``OneshotPlanner``), and replanning with one
-   :class:`~executive.planner.Planner` kept between calls. Every round plans for a
+   :class:`~executive.planning.Planner` kept between calls. Every round plans for a
    problem with another initial state, each way on the same file, one after another
    (so a load spike on the shared machine hits all of them alike); each cell shows the
    best and the median over the rounds, each ratio is over FD's command (best / median).
@@ -138,7 +138,7 @@ def parse_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
 
 def fast_downward_command(problem: Path, folder: Path) -> list[str]:
     """Return Fast Downward's own command for the kitchen domain and problem."""
-    from executive.planner import SATISFICING_SEARCH, driver_script
+    from executive.planning import SATISFICING_SEARCH, driver_script
 
     return [
         sys.executable,
@@ -164,7 +164,7 @@ def _ratio(ours: Sequence[float], theirs: Sequence[float]) -> str:
 
 def plan_rows(sizes: Sequence[int], folder: Path, repeat: int) -> list[list[object]]:
     """Return the plan-latency rows (s: best / median of the rounds) for each size."""
-    from executive.planner import Planner, plan
+    from executive.planning import Planner, plan
     from groundsym.pddl import load_domain, load_problem
 
     groundsym = [sys.executable, "-c", "import sys; from executive.cli import main; "]
@@ -237,20 +237,15 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
     """Return where the time of Fast Downward's chain goes (ms), and of the kept planner."""
     import re
 
-    from executive.planner import (
-        SATISFICING_SEARCH,
-        Planner,
-        PlanStep,
-        _Translator,
-        _TreeValidator,
-        _up_plan,
-        _validate,
-        search_binary,
-    )
+    from executive.planning import SATISFICING_SEARCH, Planner, search_binary
+    from executive.planning.fast_downward import Translator
+    from executive.planning.unified import to_up_plan, validate_plan
     from groundsym.pddl import Problem, for_planner, load_domain, load_problem
+    from groundsym.pddl.plan import PlanStep
+    from groundsym.pddl.semantics import Semantics
 
     rows: list[list[object]] = []
-    translator = _Translator()
+    translator = Translator()
     try:
         for size in sizes:
             path = folder / f"bench-{size}-0.pddl"
@@ -292,19 +287,19 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
                 problem = read()
                 read_s = best_time(read)
 
-            checker = _TreeValidator(task.domain)
+            checker = Semantics(task.domain)
 
             def ours(
                 steps: tuple[PlanStep, ...] = steps,
-                checker: _TreeValidator = checker,
+                checker: Semantics = checker,
                 problem: Problem = task.problem,
             ) -> None:
                 assert checker.validate(problem, steps) is None
 
-            plan = _up_plan(problem, steps)
+            plan = to_up_plan(problem, steps)
 
             def theirs(problem: object = problem, plan: object = plan) -> None:
-                assert _validate(problem, plan) is None
+                assert validate_plan(problem, plan) is None
 
             rows.append(
                 [

@@ -107,7 +107,7 @@ def run_task(
     """
     from groundsym.pddl import write_problem
 
-    from .planner import Planner
+    from .planning import Planner
 
     own = planner is None
     planner = planner if planner is not None else Planner(backend="direct")
@@ -282,7 +282,7 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
             )
 
             settings_x = ExecutiveSettings(planner_timeout=settings.planner_timeout)
-            from .planner import Planner
+            from .planning import Planner
 
             with Planner(backend="direct") as planner:
                 for task in ("set-table", "stow-away"):

@@ -901,7 +901,7 @@ class PddlBackend:
         items: Sequence[str] | None = None,
         planner: Any = None,
     ) -> None:
-        from .planner import Planner
+        from .planning import Planner
 
         self.domain = domain
         self.symbols = symbols

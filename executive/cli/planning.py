@@ -125,7 +125,7 @@ def plan_command(args: argparse.Namespace) -> int:
     """Plan for DOMAIN and PROBLEM; print or write the plan."""
     if not math.isfinite(args.timeout) or args.timeout <= 0:
         raise InputError(f"--timeout must be a positive number of seconds, got {args.timeout:g}")
-    from executive.planner import Planner
+    from executive.planning import Planner
     from groundsym.pddl.parser import load_domain, load_problem
 
     domain = load_domain(args.domain)

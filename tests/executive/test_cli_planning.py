@@ -146,7 +146,7 @@ def test_running_out_of_time_exits_4(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert main(args) == 4
     assert capsys.readouterr().err.splitlines()[-1] == (
         "groundsym plan: no plan within the time limit of 0.001 s; "
-        "raise --timeout or simplify the problem"
+        "raise the planner's time limit or simplify the problem"
     )
     assert not out.exists()
 

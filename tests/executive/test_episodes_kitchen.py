@@ -18,7 +18,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.physics]
 
 @pytest.fixture(scope="module")
 def planner() -> Iterator[Any]:
-    from executive.planner import Planner
+    from executive.planning import Planner
 
     with Planner(backend="direct") as p:
         yield p

@@ -27,7 +27,7 @@ from executive.executor import (
     PddlBackend,
     require_success,
 )
-from executive.planner import Planner
+from executive.planning import Planner
 from executive.world_memory import ELSEWHERE, WorldMemory
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation

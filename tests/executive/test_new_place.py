@@ -13,7 +13,7 @@ from scripted_world import Place, ScriptedWorld, kitchen_places, place
 from executive.cli import main
 from executive.demo import shipped_domain
 from executive.executor import Executive, PddlBackend, initial_memory
-from executive.planner import Planner
+from executive.planning import Planner
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import extend_domain, load_domain

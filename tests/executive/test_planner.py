@@ -10,17 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from executive.planner import (
-    Planner,
-    PlanResult,
-    PlanStep,
-    _up_plan,
-    _validate,
-    plan,
-    read_plan,
-)
-from groundsym.errors import PlannerTimeoutError, PlanningError, UnsolvableError
+from executive.planning import Planner, PlanResult, Status, plan
+from executive.planning.unified import to_up_plan, validate_plan
+from groundsym.errors import InputError, PlannerTimeoutError, PlanningError, UnsolvableError
 from groundsym.pddl import Domain, Problem, for_planner, load_domain, load_problem
+from groundsym.pddl.plan import PlanStep, read_plan
+from groundsym.pddl.semantics import Semantics
 
 ROOT = Path(__file__).parents[2]
 DATA = ROOT / "tests" / "data" / "planning"
@@ -78,6 +73,7 @@ def test_unsolvable_problems_are_told_apart_from_errors(domain: Domain) -> None:
     problem = load_problem(DATA / "no-hand.pddl", domain)
     result = plan(domain, problem, backend="direct")
     assert result.status == "unsolvable" and result.steps == ()
+    assert result.status is Status.UNSOLVABLE and f"{result.status}" == "unsolvable"
     with pytest.raises(UnsolvableError) as error:
         result.raise_for_status()
     assert str(error.value) == "the problem has no plan: Fast Downward proved the goal unreachable"
@@ -89,7 +85,8 @@ def test_the_time_limit_holds_and_the_planner_recovers(domain: Domain, set_table
         late = planner.solve(domain, set_table, timeout=0.005)
         assert late.status == "timeout"
         assert late.message == (
-            "no plan within the time limit of 0.005 s; raise --timeout or simplify the problem"
+            "no plan within the time limit of 0.005 s; "
+            "raise the planner's time limit or simplify the problem"
         )
         with pytest.raises(PlannerTimeoutError):
             late.raise_for_status()
@@ -123,9 +120,9 @@ def test_the_validator_rejects_a_plan_that_does_not_reach_the_goal(
     names = {o.name for o in problem.all_objects}
     hand = next(n for n in names if n.startswith("hand"))
     short = (PlanStep("pickup", ("cereal-1", "shelf", hand)),)
-    assert _validate(problem, _up_plan(problem, short)) is not None
+    assert validate_plan(problem, to_up_plan(problem, short)) is not None
     with pytest.raises(PlanningError) as error:
-        _up_plan(problem, (PlanStep("fly", ("cup-1",)),))
+        to_up_plan(problem, (PlanStep("fly", ("cup-1",)),))
     assert str(error.value) == "the plan names an unknown action 'fly'"
 
 
@@ -156,8 +153,12 @@ def test_plan_files_are_written_and_read_in_the_standard_format() -> None:
     assert str(error.value) == "plan line 2: expected '(action arg ...)', got 'open fridge'"
     with pytest.raises(ValueError, match="a timeout result has no steps"):
         PlanResult("timeout", steps)
-    with pytest.raises(ValueError, match="backend must be one of unified-planning, direct"):
+    with pytest.raises(InputError, match="backend must be one of unified-planning, direct"):
         Planner(backend="lama")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="timeout must be a positive number of seconds, got 0"):
+        Planner(timeout=0)
+    with pytest.raises(ValueError, match="status must be solved, unsolvable, timeout or error"):
+        PlanResult("done")  # type: ignore[arg-type]
 
 
 PDDL_DATA = ROOT / "tests" / "data" / "pddl"
@@ -174,13 +175,14 @@ PAIRS = [
 def test_the_task_built_from_the_trees_is_the_one_unified_planning_reads(
     domain_path: Path, problem_path: Path
 ) -> None:
-    from executive.planner import _Compiler, _Reader
+    from executive.planning.unified import Tasks
+    from executive.planning.unified_compiler import Compiler
 
     domain = load_domain(domain_path)
     task = for_planner(domain, load_problem(problem_path, domain))
     assert task.domain is not None and task.problem is not None
-    built = _Compiler().problem(task.domain, task.problem)
-    read = _Reader().read(task.domain_text, task.problem_text)
+    built = Compiler().problem(task.domain, task.problem)
+    read = Tasks().read_text(task.domain_text, task.problem_text)
 
     def described(problem: object) -> dict[str, object]:
         return {
@@ -236,7 +238,7 @@ def test_a_task_the_optimal_search_cannot_take_says_so() -> None:
     assert result.status == "error"
     assert result.message == (
         "Fast Downward's optimal search (A* with LM-cut) cannot take this task "
-        "(This configuration does not support axioms); plan without --optimal"
+        "(This configuration does not support axioms); ask for a plan that need not be optimal"
     )
 
 
@@ -248,7 +250,7 @@ def _up_failure(problem: object, steps: tuple[PlanStep, ...]) -> int | None:
     from unified_planning.engines import ValidationResultStatus
     from unified_planning.shortcuts import PlanValidator
 
-    plan = _up_plan(problem, steps)
+    plan = to_up_plan(problem, steps)
     with PlanValidator(problem_kind=problem.kind, plan_kind=plan.kind) as validator:  # type: ignore[attr-defined]
         result = validator.validate(problem, plan)
     if result.status == ValidationResultStatus.VALID:
@@ -279,15 +281,13 @@ def _random_step(
 def test_the_tree_validator_agrees_with_unified_planning_on_valid_and_invalid_plans(
     domain_path: Path, problem_path: Path
 ) -> None:
-    from executive.planner import _TreeValidator
-
     rng = np.random.default_rng(7)
     domain = load_domain(domain_path)
     problem = load_problem(problem_path, domain)
     task = for_planner(domain, problem)
     assert task.domain is not None and task.problem is not None
     side_domain, side_problem = task.domain, task.problem  # the planner-side names
-    checker = _TreeValidator(side_domain)
+    checker = Semantics(side_domain)
     assert checker.supports(side_problem)
     with Planner(validate=False) as planner:
         up_problem, _ = planner.unified_planning_problem(domain, problem)
@@ -333,11 +333,9 @@ def test_the_tree_validator_agrees_with_unified_planning_on_valid_and_invalid_pl
 def test_the_tree_validator_says_which_step_fails_and_why(
     domain: Domain, set_table: Problem
 ) -> None:
-    from executive.planner import _TreeValidator
-
     task = for_planner(domain, set_table)
     assert task.domain is not None and task.problem is not None
-    checker = _TreeValidator(task.domain)
+    checker = Semantics(task.domain)
     hand = next(o.name for o in task.problem.objects if o.name.startswith("hand"))
     pickup = PlanStep("pickup", ("cereal-1", "shelf", hand))
     cases = {
@@ -372,7 +370,7 @@ def test_both_validators_pass_the_plans_of_either_backend(
             results.append(planner.solve(domain, set_table))
     assert [r.status for r in results] == ["solved", "solved"]
     assert results[0].steps == results[1].steps
-    with pytest.raises(ValueError, match="validator must be one of groundsym, unified-planning"):
+    with pytest.raises(InputError, match="validator must be one of groundsym, unified-planning"):
         Planner(validator="val")  # type: ignore[arg-type]
 
 
@@ -382,7 +380,7 @@ def test_the_default_planner_runs_fast_downward_without_importing_unified_planni
 
     program = (
         "import sys\n"
-        "from executive.planner import Planner, plan\n"
+        "from executive.planning import Planner, plan\n"
         "from groundsym.pddl import load_domain, load_problem\n"
         f"domain = load_domain({str(ROOT / 'domains' / 'kitchen.pddl')!r})\n"
         f"problem = load_problem({str(ROOT / 'problems' / 'set-table-1.pddl')!r}, domain)\n"
