@@ -393,3 +393,25 @@ def test_the_default_planner_runs_fast_downward_without_importing_unified_planni
     )
     # the plan was checked on the trees; finding the binary imported nothing else
     assert done.stdout == "solved fast-downward (direct) direct\n[]\n"
+
+
+def test_the_translator_process_imports_only_fast_downward_s_translator() -> None:
+    import subprocess
+    import sys
+
+    process = subprocess.Popen(
+        [sys.executable, "-X", "importtime", "-m", "executive.planning.translate_worker"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert process.stdout is not None
+    assert process.stdout.readline() == '{"ready": true}\n'
+    _, err = process.communicate("", timeout=60)
+    imported = {line.rsplit("|", 1)[-1].strip() for line in err.splitlines() if "|" in line}
+    assert "fast_downward.translate.main" in imported
+    heavy = ("groundsym", "numpy", "unified_planning", "up_fast_downward", "lark")
+    assert not {m for m in imported if m.split(".")[0] in heavy}
+    # its parent packages, which import nothing; the worker itself runs as __main__
+    assert {m for m in imported if m.startswith("executive")} == {"executive", "executive.planning"}
