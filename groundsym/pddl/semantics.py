@@ -112,6 +112,9 @@ class GroundModel:
         types.update((o.name, o.type) for o in problem.objects)
         self._types = types
         self._members: dict[str, tuple[str, ...]] = {}
+        self._signatures = {
+            p.name: tuple(t.type for t in p.parameters) for p in semantics.domain.predicates
+        }
 
     def initial_state(self) -> frozenset[Fact]:
         """Return the problem's initial state: its true atoms."""
@@ -173,12 +176,28 @@ class GroundModel:
         return frozenset(missing), frozenset(unexpected)
 
     def apply(self, state: frozenset[Fact], step: PlanStep) -> frozenset[Fact]:
-        """Return the state after the step (its preconditions are not checked)."""
+        """Return the state after the step (its preconditions are not checked).
+
+        Like unified-planning's simulator, the state after holds only facts of the task:
+        a fact of an undeclared predicate, or of an object the task does not have or of
+        the wrong type, is dropped.
+        """
         action, binding = self._ground_or_raise(step)
         adds: set[Fact] = set()
         deletes: set[Fact] = set()
         self.effects(action.effect, state, binding, adds, deletes)
-        return (state - deletes) | adds
+        return frozenset(f for f in (state - deletes) | adds if self.is_fact(f))
+
+    def is_fact(self, fact: Fact) -> bool:
+        """Return True when fact is a ground atom of the task: declared predicate, typed objects."""
+        signature = self._signatures.get(fact[0])
+        if signature is None or len(signature) != len(fact) - 1:
+            return False
+        supertypes = self._semantics._supertypes
+        return all(
+            arg in self._types and wanted in supertypes.get(self._types[arg], ())
+            for wanted, arg in zip(signature, fact[1:], strict=True)
+        )
 
     def members(self, type_name: str) -> tuple[str, ...]:
         """Return the objects of type_name or one of its subtypes."""

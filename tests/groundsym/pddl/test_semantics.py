@@ -108,6 +108,9 @@ def test_the_model_answers_as_unified_planning_s_simulator(
     for density in (0.1, 0.3, 0.6):  # states the world can surprise the robot with
         for _ in range(20):
             states.append(frozenset(f for f in facts if rng.random() < density))
+    # facts the task does not have: an object seen after planning, a wrong type, a name
+    strangers = {("at", "ghost-1", "table"), ("at", "table", "cup-1"), ("seen", "cup-1")}
+    states += [state | strangers for state in states[::10]]
     compared = {"applies": 0, "fails": 0, "negative": 0}
     for state in states:
         for index in rng.choice(len(steps), size=12, replace=False):
