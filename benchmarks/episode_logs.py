@@ -68,7 +68,7 @@ def seed_logs(out: Path, seeds: Sequence[int]) -> None:
     """Write the normalised logs of set-table then stow-away for each nominal seed into out."""
     from benchmarks.episodes import ITEMS, TASKS, prepare
     from executive.execution.settings import ExecutiveSettings
-    from executive.planner import Planner
+    from executive.planning import Planner
     from executive.task import run_task
     from sim.kitchen import Kitchen
 

@@ -85,7 +85,7 @@ def run_task(
     """
     from groundsym.pddl import write_problem
 
-    from .planner import Planner
+    from .planning import Planner
 
     own = planner is None
     planner = planner if planner is not None else Planner(backend="direct")

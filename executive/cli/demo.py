@@ -44,7 +44,7 @@ from sim.kitchen import Kitchen
 from sim.operator import explore
 
 from ..execution.settings import ExecutiveSettings
-from ..planner import Planner
+from ..planning import Planner
 from ..task import TaskResult, run_task, shipped_domain
 
 #: The locations the demo grounds (the kitchen's places the knowledge base has words for).

@@ -94,7 +94,7 @@ def goal_texts(goals: Sequence[Goal]) -> list[str]:
 class PddlBackend:
     """Problems from the world memory (executive.problems), plans from Fast Downward.
 
-    Holds one :class:`executive.planner.Planner` for the episode's replans; the plan's
+    Holds one :class:`executive.planning.Planner` for the episode's replans; the plan's
     expected states come from unified-planning's SequentialSimulator on the same task
     the planner got.
     """
@@ -109,7 +109,7 @@ class PddlBackend:
         items: Sequence[str] | None = None,
         planner: Any = None,
     ) -> None:
-        from ..planner import Planner
+        from ..planning import Planner
 
         self.domain = domain
         self.symbols = symbols

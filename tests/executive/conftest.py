@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from executive.planner import Planner
+from executive.planning import Planner
 from executive.signature import KitchenSignature, kitchen_signature
 from groundsym.pddl import Domain, load_domain
 

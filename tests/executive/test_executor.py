@@ -25,7 +25,7 @@ from executive.execution.loop import Executive
 from executive.execution.monitor import DiscrepancyKind
 from executive.execution.report import EpisodeFailedError, EpisodeStatus, require_success
 from executive.execution.settings import ExecutiveSettings
-from executive.planner import Planner
+from executive.planning import Planner
 from executive.signature import kitchen_signature
 from executive.world_memory import ELSEWHERE, WorldMemory
 from groundsym.errors import InputError

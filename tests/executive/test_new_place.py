@@ -13,7 +13,7 @@ from scripted_world import Place, ScriptedWorld, kitchen_places, place
 from executive.cli import main
 from executive.execution.backend import PddlBackend
 from executive.execution.loop import Executive, initial_memory
-from executive.planner import Planner
+from executive.planning import Planner
 from executive.signature import kitchen_signature
 from executive.task import shipped_domain
 from groundsym.knowledge import KnowledgeBase
