@@ -11,6 +11,7 @@ import struct
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,7 +19,25 @@ from numpy.typing import NDArray
 from groundsym.errors import InputError
 from groundsym.files import write_bytes_atomic
 from sim.bullet import p
-from sim.kitchen import Kitchen
+from sim.scene import Scene
+
+
+class Scenery(Protocol):
+    """What a picture needs of a kitchen: its physics client, its scene and its clock."""
+
+    @property
+    def client(self) -> int:
+        """Return the physics client id."""
+        ...
+
+    @property
+    def scene(self) -> Scene:
+        """Return the scene the kitchen was built from."""
+        ...
+
+    def time(self) -> float:
+        """Return simulated seconds."""
+        ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,7 +59,7 @@ class View:
             raise ValueError(f"fov must be 10–120 degrees, got {self.fov}")
 
 
-def overview(kitchen: Kitchen, width: int = 1024, height: int = 640) -> View:
+def overview(kitchen: Scenery, width: int = 1024, height: int = 640) -> View:
     """Return a camera high in the room's open side that sees every piece of furniture."""
     x0, y0, x1, y1 = kitchen.scene.room
     cx = (x0 + x1) / 2
@@ -52,7 +71,7 @@ def overview(kitchen: Kitchen, width: int = 1024, height: int = 640) -> View:
     return View(eye, target, fov, width, height)
 
 
-def render_rgb(kitchen: Kitchen, view: View) -> NDArray[np.uint8]:
+def render_rgb(kitchen: Scenery, view: View) -> NDArray[np.uint8]:
     """Return the (h, w, 3) RGB image the view sees in the kitchen."""
     c = kitchen.client
     matrix = p.computeViewMatrix(view.eye, view.target, [0, 0, 1], physicsClientId=c)
@@ -111,7 +130,7 @@ def write_png(image: NDArray[np.uint8], path: str | Path) -> Path:
 
 
 def render_kitchen(
-    kitchen: Kitchen, path: str | Path, width: int = 1024, height: int = 640
+    kitchen: Scenery, path: str | Path, width: int = 1024, height: int = 640
 ) -> Path:
     """Render the kitchen's overview to a PNG file and return its path."""
     return write_png(render_rgb(kitchen, overview(kitchen, width, height)), path)
@@ -120,7 +139,7 @@ def render_kitchen(
 class KeyFrames:
     """Writes numbered overview frames of an episode into a directory (frame-000.png, ...)."""
 
-    def __init__(self, kitchen: Kitchen, directory: str | Path, width: int = 640) -> None:
+    def __init__(self, kitchen: Scenery, directory: str | Path, width: int = 640) -> None:
         self.kitchen = kitchen
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
