@@ -63,7 +63,7 @@ def test_pick_from_the_fridge_and_put_on_the_table() -> None:
 
 def test_objects_settle_where_they_are(kitchen: Kitchen) -> None:
     before = kitchen.truth
-    kitchen._step(240)  # one more simulated second
+    kitchen.clock.step(240)  # one more simulated second
     after = kitchen.truth
     for name, obj in before.objects.items():
         drift = float(np.linalg.norm(after.objects[name].position - obj.position))

@@ -1,0 +1,207 @@
+"""Picking and putting down objects from the current stand, and a load slipping out of the hand.
+
+A pick runs the planned approach, closes the fingers and lifts the object; a put-down
+checks the spot, re-grips the load for the planned hand pose (a real hand regrasps
+between a top and a side grasp), lowers it, releases it and lets it settle. Each returns
+the robot's own ``pickup``/``putdown`` observation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from groundsym.observation import Observation
+from groundsym.world import FailureReason, Outcome
+from sim.articulation import Articulations
+from sim.bodies import Bodies, Thing
+from sim.bullet import p
+from sim.clock import Clock
+from sim.fault_injection import FaultInjector
+from sim.motion import run
+from sim.placement import Placement
+from sim.places import Places
+from sim.reach import Reacher
+from sim.robot import HOME, Waypoint
+from sim.settings import KitchenSettings
+
+
+class Manipulation:
+    """The robot's picks and put-downs among the kitchen's bodies."""
+
+    def __init__(
+        self,
+        settings: KitchenSettings,
+        bodies: Bodies,
+        places: Places,
+        articulations: Articulations,
+        reacher: Reacher,
+        placement: Placement,
+        faults: FaultInjector,
+        clock: Clock,
+    ) -> None:
+        self._settings = settings
+        self._bodies = bodies
+        self._places = places
+        self._articulations = articulations
+        self._reacher = reacher
+        self._placement = placement
+        self._faults = faults
+        self._clock = clock
+        self.slip_pending = False  # the load will drop at the next base motion or put-down
+        self._picked_from: tuple[NDArray[np.float64], tuple[float, ...]] | None = None
+
+    def _run(self, path: tuple[Waypoint, ...], carry: bool) -> None:
+        run(self._bodies.robot, self._clock, path, carry, self._settings.robot.steps_per_waypoint)
+
+    def _observation(self, thing: Thing, where: NDArray[np.float64], action: str) -> Observation:
+        return Observation.isotropic(
+            thing.cls.label,
+            where,
+            self._settings.action_sigma,
+            action,
+            None,
+            self._clock.time(),
+            thing.name,
+        )
+
+    def pick(self, name: str, stand: str | None) -> Outcome:
+        """Pick the named object from where it is, from stand."""
+        bodies = self._bodies
+        robot = bodies.robot
+        if robot.held is not None:
+            holding = bodies.thing_of(robot.held).name
+            return Outcome.fail(FailureReason.HAND_FULL, f"already holding {holding}")
+        thing = bodies.things.get(name)
+        if thing is None:
+            return Outcome.fail(
+                FailureReason.NOT_FOUND,
+                f"no object {name!r} in the kitchen (known: {', '.join(sorted(bodies.things))})",
+            )
+        if stand is None:
+            return Outcome.fail(FailureReason.NOT_AT_STAND, "the base is at no stand")
+        centre, quat = bodies.pose(thing)
+        mount = bodies.pieces[stand].stand.position
+        if float(np.linalg.norm(centre[:2] - mount[:2])) > 1.3:
+            return Outcome.fail(FailureReason.UNREACHABLE, f"{name} is too far from stand {stand}")
+        place = self._places.at(centre)
+        articulation = None if place is None else self._places.articulation_of(place)
+        if articulation is not None and not self._articulations.is_open(articulation):
+            return Outcome.fail(FailureReason.CLOSED, f"{name} is in {place}, which is closed")
+        reach, _ = self._reacher.plan(thing.cls, centre, quat, stand, thing.body)
+        if not reach.ok:
+            assert reach.reason is not None
+            blocker = next(
+                (t.name for t in bodies.things.values() if t.body == reach.obstacle), None
+            )
+            return Outcome.fail(
+                reach.reason, f"cannot pick {name}: {reach.message}", obstacle=blocker
+            )
+        self._touch(thing, False)  # the fingers close around it, not through it
+        self._run(reach.approach, carry=False)
+        robot.set_fingers(thing.cls.grasp_width / 2)
+        self._clock.step(2)
+        now, _ = bodies.pose(thing)
+        if float(np.linalg.norm(now - centre)) > 0.02:
+            robot.set_fingers(0.04)
+            self._run(reach.retreat, carry=False)
+            self._touch(thing, True)
+            return Outcome.fail(FailureReason.GRASP_FAILED, f"{name} moved before the grasp")
+        robot.attach(thing.body)
+        self._run(reach.retreat, carry=True)
+        observation = self._observation(thing, centre, "pickup")
+        self._picked_from = (centre, quat)
+        self.slip_pending = self._faults.slips()
+        return Outcome.ok(
+            f"picked {name} from {place or 'somewhere'}",
+            observations=(observation,),
+            position=centre,
+        )
+
+    def drop(self) -> Outcome:
+        """Let the held object slip: it falls back where it was picked from."""
+        bodies = self._bodies
+        robot = bodies.robot
+        held = robot.held
+        self.slip_pending = False
+        if held is None:  # pragma: no cover - guarded by callers
+            return Outcome.fail(FailureReason.HAND_EMPTY, "nothing to drop")
+        thing = bodies.thing_of(held)
+        robot.release()
+        self._touch(thing, True)
+        # It falls back onto the spot it was lifted from, the way it stood there.
+        where, upright = self._picked_from or bodies.pose(thing)
+        bodies.teleport(thing, (tuple((where + np.array([0.0, 0.0, 0.01])).tolist()), upright))
+        self._clock.step(self._settings.settle_steps)
+        self._faults.log.append(f"slip: {thing.name} dropped at {self._clock.time():.1f} s")
+        return Outcome.fail(
+            FailureReason.SLIPPED, f"{thing.name} slipped out of the hand and fell back"
+        )
+
+    def place(self, position: NDArray[np.float64], stand: str | None) -> Outcome:
+        """Put the held object down with its centre at position (3,) from stand."""
+        bodies = self._bodies
+        robot = bodies.robot
+        if robot.held is None:
+            return Outcome.fail(FailureReason.HAND_EMPTY, "holding nothing to put down")
+        if stand is None:
+            return Outcome.fail(FailureReason.NOT_AT_STAND, "the base is at no stand")
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            return Outcome.fail(FailureReason.UNKNOWN, f"bad position {position!r}")
+        if self.slip_pending:
+            return self.drop()
+        thing = bodies.thing_of(robot.held)
+        cleared = self._placement.cleared(thing.cls.label, position)
+        assessment = self._placement.assess(
+            thing.cls.label, position, stand, thing.body, guard=not cleared
+        )
+        check = assessment.check
+        if not check.ok or assessment.reach is None or assessment.pose is None:
+            assert check.reason is not None
+            return Outcome.fail(check.reason, f"cannot put {thing.name} down: {check.message}")
+        centre = np.asarray(assessment.pose[0])
+        quat = assessment.pose[1]
+        # Re-grip for the planned hand pose (a real hand regrasps between top and side).
+        robot.release()
+        robot.set_arm(HOME)
+        modes = [(assessment.reach.mode, assessment.reach.flip)]
+        # Planned again with the load in the hand, so that what it carries is checked
+        # along the path that is run (not only along the assessment's).
+        reach, carry = self._reacher.plan(
+            thing.cls, centre, quat, stand, thing.body, modes, lift=False, load=thing.body
+        )
+        if not reach.ok or carry is None:
+            bodies.teleport(thing, (tuple(centre.tolist()), quat))
+            robot.attach(thing.body)
+            assert reach.reason is not None
+            return Outcome.fail(reach.reason, reach.message)
+        at, hand = robot.hand_pose()
+        pos, orn = p.multiplyTransforms(at.tolist(), hand, carry[0], carry[1])
+        p.resetBasePositionAndOrientation(thing.body, pos, orn, physicsClientId=bodies.client)
+        robot.attach(thing.body)
+        self._run(reach.approach, carry=True)
+        robot.release()
+        self._clock.step(self._settings.settle_steps)
+        self._run(reach.retreat, carry=False)
+        self._touch(thing, True)
+        rest, _ = bodies.pose(thing)
+        self._picked_from = None
+        observation = self._observation(thing, rest, "putdown")
+        drift = float(np.linalg.norm(rest - centre))
+        if drift > 0.05:
+            return Outcome.fail(
+                FailureReason.UNKNOWN,
+                f"{thing.name} did not stay where it was put: it moved {drift:.2f} m",
+                observations=(observation,),
+                position=rest,
+            )
+        return Outcome.ok(f"put {thing.name} down", observations=(observation,), position=rest)
+
+    def _touch(self, thing: Thing, collide: bool) -> None:
+        """Let the arm collide with thing or not (not while it holds or grasps it)."""
+        client = self._bodies.client
+        arm = self._bodies.robot.arm
+        for link in range(-1, p.getNumJoints(arm, physicsClientId=client)):
+            p.setCollisionFilterPair(
+                arm, thing.body, link, -1, int(collide), physicsClientId=client
+            )
