@@ -17,8 +17,9 @@ from sim.bodies import Bodies, Piece, Thing, hold_joint
 from sim.bullet import p
 from sim.clock import Clock
 from sim.motion import run
+from sim.orientation import hand_orientation
 from sim.places import Places
-from sim.robot import HOME, Waypoint, hand_orientation
+from sim.robot import HOME, Waypoint
 from sim.settings import KitchenSettings
 
 

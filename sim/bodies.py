@@ -17,10 +17,11 @@ from numpy.typing import ArrayLike, NDArray
 from groundsym.errors import WorldError
 from groundsym.world import StandPose
 from sim.bullet import p
+from sim.furniture import Layout, layout, room_parts, urdf
 from sim.objects import ObjectClass
+from sim.orientation import yaw_quaternion as yaw_quat
 from sim.robot import Robot
-from sim.robot import yaw_quaternion as yaw_quat
-from sim.scene import Furniture, Layout, Scene, layout, room_parts, urdf
+from sim.scene import Furniture, Scene
 
 #: An object's pose: centre (3,) and quaternion (x, y, z, w).
 Pose = tuple[Sequence[float] | NDArray[np.float64], Sequence[float]]

@@ -18,10 +18,11 @@ from sim.articulation import Articulations
 from sim.bodies import Bodies, Thing
 from sim.clock import Clock
 from sim.objects import ObjectClass, object_class
+from sim.orientation import heading_vectors
 from sim.placement import Placement
 from sim.places import Places
 from sim.reach import Reacher
-from sim.robot import MOUNT, heading_vectors
+from sim.robot import MOUNT
 from sim.scene import Scene
 from sim.settings import KitchenSettings
 

@@ -23,10 +23,10 @@ from sim.bodies import Bodies
 from sim.bullet import p
 from sim.clock import Clock
 from sim.objects import ObjectClass, object_class
+from sim.orientation import yaw_quaternion as yaw_quat
 from sim.places import Places
 from sim.reach import Reacher, grasp_point
 from sim.robot import Reach
-from sim.robot import yaw_quaternion as yaw_quat
 
 
 @dataclass(frozen=True, slots=True, eq=False)

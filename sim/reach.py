@@ -17,8 +17,9 @@ from groundsym.world import FailureReason
 from sim.bodies import Bodies
 from sim.bullet import p
 from sim.objects import ObjectClass
-from sim.robot import Reach, hand_orientation
-from sim.robot import yaw_quaternion as yaw_quat
+from sim.orientation import hand_orientation
+from sim.orientation import yaw_quaternion as yaw_quat
+from sim.robot import Reach
 
 #: An object's pose relative to the hand: position (3,) and quaternion.
 Carry = tuple[tuple[float, ...], tuple[float, ...]]

@@ -10,7 +10,8 @@ import pytest
 
 from groundsym.world import FailureReason, StandPose
 from sim.bullet import connect, disconnect, p
-from sim.robot import HOME, MOUNT, READY, Robot, RobotSettings, hand_orientation, quaternion_of
+from sim.orientation import hand_orientation, quaternion_of
+from sim.robot import HOME, MOUNT, READY, Robot, RobotSettings
 
 
 def _axes(quat: tuple[float, float, float, float]) -> np.ndarray:

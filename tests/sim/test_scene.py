@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from groundsym.errors import InputError
+from sim.furniture import layout, urdf
 from sim.objects import HAND_OPENING, OBJECT_CLASSES, object_class
 from sim.scene import (
     DEFAULT_SCENE,
@@ -15,10 +16,8 @@ from sim.scene import (
     Drawer,
     Furniture,
     SceneError,
-    layout,
     load_scene,
     parse_scene,
-    urdf,
 )
 
 MINIMAL = """\
