@@ -100,7 +100,7 @@ def test_missing_spatial_predicate_is_a_clear_error(kitchen: Domain) -> None:
         spatial_signature(load_domain(DATA / "regions-domain.pddl"))
     assert str(caught.value) == (
         f"{DATA / 'regions-domain.pddl'}:4:17: unknown spatial predicate 'at' (known: "
-        "in-gripper, item-at, robot-at) (name the domain's spatial predicate with --at PRED)\n"
+        "in-gripper, item-at, robot-at) (name the domain's spatial predicate)\n"
         "    (define (domain region-kitchen)\n"
         "                    ^"
     )
@@ -294,7 +294,7 @@ def test_check_command_says_what_the_planner_gets(
     assert main(["check", *recursive, "--at", "robot-at"]) == 2
     assert capsys.readouterr().err.endswith(
         "spatial predicate 'robot-at' takes 1 argument(s): expected (robot-at ITEM LOCATION); "
-        "name another predicate with --at PRED\n"
+        "name another spatial predicate\n"
         "        (robot-at ?p - place)\n"
         "         ^\n"
     )

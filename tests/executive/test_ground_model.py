@@ -14,7 +14,7 @@ from groundsym.pddl import Domain, Problem, extend_domain, load_domain, load_pro
 from groundsym.pddl.plan import Fact, PlanStep
 from groundsym.pddl.semantics import GroundModel, Semantics
 
-ROOT = Path(__file__).parents[3]
+ROOT = Path(__file__).parents[2]
 KITCHEN = ROOT / "domains" / "kitchen.pddl"
 
 
@@ -87,7 +87,7 @@ def _steps(domain: Domain, members: dict[str, list[str]]) -> list[PlanStep]:
 def test_the_model_answers_as_unified_planning_s_simulator(
     kitchen: tuple[Domain, Problem],
 ) -> None:
-    from executive.executor import up_model
+    from executive.execution.up_model import up_model
 
     domain, problem = kitchen
     semantics = Semantics(domain)
@@ -127,7 +127,7 @@ def test_the_model_answers_as_unified_planning_s_simulator(
 def test_unknown_names_are_told_as_the_simulator_tells_them(
     kitchen: tuple[Domain, Problem],
 ) -> None:
-    from executive.executor import up_model
+    from executive.execution.up_model import up_model
 
     domain, problem = kitchen
     ours = Semantics(domain).model(problem)
