@@ -9,11 +9,40 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from groundsym.pddl.plan import Goal
+from groundsym.region import Box, Symbol, Symbols
+
+
+class Truth(Protocol):
+    """What the judge reads of a world's ground truth (the simulator's ``GroundTruth``)."""
+
+    @property
+    def places(self) -> Mapping[str, Box]:
+        """Each true place's volume."""
+        ...
+
+    @property
+    def open(self) -> Mapping[str, bool]:
+        """Each articulation's true state: open or not."""
+        ...
+
+    @property
+    def held(self) -> str | None:
+        """The object in the robot's hand, if any."""
+        ...
+
+    def place_of(self, name: str) -> str | None:
+        """Return the true place an object is in, or None."""
+        ...
+
+    def place_at(self, point: ArrayLike) -> str | None:
+        """Return the true place whose volume holds point, or None."""
+        ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -28,7 +57,7 @@ class Verdict:
         return {"success": self.success, "failures": list(self.failures)}
 
 
-def true_place(truth: Any, point: Any, slack: float = 0.15) -> str | None:
+def true_place(truth: Truth, point: ArrayLike, slack: float = 0.15) -> str | None:
     """Return the true place whose volume holds point, else the one nearest it within slack m.
 
     A region's mean can fall in a gap between two volumes (between a drawer and the
@@ -47,7 +76,7 @@ def true_place(truth: Any, point: Any, slack: float = 0.15) -> str | None:
     return best
 
 
-def symbol_place(truth: Any, symbol: Any) -> str | None:
+def symbol_place(truth: Truth, symbol: Symbol) -> str | None:
     """Return the true place a location symbol stands for.
 
     It is the place whose volume holds the symbol's region mean (:func:`true_place`)
@@ -72,8 +101,8 @@ def symbol_place(truth: Any, symbol: Any) -> str | None:
 
 
 def judge(
-    truth: Any,
-    symbols: Any,
+    truth: Truth,
+    symbols: Symbols,
     goals: Iterable[Goal],
     doors: Mapping[str, str] | None = None,
 ) -> Verdict:

@@ -10,21 +10,30 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from groundsym.observation import Observation
+from groundsym.pddl import Domain
 from groundsym.pddl.plan import Goal
+from groundsym.region import Symbols
 from groundsym.world import World
 
 from .episode import EpisodeLog
-from .evaluation import Verdict, judge
+from .evaluation import Truth, Verdict, judge
 from .execution.backend import PddlBackend
 from .execution.loop import Executive, initial_memory
 from .execution.report import EpisodeReport
 from .execution.settings import ExecutiveSettings
 from .signature import kitchen_signature
 from .world_memory import NearestSymbols, OntologyKnowledge
+
+if TYPE_CHECKING:
+    from groundsym.knowledge import KnowledgeBase
+    from groundsym.memory import SpatialMemory
+
+    from .planning import Planner
 
 Say = Callable[[str], None]
 
@@ -63,19 +72,19 @@ class TaskResult:
 
 def run_task(
     world: World,
-    domain: Any,
-    symbols: Any,
+    domain: Domain,
+    symbols: Symbols,
     task: str | Sequence[Goal],
     *,
-    truth: Callable[[], Any],
-    spatial: Any = None,
-    learn: Callable[[Sequence[Any]], Any] | None = None,
-    kb: Any = None,
+    truth: Callable[[], Truth],
+    spatial: SpatialMemory | None = None,
+    learn: Callable[[Sequence[Observation]], object] | None = None,
+    kb: KnowledgeBase | None = None,
     settings: ExecutiveSettings | None = None,
     seed: int = 0,
     items: Sequence[str] | None = None,
     say: Say = _quiet,
-    planner: Any = None,
+    planner: Planner | None = None,
 ) -> TaskResult:
     """Return the result of one task (``set-table``, ``stow-away`` or goals) in a world.
 

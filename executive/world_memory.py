@@ -21,7 +21,7 @@ import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,6 +34,11 @@ from groundsym.region import NEAR, Symbol, Symbols, locate_near
 from groundsym.world import Articulation, Perception
 
 from .signature import KitchenSignature
+
+if TYPE_CHECKING:
+    from groundsym.knowledge import KnowledgeBase
+    from groundsym.memory import SpatialMemory
+    from groundsym.ontology import Ontology
 
 #: How much a belief keeps of its mass at a place searched in vain (the rest moves elsewhere).
 MISS_FACTOR = 0.01
@@ -476,7 +481,11 @@ class WorldMemory:
 
 
 def memory_prior(
-    memory: Any, symbols: Symbols, kb: Any | None = None, *, memory_share: float = 0.7
+    memory: SpatialMemory | None,
+    symbols: Symbols,
+    kb: OntologyKnowledge | None = None,
+    *,
+    memory_share: float = 0.7,
 ) -> Prior:
     """Return a prior over symbols per class: memory's support mass per region, mixed with the KB.
 
@@ -566,7 +575,7 @@ class OntologyKnowledge:
     paper's Table I lacks, is then answered by its parent class (tableware: cups, ...).
     """
 
-    def __init__(self, kb: Any, ontology: Any = None) -> None:
+    def __init__(self, kb: KnowledgeBase, ontology: Ontology | None = None) -> None:
         self.kb = kb
         if ontology is None:
             from groundsym.ontology import Ontology

@@ -3,7 +3,9 @@
 A :class:`TaskBackend` turns a task into goal literals and plans from the believed
 state; a backend that is also :class:`Rehoming` can give a stow-away item another home.
 :class:`PddlBackend` makes problems from the world memory (:mod:`executive.problems`)
-and plans them with Fast Downward; the plan's expected states come from
+and plans them with Fast Downward; the plan's expected states come from groundsym's
+ground action model (:class:`groundsym.pddl.semantics.Semantics`, the one the planner
+checks plans with) on the same trees, or, for a task outside its fragment, from
 unified-planning (:func:`~executive.execution.up_model.up_model`).
 """
 
@@ -11,21 +13,29 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from groundsym.errors import ExecutionError
+from groundsym.pddl.ast import And, Atom, Domain, Formula, Not, Problem
 from groundsym.pddl.plan import Goal, PlanStep
+from groundsym.pddl.semantics import Semantics
+from groundsym.region import Symbols
 
+from ..planning.planner import Status
 from ..world_memory import WorldMemory, class_of
 from .monitor import ActionModel
 from .up_model import up_model
+
+if TYPE_CHECKING:
+    from ..planning import Planner
+    from ..problems import KnowledgeLike, MemoryLike
 
 
 @dataclass(frozen=True, slots=True)
 class Planned:
     """A plan for the believed state: status, steps, the model that progresses it, message."""
 
-    status: str  # "solved", "unsolvable", "timeout", "error"
+    status: Status
     steps: tuple[PlanStep, ...] = ()
     model: ActionModel | None = None
     message: str = ""
@@ -61,13 +71,11 @@ class Rehoming(Protocol):
         ...
 
 
-def goals_of(problem: Any) -> tuple[Goal, ...]:
+def goals_of(problem: Problem) -> tuple[Goal, ...]:
     """Return the goal literals of a PDDL problem (a conjunction of atoms and negated atoms)."""
-    from groundsym.pddl.ast import And, Atom, Not
-
     out: list[Goal] = []
 
-    def walk(formula: Any) -> None:
+    def walk(formula: Formula | None) -> None:
         if formula is None:
             return
         if isinstance(formula, And):
@@ -95,37 +103,38 @@ class PddlBackend:
     """Problems from the world memory (executive.problems), plans from Fast Downward.
 
     Holds one :class:`executive.planning.Planner` for the episode's replans; the plan's
-    expected states come from unified-planning's SequentialSimulator on the same task
-    the planner got.
+    expected states come from the domain's ground action model on the problem the
+    planner got (in the domain's own names).
     """
 
     def __init__(
         self,
-        domain: Any,
-        symbols: Any,
+        domain: Domain,
+        symbols: Symbols,
         *,
-        memory: Any = None,
-        kb: Any = None,
+        memory: MemoryLike | None = None,
+        kb: KnowledgeLike | None = None,
         items: Sequence[str] | None = None,
-        planner: Any = None,
+        planner: Planner | None = None,
     ) -> None:
         from ..planning import Planner
 
         self.domain = domain
+        self.semantics = Semantics(domain)
         self.symbols = symbols
         self.memory = memory
         self.kb = kb
         self.items = items
         # a kept planner (warm translator, direct search) makes every replan cheap
         self.planner = planner if planner is not None else Planner()
-        self.problem: Any = None
-        self.first_problem: Any = None
+        self.problem: Problem | None = None
+        self.first_problem: Problem | None = None
 
     def close(self) -> None:
         """Stop the planner's helper process, if any."""
         self.planner.close()
 
-    def _problem(self, memory: WorldMemory, task: str | Sequence[str]) -> Any:
+    def _problem(self, memory: WorldMemory, task: str | Sequence[str]) -> Problem:
         from ..problems import make_problem
 
         return make_problem(
@@ -181,6 +190,10 @@ class PddlBackend:
         result = self.planner.solve(self.domain, problem, timeout=timeout)
         if not result.solved:
             return Planned(result.status, (), None, result.message, result.seconds)
-        model = up_model(self.domain, problem)
+        model = (
+            self.semantics.model(problem)
+            if self.semantics.supports(problem)
+            else up_model(self.domain, problem)
+        )
         steps = tuple(PlanStep(s.action, tuple(s.args)) for s in result.steps)
-        return Planned("solved", steps, model, result.message, result.seconds)
+        return Planned(Status.SOLVED, steps, model, result.message, result.seconds)

@@ -3,17 +3,17 @@
 Bottom-up, the world memory becomes a PDDL problem (through the problem generator);
 top-down, each plan step becomes a skill in the :class:`~groundsym.world.World`. After
 every step the robot looks, the world memory follows what it saw, and the monitor
-compares the believed state with the state the plan expects (progressed by
-unified-planning's simulator); it also runs the rest of the plan from the believed
-state (the look-ahead), so a displaced object is noticed before the robot reaches for
-it. A discrepancy regenerates the problem from the world memory and replans, with the
-goals fixed when the episode started — except that a stow-away item whose home has no
-room left (its putdown found no pose there twice) is given its next most likely home
-(:mod:`.rehoming`; a ``rehome`` record in the log). Replanning is bounded, and the
-same discrepancy coming back without any goal gained ends the episode (no progress),
-so an episode never loops. An episode that cannot reach its goal ends with a report
-of what failed and why. Every pickup and putdown the robot performs is added to the
-spatial memory.
+compares the believed state with the state the plan expects (progressed by the
+domain's ground action model, the one that checks plans); it also runs the rest of
+the plan from the believed state (the look-ahead), so a displaced object is noticed
+before the robot reaches for it. A discrepancy regenerates the problem from the world
+memory and replans, with the goals fixed when the episode started — except that a
+stow-away item whose home has no room left (its putdown found no pose there twice) is
+given its next most likely home (:mod:`.rehoming`; a ``rehome`` record in the log).
+Replanning is bounded, and the same discrepancy coming back without any goal gained
+ends the episode (no progress), so an episode never loops. An episode that cannot
+reach its goal ends with a report of what failed and why. Every pickup and putdown the
+robot performs is added to the spatial memory.
 """
 
 from __future__ import annotations
@@ -21,18 +21,20 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from groundsym.observation import Observation
 from groundsym.pddl.plan import Goal, PlanStep, fact_text
+from groundsym.region import Symbols
 from groundsym.world import FailureReason, World
 
 from ..episode import EpisodeLog
+from ..planning.planner import Status
 from ..signature import KitchenSignature
 from ..skills import KITCHEN_SKILLS, SkillContext, SkillKind, SkillMap, run_skill
-from ..world_memory import WorldMemory, memory_prior
+from ..world_memory import OntologyKnowledge, WorldMemory, memory_prior
 from .backend import Planned, TaskBackend
 from .monitor import (
     ActionModel,
@@ -49,13 +51,16 @@ from .senses import Senses, perception_summary
 from .settings import ExecutiveSettings
 from .state import EpisodeState
 
+if TYPE_CHECKING:
+    from groundsym.memory import SpatialMemory
+
 #: Failures that happen by chance: coming back is no sign of a dead end (the replan
 #: bound still holds).
 CHANCE = ("slipped", "grasp-failed")
 #: The episode status of each planner status other than "solved".
 PLANNER_STATUS = {
-    "unsolvable": EpisodeStatus.UNSOLVABLE,
-    "timeout": EpisodeStatus.PLANNER_TIMEOUT,
+    Status.UNSOLVABLE: EpisodeStatus.UNSOLVABLE,
+    Status.TIMEOUT: EpisodeStatus.PLANNER_TIMEOUT,
 }
 
 
@@ -220,7 +225,7 @@ class Executive:
             message=planned.message,
             state=sorted(fact_text(f) for f in believed),
         )
-        if planned.status != "solved" or planned.model is None:
+        if planned.status != Status.SOLVED or planned.model is None:
             state.end(
                 PLANNER_STATUS.get(planned.status, EpisodeStatus.PLANNER_ERROR),
                 f"no plan from the believed state: {planned.message}",
@@ -464,10 +469,10 @@ class Executive:
 
 def initial_memory(
     world: World,
-    symbols: Any,
+    symbols: Symbols,
     *,
-    spatial: Any = None,
-    kb: Any = None,
+    spatial: SpatialMemory | None = None,
+    kb: OntologyKnowledge | None = None,
     hands: tuple[str, ...] = ("hand",),
 ) -> WorldMemory:
     """Return the world memory at the start of an episode.

@@ -1,13 +1,15 @@
 """Plan monitoring: the state a plan expects against the state the robot believes.
 
 The expected state comes from progressing the believed state through the plan's
-actions (unified-planning's ``SequentialSimulator`` behind :class:`UPActionModel`);
-the believed state comes from the world memory, which perception keeps up to date
-(observations → ``at`` facts by region membership). A monitor returns evidence, not a
-bool: a :class:`Discrepancy` naming the step and the facts that are missing and
-unexpected, which the replanner and the episode log use. The look-ahead runs the rest
-of the plan from the believed state, so a displaced object is noticed before the robot
-reaches for it.
+actions (an :class:`ActionModel`: the domain's ground action model,
+:class:`groundsym.pddl.semantics.GroundModel`, or unified-planning's simulator for a
+task outside its fragment, :mod:`executive.execution.up_model`); the believed state
+comes from the world memory, which perception keeps up to date (observations → ``at``
+facts by region membership). A monitor returns evidence, not a bool: a
+:class:`Discrepancy` naming the step and the facts that are missing and unexpected,
+which the replanner and the episode log use. The look-ahead runs the rest of the plan
+from the believed state, so a displaced object is noticed before the robot reaches
+for it.
 """
 
 from __future__ import annotations
@@ -17,11 +19,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-import numpy as np
-
 from groundsym.pddl.plan import Fact, Goal, PlanStep, fact_text
-from groundsym.region import Symbols
-from groundsym.world import Perception
 
 from ..signature import KitchenSignature
 
@@ -114,16 +112,6 @@ class ActionModel(Protocol):
     def apply(self, state: frozenset[Fact], step: PlanStep) -> frozenset[Fact]:
         """Return the state after the step (its preconditions are not checked)."""
         ...
-
-
-def at_facts(perception: Perception, symbols: Symbols, *, at: str = "at") -> frozenset[Fact]:
-    """Return the at-facts of a perception: each seen object at the symbol holding it."""
-    facts = set()
-    for observation in perception.observations:
-        place = symbols.locate(np.asarray(observation.mean))
-        if place != "unknown":
-            facts.add((at, observation.object, place))
-    return frozenset(facts)
 
 
 def compare(

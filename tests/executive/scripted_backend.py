@@ -14,6 +14,7 @@ from typing import Any
 
 from executive.execution.backend import Planned, goal_texts, goals_of
 from executive.execution.up_model import up_model
+from executive.planning import Status
 from executive.problems import make_problem
 from executive.world_memory import WorldMemory
 from groundsym.pddl import Domain
@@ -47,9 +48,9 @@ class ScriptedBackend:
         number = len(self.asked)
         script = self.scripts[number - 1] if number <= len(self.scripts) else None
         if script is None:
-            return Planned("unsolvable", message=f"no plan scripted for call {number}")
+            return Planned(Status.UNSOLVABLE, message=f"no plan scripted for call {number}")
         problem = make_problem(
             self.domain, memory.to_world_state(), goal_texts(goals), symbols=self.symbols
         )
         steps = read_plan("\n".join(script))
-        return Planned("solved", steps, up_model(self.domain, problem), self.message)
+        return Planned(Status.SOLVED, steps, up_model(self.domain, problem), self.message)

@@ -5,13 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from scripted_world import box_symbols, kitchen_places
 
 from executive.execution.backend import goals_of
 from executive.execution.monitor import (
     Discrepancy,
     DiscrepancyKind,
-    at_facts,
     compare,
     effect_check,
     goals_unmet,
@@ -21,11 +19,9 @@ from executive.execution.monitor import (
 from executive.execution.up_model import up_model
 from executive.problems import make_problem
 from executive.signature import KitchenSignature
-from groundsym.observation import Observation
 from groundsym.pddl import load_domain
 from groundsym.pddl.plan import Goal, PlanStep, fact_text
 from groundsym.snapshot import ObjectState, WorldState
-from groundsym.world import Perception
 
 DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
 
@@ -128,16 +124,6 @@ def test_compare_only_looks_at_what_can_be_observed(signature: KitchenSignature)
     assert compare(0, "x", expected, START, observable=SEEN) is None
     found = compare(0, "x", START, START - {("at", "cup-1", "table")}, observable=SEEN)
     assert found is not None and found.missing == {("at", "cup-1", "table")}
-
-
-def test_perception_becomes_at_facts_by_region_membership() -> None:
-    places = kitchen_places()
-    symbols = box_symbols(places)
-    seen = (
-        Observation.isotropic("cup", [2.1, 0.2, 0.8], 0.01, object="cup-1"),
-        Observation.isotropic("milk", [30.0, 0.2, 0.8], 0.01, object="milk-1"),
-    )
-    assert at_facts(Perception(seen), symbols) == {("at", "cup-1", "table")}
 
 
 def test_goals_unmet_and_fact_text() -> None:
