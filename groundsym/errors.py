@@ -36,6 +36,10 @@ class InputError(GroundsymError):
     exit_code = 2
 
 
+class SettingsError(InputError, ValueError):
+    """A setting (a bound, a tolerance, a rate) is out of its range."""
+
+
 class ObservationError(InputError, ValueError):
     """An observation has a bad label, mean, covariance, action or time."""
 

@@ -26,7 +26,7 @@ from typing import Final
 
 import numpy as np
 
-from groundsym.errors import InputError, UnknownNameError
+from groundsym.errors import InputError, SettingsError, UnknownNameError
 from groundsym.gaussian import Cluster
 from groundsym.mixture import KINDS, ComponentBuffer, Mixture
 from groundsym.observation import Observation
@@ -41,7 +41,7 @@ DEFAULT_PRUNE_BELOW: Final = 0.01
 DEFAULT_MERGE_BELOW: Final = 2.0
 
 
-class MemorySettingsError(InputError, ValueError):
+class MemorySettingsError(SettingsError):
     """A spatial memory setting (γ, W_prune, D_min) is out of range."""
 
 

@@ -56,6 +56,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from groundsym.errors import SettingsError
 from groundsym.observation import Observation
 from groundsym.region import Box
 from groundsym.world import Articulation, Outcome, World
@@ -117,9 +118,9 @@ class OperatorSettings:
             ("shopping_items", self.shopping_items),
         ):
             if not 0 <= lo <= hi:
-                raise ValueError(f"{what} must be a range lo ≤ hi of counts ≥ 0, got {lo}..{hi}")
+                raise SettingsError(f"{what} must be a range lo ≤ hi of counts ≥ 0, got {lo}..{hi}")
         if self.attempts < 1 or self.candidates < 1:
-            raise ValueError(
+            raise SettingsError(
                 f"attempts and candidates must be at least 1, got {self.attempts} "
                 f"and {self.candidates}"
             )

@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from groundsym.errors import SettingsError
 from groundsym.files import atomic_output
 from groundsym.gaussian import frozen_array
 from groundsym.observation import Observation
@@ -71,11 +72,13 @@ class CameraSettings:
 
     def __post_init__(self) -> None:
         if self.width < 8 or self.height < 8:
-            raise ValueError(f"image must be at least 8×8 pixels, got {self.width}×{self.height}")
+            raise SettingsError(
+                f"image must be at least 8×8 pixels, got {self.width}×{self.height}"
+            )
         if not 1.0 <= self.fov <= 170.0:
-            raise ValueError(f"fov must be between 1 and 170 degrees, got {self.fov}")
+            raise SettingsError(f"fov must be between 1 and 170 degrees, got {self.fov}")
         if not 0.0 < self.near < self.far:
-            raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
+            raise SettingsError(f"need 0 < near < far, got near={self.near}, far={self.far}")
 
     @property
     def aspect(self) -> float:

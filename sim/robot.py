@@ -28,6 +28,7 @@ import numpy as np
 import pybullet_data
 from numpy.typing import NDArray
 
+from groundsym.errors import SettingsError
 from groundsym.world import FailureReason, StandPose
 from sim.bullet import p
 from sim.furniture import box, urdf
@@ -80,11 +81,11 @@ class RobotSettings:
 
     def __post_init__(self) -> None:
         if self.position_tolerance <= 0 or self.orientation_tolerance <= 0:
-            raise ValueError("IK tolerances must be positive")
+            raise SettingsError("IK tolerances must be positive")
         if min(self.ik_iterations, self.steps_per_waypoint) < 1:
-            raise ValueError("ik_iterations and steps_per_waypoint must be at least 1")
+            raise SettingsError("ik_iterations and steps_per_waypoint must be at least 1")
         if min(self.joint_waypoints, self.line_waypoints) < 0 or self.approach <= 0:
-            raise ValueError("waypoint counts must be non-negative and approach positive")
+            raise SettingsError("waypoint counts must be non-negative and approach positive")
 
 
 @dataclass(frozen=True, slots=True, eq=False)

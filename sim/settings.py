@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from groundsym.errors import SettingsError
 from sim.robot import RobotSettings
 
 
@@ -20,6 +21,6 @@ class KitchenSettings:
 
     def __post_init__(self) -> None:
         if min(self.settle_steps, self.initial_settle_steps, self.layout_attempts) < 1:
-            raise ValueError("settle steps and layout attempts must be at least 1")
+            raise SettingsError("settle steps and layout attempts must be at least 1")
         if self.action_sigma <= 0:
-            raise ValueError(f"action_sigma must be positive (m), got {self.action_sigma}")
+            raise SettingsError(f"action_sigma must be positive (m), got {self.action_sigma}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from groundsym.errors import InputError
+from groundsym.errors import SettingsError
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +41,6 @@ class ExecutiveSettings:
             value = getattr(self, name)
             low = 0 if name == "max_replans" else 1
             if not isinstance(value, int) or value < low:
-                raise InputError(f"{name} must be a whole number ≥ {low}, got {value!r}")
+                raise SettingsError(f"{name} must be a whole number ≥ {low}, got {value!r}")
         if not self.planner_timeout > 0:
-            raise InputError(f"planner_timeout must be > 0 s, got {self.planner_timeout!r}")
+            raise SettingsError(f"planner_timeout must be > 0 s, got {self.planner_timeout!r}")
