@@ -133,7 +133,7 @@ def set_table_goals(
     explicit = items is not None
     wanted = tuple(SET_TABLE_ITEMS if items is None else items)
     if not wanted:
-        raise ProblemError("set-table needs at least one item, e.g. --item cup")
+        raise ProblemError("set-table needs at least one item, e.g. cup")
     goals: list[Formula] = []
     chosen: set[str] = set()
     for item in wanted:
@@ -149,7 +149,7 @@ def set_table_goals(
     if not goals:
         raise ProblemError(
             f"none of the set-table items ({', '.join(wanted)}) is in the world state; "
-            "name the items with --item"
+            "name the items"
         )
     return tuple(goals)
 
@@ -209,7 +209,7 @@ def home_of(
             return guess, f"the knowledge base puts {cls} most likely at {guess}"
     raise ProblemError(
         f"no home for {cls!r}: memory holds none at {', '.join(candidates)} and the knowledge "
-        "base knows nothing of it; give --memory and --kb, or use --goal"
+        "base knows nothing of it; give a spatial memory and a knowledge base, or name the goals"
     )
 
 
@@ -354,7 +354,7 @@ def make_problem(
     else:
         goals = tuple(parse_goal(g) if isinstance(g, str) else g for g in task)
         if not goals:
-            raise ProblemError("no goal given: name a task or at least one --goal")
+            raise ProblemError("no goal given: name a task or at least one goal")
         task_name = "goal"
 
     for goal in goals:

@@ -78,8 +78,8 @@ CREATE TABLE mixtures (
 
 def _way_out(path: Path) -> str:
     return (
-        f"the file was left untouched; give another --memory path, or move {path} away "
-        f"and rebuild it with `groundsym memory add --memory {path} OBS.jsonl`"
+        f"the file was left untouched; give another memory file, or move {path} away "
+        f"and rebuild it from its observations (`groundsym memory add`)"
     )
 
 
@@ -260,8 +260,8 @@ def open_memory(
     if not path.exists():
         if not create:
             raise MemoryFileError(
-                f"{path}: no such memory file; create it with "
-                f"`groundsym memory add --memory {path} OBS.jsonl`"
+                f"{path}: no such memory file; create it by "
+                "adding observations (`groundsym memory add`)"
             )
         _create(path, MemorySettings() if settings is None else settings)
     _check_header(path)

@@ -368,7 +368,7 @@ class SymbolTable:
             text = file.read_text(encoding="utf-8")
         except FileNotFoundError:
             raise SymbolFileError(
-                f"no such symbols file; run `groundsym ground --memory M.db -o {file.name}` first",
+                "no such symbols file; ground a memory into it first (`groundsym ground`)",
                 file,
             ) from None
         except OSError as exc:

@@ -67,15 +67,13 @@ def connect(gui: bool = False) -> int:
     """Return a new physics client id: headless (DIRECT) or with a window (GUI)."""
     if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
         # PyBullet would end the whole process when it finds no X server.
-        raise WorldError(
-            "--gui needs a display, but DISPLAY is not set; run without --gui (headless)"
-        )
+        raise WorldError("a window needs a display, but DISPLAY is not set; run headless")
     with quiet():
         client = p.connect(p.GUI if gui else p.DIRECT)
     if client < 0:
         raise WorldError(
             "cannot start the PyBullet "
-            + ("window (is a display available? try without --gui)" if gui else "physics server")
+            + ("window (is a display available? try headless)" if gui else "physics server")
         )
     if gui:
         p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=client)

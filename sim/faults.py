@@ -89,7 +89,7 @@ class FaultSettings:
                 continue
             if "=" not in item:
                 raise FaultSpecError(
-                    f"expected NAME=VALUE in --faults, got {item!r} (names: {names})"
+                    f"expected NAME=VALUE in the fault specification, got {item!r} (names: {names})"
                 )
             name, _, raw = (s.strip() for s in item.partition("="))
             if name not in known:
@@ -97,7 +97,7 @@ class FaultSettings:
 
                 raise FaultSpecError(unknown_message("fault", name, known))
             if name in values:
-                raise FaultSpecError(f"fault {name} is given twice in --faults")
+                raise FaultSpecError(f"fault {name} is given twice in the fault specification")
             if name == "clutter_place":
                 values[name] = raw
                 continue

@@ -97,7 +97,7 @@ def connect(address: str, timeout: float = 10.0) -> Iterator[Any]:
         raise ClusterError(
             f"cannot reach the Dask scheduler at {address!r} within {timeout:g} s ({exc}); "
             f"start one with `dask scheduler` and workers with `dask worker {address}`, or "
-            f"use --workers N for a cluster on this machine"
+            f"ask for local workers instead"
         ) from None
     try:
         yield client

@@ -81,7 +81,8 @@ def add_location(
         like = borrowed
     if like is not None and name in known:
         raise GroundingError(
-            f"location {name!r} has its own column in the knowledge base; add it without --like"
+            f"location {name!r} has its own column in the knowledge base; add it without "
+            "borrowing another location's column"
         )
     if function is not None and function not in ("in", "on"):
         raise GroundingError(f"expected function 'in' or 'on', got {function!r}")

@@ -88,7 +88,7 @@ class TerminalTeacher:
             if not line:
                 raise TeacherError(
                     f"no answer to 'is this cluster the {symbol}?' (end of input); "
-                    "answer y or n, or use --oracle with a ground-truth file"
+                    "answer y or n, or let a scripted teacher answer from a ground-truth file"
                 )
             reply = line.strip().lower()
             if reply in ("y", "yes"):

@@ -132,7 +132,7 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
         raise _error(
             domain,
             unknown_message("spatial predicate", at, binary)
-            + " (name the domain's spatial predicate with --at PRED)",
+            + " (name the domain's spatial predicate)",
             domain.pos.line,
             domain.pos.column,
         )
@@ -140,7 +140,7 @@ def spatial_signature(domain: Domain, at: str = "at") -> SpatialSignature:
         raise _error(
             domain,
             f"spatial predicate {at!r} takes {pred.arity} argument(s): expected "
-            f"({at} ITEM LOCATION); name another predicate with --at PRED",
+            f"({at} ITEM LOCATION); name another spatial predicate",
             pred.pos.line,
             pred.pos.column,
         )

@@ -78,8 +78,8 @@ def test_ground_refuses_a_missing_memory_and_an_unknown_location(
     missing = tmp_path / "none.db"
     assert ground(missing, tmp_path / "s.json") == 2
     assert capsys.readouterr().err == (
-        f"groundsym ground: {missing}: no such memory file; create it with "
-        f"`groundsym memory add --memory {missing} OBS.jsonl`\n"
+        f"groundsym ground: {missing}: no such memory file; create it by adding observations "
+        "(`groundsym memory add`)\n"
     )
     assert ground(memory, tmp_path / "s.json", "--locations", "fridge,tabel") == 2
     known = ", ".join(sorted(KnowledgeBase.default().location_names()))
@@ -185,7 +185,7 @@ def test_symbols_confirm_asks_the_person_at_the_terminal(
     capsys.readouterr()
     assert main(["symbols", "confirm", "-s", str(out), "--all"]) == 2
     assert capsys.readouterr().err.endswith(
-        "(end of input); answer y or n, or use --oracle with a ground-truth file\n"
+        "(end of input); answer y or n, or let a scripted teacher answer from a ground-truth file\n"
     )
     assert SymbolTable.load(out).question_count() == 0  # nothing written on failure
 
@@ -194,8 +194,8 @@ def test_symbols_on_a_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture
     missing = tmp_path / "s.json"
     assert main(["symbols", "show", "-s", str(missing)]) == 2
     assert capsys.readouterr().err == (
-        f"groundsym symbols: {missing}: no such symbols file; run "
-        "`groundsym ground --memory M.db -o s.json` first\n"
+        f"groundsym symbols: {missing}: no such symbols file; ground a memory into it first "
+        "(`groundsym ground`)\n"
     )
 
 

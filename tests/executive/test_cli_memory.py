@@ -105,8 +105,8 @@ def test_query_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     code, _, err = run(capsys, "memory", "show", "--memory", missing)
     assert code == 2
     assert err == (
-        f"groundsym memory: {missing}: no such memory file; create it with "
-        f"`groundsym memory add --memory {missing} OBS.jsonl`\n"
+        f"groundsym memory: {missing}: no such memory file; create it by adding observations "
+        "(`groundsym memory add`)\n"
     )
 
 

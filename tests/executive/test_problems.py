@@ -198,7 +198,7 @@ def test_home_is_where_memory_holds_the_class_most_else_the_knowledge_base() -> 
         home_of("plate", places, memory=memory, symbols=symbols, kb=kb)
     assert str(error.value) == (
         "no home for 'plate': memory holds none at fridge, cupboard, shelf and the knowledge "
-        "base knows nothing of it; give --memory and --kb, or use --goal"
+        "base knows nothing of it; give a spatial memory and a knowledge base, or name the goals"
     )
 
 

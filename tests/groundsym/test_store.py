@@ -80,8 +80,7 @@ def test_a_missing_file_is_not_created_without_create(tmp_path: Path) -> None:
     with pytest.raises(MemoryFileError) as error:
         open_memory(path)
     assert str(error.value) == (
-        f"{path}: no such memory file; create it with "
-        f"`groundsym memory add --memory {path} OBS.jsonl`"
+        f"{path}: no such memory file; create it by adding observations (`groundsym memory add`)"
     )
     assert not path.exists()
 

@@ -245,8 +245,8 @@ def test_missing_symbols_file_says_how_to_make_one(tmp_path: Path) -> None:
     with pytest.raises(SymbolFileError) as error:
         SymbolTable.load(tmp_path / "none.json")
     assert str(error.value) == (
-        f"{tmp_path / 'none.json'}: no such symbols file; run "
-        "`groundsym ground --memory M.db -o none.json` first"
+        f"{tmp_path / 'none.json'}: no such symbols file; ground a memory into it first "
+        "(`groundsym ground`)"
     )
 
 

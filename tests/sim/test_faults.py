@@ -28,13 +28,13 @@ def test_no_faults() -> None:
     [
         ("slp=0.2", "unknown fault 'slp' (known: clutter, clutter_place, displace, door, "
                     "missing, slip). Did you mean 'slip'?"),
-        ("slip", "expected NAME=VALUE in --faults, got 'slip' (names: slip, displace, door, "
-                 "clutter, missing, clutter_place)"),
+        ("slip", "expected NAME=VALUE in the fault specification, got 'slip' (names: slip, "
+                 "displace, door, clutter, missing, clutter_place)"),
         ("slip=lots", "fault slip must be a number, got 'lots' (e.g. slip=0.1)"),
         ("slip=1.5", "fault slip must be a probability between 0 and 1, got 1.5"),
         ("clutter=2.5", "fault clutter must be a whole number of objects, got '2.5'"),
         ("clutter=50", "fault clutter must be a whole number of objects from 0 to 20, got 50"),
-        ("door=0.1,door=0.2", "fault door is given twice in --faults"),
+        ("door=0.1,door=0.2", "fault door is given twice in the fault specification"),
     ],
 )  # fmt: skip
 def test_bad_specifications_say_what_is_wrong(text: str, message: str) -> None:

@@ -229,8 +229,7 @@ def test_gui_without_a_display_is_a_clear_world_error(
     monkeypatch.delenv("DISPLAY", raising=False)
     assert main(["sim", "render", "--gui", "-o", f"{tmp_path}/k.png"]) == 7
     assert capsys.readouterr().err == (
-        "groundsym sim: --gui needs a display, but DISPLAY is not set; "
-        "run without --gui (headless)\n"
+        "groundsym sim: a window needs a display, but DISPLAY is not set; run headless\n"
     )
 
 

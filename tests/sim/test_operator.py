@@ -385,8 +385,8 @@ def test_explore_refuses_a_file_that_is_no_memory_before_exploring(tmp_path: Pat
     assert explore_cli(["--memory", str(memory), "--observations", str(jsonl)]) == (
         2,
         f"groundsym explore: {memory}: not a groundsym memory (not an SQLite database); "
-        f"the file was left untouched; give another --memory path, or move {memory} away "
-        f"and rebuild it with `groundsym memory add --memory {memory} OBS.jsonl`",
+        f"the file was left untouched; give another memory file, or move {memory} away "
+        "and rebuild it from its observations (`groundsym memory add`)",
     )
     assert memory.read_text() == "not a memory\n"
     assert not jsonl.exists()

@@ -47,7 +47,7 @@ def test_unreachable_scheduler() -> None:
     with pytest.raises(ClusterError) as err, connect("tcp://127.0.0.1:9", timeout=0.5):
         pass
     assert str(err.value).startswith("cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'")
-    assert "use --workers N for a cluster on this machine" in str(err.value)
+    assert "ask for local workers instead" in str(err.value)
 
 
 def test_at_least_one_worker() -> None:

@@ -211,7 +211,8 @@ def test_a_new_name_borrows_the_column_of_like_or_waits_for_the_teacher() -> Non
     with pytest.raises(GroundingError) as error:
         add_location(table, TABLE_I, "shelf", like="table")
     assert str(error.value) == (
-        "location 'shelf' has its own column in the knowledge base; add it without --like"
+        "location 'shelf' has its own column in the knowledge base; add it without "
+        "borrowing another location's column"
     )
 
 

@@ -126,7 +126,7 @@ def test_terminal_teacher_asks_until_y_or_n() -> None:
         TerminalTeacher(io.StringIO(""), io.StringIO()).ask(table.region("c0"), "table")
     assert str(error.value) == (
         "no answer to 'is this cluster the table?' (end of input); "
-        "answer y or n, or use --oracle with a ground-truth file"
+        "answer y or n, or let a scripted teacher answer from a ground-truth file"
     )
 
 
