@@ -66,10 +66,8 @@ def demo_logs(out: Path) -> None:
 
 def seed_logs(out: Path, seeds: Sequence[int]) -> None:
     """Write the normalised logs of set-table then stow-away for each nominal seed into out."""
-    from benchmarks.episodes import ITEMS, TASKS, prepare
-    from executive.execution.settings import ExecutiveSettings
+    from benchmarks.episodes import TASKS, prepare, run_prepared
     from executive.planning import Planner
-    from executive.task import run_task
     from sim.kitchen import Kitchen
 
     prepared = prepare()
@@ -78,20 +76,7 @@ def seed_logs(out: Path, seeds: Sequence[int]) -> None:
             memory = prepared.memory.copy()
             with Kitchen(seed=seed) as kitchen:
                 for task in TASKS:
-                    result = run_task(
-                        kitchen,
-                        prepared.domain,
-                        prepared.symbols,
-                        task,
-                        truth=lambda: kitchen.truth,
-                        spatial=memory,
-                        learn=memory.add_many,
-                        kb=prepared.kb,
-                        seed=seed,
-                        planner=planner,
-                        items=ITEMS if task == "set-table" else None,
-                        settings=ExecutiveSettings(survey=True),
-                    )
+                    result = run_prepared(prepared, kitchen, memory, task, seed, planner)
                     text = normalised(result.log.to_text())
                     (out / f"seed-{seed:03d}-{task}.jsonl").write_text(text, encoding="utf-8")
             print(f"  seed {seed}: done", flush=True)

@@ -34,13 +34,22 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script, too
 
 from benchmarks.common import print_table
+
+if TYPE_CHECKING:
+    from executive.planning import Planner
+    from executive.task import TaskResult
+    from groundsym.knowledge import KnowledgeBase
+    from groundsym.memory import SpatialMemory
+    from groundsym.pddl import Domain
+    from groundsym.symbols import SymbolTable
+    from sim.kitchen import Kitchen
 
 FAULTS = {
     "slip": "slip=0.2",
@@ -69,10 +78,10 @@ def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
 class Prepared:
     """The robot after its demonstrations: memory, symbols, domain, knowledge base."""
 
-    memory: Any
-    symbols: Any
-    domain: Any
-    kb: Any
+    memory: SpatialMemory
+    symbols: SymbolTable
+    domain: Domain
+    kb: KnowledgeBase
     questions: int
 
 
@@ -114,10 +123,37 @@ class Outcome:
     failure: str
 
 
-def run_seed(prepared: Prepared, seed: int, condition: str, planner: Any) -> list[Outcome]:
-    """Return the outcomes of set-table then stow-away in the kitchen of one seed."""
+def run_prepared(
+    prepared: Prepared,
+    kitchen: Kitchen,
+    memory: SpatialMemory,
+    task: str,
+    seed: int,
+    planner: Planner,
+) -> TaskResult:
+    """Return the result of one task run by the prepared robot in a kitchen laid out afresh."""
     from executive.execution.settings import ExecutiveSettings
     from executive.task import run_task
+
+    return run_task(
+        kitchen,
+        prepared.domain,
+        prepared.symbols,
+        task,
+        truth=lambda: kitchen.truth,
+        spatial=memory,
+        learn=memory.add_many,
+        kb=prepared.kb,
+        seed=seed,
+        planner=planner,
+        items=ITEMS if task == "set-table" else None,
+        # Each seed lays the kitchen out afresh: the robot looks around first.
+        settings=ExecutiveSettings(survey=True),
+    )
+
+
+def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) -> list[Outcome]:
+    """Return the outcomes of set-table then stow-away in the kitchen of one seed."""
     from sim.faults import FaultSettings
     from sim.kitchen import Kitchen
 
@@ -132,21 +168,7 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Any) -> lis
         for task in TASKS:
             started = time.monotonic()
             try:
-                result = run_task(
-                    kitchen,
-                    prepared.domain,
-                    prepared.symbols,
-                    task,
-                    truth=lambda: kitchen.truth,
-                    spatial=memory,
-                    learn=memory.add_many,
-                    kb=prepared.kb,
-                    seed=seed,
-                    planner=planner,
-                    items=ITEMS if task == "set-table" else None,
-                    # Each seed lays the kitchen out afresh: the robot looks around first.
-                    settings=ExecutiveSettings(survey=True),
-                )
+                result = run_prepared(prepared, kitchen, memory, task, seed, planner)
             except Exception as exc:  # an error is a failed episode, reported
                 out.append(
                     Outcome(
