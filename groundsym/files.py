@@ -16,7 +16,10 @@ file and a failed write leaves the old file (or nothing) behind:
 The temporary file (``.NAME.XXXX`` plus a suffix) lives in the target's folder, so
 the final :func:`os.replace` is a rename within one file system. It is written to
 disk (fsync) before the rename and removed on any failure. A missing folder raises
-:class:`~groundsym.errors.InputError` saying to create it.
+:class:`~groundsym.errors.InputError` saying to create it. Nothing a user has at the
+output path is destroyed: ``-`` means standard output, and a character device
+(``/dev/null``) or a FIFO is streamed to, never replaced; a symlink is written through
+(the link stays); a file keeps its permission bits, and a new one follows the umask.
 """
 
 from __future__ import annotations
@@ -24,10 +27,12 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import stat
+import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 from groundsym.errors import InputError, SourceError
 
@@ -41,6 +46,51 @@ __all__ = [
 ]
 
 
+#: The output name that means standard output.
+STDOUT: Final = "-"
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _output_kind(target: Path) -> str:
+    """Return "stream" (standard output, a character device, a FIFO), "file" or "new"."""
+    if str(target) == STDOUT:
+        return "stream"
+    try:
+        mode = os.stat(target).st_mode  # through a symlink, to what it points at
+    except FileNotFoundError:
+        return "new"
+    except OSError as exc:
+        raise InputError(f"{target}: cannot write there: {exc.strerror}") from None
+    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+        return "stream"
+    if stat.S_ISDIR(mode):
+        raise InputError(f"{target}: is a folder; name a file to write")
+    if not stat.S_ISREG(mode):
+        raise InputError(f"{target}: not a regular file, a character device or a FIFO")
+    return "file"
+
+
+def _stream(temporary: Path, target: Path) -> None:
+    """Copy a finished temporary file to standard output, a device or a FIFO."""
+    data = temporary.read_bytes()
+    try:
+        if str(target) == STDOUT:
+            sys.stdout.flush()
+            sys.stdout.buffer.write(data)
+            sys.stdout.buffer.flush()
+        else:
+            with open(target, "wb") as stream:
+                stream.write(data)
+    except OSError as exc:
+        where = "standard output" if str(target) == STDOUT else str(target)
+        raise InputError(f"{where}: cannot write: {exc.strerror}") from None
+
+
 @contextlib.contextmanager
 def atomic_output(
     path: str | Path, suffix: str = ".tmp", *, overwrite: bool = True
@@ -51,24 +101,48 @@ def atomic_output(
     format from it). With ``overwrite=False`` an existing path is kept as it is (the
     new file is linked into place only where none exists yet), for files that must
     be created once, however many processes race to create them.
+
+    What sits at path is respected: ``-`` (standard output), a character device or a
+    FIFO gets the finished content streamed to it, never replaced; a symlink is
+    written through to its target, the link itself stays; an existing file keeps its
+    permission bits, and a new file gets those the umask allows (``0o666 & ~umask``).
+    A folder or any other kind of file at path is refused with an InputError.
     """
     target = Path(path)
-    folder = target.parent
+    kind = _output_kind(target)
+    if kind == "stream":
+        handle, name = tempfile.mkstemp(prefix="groundsym-", suffix=suffix)
+        os.close(handle)
+        temporary = Path(name)
+        try:
+            yield temporary
+            _stream(temporary, target)
+        finally:
+            temporary.unlink(missing_ok=True)
+        return
+    real = Path(os.path.realpath(target)) if target.is_symlink() else target
+    mode = stat.S_IMODE(os.stat(real).st_mode) if kind == "file" else 0o666 & ~_umask()
+    folder = real.parent
     try:
-        handle, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=folder)
+        handle, name = tempfile.mkstemp(prefix=f".{real.name}.", suffix=suffix, dir=folder)
     except FileNotFoundError:
         if folder.is_dir():
             raise
         raise InputError(f"{path}: the folder {folder} does not exist; create it first") from None
+    except PermissionError:
+        raise InputError(
+            f"{path}: cannot write in the folder {folder}: permission denied"
+        ) from None
     os.close(handle)
     temporary = Path(name)
     try:
         yield temporary
+        os.chmod(temporary, mode)
         _sync(temporary)
         if overwrite:
-            os.replace(temporary, target)
+            os.replace(temporary, real)
         else:
-            _publish_new(temporary, target)
+            _publish_new(temporary, real)
     finally:
         temporary.unlink(missing_ok=True)
 

@@ -1,5 +1,8 @@
 from __future__ import annotations
 
+import os
+import stat
+import threading
 from pathlib import Path
 
 import pytest
@@ -104,3 +107,74 @@ def test_source_line_quotes_a_line_or_none() -> None:
     assert source_line(text, 2) == "second"
     assert [source_line(text, n) for n in (0, -1, 3)] == [None, None, None]
     assert source_line(None, 1) is None
+
+
+# -- what sits at the output path is never destroyed ------------------------------------
+
+
+def test_a_character_device_is_written_to_not_replaced(tmp_path: Path) -> None:
+    null = tmp_path / "null"
+    full = tmp_path / "full"
+    try:
+        os.mknod(null, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+        os.mknod(full, stat.S_IFCHR | 0o666, os.makedev(1, 7))
+    except PermissionError:
+        pytest.skip("making device nodes needs root")
+    write_text_atomic(null, "gone\n")
+    assert stat.S_ISCHR(null.stat().st_mode)
+    with pytest.raises(InputError) as error:
+        write_text_atomic(full, "no room\n")
+    assert str(error.value) == f"{full}: cannot write: No space left on device"
+    assert stat.S_ISCHR(full.stat().st_mode)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["full", "null"]
+
+
+def test_a_fifo_is_streamed_to(tmp_path: Path) -> None:
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    write_text_atomic(fifo, "through the pipe\n")
+    reader.join(timeout=10)
+    assert got == [b"through the pipe\n"]
+    assert stat.S_ISFIFO(fifo.stat().st_mode)
+
+
+def test_a_dash_is_standard_output(capfd: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    write_text_atomic("-", "to the terminal\n")
+    assert capfd.readouterr().out == "to the terminal\n"
+    assert not Path("-").exists()
+
+
+def test_a_symlink_is_written_through_to_its_target(tmp_path: Path) -> None:
+    real = tmp_path / "real.txt"
+    real.write_text("old\n")
+    link = tmp_path / "link.txt"
+    link.symlink_to(real)
+    write_text_atomic(link, "new\n")
+    assert link.is_symlink() and real.read_text() == "new\n"
+    dangling = tmp_path / "dangling.txt"
+    dangling.symlink_to(tmp_path / "made.txt")
+    write_text_atomic(dangling, "made\n")
+    assert dangling.is_symlink() and (tmp_path / "made.txt").read_text() == "made\n"
+
+
+def test_a_file_keeps_its_mode_and_a_new_one_follows_the_umask(tmp_path: Path) -> None:
+    kept = tmp_path / "kept.txt"
+    kept.write_text("old\n")
+    kept.chmod(0o640)
+    write_text_atomic(kept, "new\n")
+    assert stat.S_IMODE(kept.stat().st_mode) == 0o640
+    old = os.umask(0o027)
+    try:
+        write_text_atomic(tmp_path / "new.txt", "new\n")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "new.txt").stat().st_mode) == 0o666 & ~0o027
+
+
+def test_a_folder_at_the_output_path_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as error:
+        write_text_atomic(tmp_path, "x")
+    assert str(error.value) == f"{tmp_path}: is a folder; name a file to write"
