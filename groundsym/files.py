@@ -39,6 +39,7 @@ from groundsym.errors import InputError, SourceError
 __all__ = [
     "atomic_output",
     "parse_json",
+    "same_file",
     "source_line",
     "write_bytes_atomic",
     "write_json_atomic",
@@ -48,6 +49,17 @@ __all__ = [
 
 #: The output name that means standard output.
 STDOUT: Final = "-"
+
+
+def same_file(a: str | Path, b: str | Path) -> bool:
+    """Return True when two paths name one existing file (the same device and inode)."""
+    if STDOUT in (str(a), str(b)):
+        return False
+    try:
+        first, second = os.stat(a), os.stat(b)
+    except OSError:
+        return False
+    return (first.st_dev, first.st_ino) == (second.st_dev, second.st_ino)
 
 
 def _umask() -> int:

@@ -15,11 +15,17 @@ import sys
 from collections.abc import Callable, Sequence
 
 from groundsym import __version__
-from groundsym.errors import GroundsymError
+from groundsym.errors import GroundsymError, InputError
 
 from . import corpus, grounding, memory, pddl, planning, run, simulation
 
 Handler = Callable[[argparse.Namespace], int]
+
+#: Arguments that name files a command writes, and files it reads.
+OUTPUTS = ("output", "plot", "log")
+INPUTS = ("memory", "kb", "scene", "domain", "symbols", "problem", "world", "files", "ontology")
+#: Commands whose output may be their input: they edit it in place (``symbols add``).
+IN_PLACE = frozenset({("symbols", "symbols")})
 
 #: Modules that add subcommands, in the order of the pipeline.
 COMMAND_MODULES = (memory, corpus, grounding, pddl, planning, simulation, run)
@@ -54,6 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        refuse_output_among_inputs(args)
         return handler(args)
     except GroundsymError as exc:
         print(f"groundsym {args.command}: {exc}", file=sys.stderr)
@@ -67,6 +74,38 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+
+
+def refuse_output_among_inputs(args: argparse.Namespace) -> None:
+    """Raise InputError when a file the command would write is one it reads (by inode).
+
+    ``groundsym ground --memory m.db -o m.db`` would replace the memory with JSON; it is
+    refused before any work starts.
+    """
+    from groundsym.files import same_file
+
+    def paths(names: Sequence[str]) -> list[tuple[str, str]]:
+        found = []
+        for name in names:
+            value = getattr(args, name, None)
+            for item in value if isinstance(value, list | tuple) else [value]:
+                if isinstance(item, str | os.PathLike):
+                    found.append((name, os.fspath(item)))
+        return found
+
+    inputs = paths(INPUTS)
+    if args.command == "memory" and getattr(args, "observations", None):
+        inputs += paths(("observations",))
+    for out_name, out in paths(OUTPUTS):
+        for in_name, source in inputs:
+            if (args.command, in_name) in IN_PLACE and out_name == "output":
+                continue
+            if same_file(out, source):
+                flag = "-o" if out_name == "output" else f"--{out_name}"
+                raise InputError(
+                    f"{out}: the output ({flag}) is the same file as the input {source}; "
+                    "nothing was written: write the output elsewhere"
+                )
 
 
 if __name__ == "__main__":  # pragma: no cover

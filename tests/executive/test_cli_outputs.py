@@ -57,3 +57,55 @@ def test_extend_into_a_folder_is_refused(
     assert capsys.readouterr().err.endswith(
         f"groundsym extend: {tmp_path}: is a folder; name a file to write\n"
     )
+
+
+# -- an output that is one of the command's inputs is refused before any work ------------
+
+
+@pytest.fixture
+def memory(tmp_path: Path) -> Path:
+    path = tmp_path / "m.db"
+    observations = ROOT / "tests/data/memory/kitchen.jsonl"
+    assert main(["memory", "add", "--memory", str(path), str(observations)]) == 0
+    return path
+
+
+def refused(argv: list[str], victim: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    before = victim.read_bytes()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "is the same file as the input" in err and "nothing was written" in err
+    assert victim.read_bytes() == before
+
+
+def test_ground_onto_its_own_memory_is_refused(
+    memory: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    refused(["ground", "--memory", str(memory), "-o", str(memory)], memory, capsys)
+
+
+def test_world_snapshot_onto_its_memory_is_refused_even_under_another_name(
+    memory: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    alias = tmp_path / "alias.db"
+    os.link(memory, alias)  # the same inode: the same file
+    symbols = ROOT / "tests/data/pddl/symbols.json"
+    argv = ["world", "snapshot", "--memory", str(memory), "--symbols", str(symbols)]
+    refused([*argv, "-o", str(alias)], memory, capsys)
+
+
+def test_corpus_count_onto_its_input_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = tmp_path / "a.txt"
+    text.write_bytes((ROOT / "tests/data/corpus/arcs-a.txt").read_bytes())
+    refused(["corpus", "count", str(text), "-o", str(text)], text, capsys)
+
+
+def test_plan_onto_its_problem_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    problem = tmp_path / "p.pddl"
+    problem.write_bytes((ROOT / "problems/set-table-1.pddl").read_bytes())
+    domain = str(ROOT / "domains/kitchen.pddl")
+    refused(["plan", domain, str(problem), "-o", str(problem)], problem, capsys)
