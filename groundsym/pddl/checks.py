@@ -10,6 +10,7 @@ the same type, names that unified-planning cannot take together) is accepted wit
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 
@@ -40,7 +41,9 @@ from .ast import (
     When,
     effect_literals,
     is_variable,
+    walk,
 )
+from .fragment import declared, refusal
 
 
 class _Context:
@@ -143,6 +146,19 @@ def _no_duplicates(
         raise ctx.error(f"duplicate {what} {n.name!r}{where}{first_at}: declare it once", n.pos)
 
 
+def _repeated_parameters(ctx: _Context, p: Predicate) -> None:
+    """Warn (Fast Downward reads it) about a parameter name given twice in a predicate."""
+    seen: set[str] = set()
+    for x in p.parameters:
+        if x.name in seen:
+            ctx.warn(
+                f"parameter {x.name!r} is given twice in predicate {p.name!r}; read as two "
+                "parameters (the planner gets the second one renamed)",
+                x.pos,
+            )
+        seen.add(x.name)
+
+
 def _variables_only(ctx: _Context, names: Iterable[TypedName], where: str) -> None:
     for n in names:
         if not is_variable(n.name):
@@ -155,10 +171,37 @@ def _names_only(ctx: _Context, names: Iterable[TypedName], where: str) -> None:
             raise ctx.error(f"expected a name in {where}, got variable {n.name!r}", n.pos)
 
 
+_GLUED_DASH = re.compile(r"\s*-([a-z_(][a-z0-9_\-]*)", re.IGNORECASE)
+
+
+def _glued_dashes(ctx: _Context, names: Iterable[TypedName]) -> None:
+    """Warn about ``?c -compressor``: a type marker without a space after its dash."""
+    for n in names:
+        if not n.types or n.pos.line <= 0:
+            continue
+        line = ctx.line(n.pos.line)
+        if line is None:
+            continue
+        glued = _GLUED_DASH.match(line, n.pos.column - 1 + len(n.name))
+        if glued is not None:
+            ctx.warn(
+                f"'-{glued.group(1)}' has no space after the dash: read as "
+                f"'- {glued.group(1)}' (Fast Downward refuses it as written; the planner "
+                "gets it with the space)",
+                Position(n.pos.line, glued.start(1)),
+            )
+
+
 def _check_type_section(ctx: _Context, domain: Domain) -> None:
     _names_only(ctx, domain.types, ":types")
     parent_of: dict[str, TypedName] = {}
     for t in domain.types:
+        if t.name == "number":
+            raise ctx.error(
+                "type 'number' is reserved for the values of functions and cannot be "
+                "declared (Fast Downward refuses it): rename the type",
+                t.pos,
+            )
         if t.is_either:
             raise ctx.error(
                 f"type {t.name!r} has parent {_show_types(t.types)}: expected a single parent type",
@@ -407,26 +450,14 @@ PDDL_REQUIREMENTS = (
 )
 
 
-def _find(source: str | None, needle: str, start: Position) -> Position:
-    """Where needle first occurs (case-insensitively) at or after start, else start."""
-    if source is None or start.line <= 0:
-        return start
-    lines = source.splitlines()
-    for number in range(start.line, len(lines) + 1):
-        at = lines[number - 1].lower().find(needle)
-        if at >= 0:
-            return Position(number, at + 1)
-    return start
-
-
 def _requirement_warnings(
     ctx: _Context, requirements: Iterable[str], source: str | None, start: Position
 ) -> None:
-    first = Position(1, 1) if start.line > 0 else start
+    at = {r: Position(line, column) for r, line, column in reversed(list(declared(source or "")))}
     for r in requirements:
         if r in PLANNER_REQUIREMENTS:
             continue
-        pos = _find(source, r, first)
+        pos = at.get(r, start)
         if r in PDDL_REQUIREMENTS:
             ctx.warn(
                 f"requirement {r!r} is not one Fast Downward takes; the planner gets the "
@@ -478,6 +509,16 @@ def check_domain(domain: Domain) -> Domain:
     types = _Types(domain)
     _names_only(ctx, domain.constants, ":constants")
     _check_types_of(ctx, types, domain.constants, "constant {name}")
+    _glued_dashes(
+        ctx,
+        (
+            *domain.types,
+            *domain.constants,
+            *(x for p in domain.predicates for x in p.parameters),
+            *(x for f in domain.functions for x in f.parameters),
+            *(x for a in domain.actions for x in a.parameters),
+        ),
+    )
     _no_duplicates(ctx, domain.constants, "constant", tolerate_same=True)
     predicates: dict[str, tuple[TypedName, ...]] = {}
     first_of: dict[str, Predicate] = {}
@@ -499,7 +540,7 @@ def check_domain(domain: Domain) -> Domain:
         first_of[p.name] = p
         _variables_only(ctx, p.parameters, f"predicate {p.name!r}")
         _check_types_of(ctx, types, p.parameters, "{name} in predicate " + repr(p.name))
-        _no_duplicates(ctx, p.parameters, "parameter", f" in predicate {p.name!r}")
+        _repeated_parameters(ctx, p)
         predicates[p.name] = p.parameters
     functions: dict[str, tuple[TypedName, ...]] = {}
     for f in domain.functions:
@@ -540,6 +581,16 @@ def check_domain(domain: Domain) -> Domain:
             scope.formula(a.precondition, variables)
         if a.effect is not None:
             scope.formula(a.effect, variables)
+            for node in walk(a.effect):
+                if isinstance(node, Increase) and node.target.name != "total-cost":
+                    raise refusal(
+                        ":numeric-fluents",
+                        node.pos.line,
+                        node.pos.column,
+                        domain.source or "",
+                        domain.path,
+                        construct="increase",
+                    )
             for _, atom in effect_literals(a.effect):
                 if atom.predicate in derived_names:
                     raise ctx.error(
@@ -579,6 +630,7 @@ def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
     _order_warnings(ctx, problem.sections, _PROBLEM_ORDER)
     _names_only(ctx, problem.objects, ":objects")
     _no_duplicates(ctx, problem.objects, "object", tolerate_same=True)
+    _glued_dashes(ctx, problem.objects)
     if domain is None:
         if not ctx.warnings:
             return problem
@@ -596,17 +648,12 @@ def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
     for o in problem.objects:
         const = domain.constant(o.name)
         if const is not None:
-            if _show_types(const.types) != _show_types(o.types):
-                raise ctx.error(
-                    f"object {o.name!r} - {_show_types(o.types)} re-declares the domain's "
-                    f"constant {o.name!r} - {_show_types(const.types)}: remove it from :objects",
-                    o.pos,
-                )
-            ctx.warn(
-                f"object {o.name!r} re-declares a constant of the domain; the planner gets it once",
+            raise ctx.error(
+                f"object {o.name!r} - {_show_types(o.types)} re-declares the domain's "
+                f"constant {o.name!r} - {_show_types(const.types)}: remove it from :objects "
+                "(Fast Downward refuses a name declared twice)",
                 o.pos,
             )
-            continue
         objects[o.name] = o.types
     predicates = {p.name: p.parameters for p in domain.predicates}
     functions = {f.name: f.parameters for f in domain.functions}

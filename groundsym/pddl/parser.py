@@ -50,6 +50,7 @@ from .ast import (
     When,
 )
 from .checks import check_domain, check_problem
+from .fragment import check_requirements, construct_before, refusal
 
 _GRAMMAR = Path(__file__).with_name("grammar.lark")
 
@@ -474,6 +475,7 @@ def _parse(text: str, path: str | Path | None) -> Domain | Problem:
             line,
             column,
         )
+    check_requirements(text, where)
     tree: Domain | Problem = _run_parser(text, "start", where)
     return tree
 
@@ -483,7 +485,12 @@ def _run_parser(text: str, start: str, where: str | None) -> Any:
     try:
         return _parser().parse(text, start=start)
     except UnexpectedInput as exc:
-        raise _syntax_error(exc, text, where) from None
+        error = _syntax_error(exc, text, where)
+        found = construct_before(text, error.line or 0, error.column or 0)
+        if found is not None:
+            requirement, construct, line, column = found
+            raise refusal(requirement, line, column, text, where, construct=construct) from None
+        raise error from None
     except _LocatedError as exc:
         raise ParseError(
             exc.message, where, exc.line, exc.column, source_line(text, exc.line)

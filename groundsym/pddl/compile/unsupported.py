@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-from groundsym.errors import SourceError
 from groundsym.files import source_line
 
 from ..ast import Domain, Position, Problem
+from ..fragment import UnsupportedFeatureError
 
-
-class UnsupportedFeatureError(SourceError):
-    """A domain or problem uses what the planner cannot take and cannot be compiled away."""
+__all__ = ["UnsupportedFeatureError", "refuse"]
 
 
 def refuse(tree: Domain | Problem, message: str, pos: Position) -> UnsupportedFeatureError:

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
+from groundsym.errors import SemanticError
 from groundsym.pddl import (
+    UnsupportedFeatureError,
     for_planner,
     load_domain,
     load_problem,
@@ -13,6 +17,7 @@ from groundsym.pddl import (
 )
 
 ROOT = Path(__file__).resolve().parents[3]
+DATA = ROOT / "tests/data/pddl"
 
 
 def test_a_self_subtype_is_a_warning_with_its_place() -> None:
@@ -84,23 +89,25 @@ def test_unknown_and_unplannable_requirements_are_warnings_and_dropped_for_the_p
     assert "(:requirements :strips)" in task.domain_text
 
 
-def test_an_object_redeclaring_a_constant_of_the_same_type_is_a_warning() -> None:
+def test_an_object_redeclaring_a_constant_of_the_same_type_is_refused() -> None:
     domain = parse_domain(
         "(define (domain d) (:requirements :typing) (:types place)"
         " (:constants table - place) (:predicates (clean ?p - place)))"
     )
-    problem = parse_problem(
-        "(define (problem q) (:domain d) (:objects table - place) (:init) (:goal (clean table)))",
-        "q.pddl",
-        domain=domain,
-    )
-    assert [str(w) for w in problem.warnings] == [
-        "q.pddl:1:43: warning: object 'table' re-declares a constant of the domain; the "
-        "planner gets it once\n"
+    with pytest.raises(SemanticError) as caught:
+        parse_problem(
+            "(define (problem q) (:domain d) (:objects table - place) (:init) "
+            "(:goal (clean table)))",
+            "q.pddl",
+            domain=domain,
+        )
+    assert str(caught.value) == (
+        "q.pddl:1:43: object 'table' - place re-declares the domain's constant 'table' - "
+        "place: remove it from :objects (Fast Downward refuses a name declared twice)\n"
         "    (define (problem q) (:domain d) (:objects table - place) (:init) (:goal (clean "
         "table)))\n"
         "                                              ^"
-    ]
+    )
 
 
 def test_identical_repeats_are_read_once_and_given_to_the_planner_once(tmp_path: Path) -> None:
@@ -177,3 +184,64 @@ def test_a_second_section_of_a_kind_is_read_as_one() -> None:
         "     (:predicates (q))\n"
         "     ^"
     ]
+
+
+def test_what_fast_downward_reads_is_read_with_warnings(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+    domain = load_domain("tests/data/pddl/tolerated-domain.pddl")
+    assert [str(w) for w in domain.warnings] == [
+        "tests/data/pddl/tolerated-domain.pddl:5:36: warning: '-compressor' has no space "
+        "after the dash: read as '- compressor' (Fast Downward refuses it as written; the "
+        "planner gets it with the space)\n"
+        "      (:predicates (fits ?s - screw ?c -compressor)\n"
+        "                                       ^",
+        "tests/data/pddl/tolerated-domain.pddl:6:25: warning: parameter '?obj' is given "
+        "twice in predicate 'in'; read as two parameters (the planner gets the second one "
+        "renamed)\n"
+        "                   (in ?obj ?obj)\n"
+        "                            ^",
+    ]
+    fits = domain.predicate("fits")
+    assert fits is not None and fits.parameters[1].types == ("compressor",)
+    problem = load_problem("tests/data/pddl/tolerated-problem.pddl", domain)
+    task = for_planner(domain, problem)
+    assert "(in ?obj ?obj-2)" in task.domain_text
+    assert "?c - compressor" in task.domain_text
+
+
+def test_a_glued_dash_in_objects_is_a_warning() -> None:
+    domain = parse_domain("(define (domain d) (:types box) (:predicates (full ?b - box)))")
+    problem = parse_problem(
+        "(define (problem q) (:domain d) (:objects b1 -box) (:init) (:goal (full b1)))",
+        domain=domain,
+    )
+    assert [w.message for w in problem.warnings] == [
+        "'-box' has no space after the dash: read as '- box' (Fast Downward refuses it as "
+        "written; the planner gets it with the space)"
+    ]
+    assert problem.objects[0].types == ("box",)
+
+
+def test_action_costs_under_numeric_fluents_are_taken() -> None:
+    domain = load_domain(DATA / "numeric-costs-domain.pddl")
+    assert [w.message for w in domain.warnings] == [
+        "requirement ':numeric-fluents' is not one Fast Downward takes; the planner gets "
+        "the task without it"
+    ]
+    assert (domain.warnings[0].line, domain.warnings[0].column) == (3, 26)
+
+
+def test_a_problem_asking_for_an_unsupported_requirement_is_refused() -> None:
+    domain = parse_domain("(define (domain d) (:predicates (p)))")
+    with pytest.raises(UnsupportedFeatureError) as caught:
+        parse_problem(
+            "(define (problem q) (:domain d)\n  (:requirements :preferences) (:goal (p)))",
+            "q.pddl",
+            domain=domain,
+        )
+    assert str(caught.value) == (
+        "q.pddl:2:18: groundsym supports STRIPS, typing, ADL, derived predicates and action "
+        "costs; ':preferences' (line 2) is not supported\n"
+        "      (:requirements :preferences) (:goal (p)))\n"
+        "                     ^"
+    )

@@ -8,7 +8,13 @@ import pytest
 
 from executive.cli import main
 from groundsym.errors import ParseError, SemanticError, SourceError
-from groundsym.pddl import Domain, extend_domain, load_domain, load_problem
+from groundsym.pddl import (
+    Domain,
+    UnsupportedFeatureError,
+    extend_domain,
+    load_domain,
+    load_problem,
+)
 
 ROOT = Path(__file__).resolve().parents[3]
 MALFORMED = Path("tests/data/pddl/malformed")
@@ -113,7 +119,7 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         SemanticError,
         "{dir}/problem-redeclared-constant.pddl:3:24: object 'fridge' - surface "
         "re-declares the domain's constant 'fridge' - container: remove it from "
-        ":objects\n"
+        ":objects (Fast Downward refuses a name declared twice)\n"
         "      (:objects cup - item fridge - surface hand - hand)\n"
         "                           ^",
     ),
@@ -233,6 +239,77 @@ EXPECTED: dict[str, tuple[type[SourceError], str]] = {
         "- location), got 1 in action 'pickup'\n"
         "        :precondition (and (at ?x) (handempty ?z))\n"
         "                            ^",
+    ),
+    "type-number.pddl": (
+        SemanticError,
+        "{dir}/type-number.pddl:3:19: type 'number' is reserved for the values of "
+        "functions and cannot be declared (Fast Downward refuses it): rename the "
+        "type\n"
+        "      (:types process number)\n"
+        "                      ^",
+    ),
+    "unsupported-comparison.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-comparison.pddl:8:36: groundsym supports STRIPS, typing, "
+        "ADL, derived predicates and action costs; ':numeric-fluents' (here: '<') is "
+        "not supported\n"
+        "        :precondition (and (at ?r ?a) (< 0 (fuel ?r)))\n"
+        "                                       ^",
+    ),
+    "unsupported-constraints.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-constraints.pddl:5:4: groundsym supports STRIPS, typing, "
+        "ADL, derived predicates and action costs; ':constraints' is not supported\n"
+        "      (:constraints (always (exists (?c - coin) (heads ?c))))\n"
+        "       ^",
+    ),
+    "unsupported-durative-action.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-durative-action.pddl:5:4: groundsym supports STRIPS, "
+        "typing, ADL, derived predicates and action costs; ':durative-actions' is "
+        "not supported\n"
+        "      (:durative-action drive\n"
+        "       ^",
+    ),
+    "unsupported-durative-requirement.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-durative-requirement.pddl:2:26: groundsym supports "
+        "STRIPS, typing, ADL, derived predicates and action costs; "
+        "':durative-actions' (line 2) is not supported\n"
+        "      (:requirements :typing :durative-actions)\n"
+        "                             ^",
+    ),
+    "unsupported-fluents.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-fluents.pddl:9:46: groundsym supports STRIPS, typing, "
+        "ADL, derived predicates and action costs; ':fluents' (line 2; here: "
+        "'increase') is not supported\n"
+        "        :effect (and (at ?r ?b) (not (at ?r ?a)) (increase (distance ?a ?b) 1))))\n"
+        "                                                 ^",
+    ),
+    "unsupported-numeric-effect.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-numeric-effect.pddl:9:47: groundsym supports STRIPS, "
+        "typing, ADL, derived predicates and action costs; ':numeric-fluents' (line "
+        "2; here: 'decrease') is not supported\n"
+        "        :effect (and (at ?r ?b) (not (at ?r ?a)) (decrease (fuel ?r) 1))))\n"
+        "                                                  ^",
+    ),
+    "unsupported-oneof-undeclared.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-oneof-undeclared.pddl:7:14: groundsym supports STRIPS, "
+        "typing, ADL, derived predicates and action costs; ':non-deterministic' "
+        "(here: 'oneof') is not supported\n"
+        "        :effect (oneof (heads ?c) (tails ?c))))\n"
+        "                 ^",
+    ),
+    "unsupported-oneof.pddl": (
+        UnsupportedFeatureError,
+        "{dir}/unsupported-oneof.pddl:2:26: groundsym supports STRIPS, typing, ADL, "
+        "derived predicates and action costs; ':non-deterministic' (line 2) is not "
+        "supported\n"
+        "      (:requirements :typing :non-deterministic)\n"
+        "                             ^",
     ),
 }
 

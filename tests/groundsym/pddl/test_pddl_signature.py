@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from executive.cli import main
+from groundsym.errors import SemanticError
 from groundsym.pddl import (
     Atom,
     Domain,
@@ -176,9 +177,9 @@ def test_extend_refuses_a_symbol_named_like_a_non_location_constant() -> None:
 def test_problem_objects_that_became_constants_are_dropped(kitchen: Domain) -> None:
     problem = load_problem(DATA / "hands-problem.pddl", kitchen)
     extended = extend_domain(kitchen, [Symbol("fridge", "in"), Symbol("table", "on")])
-    # same type: accepted with a warning; dropped for good by the helper
-    checked = check_problem(problem, extended)
-    assert any("re-declares a constant" in w.message for w in checked.warnings)
+    # refused by the checks, as Fast Downward refuses it; dropped for good by the helper
+    with pytest.raises(SemanticError, match="re-declares the domain's constant 'table'"):
+        check_problem(problem, extended)
     clean = drop_constant_objects(problem, extended)
     assert [o.name for o in clean.objects] == ["cup", "hand"]
     again = parse_problem(write_problem(clean), domain=extended)

@@ -19,7 +19,7 @@ def test_objects_redeclaring_constants_are_given_once(read_with_up: ReadWithUp) 
     problem = parse_problem(
         "(define (problem p) (:domain d) (:objects cup - thing table - place) (:init)"
         " (:goal (at cup table)))",
-        domain=domain,
+        check=False,  # the checks refuse it, as Fast Downward does; the compiler still copes
     )
     task = for_planner(domain, problem)
     assert task.problem_text.count("table") == 1  # only in the goal
@@ -36,7 +36,7 @@ def test_drop_repeats_keeps_the_first_of_each_name() -> None:
     problem = parse_problem(
         "(define (problem p) (:domain d) (:objects a b a - thing k - thing) (:init)"
         " (:goal (at a)))",
-        domain=domain,
+        check=False,
     )
     new_domain, new_problem = drop_repeats(domain, problem)
     assert [p.name for p in new_domain.predicates] == ["at"]

@@ -37,7 +37,7 @@ def test_a_self_subtype_reaches_the_planner_without_the_self_reference(
 
 def test_tidy_drops_unknown_requirements_negative_facts_and_repeated_types() -> None:
     domain = parse_domain(
-        "(define (domain d) (:requirements :typing :timed-initial-literals)"
+        "(define (domain d) (:requirements :typing :numeric-fluents)"
         " (:types box box - thing thing)"
         " (:predicates (open ?b - box)) (:action shut :parameters (?b - box) :effect (open ?b)))"
     )

@@ -1,0 +1,4 @@
+(define (domain philosophers)
+  (:requirements :typing)
+  (:types process number)
+  (:predicates (at ?p - process ?n - number)))

@@ -1,0 +1,5 @@
+(define (problem workshop-1)
+  (:domain workshop)
+  (:objects s1 - screw c1 - compressor)
+  (:init (fits s1 c1))
+  (:goal (and (fastened s1) (in s1 c1))))
