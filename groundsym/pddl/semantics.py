@@ -7,12 +7,16 @@ hold in the state before it; its effects (``when`` conditions and ``forall`` ran
 evaluated in that state too) delete, then add (a fact both deleted and added stays true);
 after the last step of a plan the goal must hold. Quantifiers range over the objects and
 constants of the variable's type and its subtypes; ``=`` compares objects;
-``total-cost`` increases change no state.
+``total-cost`` increases change no state. Derived predicates (recursive ones too) hold in
+a state when Fast Downward's axioms make them: the least fixpoint of their definitions
+over the state's facts, stratum by stratum, so that a derived predicate read under a
+negation is complete before it is read.
 
 :class:`Semantics` is built once per domain and checks plans (:meth:`Semantics.failure`);
 :class:`GroundModel` is one problem's actions (:meth:`GroundModel.unsatisfied`,
 :meth:`GroundModel.apply`), in the names of the trees it was given. Tasks outside the
-fragment (derived predicates, numeric fluents, ``either`` types) are not taken:
+fragment (numeric fluents, ``either`` types, derived predicates that are not
+stratified) are not taken:
 :meth:`Semantics.supports` says False.
 """
 
@@ -27,6 +31,7 @@ from .ast import (
     Action,
     And,
     Atom,
+    Derived,
     Domain,
     Exists,
     Forall,
@@ -54,7 +59,8 @@ class Semantics:
         self._supertypes: dict[str, frozenset[str]] = {
             t: frozenset(domain.supertypes(t)) for t in domain.type_names()
         }
-        self.supported = _in_fragment(domain)
+        self.strata = _strata(domain.derived)
+        self.supported = _in_fragment(domain) and self.strata is not None
 
     def supports(self, problem: Problem) -> bool:
         """Return True when the domain and problem are in the fragment these semantics take.
@@ -115,6 +121,8 @@ class GroundModel:
         self._signatures = {
             p.name: tuple(t.type for t in p.parameters) for p in semantics.domain.predicates
         }
+        self._derived_names = frozenset(d.head.name for d in semantics.domain.derived)
+        self._closed: tuple[frozenset[Fact], frozenset[Fact]] | None = None
 
     def initial_state(self) -> frozenset[Fact]:
         """Return the problem's initial state: its true atoms."""
@@ -218,27 +226,55 @@ class GroundModel:
             out = [{**b, v.name: o} for b in out for o in self.members(v.type)]
         return out
 
+    def derived_facts(self, state: set[Fact] | frozenset[Fact]) -> frozenset[Fact]:
+        """Return the derived facts that hold in state (the axioms' least fixpoint)."""
+        key = frozenset(state)
+        if self._closed is not None and self._closed[0] == key:
+            return self._closed[1]
+        full = set(key)
+        for stratum in self._semantics.strata or ():
+            changed = True
+            while changed:
+                changed = False
+                for rule in stratum:
+                    for b in self._bindings(rule.head.parameters, {}):
+                        fact = (rule.head.name, *(b[x.name] for x in rule.head.parameters))
+                        if fact not in full and self._truth(rule.body, full, b):
+                            full.add(fact)
+                            changed = True
+        derived = frozenset(f for f in full if f[0] in self._derived_names)
+        self._closed = (key, derived)
+        return derived
+
     def holds(self, f: Formula, state: set[Fact] | frozenset[Fact], binding: Binding) -> bool:
-        """Return the truth of f in state under binding (variable -> object)."""
+        """Return the truth of f in state under binding (variable -> object).
+
+        state holds the facts actions make; derived facts follow from them.
+        """
+        if self._derived_names:
+            state = set(state) | self.derived_facts(state)
+        return self._truth(f, state, binding)
+
+    def _truth(self, f: Formula, state: set[Fact] | frozenset[Fact], binding: Binding) -> bool:
         if isinstance(f, Atom):
             args = tuple(binding.get(a, a) for a in f.args)
             if f.predicate == "=":
                 return args[0] == args[1]
             return (f.predicate, *args) in state
         if isinstance(f, Not):
-            return not self.holds(f.arg, state, binding)
+            return not self._truth(f.arg, state, binding)
         if isinstance(f, And):
-            return all(self.holds(p, state, binding) for p in f.parts)
+            return all(self._truth(p, state, binding) for p in f.parts)
         if isinstance(f, Or):
-            return any(self.holds(p, state, binding) for p in f.parts)
+            return any(self._truth(p, state, binding) for p in f.parts)
         if isinstance(f, Imply):
-            return not self.holds(f.condition, state, binding) or self.holds(
+            return not self._truth(f.condition, state, binding) or self._truth(
                 f.consequence, state, binding
             )
         if isinstance(f, Exists):
-            return any(self.holds(f.body, state, b) for b in self._bindings(f.variables, binding))
+            return any(self._truth(f.body, state, b) for b in self._bindings(f.variables, binding))
         if isinstance(f, Forall):
-            return all(self.holds(f.body, state, b) for b in self._bindings(f.variables, binding))
+            return all(self._truth(f.body, state, b) for b in self._bindings(f.variables, binding))
         raise PlanningError(f"cannot evaluate {type(f).__name__} in a plan check")
 
     def effects(
@@ -272,9 +308,50 @@ class GroundModel:
             raise PlanningError(f"cannot apply {type(f).__name__} in a plan check")
 
 
+def _strata(rules: tuple[Derived, ...]) -> tuple[tuple[Derived, ...], ...] | None:
+    """Return the derived predicates' rules by stratum, or None when they are not stratified.
+
+    A predicate's stratum is at least that of every derived predicate its definition reads,
+    and above that of every one it reads under a negation (or as an implication's condition).
+    """
+    heads = {d.head.name for d in rules}
+    reads: dict[str, set[tuple[str, bool]]] = {name: set() for name in heads}
+    for d in rules:
+        stack: list[tuple[Formula, bool]] = [(d.body, True)]
+        while stack:
+            node, positive = stack.pop()
+            if isinstance(node, Atom):
+                if node.predicate in heads:
+                    reads[d.head.name].add((node.predicate, positive))
+            elif isinstance(node, Not):
+                stack.append((node.arg, not positive))
+            elif isinstance(node, And | Or):
+                stack.extend((p, positive) for p in node.parts)
+            elif isinstance(node, Imply):
+                stack.extend(((node.condition, not positive), (node.consequence, positive)))
+            elif isinstance(node, Exists | Forall):
+                stack.append((node.body, positive))
+    level = dict.fromkeys(heads, 0)
+    for _ in range(len(heads) + 1):
+        changed = False
+        for name, read in reads.items():
+            for other, positive in read:
+                need = level[other] + (0 if positive else 1)
+                if level[name] < need:
+                    level[name] = need
+                    changed = True
+        if not changed:
+            return tuple(
+                tuple(d for d in rules if level[d.head.name] == n)
+                for n in sorted(set(level.values()))
+            )
+    return None
+
+
 def _in_fragment(domain: Domain) -> bool:
-    """Return True when the domain's actions are in the fragment (no derived, no either)."""
-    if domain.derived:
+    """Return True when the domain's actions and derived predicates are in the fragment."""
+    derived = [x for d in domain.derived for x in d.head.parameters]
+    if any(x.is_either for x in derived) or not all(_plain_formula(d.body) for d in domain.derived):
         return False
     names = [*domain.constants, *(p for a in domain.actions for p in a.parameters)]
     names += [p for pred in domain.predicates for p in pred.parameters]
