@@ -56,7 +56,7 @@ from groundsym.pddl.plan import PlanStep, read_plan
 from groundsym.pddl.semantics import Semantics
 
 from . import fast_downward as fd
-from .unified import SOLVED_STATUSES, ReadError, Tasks
+from .unified import SOLVED_STATUSES, NoEngineError, ReadError, Tasks
 
 
 class Status(enum.StrEnum):
@@ -225,7 +225,7 @@ class Planner:
         """Return the result of planning for a parsed domain and problem (original names)."""
         start = time.monotonic()
         limit = self._limit(timeout)
-        task = for_planner(domain, problem)
+        task = for_planner(domain, problem, inline_derived=self.backend != "direct")
         names = task.names
         said = tuple(str(w) for w in task.warnings)
         trees = None if task.domain is None or task.problem is None else (task.domain, task.problem)
@@ -274,9 +274,14 @@ class Planner:
         """Return unified-planning's problem for the texts (ReadError when it cannot be made)."""
         return self._tasks.read(domain_text, problem_text, self._trees)
 
-    def _checker(self, domain_text: str, problem_text: str) -> tuple[Semantics, Problem] | None:
-        """Return (semantics, planner-side problem) when groundsym's validator applies."""
-        if self.validator != "groundsym":
+    def _checker(
+        self, domain_text: str, problem_text: str, *, fallback: bool = False
+    ) -> tuple[Semantics, Problem] | None:
+        """Return (semantics, planner-side problem) when groundsym's validator applies.
+
+        ``fallback``: asked because unified-planning's validator cannot take the task.
+        """
+        if self.validator != "groundsym" and not fallback:
             return None
         trees = self._trees
         if trees is None:
@@ -305,16 +310,27 @@ class Planner:
             problem = self._read(domain_text, problem_text)
         except ReadError as exc:
             return self._result(Status.ERROR, _read_message(exc))
-        answer = solve_oneshot(problem, optimal=self.optimal, left=left)
+        try:
+            answer = solve_oneshot(problem, optimal=self.optimal, left=left)
+        except NoEngineError as exc:
+            return self._result(Status.ERROR, _no_planner_message(str(exc)))
         status = answer.status
         if status in SOLVED_STATUSES:
             steps = steps_of(answer.plan)
+            said: tuple[str, ...] = ()
             if self.validate:
                 checker = self._checker(domain_text, problem_text)
                 if checker is not None:
                     reason = checker[0].validate(checker[1], steps)
                 else:
-                    reason = validate_plan(problem, answer.plan)
+                    try:
+                        reason = validate_plan(problem, answer.plan)
+                    except NoEngineError as exc:
+                        checker = self._checker(domain_text, problem_text, fallback=True)
+                        if checker is None:
+                            return self._result(Status.ERROR, _no_validator_message(str(exc)))
+                        said = (_fallback_warning(str(exc)),)
+                        reason = checker[0].validate(checker[1], steps)
                 if reason is not None:
                     return self._result(Status.ERROR, _invalid_message(reason, checker is not None))
             return PlanResult(
@@ -325,7 +341,7 @@ class Planner:
                 cost=cost_of(problem, answer.plan),
                 unit_cost=not has_action_costs(problem),
                 engine=self.engine,
-                warnings=answer.warnings,
+                warnings=answer.warnings + said,
             )
         if status == "UNSOLVABLE_PROVEN":
             return self._result(Status.UNSOLVABLE, _UNSOLVABLE)
@@ -350,12 +366,22 @@ class Planner:
         # (on the trees), or unified-planning's task read for its PlanValidator.
         problem: Any = None
         read_error: ReadError | None = None
+        said: tuple[str, ...] = ()
         checker = self._checker(domain_text, problem_text) if self.validate else None
+        if self.validate and checker is None and self._trees and self._trees[0].derived:
+            # unified-planning takes no derived predicates; Fast Downward got them as written
+            checker = self._checker(domain_text, problem_text, fallback=True)
+            if checker is not None:
+                said = (_fallback_warning("it takes no derived predicates"),)
         if self.validate and checker is None:
             try:
                 problem = self._read(domain_text, problem_text)
             except ReadError as exc:
-                read_error = exc
+                checker = self._checker(domain_text, problem_text, fallback=True)
+                if checker is None:
+                    read_error = exc
+                else:
+                    said = (_fallback_warning(f"it cannot read the task: {exc}"),)
         answer = self._translator.receive(deadline)
         if not answer["ok"]:
             lines = str(answer.get("message", "")).splitlines()
@@ -386,9 +412,17 @@ class Planner:
                     return self._result(Status.ERROR, _read_message(read_error))
                 from .unified import to_up_plan, validate_plan
 
-                reason = validate_plan(problem, to_up_plan(problem, steps))
+                ours = False
+                try:
+                    reason = validate_plan(problem, to_up_plan(problem, steps))
+                except NoEngineError as exc:
+                    fallback = self._checker(domain_text, problem_text, fallback=True)
+                    if fallback is None:
+                        return self._result(Status.ERROR, _no_validator_message(str(exc)))
+                    said = (_fallback_warning(str(exc)),)
+                    reason, ours = fallback[0].validate(fallback[1], steps), True
                 if reason is not None:
-                    return self._result(Status.ERROR, _invalid_message(reason, False))
+                    return self._result(Status.ERROR, _invalid_message(reason, ours))
             return PlanResult(
                 Status.SOLVED,
                 steps,
@@ -397,6 +431,7 @@ class Planner:
                 cost=cost,
                 unit_cost=unit,
                 engine=self.engine,
+                warnings=said,
             )
         if code in fd.UNSOLVABLE:
             return self._result(Status.UNSOLVABLE, _UNSOLVABLE)
@@ -439,6 +474,26 @@ def _timeout_message(limit: float) -> str:
 
 def _read_message(exc: Exception) -> str:
     return f"unified-planning cannot read the task: {exc}"
+
+
+def _fallback_warning(reason: str) -> str:
+    return (
+        f"unified-planning's plan validator cannot take this task: {reason}; "
+        "the plan was checked by groundsym's validator instead"
+    )
+
+
+def _no_validator_message(reason: str) -> str:
+    return (
+        "the plan cannot be checked: unified-planning's plan validator cannot take this "
+        f"task ({reason}), nor can groundsym's"
+    )
+
+
+def _no_planner_message(reason: str) -> str:
+    return (
+        f"unified-planning has no planner for this task: {reason}; plan with Fast Downward directly"
+    )
 
 
 def _invalid_message(reason: str, ours: bool) -> str:

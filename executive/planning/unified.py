@@ -26,6 +26,10 @@ class ReadError(Exception):
     """unified-planning's reader could not read the planner-side task."""
 
 
+class NoEngineError(Exception):
+    """unified-planning has no engine (planner or validator) for the task's kind."""
+
+
 class Tasks:
     """unified-planning's tasks for planner-side texts: built from the trees, else read.
 
@@ -104,6 +108,31 @@ def solve_oneshot(problem: Any, *, optimal: bool, left: float) -> OneshotAnswer:
     An optimal search of a problem without a metric gets a plan-length metric, so that
     optimality is reported.
     """
+    from unified_planning.exceptions import UPNoSuitableEngineAvailableException
+
+    try:
+        return _solve_oneshot(problem, optimal=optimal, left=left)
+    except UPNoSuitableEngineAvailableException:
+        raise NoEngineError(_no_engine_reason(problem)) from None
+
+
+# Features of a task that unified-planning's engines often do not take, as users name them.
+_FEATURES = {
+    "UNDEFINED_INITIAL_NUMERIC": "numeric values the problem's :init leaves undefined",
+    "UNDEFINED_INITIAL_SYMBOLIC": "values the problem's :init leaves undefined",
+}
+
+
+def _no_engine_reason(problem: Any) -> str:
+    """Return why no engine takes problem, naming the features that usually are the cause."""
+    features = set(getattr(problem.kind, "features", ()))
+    named = [text for feature, text in _FEATURES.items() if feature in features]
+    return "none of its engines takes all of the task's features" + (
+        f" (here: {', '.join(named)})" if named else ""
+    )
+
+
+def _solve_oneshot(problem: Any, *, optimal: bool, left: float) -> OneshotAnswer:
     from unified_planning.shortcuts import MinimizeSequentialPlanLength, OneshotPlanner
 
     seconds = max(1, math.ceil(left))
@@ -133,10 +162,14 @@ def solve_oneshot(problem: Any, *, optimal: bool, left: float) -> OneshotAnswer:
 def validate_plan(problem: Any, up_plan: Any) -> str | None:
     """Return None when up_plan is valid for problem, else the validator's reason."""
     from unified_planning.engines import ValidationResultStatus
+    from unified_planning.exceptions import UPNoSuitableEngineAvailableException
     from unified_planning.shortcuts import PlanValidator
 
-    with PlanValidator(problem_kind=problem.kind, plan_kind=up_plan.kind) as validator:
-        result = validator.validate(problem, up_plan)
+    try:
+        with PlanValidator(problem_kind=problem.kind, plan_kind=up_plan.kind) as validator:
+            result = validator.validate(problem, up_plan)
+    except UPNoSuitableEngineAvailableException:
+        raise NoEngineError(_no_engine_reason(problem)) from None
     if result.status == ValidationResultStatus.VALID:
         return None
     reason = getattr(result, "reason", None)

@@ -190,3 +190,36 @@ def test_problem_warns_about_objects_at_no_known_place(
         "observations lie in no symbol's region; confirm the symbols or add demonstrations)\n"
     ) in err
     assert out.exists()
+
+
+PDDL = ROOT / "tests" / "data" / "pddl"
+
+
+def test_plan_gives_fast_downward_recursive_derived_predicates(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    domain, problem = PDDL / "recursive-domain.pddl", PDDL / "recursive-problem.pddl"
+    assert main(["plan", str(domain), str(problem)]) == 0
+    out, err = capsys.readouterr()
+    assert out == "(go hall pantry)\n; cost = 1 (unit cost)\n"
+    assert err.startswith(
+        "unified-planning's plan validator cannot take this task: it takes no derived "
+        "predicates; the plan was checked by groundsym's validator instead\n"
+    )
+    assert main(["plan", str(domain), str(problem), "--backend", "unified-planning"]) == 2
+    assert "derived predicate 'reachable' is recursive" in capsys.readouterr().err
+
+
+def test_plan_falls_back_to_groundsym_s_validator_where_unified_planning_has_none(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    domain, problem = PDDL / "costs-domain.pddl", PDDL / "undefined-cost-problem.pddl"
+    assert main(["plan", str(domain), str(problem)]) == 0
+    out, err = capsys.readouterr()
+    assert out.endswith("; cost = 5 (general cost)\n")
+    assert err.startswith(
+        "unified-planning's plan validator cannot take this task: none of its engines takes "
+        "all of the task's features (here: numeric values the problem's :init leaves "
+        "undefined); the plan was checked by groundsym's validator instead\n"
+    )
+    assert "Traceback" not in err

@@ -166,7 +166,7 @@ def test_plans_are_checked_step_by_step(kitchen: tuple[Domain, Problem]) -> None
 
 def test_tasks_outside_the_fragment_are_not_taken() -> None:
     data = ROOT / "tests" / "data" / "pddl"
-    for name, taken in (("adl", True), ("costs", True), ("derived", False), ("constants", False)):
+    for name, taken in (("adl", True), ("costs", True), ("derived", True), ("constants", False)):
         domain = load_domain(data / f"{name}-domain.pddl")
         problem = load_problem(data / f"{name}-problem.pddl", domain)
         assert Semantics(domain).supports(problem) is taken, name

@@ -415,3 +415,37 @@ def test_the_translator_process_imports_only_fast_downward_s_translator() -> Non
     assert not {m for m in imported if m.split(".")[0] in heavy}
     # its parent packages, which import nothing; the worker itself runs as __main__
     assert {m for m in imported if m.startswith("executive")} == {"executive", "executive.planning"}
+
+
+def test_a_task_unified_planning_s_validator_cannot_take_is_told_not_raised() -> None:
+    from executive.planning.unified import NoEngineError
+
+    pddl = ROOT / "tests" / "data" / "pddl"
+    domain = load_domain(pddl / "costs-domain.pddl")
+    problem = load_problem(pddl / "undefined-cost-problem.pddl", domain)
+    with Planner(validator="unified-planning") as planner:
+        up_problem, _ = planner.unified_planning_problem(domain, problem)
+        steps = (PlanStep("grab", ("r1", "milk", "fridge")),)
+        with pytest.raises(NoEngineError) as caught:
+            validate_plan(up_problem, to_up_plan(up_problem, steps))
+        assert str(caught.value) == (
+            "none of its engines takes all of the task's features (here: numeric values the "
+            "problem's :init leaves undefined)"
+        )
+        result = planner.solve(domain, problem)
+    assert result.solved and [str(s) for s in result.steps] == [
+        "(grab r1 milk fridge)",
+        "(go r1 fridge table)",
+        "(drop r1 milk table)",
+    ]
+    assert any("checked by groundsym's validator instead" in w for w in result.warnings)
+
+
+def test_recursive_derived_predicates_are_planned_directly_and_checked(tmp_path: Path) -> None:
+    pddl = ROOT / "tests" / "data" / "pddl"
+    domain = load_domain(pddl / "recursive-domain.pddl")
+    problem = load_problem(pddl / "recursive-problem.pddl", domain)
+    with Planner(validator="groundsym") as planner:
+        result = planner.solve(domain, problem)
+    assert result.solved and [str(s) for s in result.steps] == ["(go hall pantry)"]
+    assert result.warnings == ()

@@ -2,7 +2,7 @@
 
 Sound when they are not recursive: a derived atom holds exactly when its definition does,
 and no action changes one. Recursive ones are refused, as unified-planning cannot plan
-with them.
+with them; the direct backend gives them to Fast Downward as they are.
 """
 
 from __future__ import annotations
@@ -121,8 +121,8 @@ class _Inliner:
                 raise refuse(
                     self.domain,
                     f"derived predicate {name!r} is recursive ({cycle}): unified-planning "
-                    "cannot plan with it and it cannot be inlined; run Fast Downward on the "
-                    "files directly",
+                    "cannot plan with it and it cannot be inlined; plan with the direct "
+                    "backend, which gives it to Fast Downward as it is",
                     d.pos,
                 )
             if name in done:
@@ -191,11 +191,17 @@ def inline_derived(domain: Domain, problem: Problem) -> tuple[Domain, Problem]:
 def inlined_warning(domain: Domain) -> Diagnostic:
     """Return the warning that domain's derived predicates are inlined for the planner."""
     derived = sorted({d.head.name for d in domain.derived})
+    shown = ", ".join(repr(n) for n in derived[:_SHOWN])
+    if len(derived) > _SHOWN:
+        shown = f"{len(derived)} derived predicates ({shown}, and {len(derived) - _SHOWN} more)"
+    else:
+        shown = "derived predicate" + ("s " if len(derived) > 1 else " ") + shown
     return Diagnostic(
-        "derived predicate"
-        + ("s " if len(derived) > 1 else " ")
-        + ", ".join(repr(n) for n in derived)
-        + " inlined into the preconditions and goal that use them (unified-planning "
+        shown + " inlined into the preconditions and goal that use them (unified-planning "
         "takes no :derived)",
         domain.path,
     )
+
+
+# How many derived predicates the inlining warning names; it counts the rest.
+_SHOWN = 5

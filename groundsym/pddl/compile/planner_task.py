@@ -5,7 +5,10 @@ rewrites a checked domain and problem so that both read them, and says how to re
 plan back: derived predicates inlined (:mod:`.derived`), repeated declarations given once
 (:mod:`.repeats`), either types compiled away (:mod:`.either`), predicate types widened to
 their uses (:mod:`.widen`), what the planner needs no more of dropped (:mod:`.tidy`), and
-names unified-planning cannot take together renamed (:mod:`.names`).
+names unified-planning cannot take together renamed (:mod:`.names`). Fast Downward reads
+derived predicates itself, recursive ones too: with ``inline_derived=False`` (the direct
+backend's task) a domain with derived predicates is given to it as written, with only
+repeats and requirements it does not know dropped, in its own names.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from dataclasses import dataclass, field
 
 from ..ast import Diagnostic, Domain, Problem
 from ..writer import write_domain, write_problem
-from .derived import inline_derived, inlined_warning
+from . import derived as _derived
 from .either import compile_either
 from .names import NameMap, choose_names, frozen_names, rename, renaming_warnings
 from .repeats import drop_repeats
@@ -34,12 +37,27 @@ class PlannerTask:
     problem: Problem | None = field(default=None, compare=False, repr=False)
 
 
-def for_planner(domain: Domain, problem: Problem) -> PlannerTask:
-    """Return the planner's texts for domain and problem, with the names to map plans back."""
+def for_planner(domain: Domain, problem: Problem, *, inline_derived: bool = True) -> PlannerTask:
+    """Return the planner's texts for domain and problem, with the names to map plans back.
+
+    ``inline_derived`` (for unified-planning, which takes no ``:derived``) replaces
+    derived predicates by their definitions and refuses recursive ones; without it they
+    stay for Fast Downward, which reads them.
+    """
     warnings = [*domain.warnings, *problem.warnings]
+    if domain.derived and not inline_derived:
+        kept_domain, kept_problem = tidy(*drop_repeats(domain, problem))
+        return PlannerTask(
+            write_domain(kept_domain),
+            write_problem(kept_problem),
+            NameMap(),
+            tuple(warnings),
+            kept_domain,
+            kept_problem,
+        )
     if domain.derived:
-        warnings.append(inlined_warning(domain))
-        domain, problem = inline_derived(domain, problem)
+        warnings.append(_derived.inlined_warning(domain))
+        domain, problem = _derived.inline_derived(domain, problem)
     domain, problem = drop_repeats(domain, problem)
     # names are chosen before either copies are made, so that copies avoid them
     renaming = choose_names(domain, problem)

@@ -84,8 +84,33 @@ def test_recursive_derived_predicates_are_refused_with_a_clear_message() -> None
     assert str(caught.value) == (
         f"{DATA / 'recursive-domain.pddl'}:10:3: derived predicate 'reachable' is recursive "
         "(reachable -> reachable): unified-planning cannot plan with it and it cannot be "
-        "inlined; run Fast Downward on the files directly\n"
+        "inlined; plan with the direct backend, which gives it to Fast Downward as it is\n"
         "      (:derived (reachable ?a ?b - place)\n"
         "      ^"
     )
     assert caught.value.exit_code == 2
+
+
+def test_without_inlining_derived_predicates_stay_for_fast_downward() -> None:
+    domain = load_domain(DATA / "recursive-domain.pddl")
+    problem = load_problem(DATA / "recursive-problem.pddl", domain)
+    task = for_planner(domain, problem, inline_derived=False)
+    assert "(:derived (reachable ?a ?b - place)" in task.domain_text
+    assert ":derived-predicates" in task.domain_text
+    assert task.domain is not None and task.domain.derived == domain.derived
+    assert not any("inlined" in w.message for w in task.warnings)
+
+
+def test_the_inlining_warning_counts_many_predicates_and_names_the_first() -> None:
+    names = [f"d{i}" for i in range(7)]
+    domain = parse_domain(
+        "(define (domain d) (:requirements :derived-predicates) (:predicates (p) "
+        + " ".join(f"({n})" for n in names)
+        + ") "
+        + " ".join(f"(:derived ({n}) (p))" for n in names)
+        + ")"
+    )
+    assert inlined_warning(domain).message == (
+        "7 derived predicates ('d0', 'd1', 'd2', 'd3', 'd4', and 2 more) inlined into the "
+        "preconditions and goal that use them (unified-planning takes no :derived)"
+    )
