@@ -19,12 +19,19 @@ def register(subparsers: Any) -> None:
         description=(
             "Parse a PDDL domain and, if given, a problem; check names, arities and types; "
             "print the spatial predicate, location type, putdown actions and how containers "
-            "are told from surfaces. Warnings go to stderr."
+            "are told from surfaces. A domain without one is valid PDDL that groundsym can "
+            "plan with but not extend (exit 0, unless --at names a predicate it lacks). "
+            "Warnings go to stderr."
         ),
     )
     p.add_argument("domain", metavar="DOMAIN", help="the domain file (.pddl)")
     p.add_argument("problem", metavar="PROBLEM", nargs="?", help="a problem file (.pddl)")
-    p.add_argument("--at", default="at", metavar="PRED", help="the spatial predicate (default: at)")
+    p.add_argument(
+        "--at",
+        default=None,
+        metavar="PRED",
+        help="the spatial predicate (default: at, when the domain has one)",
+    )
     p.set_defaults(handler=check_command)
 
     p = subparsers.add_parser(
@@ -42,6 +49,12 @@ def register(subparsers: Any) -> None:
     p.set_defaults(handler=extend_command)
 
 
+#: What check says of a domain without an (at ITEM LOCATION) predicate.
+NO_SPATIAL_PREDICATE = (
+    "valid PDDL; no spatial predicate: groundsym can plan with it but not extend it"
+)
+
+
 def _print_warnings(warnings: Any) -> None:
     for w in warnings:
         print(w, file=sys.stderr)
@@ -49,7 +62,7 @@ def _print_warnings(warnings: Any) -> None:
 
 def check_command(args: argparse.Namespace) -> int:
     """Check a domain (and problem) and print what was found; return 0."""
-    from groundsym.pddl import load_domain, load_problem, spatial_signature
+    from groundsym.pddl import SignatureError, load_domain, load_problem, spatial_signature
 
     domain = load_domain(args.domain)
     _print_warnings(domain.warnings)
@@ -58,8 +71,12 @@ def check_command(args: argparse.Namespace) -> int:
         f"{len(domain.constants)} constants, {len(domain.predicates)} predicates, "
         f"{len(domain.actions)} actions"
     )
-    signature = spatial_signature(domain, args.at)
-    print(signature.describe())
+    try:
+        print(spatial_signature(domain, args.at or "at").describe())
+    except SignatureError:
+        if args.at is not None:
+            raise
+        print(NO_SPATIAL_PREDICATE)
     if args.problem is not None:
         problem = load_problem(args.problem, domain)
         _print_warnings(problem.warnings)
@@ -72,13 +89,23 @@ def check_command(args: argparse.Namespace) -> int:
 
 
 def _planner_line(domain: Any, problem: Any) -> str:
-    """Say whether unified-planning can take the task, and under which names."""
+    """Say whether the planner can take the task, and under which names.
+
+    The default (direct) backend gives Fast Downward derived predicates as they are; the
+    unified-planning backend needs them inlined, which recursive ones cannot be.
+    """
     from groundsym.pddl import UnsupportedFeatureError, for_planner
 
     try:
-        task = for_planner(domain, problem)
+        task = for_planner(domain, problem, inline_derived=False)
     except UnsupportedFeatureError as exc:
         return f"planner: refused: {exc.message}"
+    unified = ""
+    if domain.derived:
+        try:
+            for_planner(domain, problem)
+        except UnsupportedFeatureError as exc:
+            unified = f"; the unified-planning backend refuses it: {exc.message}"
     already = {*domain.warnings, *problem.warnings}
     _print_warnings(w for w in task.warnings if w not in already and "is called" not in w.message)
     renamed = [
@@ -91,7 +118,7 @@ def _planner_line(domain: Any, problem: Any) -> str:
         )
         for planner, original in table.items()
     ]
-    return "planner: ready" + (f" (renamed {', '.join(renamed)})" if renamed else "")
+    return "planner: ready" + (f" (renamed {', '.join(renamed)})" if renamed else "") + unified
 
 
 def extend_command(args: argparse.Namespace) -> int:

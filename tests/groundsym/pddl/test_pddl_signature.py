@@ -301,9 +301,10 @@ def test_check_command_says_what_the_planner_gets(
     )
     assert main(["check", *recursive]) == 0
     assert capsys.readouterr().out.endswith(
-        "planner: refused: derived predicate 'reachable' is recursive (reachable -> "
-        "reachable): unified-planning cannot plan with it and it cannot be inlined; run Fast "
-        "Downward on the files directly\n"
+        "planner: ready; the unified-planning backend refuses it: derived predicate "
+        "'reachable' is recursive (reachable -> reachable): unified-planning cannot plan with "
+        "it and it cannot be inlined; plan with the direct backend, which gives it to Fast "
+        "Downward as it is\n"
     )
 
 
