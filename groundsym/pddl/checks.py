@@ -2,9 +2,12 @@
 
 Each error is a :class:`groundsym.errors.SemanticError` at ``file:line:col`` with the
 offending line and a caret. What Fast Downward accepts although PDDL's letter says
-otherwise (a type listed as a subtype of itself, an object re-declaring a constant of
-the same type, names that unified-planning cannot take together) is accepted with a
-:class:`groundsym.pddl.ast.Diagnostic` in the tree's ``warnings``.
+otherwise (a type listed as a subtype of itself, a parameter name repeated in a
+predicate, names that unified-planning cannot take together) is accepted with a
+:class:`groundsym.pddl.ast.Diagnostic` in the tree's ``warnings``, and so is ``?c -type``
+(no space after the dash), which Fast Downward refuses as written; what it refuses (a
+type named ``number``, an object re-declaring a domain constant) is an error here too.
+Numbers beyond action costs are refused as :mod:`groundsym.pddl.fragment` says.
 """
 
 from __future__ import annotations
