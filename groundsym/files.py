@@ -38,6 +38,7 @@ from groundsym.errors import InputError, SourceError
 
 __all__ = [
     "atomic_output",
+    "check_writable",
     "parse_json",
     "same_file",
     "source_line",
@@ -60,6 +61,23 @@ def same_file(a: str | Path, b: str | Path) -> bool:
     except OSError:
         return False
     return (first.st_dev, first.st_ino) == (second.st_dev, second.st_ino)
+
+
+def check_writable(path: str | Path) -> None:
+    """Raise InputError unless path can be written.
+
+    It can when it is ``-``, a device, a FIFO, or a file whose folder exists and may be
+    written.
+    """
+    target = Path(path)
+    if _output_kind(target) == "stream":
+        return
+    real = Path(os.path.realpath(target))
+    folder = real.parent
+    if not folder.is_dir():
+        raise InputError(f"{path}: the folder {folder} does not exist; create it first")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(f"{path}: the folder {folder} may not be written")
 
 
 def _umask() -> int:

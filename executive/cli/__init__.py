@@ -60,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        refuse_output_among_inputs(args)
+        check_outputs(args)
         return handler(args)
     except GroundsymError as exc:
         print(f"groundsym {args.command}: {exc}", file=sys.stderr)
@@ -76,13 +76,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
 
 
-def refuse_output_among_inputs(args: argparse.Namespace) -> None:
-    """Raise InputError when a file the command would write is one it reads (by inode).
+def check_outputs(args: argparse.Namespace) -> None:
+    """Raise InputError before any work when a file the command would write cannot be.
 
-    ``groundsym ground --memory m.db -o m.db`` would replace the memory with JSON; it is
-    refused before any work starts.
+    Every output (``-o``, ``--plot``, ``--log``, ``explore --observations``) must be
+    ``-``, a device, a FIFO, or a file in a folder that exists and may be written; and
+    it must not be a file the command reads (compared by inode: ``groundsym ground
+    --memory m.db -o m.db`` would replace the memory with JSON). So a command that is
+    refused has changed nothing.
     """
-    from groundsym.files import same_file
+    from groundsym.files import check_writable, same_file
 
     def paths(names: Sequence[str]) -> list[tuple[str, str]]:
         found = []
@@ -94,14 +97,18 @@ def refuse_output_among_inputs(args: argparse.Namespace) -> None:
         return found
 
     inputs = paths(INPUTS)
-    if args.command == "memory" and getattr(args, "observations", None):
+    outputs = paths(OUTPUTS)
+    if args.command == "memory":
         inputs += paths(("observations",))
-    for out_name, out in paths(OUTPUTS):
+    elif args.command == "explore":
+        outputs += paths(("observations",))
+    for out_name, out in outputs:
+        flag = "-o" if out_name == "output" else f"--{out_name}"
+        check_writable(out)
         for in_name, source in inputs:
             if (args.command, in_name) in IN_PLACE and out_name == "output":
                 continue
             if same_file(out, source):
-                flag = "-o" if out_name == "output" else f"--{out_name}"
                 raise InputError(
                     f"{out}: the output ({flag}) is the same file as the input {source}; "
                     "nothing was written: write the output elsewhere"

@@ -109,3 +109,46 @@ def test_plan_onto_its_problem_is_refused(
     problem.write_bytes((ROOT / "problems/set-table-1.pddl").read_bytes())
     domain = str(ROOT / "domains/kitchen.pddl")
     refused(["plan", domain, str(problem), "-o", str(problem)], problem, capsys)
+
+
+# -- every output is checked before the work starts: a refused command changes nothing ---
+
+
+def test_run_with_a_log_in_a_missing_folder_fails_before_the_episode(
+    memory: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    symbols = ROOT / "tests/data/pddl/symbols.json"
+    log = tmp_path / "missing" / "dir" / "x.jsonl"
+    argv = ["run", "set-table", "--memory", str(memory), "--symbols", str(symbols)]
+    refused_before_work([*argv, "--log", str(log)], memory, capsys)
+    assert capsys.readouterr().err == ""  # said once, in refused_before_work
+
+
+def test_ground_with_a_plot_in_a_missing_folder_writes_no_symbols(
+    memory: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "s.json"
+    plot = tmp_path / "missing" / "x.png"
+    argv = ["ground", "--memory", str(memory), "-o", str(out), "--plot", str(plot)]
+    refused_before_work(argv, memory, capsys)
+    assert not out.exists()
+
+
+def test_explore_with_observations_in_a_missing_folder_makes_no_memory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    memory = tmp_path / "new.db"
+    out = tmp_path / "missing" / "o.jsonl"
+    assert main(["explore", "--memory", str(memory), "--observations", str(out)]) == 2
+    assert capsys.readouterr().err.endswith(
+        f"{out}: the folder {out.parent} does not exist; create it first\n"
+    )
+    assert not memory.exists()
+
+
+def refused_before_work(argv: list[str], memory: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    before = memory.read_bytes()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "does not exist; create it first\n" in err
+    assert memory.read_bytes() == before
