@@ -5,11 +5,16 @@ of this package with a ``register(subparsers)`` function; a handler takes the pa
 arguments and returns the exit code. A :class:`groundsym.errors.GroundsymError` becomes
 its message on stderr and the exit code of its kind (see :mod:`groundsym.errors`);
 never a traceback.
+
+Start-up stays short: a subcommand's module is imported only when that subcommand runs
+(:data:`COMMANDS` names each one's module), ``--version`` imports none of them, and only
+the bare ``groundsym`` and ``groundsym --help`` (which list every subcommand) import all.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -17,16 +22,41 @@ from collections.abc import Callable, Sequence
 from groundsym import __version__
 from groundsym.errors import GroundsymError
 
-from . import corpus, grounding, memory, pddl, planning, run, simulation
-
 Handler = Callable[[argparse.Namespace], int]
 
-#: Modules that add subcommands, in the order of the pipeline.
-COMMAND_MODULES = (memory, corpus, grounding, pddl, planning, simulation, run)
+#: Modules of this package that add subcommands, in the order of the pipeline.
+COMMAND_MODULES = ("memory", "corpus", "grounding", "pddl", "planning", "simulation", "run")
+
+#: Each subcommand and the module of this package that registers it.
+COMMANDS = {
+    "memory": "memory",
+    "corpus": "corpus",
+    "ground": "grounding",
+    "symbols": "grounding",
+    "experiment": "grounding",
+    "check": "pddl",
+    "extend": "pddl",
+    "plan": "planning",
+    "problem": "planning",
+    "world": "planning",
+    "sim": "simulation",
+    "explore": "simulation",
+    "run": "run",
+    "demo": "run",
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the parser of every subcommand."""
+def modules_for(argv: Sequence[str]) -> tuple[str, ...]:
+    """Return the command modules argv needs: its subcommand's, none for --version, else all."""
+    if argv and argv[0] in COMMANDS:
+        return (COMMANDS[argv[0]],)
+    if list(argv) == ["--version"]:
+        return ()
+    return COMMAND_MODULES
+
+
+def build_parser(modules: Sequence[str] = COMMAND_MODULES) -> argparse.ArgumentParser:
+    """Return the parser of the subcommands of modules (default: every subcommand)."""
     parser = argparse.ArgumentParser(
         prog="groundsym",
         description=(
@@ -40,14 +70,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"groundsym {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in COMMAND_MODULES:
-        module.register(subparsers)
+    for name in modules:
+        importlib.import_module(f"{__name__}.{name}").register(subparsers)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with argv (default: sys.argv[1:]) and return the exit code."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(modules_for(argv))
     args = parser.parse_args(argv)
     handler: Handler | None = getattr(args, "handler", None)
     if handler is None:
