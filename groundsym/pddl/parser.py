@@ -2,7 +2,12 @@
 
 One LALR(1) parser with the contextual lexer is built from ``grammar.lark`` on first
 use and kept; a transformer embedded in the parser builds the frozen tree while parsing
-(no intermediate parse tree, no backtracking). Syntax errors become
+(no intermediate parse tree, no backtracking). The built parser is cached on disk
+(:func:`parser_cache_file`: ``$XDG_CACHE_HOME/groundsym``, else ``~/.cache/groundsym``),
+so a new process loads it in milliseconds instead of building it; the file's name holds a
+hash of the grammar, lark's version, Python's version and the parser's options, so a
+change of any of them makes a new one, and a folder that cannot be written means building
+every time, nothing worse. Syntax errors become
 :class:`groundsym.errors.ParseError` with ``file:line:col``, the offending line and a
 caret; :func:`parse_domain` and :func:`parse_problem` then run the semantic checks of
 :mod:`groundsym.pddl.checks`.
@@ -12,11 +17,15 @@ from __future__ import annotations
 
 import difflib
 import functools
+import hashlib
+import os
+import sys
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import lark
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
@@ -379,18 +388,65 @@ class _Build(Transformer[Token, Any]):
         return ("metric", Metric(c[1].value.lower(), c[2], pos=_p(c[0])), _p(c[0]))
 
 
+#: How the parser is built (part of the cache file's key).
+_OPTIONS: dict[str, Any] = {
+    "parser": "lalr",
+    "start": ["start", "formula"],
+    "lexer": "contextual",
+    "maybe_placeholders": False,
+}
+
+
+def cache_folder() -> Path | None:
+    """Return the folder of groundsym's cached files, made if missing; None when not writable.
+
+    It is ``$XDG_CACHE_HOME/groundsym`` (an absolute ``XDG_CACHE_HOME`` only, as the XDG
+    base directory specification says), else ``~/.cache/groundsym``.
+    """
+    base = os.environ.get("XDG_CACHE_HOME", "")
+    try:
+        root = Path(base) if os.path.isabs(base) else Path.home() / ".cache"
+        folder = root / "groundsym"
+        folder.mkdir(parents=True, exist_ok=True)
+    except (OSError, RuntimeError):  # RuntimeError: no home folder to be found
+        return None
+    return folder if os.access(folder, os.W_OK | os.X_OK) else None
+
+
+def parser_cache_file(grammar: str, folder: Path | None = None) -> Path | None:
+    """Return the cache file of the parser built from grammar (None: no writable folder).
+
+    Its name holds a hash of the grammar text, lark's version, Python's version and the
+    parser's options: a change of any of them names another file, so a stale parser is
+    never loaded. folder defaults to :func:`cache_folder`.
+    """
+    folder = cache_folder() if folder is None else folder
+    if folder is None:
+        return None
+    python = f"{sys.version_info[0]}.{sys.version_info[1]}"
+    key = "\n".join((grammar, lark.__version__, python, repr(sorted(_OPTIONS.items()))))
+    digest = hashlib.sha256(key.encode("utf-8")).hexdigest()[:24]
+    return folder / f"pddl-parser-{digest}.lark"
+
+
+def make_parser(grammar: str, cache: Path | None) -> Lark:
+    """Return the LALR parser of grammar, loaded from the cache file when it holds it.
+
+    lark reads and writes the cache file (``Lark(cache=FILE)``): it checks the hash it
+    stored at the file's head and builds the parser anew, writing the file again, when
+    the file is missing, damaged or half written by another process, and it writes
+    nothing where it cannot. With cache None the parser is built and nothing is written.
+    """
+    return Lark(
+        grammar, transformer=_Build(), cache=False if cache is None else str(cache), **_OPTIONS
+    )
+
+
 @functools.cache
 def _parser() -> Lark:
-    """Return the one LALR parser, built on first use."""
-    return Lark(
-        _GRAMMAR.read_text(encoding="utf-8"),
-        parser="lalr",
-        start=["start", "formula"],
-        lexer="contextual",
-        transformer=_Build(),
-        maybe_placeholders=False,
-        cache=False,
-    )
+    """Return the one LALR parser, loaded from the cache or built on first use."""
+    grammar = _GRAMMAR.read_text(encoding="utf-8")
+    return make_parser(grammar, parser_cache_file(grammar))
 
 
 def _describe(expected: set[str] | frozenset[str]) -> str:
