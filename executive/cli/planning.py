@@ -20,10 +20,12 @@ def register(subparsers: Any) -> None:
             "Plan with Fast Downward (lama-first; with --optimal A* with LM-cut, plan "
             "length minimised unless the problem has a metric), by default calling its "
             "translator and search directly; --backend unified-planning goes through "
-            "unified-planning's OneshotPlanner instead. The plan is checked with "
-            "unified-planning's plan validator (--validator groundsym: a faster check on "
-            "groundsym's own trees, tested to agree with it) and printed, or written with "
-            "-o, in the standard format: one (action arg ...) a line, then the cost."
+            "unified-planning's OneshotPlanner instead. The plan is checked by groundsym's "
+            "validator (unified-planning's plan semantics on groundsym's own trees, tested "
+            "to agree with unified-planning's PlanValidator; tasks outside its STRIPS/ADL "
+            "fragment go to unified-planning's) or, with --validator unified-planning, by "
+            "unified-planning's PlanValidator, and printed, or written with -o, in the "
+            "standard format: one (action arg ...) a line, then the cost."
         ),
     )
     p.add_argument("domain", metavar="DOMAIN", help="PDDL domain file")
@@ -47,9 +49,12 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--validator",
-        choices=("unified-planning", "groundsym"),
-        default="unified-planning",
-        help="who checks the plan: unified-planning's PlanValidator (default) or groundsym",
+        choices=("groundsym", "unified-planning"),
+        default="groundsym",
+        help=(
+            "who checks the plan: groundsym's validator (default; it starts without "
+            "unified-planning) or unified-planning's PlanValidator"
+        ),
     )
     p.add_argument("-o", "--output", metavar="PLAN", help="write the plan here")
     p.set_defaults(handler=plan_command)

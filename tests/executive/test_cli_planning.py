@@ -190,3 +190,23 @@ def test_problem_warns_about_objects_at_no_known_place(
         "observations lie in no symbol's region; confirm the symbols or add demonstrations)\n"
     ) in err
     assert out.exists()
+
+
+def test_plan_checks_with_groundsym_s_validator_unless_told(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from executive.cli import build_parser
+
+    parser = build_parser(("planning",))
+    assert parser.parse_args(["plan", "d", "p"]).validator == "groundsym"
+    problem = str(ROOT / "problems" / "set-table-1.pddl")
+    plans = []
+    for extra in ([], ["--validator", "unified-planning"]):
+        out = tmp_path / f"plan{len(plans)}"
+        assert main(["plan", KITCHEN, problem, "-o", str(out), *extra]) == 0
+        plans.append(out.read_text())
+    assert plans[0] == plans[1]
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    assert "groundsym's validator (default" in " ".join(capsys.readouterr().out.split())
