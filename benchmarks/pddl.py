@@ -20,13 +20,24 @@ prints three tables:
    translation in the warm process, groundsym's plan check on the trees, and what
    unified-planning's PlanValidator would cost instead (building its task, validating).
 
+4. start-up: each command as a process of its own, median wall time over ``--runs``
+   runs (default 10), next to its baseline run in turn with it: ``groundsym --version``
+   next to a bare ``python -c pass`` (target: at most 4x), ``groundsym check DOMAIN
+   PROBLEM`` next to Fast Downward's translator on the same files (the kitchen domain
+   with the shipped problems, and tests/data/pddl pairs the translator takes; target: at
+   most 1x), ``groundsym plan`` next to Fast Downward's own command at 5 items (target:
+   at most 1.2x). The first run of each is a warm-up (Python's bytecode, groundsym's
+   parser cache) and is not kept; the children may write bytecode, as an installed
+   Python does, whatever PYTHONDONTWRITEBYTECODE says here.
+
 Run: ``python benchmarks/pddl.py`` (``--quick`` for 5 and 20 items only; ``--repeat N``
-rounds per size).
+rounds per size; ``--startup`` for the start-up table alone).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -318,6 +329,97 @@ def chain_rows(sizes: Sequence[int], folder: Path) -> list[list[object]]:
     return rows
 
 
+#: Pairs of tests/data/pddl that both groundsym and Fast Downward's translator take.
+STARTUP_PAIRS = ("adl", "costs", "derived", "recursive", "untyped")
+
+
+def groundsym_command() -> list[str]:
+    """Return the installed ``groundsym`` command, or the same entry point through -c."""
+    script = Path(sys.executable).with_name("groundsym")
+    if script.exists():
+        return [str(script)]
+    return [sys.executable, "-c", "import sys; from executive.cli import main; sys.exit(main())"]
+
+
+def _median_pair(
+    ours: list[str], baseline: list[str], runs: int, cwd: Path, env: dict[str, str]
+) -> tuple[float, float]:
+    """Return the median wall times (s) of two commands run in turn, after one warm-up each."""
+    times: tuple[list[float], list[float]] = ([], [])
+    for round_ in range(runs + 1):
+        for kept, command in zip(times, (ours, baseline), strict=True):
+            start = time.perf_counter()
+            done = subprocess.run(command, cwd=cwd, env=env, capture_output=True)
+            elapsed = time.perf_counter() - start
+            if done.returncode != 0:
+                raise SystemExit(
+                    f"{' '.join(command)} failed ({done.returncode}): {done.stderr.decode()}"
+                )
+            if round_:
+                kept.append(elapsed)
+    return statistics.median(times[0]), statistics.median(times[1])
+
+
+def startup_rows(folder: Path, runs: int) -> list[list[object]]:
+    """Return the start-up rows: command, its median, its baseline's, the ratio, the target."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    groundsym = groundsym_command()
+    sas = str(folder / "startup.sas")
+    translate = [sys.executable, "-m", "fast_downward.translate"]
+    data = ROOT / "tests" / "data" / "pddl"
+    shipped = ("set-table-1.pddl", "stow-away-1.pddl")
+    pairs = [(DOMAIN, ROOT / "problems" / name) for name in shipped]
+    pairs += [(data / f"{n}-domain.pddl", data / f"{n}-problem.pddl") for n in STARTUP_PAIRS]
+    problem = folder / "startup-5.pddl"
+    problem.write_text(kitchen_problem(5))
+    cases: list[tuple[str, list[str], str, list[str], float]] = [
+        (
+            "groundsym --version",
+            [*groundsym, "--version"],
+            "python -c pass",
+            [sys.executable, "-c", "pass"],
+            4.0,
+        )
+    ]
+    for domain, prob in pairs:
+        shown = f"{domain.relative_to(ROOT)} {prob.name}"
+        cases.append(
+            (
+                f"groundsym check {shown}",
+                [*groundsym, "check", str(domain), str(prob)],
+                "FD translator",
+                [*translate, str(domain), str(prob), "--sas-file", sas],
+                1.0,
+            )
+        )
+    cases.append(
+        (
+            "groundsym plan kitchen.pddl (5 items)",
+            [*groundsym, "plan", str(DOMAIN), str(problem), "-o", str(folder / "startup.plan")],
+            "FD command",
+            fast_downward_command(problem, folder),
+            1.2,
+        )
+    )
+    rows: list[list[object]] = []
+    for name, ours, base_name, baseline, target in cases:
+        ours_s, base_s = _median_pair(ours, baseline, runs, folder, env)
+        ratio = ours_s / base_s
+        verdict = "met" if ratio <= target else "missed"
+        rows.append([name, ours_s, base_name, base_s, f"{ratio:.2f}x", f"<= {target:g}x", verdict])
+    return rows
+
+
+def _print_startup(folder: Path, runs: int) -> None:
+    print(f"start-up (s, median of {runs} runs each, run in turn with the baseline)")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print_table(
+        ["command", "median", "baseline", "baseline median", "ratio", "target", ""],
+        startup_rows(folder, runs),
+    )
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Print the parse and plan tables."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] if __doc__ else "")
@@ -325,10 +427,21 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument(
         "--repeat", type=int, default=3, help="rounds per size (best and median shown)"
     )
+    parser.add_argument(
+        "--startup", action="store_true", help="the start-up table alone (commands as processes)"
+    )
+    parser.add_argument(
+        "--runs", type=int, default=10, help="runs of each start-up command (median shown)"
+    )
     args = parser.parse_args(argv)
+    if args.runs < 1:
+        parser.error(f"--runs must be at least 1, got {args.runs}")
     sizes = (5, 20) if args.quick else (5, 20, 50, 200)
     with tempfile.TemporaryDirectory(prefix="groundsym-bench-") as name:
         folder = Path(name)
+        if args.startup:
+            _print_startup(folder, args.runs)
+            return
         for size in sizes:
             (folder / f"bench-{size}-0.pddl").write_text(kitchen_problem(size))
         start = time.perf_counter()
@@ -373,6 +486,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             ],
             chain_rows(sizes, folder),
         )
+        print()
+        _print_startup(folder, args.runs)
         print(f"\n(total {time.perf_counter() - start:.0f} s)")
 
 
