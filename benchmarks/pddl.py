@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -341,27 +342,41 @@ def groundsym_command() -> list[str]:
     return [sys.executable, "-c", "import sys; from executive.cli import main; sys.exit(main())"]
 
 
+def _children_cpu() -> float:
+    """Return the CPU time (s, user + system) of every finished child process so far."""
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return used.ru_utime + used.ru_stime
+
+
 def _median_pair(
     ours: list[str], baseline: list[str], runs: int, cwd: Path, env: dict[str, str]
-) -> tuple[float, float]:
-    """Return the median wall times (s) of two commands run in turn, after one warm-up each."""
-    times: tuple[list[float], list[float]] = ([], [])
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Return ((wall, CPU) of ours, (wall, CPU) of baseline): medians (s) of runs in turn.
+
+    The commands run one after the other, after one warm-up each; CPU counts the command's
+    processes and theirs (the translator, the search), which a loaded machine inflates
+    less than the wall time.
+    """
+    walls: tuple[list[float], list[float]] = ([], [])
+    cpus: tuple[list[float], list[float]] = ([], [])
     for round_ in range(runs + 1):
-        for kept, command in zip(times, (ours, baseline), strict=True):
-            start = time.perf_counter()
+        for wall, cpu, command in zip(walls, cpus, (ours, baseline), strict=True):
+            start, start_cpu = time.perf_counter(), _children_cpu()
             done = subprocess.run(command, cwd=cwd, env=env, capture_output=True)
-            elapsed = time.perf_counter() - start
+            elapsed, used = time.perf_counter() - start, _children_cpu() - start_cpu
             if done.returncode != 0:
                 raise SystemExit(
                     f"{' '.join(command)} failed ({done.returncode}): {done.stderr.decode()}"
                 )
             if round_:
-                kept.append(elapsed)
-    return statistics.median(times[0]), statistics.median(times[1])
+                wall.append(elapsed)
+                cpu.append(used)
+    median = statistics.median
+    return (median(walls[0]), median(cpus[0])), (median(walls[1]), median(cpus[1]))
 
 
 def startup_rows(folder: Path, runs: int) -> list[list[object]]:
-    """Return the start-up rows: command, its median, its baseline's, the ratio, the target."""
+    """Return the start-up rows: command, medians, ratio, target, verdict, CPU and its ratio."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     groundsym = groundsym_command()
     sas = str(folder / "startup.sas")
@@ -403,18 +418,43 @@ def startup_rows(folder: Path, runs: int) -> list[list[object]]:
     )
     rows: list[list[object]] = []
     for name, ours, base_name, baseline, target in cases:
-        ours_s, base_s = _median_pair(ours, baseline, runs, folder, env)
+        (ours_s, ours_cpu), (base_s, base_cpu) = _median_pair(ours, baseline, runs, folder, env)
         ratio = ours_s / base_s
         verdict = "met" if ratio <= target else "missed"
-        rows.append([name, ours_s, base_name, base_s, f"{ratio:.2f}x", f"<= {target:g}x", verdict])
+        rows.append(
+            [
+                name,
+                ours_s,
+                base_name,
+                base_s,
+                f"{ratio:.2f}x",
+                f"<= {target:g}x",
+                verdict,
+                f"{ours_cpu:.3f} / {base_cpu:.3f}",
+                f"{ours_cpu / base_cpu:.2f}x",
+            ]
+        )
     return rows
 
 
 def _print_startup(folder: Path, runs: int) -> None:
-    print(f"start-up (s, median of {runs} runs each, run in turn with the baseline)")
+    print(
+        f"start-up (s, median of {runs} runs each, run in turn with the baseline; "
+        "the target is on the wall time)"
+    )
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print_table(
-        ["command", "median", "baseline", "baseline median", "ratio", "target", ""],
+        [
+            "command",
+            "median",
+            "baseline",
+            "baseline median",
+            "ratio",
+            "target",
+            "",
+            "CPU ours / baseline",
+            "CPU ratio",
+        ],
         startup_rows(folder, runs),
     )
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
