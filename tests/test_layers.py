@@ -4,6 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).parents[1]
 KITCHEN = ROOT / "domains" / "kitchen.pddl"
 #: What a command that only reads PDDL never needs.
@@ -75,3 +77,16 @@ def test_plan_with_the_default_validator_loads_no_unified_planning(tmp_path: Pat
     modules = loaded_by_command("plan", str(KITCHEN), str(problem), "-o", str(plan))
     assert plan.read_text().startswith("(")
     assert of_packages(modules, HEAVY) == set()
+
+
+def test_importing_groundsym_loads_no_numpy_until_an_observation_name_is_used() -> None:
+    assert "numpy" not in loaded_after("import groundsym")
+    assert "numpy" in loaded_after("import groundsym; groundsym.Observation")
+    import groundsym
+    from groundsym.observation import ACTIONS, SUPPORT_ACTIONS, Observation
+
+    assert (groundsym.Observation, groundsym.ACTIONS) == (Observation, ACTIONS)
+    assert groundsym.SUPPORT_ACTIONS == SUPPORT_ACTIONS
+    assert {"ACTIONS", "Observation", "GroundsymError"} <= set(dir(groundsym))
+    with pytest.raises(AttributeError, match="has no attribute 'Observaton'"):
+        _ = groundsym.Observaton  # type: ignore[attr-defined]
