@@ -199,7 +199,9 @@ def test_plan_gives_fast_downward_recursive_derived_predicates(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     domain, problem = PDDL / "recursive-domain.pddl", PDDL / "recursive-problem.pddl"
-    assert main(["plan", str(domain), str(problem)]) == 0
+    assert main(["plan", str(domain), str(problem)]) == 0  # groundsym's validator
+    assert capsys.readouterr().out == "(go hall pantry)\n; cost = 1 (unit cost)\n"
+    assert main(["plan", str(domain), str(problem), "--validator", "unified-planning"]) == 0
     out, err = capsys.readouterr()
     assert out == "(go hall pantry)\n; cost = 1 (unit cost)\n"
     assert err.startswith(
@@ -214,7 +216,7 @@ def test_plan_falls_back_to_groundsym_s_validator_where_unified_planning_has_non
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     domain, problem = PDDL / "costs-domain.pddl", PDDL / "undefined-cost-problem.pddl"
-    assert main(["plan", str(domain), str(problem)]) == 0
+    assert main(["plan", str(domain), str(problem), "--validator", "unified-planning"]) == 0
     out, err = capsys.readouterr()
     assert out.endswith("; cost = 5 (general cost)\n")
     assert err.startswith(
@@ -223,3 +225,23 @@ def test_plan_falls_back_to_groundsym_s_validator_where_unified_planning_has_non
         "undefined); the plan was checked by groundsym's validator instead\n"
     )
     assert "Traceback" not in err
+
+
+def test_plan_checks_with_groundsym_s_validator_unless_told(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from executive.cli import build_parser
+
+    parser = build_parser(("planning",))
+    assert parser.parse_args(["plan", "d", "p"]).validator == "groundsym"
+    problem = str(ROOT / "problems" / "set-table-1.pddl")
+    plans = []
+    for extra in ([], ["--validator", "unified-planning"]):
+        out = tmp_path / f"plan{len(plans)}"
+        assert main(["plan", KITCHEN, problem, "-o", str(out), *extra]) == 0
+        plans.append(out.read_text())
+    assert plans[0] == plans[1]
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    assert "groundsym's validator (default" in " ".join(capsys.readouterr().out.split())
