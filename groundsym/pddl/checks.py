@@ -564,6 +564,12 @@ def check_domain(domain: Domain) -> Domain:
     derived_names = {d.head.name for d in domain.derived}
     seen_actions: dict[str, Action] = {}
     for a in domain.actions:
+        if a.effect is None:
+            # Fast Downward's reader asks for an :effect (the PDDL grammar does too).
+            raise ctx.error(
+                f"action {a.name!r} has no :effect; give it one (':effect (and)' for none)",
+                a.pos,
+            )
         if a.name in seen_actions:
             if seen_actions[a.name] == a:
                 ctx.warn(

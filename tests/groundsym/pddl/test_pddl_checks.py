@@ -245,3 +245,17 @@ def test_a_problem_asking_for_an_unsupported_requirement_is_refused() -> None:
         "      (:requirements :preferences) (:goal (p)))\n"
         "                     ^"
     )
+
+
+def test_an_action_without_an_effect_is_refused_as_fast_downward_refuses_it() -> None:
+    text = (
+        "(define (domain d) (:requirements :strips) (:predicates (p))\n"
+        "  (:action noop :parameters () :precondition (p)))"
+    )
+    with pytest.raises(SemanticError) as error:
+        parse_domain(text, "d.pddl")
+    assert str(error.value) == (
+        "d.pddl:2:12: action 'noop' has no :effect; give it one (':effect (and)' for none)\n"
+        "      (:action noop :parameters () :precondition (p)))\n"
+        "               ^"
+    )
