@@ -29,6 +29,7 @@ import sys
 import tempfile
 import time
 import zlib
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -42,15 +43,58 @@ from groundsym.knowledge import KnowledgeBase
 LETTERS = np.frombuffer(b"abcdefghijklmnoprstuvwyaeiouaeioulnrst", dtype=np.uint8)
 PREPOSITIONS = ["in", "on", "at", "from", "of", "with", "into", "to", "for", "by", "under"]
 DETERMINERS = ["the", "a", "his", "this", "an", "their"]
-OBJECT_SHARE = 0.05  # lines that name an object
-LOCATION_SHARE = 0.04  # lines that name a location word (not counting object lines)
+PREP_SHARE = 0.35  # lines of the noun-prep-noun shape
+#: Of the lines naming a word of interest, this share names an object (the rest a location).
+OBJECT_PART = 5 / 9
+CANDIDATES = 0.05  # default share of candidate lines (prep shape and a word of interest)
+ENGLISH_WORDS = 40_000  # the most frequent English words the realistic vocabulary draws from
 
 
-def vocabulary(rng: np.random.Generator, n: int) -> list[str]:
-    """Return n random lower-case words of 3-11 letters (the ordinary nouns of the corpus)."""
+@dataclass(frozen=True, slots=True)
+class Vocabulary:
+    """The ordinary words of a generated corpus, with the probability of each noun."""
+
+    name: str
+    nouns: list[str]
+    noun_p: np.ndarray
+    adjectives: list[str]
+    verbs: list[str]
+
+
+def random_words(rng: np.random.Generator, n: int) -> list[str]:
+    """Return n random lower-case words of 3-11 letters."""
     lengths = rng.integers(3, 12, size=n)
     codes = rng.choice(LETTERS, size=(n, 11))
     return [bytes(codes[i, : lengths[i]]).decode() for i in range(n)]
+
+
+def random_vocabulary(rng: np.random.Generator) -> Vocabulary:
+    """Return random-letter words, all equally likely (the pre-filter's easy case)."""
+    nouns = random_words(rng, 20000)
+    return Vocabulary(
+        "random letters", nouns, np.full(len(nouns), 1 / len(nouns)),
+        random_words(rng, 3000), random_words(rng, 3000),
+    )  # fmt: skip
+
+
+def english_vocabulary(exclude: set[str]) -> Vocabulary | None:
+    """Return English words with their frequencies (wordfreq), or None when it is absent.
+
+    The words of interest are left out, so that they occur only where the generator puts
+    them and the share of candidate lines is the one asked for.
+    """
+    try:
+        import wordfreq
+    except ImportError:
+        return None
+    words = [
+        w
+        for w in wordfreq.top_n_list("en", ENGLISH_WORDS)
+        if w.isascii() and w.isalpha() and len(w) >= 2 and w not in exclude
+    ]
+    freq = np.array([wordfreq.word_frequency(w, "en") for w in words])
+    # Nouns follow the English frequencies; modifiers and verbs are the 3000 most frequent.
+    return Vocabulary("English (wordfreq)", words, freq / freq.sum(), words[:3000], words[:3000])
 
 
 def year_lists(rng: np.random.Generator, n: int) -> list[tuple[int, str]]:
@@ -69,43 +113,61 @@ def year_lists(rng: np.random.Generator, n: int) -> list[tuple[int, str]]:
     return out
 
 
-def generate(path: Path, lines: int, seed: int, objects: list[str], places: list[str]) -> None:
-    """Write a gzip corpus file (zlib level 6, like the published files) of the given lines."""
+def generate(
+    path: Path,
+    lines: int,
+    seed: int,
+    objects: list[str],
+    places: list[str],
+    vocab: Vocabulary,
+    candidates: float = CANDIDATES,
+    prep_share: float = PREP_SHARE,
+) -> None:
+    """Write a corpus file (gzip at zlib level 6, like the published files, when it ends .gz).
+
+    Lines are noun-prep-noun (share prep_share, half with a determiner), adjective-noun,
+    verb-plural and noun-noun compounds; a word of interest stands in the lines at the rate
+    that makes ``candidates`` of all lines candidates (prep shape and a word of interest),
+    and at the same rate in the other shapes, where the pre-filter finds it but the line
+    cannot match.
+    """
+    if not 0 <= candidates <= prep_share:
+        raise ValueError(f"expected a candidate share in [0, {prep_share}], got {candidates}")
     rng = np.random.default_rng(seed)
-    nouns = vocabulary(rng, 20000)
-    adjectives = vocabulary(rng, 3000)
-    verbs = vocabulary(rng, 3000)
+    interest = candidates / prep_share
+    nouns = vocab.nouns
     years = year_lists(rng, 20000)
     batch = 100_000
+    gz = path.suffix == ".gz"
     compressor = zlib.compressobj(6, zlib.DEFLATED, 31)
     with path.open("wb") as fh:
         for begin in range(0, lines, batch):
             size = min(batch, lines - begin)
             kind = rng.random(size)
             role = rng.random(size)
-            first = rng.integers(0, len(nouns), size)
-            second = rng.integers(0, len(nouns), size)
+            first = rng.choice(len(nouns), size, p=vocab.noun_p)
+            second = rng.choice(len(nouns), size, p=vocab.noun_p)
             obj = rng.integers(0, len(objects), size)
             place = rng.integers(0, len(places), size)
             prep = rng.integers(0, len(PREPOSITIONS), size)
             det = rng.integers(0, len(DETERMINERS) * 2, size)
-            mod = rng.integers(0, 3000, size)
+            mod = rng.integers(0, len(vocab.adjectives), size)
             yl = rng.integers(0, len(years), size)
             upper = rng.random(size)
             out = []
             for i in range(size):
                 a, b = nouns[first[i]], nouns[second[i]]
                 r = role[i]
-                if r < OBJECT_SHARE:
+                if r < interest * OBJECT_PART:
                     a = objects[obj[i]]
-                    if r < OBJECT_SHARE / 2:
+                    if r < interest * OBJECT_PART / 2:
                         b = places[place[i]]
-                elif r < OBJECT_SHARE + LOCATION_SHARE:
+                elif r < interest:
                     b = places[place[i]]
                 if upper[i] < 0.05:
                     a = a.capitalize()
                 k = kind[i]
-                if k < 0.35:
+                if k < prep_share:
                     d = det[i]
                     p = PREPOSITIONS[prep[i]]
                     if d < len(DETERMINERS):
@@ -115,19 +177,21 @@ def generate(path: Path, lines: int, seed: int, objects: list[str], places: list
                     else:
                         ngram = f"{a}/NN/nsubj/0 {p}/IN/prep/1 {b}/NN/pobj/2"
                     head = a
-                elif k < 0.6:
-                    ngram = f"{adjectives[mod[i]]}/JJ/amod/2 {a}/NN/ROOT/0"
+                elif k < prep_share + (1 - prep_share) * 0.4:
+                    ngram = f"{vocab.adjectives[mod[i]]}/JJ/amod/2 {a}/NN/ROOT/0"
                     head = a
-                elif k < 0.85:
-                    ngram = f"{verbs[mod[i]]}/VB/ROOT/0 {b}/NNS/dobj/1"
-                    head = verbs[mod[i]]
+                elif k < prep_share + (1 - prep_share) * 0.75:
+                    ngram = f"{vocab.verbs[mod[i]]}/VB/ROOT/0 {b}/NNS/dobj/1"
+                    head = vocab.verbs[mod[i]]
                 else:
                     ngram = f"{a}/NN/nn/2 {b}/NN/ROOT/0"
                     head = b
                 total, entries = years[yl[i]]
                 out.append(f"{head}\t{ngram}\t{total}\t{entries}\n")
-            fh.write(compressor.compress("".join(out).encode()))
-        fh.write(compressor.flush())
+            text = "".join(out).encode()
+            fh.write(compressor.compress(text) if gz else text)
+        if gz:
+            fh.write(compressor.flush())
 
 
 def zcat_seconds(path: Path) -> tuple[float, float]:

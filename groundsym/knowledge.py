@@ -17,7 +17,15 @@ The file is JSON::
      "counts": {obj: {loc: n}} | null, "object_totals": {obj: n} | null,
      "p_loc_given_obj": {obj: {loc: p}} | null, "p_restricted": {obj: {loc: p}},
      "prepositions": {loc: {prep: share}}, "lines_read": n, "malformed_lines": n,
+     "malformed_checked": "candidate lines" | "every line",
      "sources": [{"path": ..., "lines": n}]}
+
+``malformed_lines`` counts the malformed lines among the lines that were checked, and
+``malformed_checked`` says which those were: ``"candidate lines"`` (the default of
+``groundsym corpus count``: only lines that name a word of interest before ``/NN/`` and hold
+a ``/prep/`` label are parsed, so a malformed line elsewhere is not seen) or ``"every line"``
+(``--check-every-line``: every malformed line of the files). A file without the key was
+counted the default way.
 
 with two optional keys: ``"object_words"`` (object -> its surface words, default the object
 name itself) and ``"pair_prepositions"`` (obj -> loc -> prep -> share).
@@ -42,7 +50,10 @@ from groundsym.errors import KnowledgeBaseError, SourceError, UnknownNameError
 from groundsym.files import write_text_atomic
 
 __all__ = [
+    "CHECKED_CANDIDATES",
+    "CHECKED_EVERY_LINE",
     "DEFAULT_KB_NAME",
+    "MALFORMED_CHECKED",
     "ClassHierarchy",
     "KnowledgeAnswer",
     "KnowledgeBase",
@@ -54,6 +65,12 @@ __all__ = [
 
 #: File name of the default knowledge base inside the ``groundsym.data`` package directory.
 DEFAULT_KB_NAME = "default_kb.json"
+
+#: Which lines ``malformed_lines`` counts among: the candidate lines (the default count) or
+#: every line (``groundsym corpus count --check-every-line``).
+CHECKED_CANDIDATES = "candidate lines"
+CHECKED_EVERY_LINE = "every line"
+MALFORMED_CHECKED = (CHECKED_CANDIDATES, CHECKED_EVERY_LINE)
 
 #: Source of an answer read straight from the knowledge base.
 DIRECT_SOURCE = "knowledge base"
@@ -137,6 +154,7 @@ class KnowledgeBase:
     object_words: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     lines_read: int = 0
     malformed_lines: int = 0
+    malformed_checked: str = CHECKED_CANDIDATES
     sources: tuple[Source, ...] = ()
 
     def __post_init__(self) -> None:
@@ -253,6 +271,11 @@ class KnowledgeBase:
             n = getattr(self, name)
             if isinstance(n, bool) or not isinstance(n, int) or n < 0:
                 raise KnowledgeValueError(f"{name}: expected a non-negative integer, got {n!r}")
+        if self.malformed_checked not in MALFORMED_CHECKED:
+            raise KnowledgeValueError(
+                f"malformed_checked: expected one of {', '.join(map(repr, MALFORMED_CHECKED))}, "
+                f"got {self.malformed_checked!r}"
+            )
         object.__setattr__(self, "sources", tuple(self.sources))
 
     # -- construction -----------------------------------------------------------------------
@@ -345,6 +368,7 @@ class KnowledgeBase:
                 object_words={str(k): tuple(v) for k, v in words.items()},
                 lines_read=data.get("lines_read", 0),
                 malformed_lines=data.get("malformed_lines", 0),
+                malformed_checked=data.get("malformed_checked", CHECKED_CANDIDATES),
                 sources=sources,
             )
         except (KnowledgeValueError, UnknownNameError) as exc:
@@ -368,6 +392,7 @@ class KnowledgeBase:
             "prepositions": {k: dict(v) for k, v in self.preposition_shares.items()},
             "lines_read": self.lines_read,
             "malformed_lines": self.malformed_lines,
+            "malformed_checked": self.malformed_checked,
             "sources": [{"path": s.path, "lines": s.lines} for s in self.sources],
         }
         if self.counts is not None and self.object_totals is not None:

@@ -57,8 +57,10 @@ def register(subparsers: Any) -> None:
     count.add_argument(
         "--check-every-line",
         action="store_true",
-        help="parse every line (slower) and count every malformed line, not only those "
-        "among the lines that could match",
+        help="parse every line (slower) and count every malformed line; by default only "
+        "candidate lines (a word of interest before /NN/ and a /prep/ label) are parsed, and "
+        "the knowledge base's malformed_lines counts the malformed ones among them "
+        "(malformed_checked says which)",
     )
     count.add_argument("-o", "--output", type=Path, required=True, help="knowledge base to write")
     where = count.add_mutually_exclusive_group()
@@ -139,7 +141,7 @@ def run_count(args: argparse.Namespace) -> int:
     if tally.malformed:
         print(
             f"groundsym corpus count: warning: skipped {tally.malformed} malformed "
-            f"line{'s' if tally.malformed != 1 else ''}; the first:",
+            f"line{'s' if tally.malformed != 1 else ''} among {kb.malformed_checked}; the first:",
             file=sys.stderr,
         )
         for example in tally.examples[:SHOWN_MALFORMED]:
@@ -148,7 +150,8 @@ def run_count(args: argparse.Namespace) -> int:
     print(
         f"wrote {args.output}: {len(kb.objects)} objects, {len(kb.locations)} locations, "
         f"{tally.lines:,} lines from {len(paths)} file{'s' if len(paths) != 1 else ''} "
-        f"({matched:,} object contexts, {tally.malformed} malformed)"
+        f"({matched:,} object contexts, {tally.malformed} malformed among "
+        f"{kb.malformed_checked})"
     )
     return 0
 
@@ -190,7 +193,7 @@ def render(kb: KnowledgeBase, locations: Sequence[str], title: str) -> str:
         body.append(cells)
     origin = (
         f"{kb.lines_read:,} lines from {len(kb.sources)} file{'s' if len(kb.sources) != 1 else ''}"
-        f", {kb.malformed_lines} malformed"
+        f", {kb.malformed_lines} malformed among {kb.malformed_checked}"
         if kb.has_counts
         else "a table without counts"
     )

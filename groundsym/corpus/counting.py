@@ -39,7 +39,7 @@ from groundsym.corpus.ngrams import (
 )
 from groundsym.corpus.reader import READ_SIZE, Block, iter_blocks
 from groundsym.errors import InputError
-from groundsym.knowledge import KnowledgeBase, Source
+from groundsym.knowledge import CHECKED_CANDIDATES, CHECKED_EVERY_LINE, KnowledgeBase, Source
 
 __all__ = [
     "MAX_EXAMPLES",
@@ -246,6 +246,8 @@ class Tally:
 
     ``pairs[(obj, loc)]`` = N_obj,loc; ``totals[obj]`` = N_obj; ``prepositions[loc][prep]``
     and ``pair_prepositions[(obj, loc)][prep]`` are weights of preposition words (bytes).
+    ``lines`` counts every line; ``malformed`` counts the malformed lines among the lines
+    checked: the candidate lines by default, every line with ``CountSpec(every_line=True)``.
     """
 
     pairs: dict[tuple[str, str], int] = field(default_factory=dict)
@@ -296,7 +298,12 @@ class Tally:
         self.sources.extend(other.sources)
 
     def to_knowledge_base(self, spec: CountSpec) -> KnowledgeBase:
-        """Return the knowledge base of these counts (eq. 5, eq. 6 and preposition shares)."""
+        """Return the knowledge base of these counts (eq. 5, eq. 6 and preposition shares).
+
+        Its ``malformed_lines`` is this tally's ``malformed``, with ``malformed_checked``
+        saying which lines were checked: the candidate lines, or every line when the spec
+        has ``every_line``.
+        """
         locs = tuple(spec.locations)
         counts = {o: {loc: self.pairs.get((o, loc), 0) for loc in locs} for o in spec.objects}
         totals = {o: self.totals.get(o, 0) for o in spec.objects}
@@ -314,6 +321,7 @@ class Tally:
             object_words=spec.surface_objects(),
             lines_read=self.lines,
             malformed_lines=self.malformed,
+            malformed_checked=CHECKED_EVERY_LINE if spec.every_line else CHECKED_CANDIDATES,
             sources=tuple(self.sources),
         )
 

@@ -31,16 +31,17 @@ def test_count_writes_the_schema_with_hand_worked_counts(
     captured = capsys.readouterr()
     assert captured.out == (
         f"wrote {out}: 3 objects, 3 locations, 28 lines from 3 files "
-        "(159 object contexts, 2 malformed)\n"
+        "(159 object contexts, 2 malformed among candidate lines)\n"
     )
     assert captured.err == (
-        "groundsym corpus count: warning: skipped 2 malformed lines; the first:\n"
+        "groundsym corpus count: warning: skipped 2 malformed lines among candidate lines; "
+        "the first:\n"
         f"  {FILES[0]}:11: expected at least 3 tab-separated fields (head word, n-gram, "
         "count), found 2\n"
         f"  {FILES[1]}:4: expected an integer count in the third field, found 'ten'\n"
     )
     data = json.loads(out.read_text())
-    assert list(data)[:10] == [
+    assert list(data)[:11] == [
         "objects",
         "locations",
         "counts",
@@ -50,6 +51,7 @@ def test_count_writes_the_schema_with_hand_worked_counts(
         "prepositions",
         "lines_read",
         "malformed_lines",
+        "malformed_checked",
         "sources",
     ]
     assert data["objects"] == ["milk", "juice", "knife"]
@@ -65,6 +67,7 @@ def test_count_writes_the_schema_with_hand_worked_counts(
     assert data["prepositions"]["table"] == {"on": 43 / 50, "at": 7 / 50}
     assert data["pair_prepositions"]["milk"]["fridge"] == {"in": 63 / 65, "from": 2 / 65}
     assert (data["lines_read"], data["malformed_lines"]) == (28, 2)
+    assert data["malformed_checked"] == "candidate lines"
     assert data["sources"] == [
         {"path": FILES[0], "lines": 16},
         {"path": FILES[1], "lines": 5},
@@ -78,9 +81,10 @@ def test_check_every_line_reports_every_malformed_line(
     code, out = count(tmp_path, "--check-every-line")
     assert code == 0
     err = capsys.readouterr().err
-    assert "skipped 3 malformed lines; the first:" in err
+    assert "skipped 3 malformed lines among every line; the first:" in err
     assert f"  {FILES[0]}:14: expected at least 3 tab-separated fields" in err
-    assert json.loads(out.read_text())["malformed_lines"] == 3
+    data = json.loads(out.read_text())
+    assert (data["malformed_lines"], data["malformed_checked"]) == (3, "every line")
 
 
 def test_count_with_years(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -241,7 +245,10 @@ def test_show_a_counted_kb_restricted(tmp_path: Path, capsys: pytest.CaptureFixt
     capsys.readouterr()
     assert main(["corpus", "show", str(out), "--locations", "table,drawer"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0] == f"P_L(location | object) of {out} (28 lines from 3 files, 2 malformed)"
+    assert (
+        lines[0]
+        == f"P_L(location | object) of {out} (28 lines from 3 files, 2 malformed among candidate lines)"
+    )
     assert lines[1].split() == ["object", "table", "drawer", "N_obj"]
     assert lines[3].split() == ["milk", "1.0000", "0.0000", "98"]
     assert lines[5].split() == ["knife", "0.2500", "0.7500", "16"]

@@ -194,8 +194,10 @@ def test_save_load_round_trip_and_schema(tmp_path: Path) -> None:
         "prepositions",
         "lines_read",
         "malformed_lines",
+        "malformed_checked",
         "sources",
     }
+    assert data["malformed_checked"] == "candidate lines"
     assert data["counts"]["cup"] == {"fridge": 0, "table": 0, "oven": 0}
     assert data["p_loc_given_obj"]["milk"]["fridge"] == 0.3
     assert data["p_restricted"]["juice"] == {"fridge": 0.75, "table": 0.25, "oven": 0.0}
@@ -203,6 +205,24 @@ def test_save_load_round_trip_and_schema(tmp_path: Path) -> None:
     again = KnowledgeBase.load(path)
     assert again.to_json() == kb.to_json()
     assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
+
+
+def test_malformed_checked_round_trips_and_defaults_to_candidate_lines(tmp_path: Path) -> None:
+    path = tmp_path / "kb.json"
+    kb = KnowledgeBase(
+        objects=("milk",),
+        locations={"fridge": ("fridge",)},
+        counts={"milk": {"fridge": 1}},
+        malformed_lines=4,
+        malformed_checked="every line",
+    )
+    kb.save(path)
+    assert KnowledgeBase.load(path).malformed_checked == "every line"
+    data = json.loads(path.read_text())
+    del data["malformed_checked"]  # a file written before the key existed
+    path.write_text(json.dumps(data))
+    again = KnowledgeBase.load(path)
+    assert (again.malformed_lines, again.malformed_checked) == (4, "candidate lines")
 
 
 def test_default_round_trips(tmp_path: Path) -> None:
@@ -306,6 +326,10 @@ def test_answer_fails_without_ontology_or_known_ancestor() -> None:
             "prepositions['fridge']['in']: expected a number in [0, 1], got 2",
         ),
         ({"lines_read": -3}, "lines_read: expected a non-negative integer, got -3"),
+        (
+            {"malformed_checked": "all"},
+            "malformed_checked: expected one of 'candidate lines', 'every line', got 'all'",
+        ),
     ],
 )
 def test_validation(kwargs: dict[str, object], message: str) -> None:

@@ -213,7 +213,9 @@ def test_knowledge_base_from_the_tally_follows_eq5_and_eq6() -> None:
     assert kb.pair_prepositions("milk", "fridge") == {"in": 63 / 65, "from": 2 / 65}
     assert kb.function("table") == "on"
     assert kb.function("drawer") == "in"
-    assert (kb.lines_read, kb.malformed_lines) == (28, 2)
+    assert (kb.lines_read, kb.malformed_lines, kb.malformed_checked) == (28, 2, "candidate lines")
+    strict = count_files(FILES, spec(every_line=True)).to_knowledge_base(spec(every_line=True))
+    assert (strict.malformed_lines, strict.malformed_checked) == (3, "every line")
 
 
 def test_merging_is_order_independent_for_counts() -> None:
