@@ -1,20 +1,29 @@
-"""Corpus counting speed: a generated syntactic-arcs file against `zcat FILE > /dev/null`.
+"""Corpus counting speed: generated syntactic-arcs files against `zcat FILE > /dev/null`.
 
-Generates realistic gzip files in the Google Books syntactic n-gram format (default 3
-million lines each; about 95 % of the lines name none of the objects; 1-40 year entries per
-line; noun-prep-noun, adjective, verb and compound arcs with determiners), then prints:
+Generates gzip files in the Google Books syntactic n-gram format (default 4 million lines
+each; 1-40 year entries per line; noun-prep-noun, adjective, verb and compound arcs with
+determiners), with --candidates (default 5 %) of the lines candidates (the prep shape and a
+word of interest), in two vocabularies: random letters (few nouns end like a word of
+interest, so the pre-filter rarely fires on other lines) and English words with their
+frequencies (the `wordfreq` package, in the `bench` extra; left out with a message when it
+is absent), where it fires on many lines that are no candidates. Then prints:
 
-1. counting one file in this process (ISA-L inflate + whole-buffer pre-filter) as a ratio
-   to `zcat FILE > /dev/null` on the same file, measured in the same run, alternating the
-   two (target <= 0.75); wall and CPU time both, since on a shared machine wall time
-   follows the load;
-2. counting four files on a local Dask cluster of 2 workers against 1 worker (target
-   speed-up >= 1.7; the cluster start-up is shown separately and included in "total").
+1. counting one file of each vocabulary in this process (ISA-L inflate + whole-buffer
+   pre-filter + parsing the candidates) as a ratio to `zcat FILE > /dev/null` on the same
+   file, measured in the same run, alternating the two (target <= 0.75); wall and CPU
+   time both, since on a shared machine wall time follows the load;
+2. the candidate throughput: a plain file of candidate lines only, counted with total
+   counts and with --years (lines/s; target >= 500,000 for total counts);
+3. counting four random-letter files on a local Dask cluster of 2 workers against 1
+   worker (target speed-up >= 1.7; the cluster start-up is shown separately and included
+   in "total").
 
-    python benchmarks/corpus.py [--lines 3000000] [--files 4] [--dir DIR] [--repeat 3]
+    python -m benchmarks.corpus [--lines 4000000] [--candidates 0.05] [--files 4]
+        [--candidate-lines 200000] [--dir DIR] [--repeat 3] [--skip-cluster]
 
 Files are kept in --dir (default: a temporary directory, removed at the end) and reused
-when they already exist with the same size parameters.
+when they already exist with the same parameters. The load average is printed beside
+each measurement.
 """
 
 from __future__ import annotations
@@ -254,10 +263,41 @@ def cluster_seconds(paths: list[Path], spec: CountSpec, workers: int) -> tuple[f
     return ready - start, done - ready, busy
 
 
+def corpus_file(
+    workdir: Path,
+    tag: str,
+    lines: int,
+    seed: int,
+    vocab: Vocabulary,
+    kb: KnowledgeBase,
+    candidates: float,
+    prep_share: float = PREP_SHARE,
+    suffix: str = ".gz",
+) -> Path:
+    """Return the path of a generated corpus file, generating it when it does not exist."""
+    path = workdir / f"arcs-{tag}-{lines}-{candidates:g}-{seed:02d}{suffix}"
+    if not path.exists():
+        places = [w for words in kb.locations.values() for w in words]
+        start = time.perf_counter()
+        generate(path, lines, seed, list(kb.objects), places, vocab, candidates, prep_share)
+        print(
+            f"generated {path} ({path.stat().st_size / 1e6:.0f} MB) in "
+            f"{time.perf_counter() - start:.0f} s",
+            file=sys.stderr,
+        )
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print its tables; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--lines", type=int, default=3_000_000, help="lines per file")
+    parser.add_argument("--lines", type=int, default=4_000_000, help="lines per file")
+    parser.add_argument(
+        "--candidates", type=float, default=CANDIDATES, help="share of candidate lines (0-0.35)"
+    )
+    parser.add_argument(
+        "--candidate-lines", type=int, default=200_000, help="lines of the candidates-only file"
+    )
     parser.add_argument("--files", type=int, default=4, help="files for the cluster part")
     parser.add_argument("--dir", type=Path, default=None, help="keep the generated files here")
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
@@ -266,50 +306,81 @@ def main(argv: list[str] | None = None) -> int:
 
     kb = KnowledgeBase.default()
     spec = CountSpec.build(kb.objects, dict(kb.locations))
-    places = [w for words in kb.locations.values() for w in words]
+    interest = set(kb.objects) | {w for words in kb.locations.values() for w in words}
+    vocabularies = [("random", random_vocabulary(np.random.default_rng(0)))]
+    english = english_vocabulary(interest)
+    if english is None:
+        print(
+            "wordfreq is not installed (pip install -e '.[bench]'): the English-vocabulary "
+            "corpus is left out",
+            file=sys.stderr,
+        )
+    else:
+        vocabularies.append(("english", english))
     workdir = args.dir or Path(tempfile.mkdtemp(prefix="groundsym-corpus-"))
     workdir.mkdir(parents=True, exist_ok=True)
     try:
-        paths = []
-        for i in range(max(1, args.files)):
-            path = workdir / f"arcs-{args.lines}-{i:02d}.gz"
-            if not path.exists():
-                start = time.perf_counter()
-                generate(path, args.lines, seed=i, objects=list(kb.objects), places=places)
-                print(
-                    f"generated {path} ({path.stat().st_size / 1e6:.0f} MB) in "
-                    f"{time.perf_counter() - start:.0f} s",
-                    file=sys.stderr,
-                )
-            paths.append(path)
-
-        first = paths[0]
-        load = os.getloadavg()[0]
-        zcat, ours = interleaved(first, spec, args.repeat)
-        tally = count_file(first, spec)
-        matched = sum(tally.totals.values())
+        rows = []
+        for tag, vocab in vocabularies:
+            path = corpus_file(workdir, tag, args.lines, 0, vocab, kb, args.candidates)
+            load = os.getloadavg()[0]
+            zcat, ours = interleaved(path, spec, args.repeat)
+            tally = count_file(path, spec)
+            size = f"{tally.lines:,} lines, {path.stat().st_size / 1e6:.0f} MB gz"
+            rows.append(
+                [
+                    f"{vocab.name}: zcat FILE > /dev/null",
+                    size,
+                    zcat[0],
+                    zcat[1],
+                    1.0,
+                    1.0,
+                    f"{load:.2f}",
+                    "",
+                ]
+            )
+            rows.append(
+                [
+                    f"{vocab.name}: groundsym count_file", f"{args.candidates:.0%} candidates",
+                    ours[0], ours[1], ours[0] / zcat[0], ours[1] / zcat[1],
+                    f"{os.getloadavg()[0]:.2f}", "<= 0.75",
+                ]
+            )  # fmt: skip
         print(
-            f"file: {first.name}, {tally.lines:,} lines, {first.stat().st_size / 1e6:.0f} MB gz; "
-            f"best of {args.repeat}, alternating; load average {load:.2f} on "
+            f"one file each, best of {args.repeat}, zcat and counting alternating; "
             f"{os.cpu_count()} CPUs"
         )
         print_table(
-            ["measure", "wall s", "CPU s", "wall ratio", "CPU ratio", "target"],
+            ["measure", "file", "wall s", "CPU s", "wall ratio", "CPU ratio", "load", "target"],
+            rows,
+        )
+
+        tag, vocab = vocabularies[-1]
+        plain = corpus_file(
+            workdir, f"{tag}-candidates", args.candidate_lines, 1, vocab, kb, 1.0, 1.0, ".txt"
+        )
+        load = os.getloadavg()[0]
+        best = min(count_seconds(plain, spec)[0] for _ in range(args.repeat))
+        years = CountSpec.build(kb.objects, dict(kb.locations), years=(1900, 2008))
+        best_years = min(count_seconds(plain, years)[0] for _ in range(args.repeat))
+        print()
+        print(
+            f"candidate lines only ({vocab.name}, plain text, {args.candidate_lines:,} lines); "
+            f"best of {args.repeat}; load average {load:.2f}"
+        )
+        print_table(
+            ["count", "wall s", "lines/s", "target"],
             [
-                ["zcat FILE > /dev/null", zcat[0], zcat[1], 1.0, 1.0, ""],
-                [
-                    "groundsym count_file",
-                    ours[0],
-                    ours[1],
-                    ours[0] / zcat[0],
-                    ours[1] / zcat[1],
-                    "<= 0.75",
-                ],
+                ["total counts", best, f"{args.candidate_lines / best:,.0f}", ">= 500,000"],
+                ["--years 1900-2008", best_years, f"{args.candidate_lines / best_years:,.0f}", ""],
             ],
         )
-        print(f"(weight of lines naming an object: {matched:,}; malformed: {tally.malformed})")
 
-        if not args.skip_cluster and len(paths) > 1:
+        paths = [
+            corpus_file(workdir, "random", args.lines, i, vocabularies[0][1], kb, args.candidates)
+            for i in range(max(1, args.files))
+        ] if not args.skip_cluster else []  # fmt: skip
+        if len(paths) > 1:
             up1, run1, busy1 = cluster_seconds(paths, spec, 1)
             up2, run2, busy2 = cluster_seconds(paths, spec, 2)
             print()
