@@ -28,7 +28,10 @@ The fast implementations are vectorised and do O(n) work per merge where they ca
 Runnalls computes the pair costs once and then only the merged row and column, with
 row minima cached; West needs only the KL row of the lightest cluster, one vectorised
 pass per step (no matrix); Williams caches per-pair terms of the squared difference and
-updates them with the three components a merge changed (O(n²) per merge).
+updates them with the three components a merge changed (O(n²) per merge). Under a
+maximum deviation they keep each cluster's exact mean, weight and radius, and compute a
+merge's deviation only when the bounds these give (the triangle inequality above, the
+distance of the farther cluster mean below) do not settle the check.
 :func:`reference_reduction` recomputes every cost at every step; tests compare the two,
 and ``benchmarks/reduction.py`` times them.
 """
@@ -235,9 +238,17 @@ def reference_reduction(
 
 
 class _State:
-    """The clusters of a reduction in progress: merged Gaussians and their components."""
+    """The clusters of a reduction in progress: merged Gaussians and their components.
 
-    def __init__(self, w: Array, mu: Array, c6: Array, max_deviation: float | None) -> None:
+    With ``bound`` (the fast versions) each cluster also keeps its exact mean, weight and
+    radius (the largest distance from that mean to one of its components' means), and
+    :meth:`admissible` decides a merge from bounds on the merged deviation when they settle
+    it, computing the deviation only otherwise; the decision is the same either way.
+    """
+
+    def __init__(
+        self, w: Array, mu: Array, c6: Array, max_deviation: float | None, bound: bool = False
+    ) -> None:
         self.orig_w = w
         self.orig_mu = mu
         total = float(np.sum(w))
@@ -248,17 +259,56 @@ class _State:
         self.active = np.ones(len(w), dtype=bool)
         self.count = len(w)
         self.max_deviation = max_deviation
+        self.bound = bound and max_deviation is not None
+        if self.bound:
+            self.centre: list[list[float]] = mu.tolist()
+            self.mass: list[float] = w.tolist()
+            self.radius: list[float] = [0.0] * len(w)
+        self.checks = 0  # deviations computed (for the benchmark)
 
     def admissible(self, i: int, j: int) -> bool:
         """Return True if merging clusters i and j keeps the deviation within the limit."""
         if self.max_deviation is None:
             return True
+        if self.bound:
+            # The merged mean m lies on the segment between the two clusters' means, at
+            # d_i = W_j/W * |m_i - m_j| from m_i (and d_j from m_j). Every component lies
+            # within r_i of m_i, so the deviation is at most max(r_i + d_i, r_j + d_j); the
+            # farthest component of a cluster is at least as far from m as the cluster's
+            # mean is (distance is convex), and at least r_i - d_i, so the deviation is at
+            # least max(d_i, d_j, r_i - d_i, r_j - d_j). A margin far above the rounding of
+            # the exact computation (relative to the lengths and the coordinates) leaves
+            # the near cases to it.
+            limit = self.max_deviation
+            (xi, yi, zi), (xj, yj, zj) = self.centre[i], self.centre[j]
+            gap = math.sqrt((xi - xj) ** 2 + (yi - yj) ** 2 + (zi - zj) ** 2)
+            wi, wj = self.mass[i], self.mass[j]
+            di, dj = gap * wj / (wi + wj), gap * wi / (wi + wj)
+            ri, rj = self.radius[i], self.radius[j]
+            scale = max(abs(xi), abs(yi), abs(zi), abs(xj), abs(yj), abs(zj))
+            slack = 1e-9 * (limit + gap + ri + rj + scale)
+            if max(di, dj, ri - di, rj - dj) > limit + slack:
+                return False
+            if max(ri + di, rj + dj) < limit - slack:
+                return True
+        self.checks += 1
         idx = sorted(self.groups[i] + self.groups[j])
         w = self.orig_w[idx]
         means = self.orig_mu[idx]
         total = float(np.sum(w))
         mean = (w / total) @ means
         return bool(np.max(np.linalg.norm(means - mean, axis=1)) <= self.max_deviation)
+
+    def _remember(self, slot: int) -> None:
+        """Store the exact mean, weight and radius of the cluster in slot."""
+        idx = sorted(self.groups[slot])
+        w = self.orig_w[idx]
+        means = self.orig_mu[idx]
+        total = float(np.sum(w))
+        mean = (w / total) @ means
+        self.centre[slot] = mean.tolist()
+        self.mass[slot] = total
+        self.radius[slot] = float(np.max(np.linalg.norm(means - mean, axis=1)))
 
     def merge(self, i: int, j: int) -> int:
         """Merge clusters i and j into the lower slot; return that slot."""
@@ -280,6 +330,8 @@ class _State:
         self.active[b] = False
         self.w[b] = 0.0
         self.count -= 1
+        if self.bound:
+            self._remember(a)
         return a
 
 
@@ -298,7 +350,9 @@ def _run(
     w, mu, cov = _check(weights, means, covs, members)
     n = len(w)
     target = 1 if clusters is None else int(clusters)
-    state = _State(w, mu, to_sym6(cov), None if max_deviation is None else float(max_deviation))
+    state = _State(
+        w, mu, to_sym6(cov), None if max_deviation is None else float(max_deviation), bound=fast
+    )
     if n > target:
         algorithms: dict[str, Callable[[_State, int], None]] = (
             {"runnalls": _runnalls_fast, "west": _west_fast, "williams": _williams_fast}

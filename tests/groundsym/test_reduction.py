@@ -221,3 +221,29 @@ def test_bad_mixtures_are_refused() -> None:
         reduce_mixture([1], [[0, 0]], [np.eye(3)], clusters=1)
     with pytest.raises(ReductionError, match="cannot reduce an empty mixture"):
         reduce_mixture([], np.zeros((0, 3)), np.zeros((0, 3, 3)), clusters=1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(mixtures(2, 12), st.sampled_from(["runnalls", "west"]), st.floats(0.0, 3.0))
+def test_radius_bounds_decide_as_the_deviation_does(
+    mix: tuple[np.ndarray, ...], method: str, limit: float
+) -> None:
+    # The fast versions skip deviations that the cached radius bounds settle; the
+    # reference computes every one: the merges must be the same.
+    fast = reduce_mixture(*mix, method, max_deviation=limit)
+    slow = reference_reduction(*mix, method, max_deviation=limit)
+    assert groups(fast) == groups(slow)
+
+
+@pytest.mark.parametrize("method", ["runnalls", "west"])
+def test_radius_bounds_at_the_limit_and_with_equal_means(method: str) -> None:
+    # Two pairs of equal means and a limit far below rounding: the bounds alone would
+    # admit the merges of equal means, the deviation (computed) decides; then a limit of
+    # exactly the deviation of a merge.
+    means = np.array([[1.0, 2.0, 0.5], [1.0, 2.0, 0.5], [1.3, 2.0, 0.5], [1.3, 2.0, 0.5]])
+    weights = np.array([1.0, 3.0, 1.0, 1.0])
+    covs = np.repeat(1e-3 * np.eye(3)[None], 4, axis=0)
+    for limit in (0.0, 1e-300, 0.15, 0.225, 0.3):
+        fast = reduce_mixture(weights, means, covs, method, max_deviation=limit)
+        slow = reference_reduction(weights, means, covs, method, max_deviation=limit)
+        assert groups(fast) == groups(slow)
