@@ -7,13 +7,20 @@ straightforward version that recomputes every pair cost at every step (vectorise
 step), measured in this process up to N = 500 and extrapolated beyond with its fitted
 growth exponent. Williams' straightforward version evaluates the squared difference of
 every candidate reduced mixture afresh, O(N⁵); it is measured at small N and extrapolated.
+The baseline runs on the same mixture as groundsym's version (seed 0).
 
-Run: ``python -m benchmarks.reduction`` (``--quick`` for a short run).
+Then, for a maximum deviation M (default 0.05 m) and no K, the Runnalls and West rows:
+groundsym's version with its cached cluster radius bounds against the same version
+computing the deviation of every candidate merge, both measured in this run on the same
+mixture, with the number of deviations each computed and whether the results agree.
+
+Run: ``python -m benchmarks.reduction`` (``--quick`` for a short run; ``--max-deviation M``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections.abc import Callable
 from functools import partial
@@ -24,6 +31,7 @@ from numpy.typing import NDArray
 from benchmarks.common import growth_exponent, print_table
 from groundsym.gaussian import Cluster
 from groundsym.reduction import (
+    _run,
     integral_squared_difference,
     kl_divergence,
     reduce_mixture,
@@ -128,6 +136,13 @@ def _keep(
     out.append(run(method, mix, k))
 
 
+def _under_limit(
+    out: list[list[Cluster]], checks: list[int], mix: Mix, method: str, limit: float, bound: bool
+) -> None:
+    """Reduce mix under the maximum deviation limit, with or without the radius bounds."""
+    out.append(_run(*mix, method, None, limit, None, fast=True, bound=bound, checks=checks))
+
+
 def timed(run: Callable[[], object], repeat: int) -> tuple[float, float]:
     """Return the best (wall, CPU) times in s of repeat runs (one run if it takes over 5 s).
 
@@ -150,6 +165,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="smaller sizes, one repeat")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--max-deviation", type=float, default=0.05, help="M in metres")
+    parser.add_argument("--skip-k", action="store_true", help="only the M rows")
     args = parser.parse_args()
     sizes = [100, 200] if args.quick else [250, 500, 1000, 2000]
     base_sizes = {"runnalls": sizes[:2], "west": sizes[:2], "williams": [20, 30, 40]}
@@ -157,7 +174,7 @@ def main() -> None:
     repeat = 1 if args.quick else args.repeat
     k = 5
     rows = []
-    for method in ("runnalls", "west", "williams"):
+    for method in () if args.skip_k else ("runnalls", "west", "williams"):
         fast: dict[int, float] = {}
         cpu: dict[int, float] = {}
         for n in sizes:
@@ -167,7 +184,7 @@ def main() -> None:
         base: dict[int, float] = {}
         agree = True
         for n in base_sizes[method]:
-            mix = kitchen_components(n, seed=1)
+            mix = kitchen_components(n)
             result: list[list[list[int]]] = []
             base[n], _ = timed(partial(_keep, result, baseline, method, mix, k), 1)
             agree &= result[0] == fast_groups(method, mix, k)
@@ -204,11 +221,54 @@ def main() -> None:
                 "same result" if agree else "DIFFERENT RESULT",
             ]
         )
-    print(f"reduction of N components to {k} clusters: times in s, best of {repeat}")
-    print_table(
-        ["method", "N", "groundsym wall", "groundsym CPU", "recompute-all baseline wall", "ratio"],
-        rows,
+    if rows:
+        print(
+            f"reduction of N components to {k} clusters: times in s, best of {repeat}; load "
+            f"average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
+        )
+        print_table(
+            [
+                "method",
+                "N",
+                "groundsym wall",
+                "groundsym CPU",
+                "recompute-all baseline wall",
+                "ratio",
+            ],
+            rows,
+        )
+        print()
+    limit = args.max_deviation
+    m_rows = []
+    for method in ("runnalls", "west"):
+        for n in sizes[:3]:
+            mix = kitchen_components(n)
+            measured: dict[bool, tuple[float, float, int, list[list[float]]]] = {}
+            for bound in (False, True):
+                checks: list[int] = []
+                result: list[list[Cluster]] = []
+                run = partial(_under_limit, result, checks, mix, method, limit, bound)
+                wall, cpu = timed(run, repeat)
+                measured[bound] = (wall, cpu, checks[-1], [c.weights.tolist() for c in result[-1]])
+            base, ours = measured[False], measured[True]
+            m_rows.append(
+                [
+                    method, n, len(ours[3]), ours[0], ours[1], ours[2], base[0], base[1], base[2],
+                    f"{base[0] / ours[0]:.1f}x",
+                    "same result" if ours[3] == base[3] else "DIFFERENT RESULT",
+                ]
+            )  # fmt: skip
+    print(
+        f"reduction of N components under a maximum deviation M = {limit} m (no K): times in "
+        f"s, best of {repeat}; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
     )
+    print_table(
+        [
+            "method", "N", "clusters", "bounds wall", "bounds CPU", "deviations",
+            "every-deviation wall", "every-deviation CPU", "deviations", "ratio", "",
+        ],
+        m_rows,
+    )  # fmt: skip
 
 
 if __name__ == "__main__":

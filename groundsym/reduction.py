@@ -345,14 +345,16 @@ def _run(
     members: Sequence[Mapping[str, float]] | None,
     *,
     fast: bool,
+    bound: bool | None = None,
+    checks: list[int] | None = None,
 ) -> list[Cluster]:
+    """Return the clusters; bound (default: fast) uses radius bounds, checks gets the count."""
     check_stop(method, clusters, max_deviation)
     w, mu, cov = _check(weights, means, covs, members)
     n = len(w)
     target = 1 if clusters is None else int(clusters)
-    state = _State(
-        w, mu, to_sym6(cov), None if max_deviation is None else float(max_deviation), bound=fast
-    )
+    limit = None if max_deviation is None else float(max_deviation)
+    state = _State(w, mu, to_sym6(cov), limit, bound=fast if bound is None else bound)
     if n > target:
         algorithms: dict[str, Callable[[_State, int], None]] = (
             {"runnalls": _runnalls_fast, "west": _west_fast, "williams": _williams_fast}
@@ -360,6 +362,8 @@ def _run(
             else {"runnalls": _runnalls_ref, "west": _west_ref, "williams": _williams_ref}
         )
         algorithms[method](state, target)
+    if checks is not None:
+        checks.append(state.checks)
     result = []
     for slot in range(n):
         if not state.active[slot]:
