@@ -160,6 +160,30 @@ def timed(run: Callable[[], object], repeat: int) -> tuple[float, float]:
     return best_wall, best_cpu
 
 
+def limit_rows(sizes: list[int], limit: float, repeat: int) -> list[list[object]]:
+    """Return the table rows of Runnalls and West under the maximum deviation limit."""
+    rows: list[list[object]] = []
+    for method in ("runnalls", "west"):
+        for n in sizes[:3]:
+            mix = kitchen_components(n)
+            measured: dict[bool, tuple[float, float, int, list[list[float]]]] = {}
+            for bound in (False, True):
+                checks: list[int] = []
+                result: list[list[Cluster]] = []
+                run = partial(_under_limit, result, checks, mix, method, limit, bound)
+                wall, cpu = timed(run, repeat)
+                measured[bound] = (wall, cpu, checks[-1], [c.weights.tolist() for c in result[-1]])
+            base, ours = measured[False], measured[True]
+            rows.append(
+                [
+                    method, n, len(ours[3]), ours[0], ours[1], ours[2], base[0], base[1], base[2],
+                    f"{base[0] / ours[0]:.1f}x",
+                    "same result" if ours[3] == base[3] else "DIFFERENT RESULT",
+                ]
+            )  # fmt: skip
+    return rows
+
+
 def main() -> None:
     """Print the reduction timing table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -239,25 +263,7 @@ def main() -> None:
         )
         print()
     limit = args.max_deviation
-    m_rows = []
-    for method in ("runnalls", "west"):
-        for n in sizes[:3]:
-            mix = kitchen_components(n)
-            measured: dict[bool, tuple[float, float, int, list[list[float]]]] = {}
-            for bound in (False, True):
-                checks: list[int] = []
-                result: list[list[Cluster]] = []
-                run = partial(_under_limit, result, checks, mix, method, limit, bound)
-                wall, cpu = timed(run, repeat)
-                measured[bound] = (wall, cpu, checks[-1], [c.weights.tolist() for c in result[-1]])
-            base, ours = measured[False], measured[True]
-            m_rows.append(
-                [
-                    method, n, len(ours[3]), ours[0], ours[1], ours[2], base[0], base[1], base[2],
-                    f"{base[0] / ours[0]:.1f}x",
-                    "same result" if ours[3] == base[3] else "DIFFERENT RESULT",
-                ]
-            )  # fmt: skip
+    m_rows = limit_rows(sizes[:3], limit, repeat)
     print(
         f"reduction of N components under a maximum deviation M = {limit} m (no K): times in "
         f"s, best of {repeat}; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
