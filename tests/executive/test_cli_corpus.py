@@ -245,9 +245,9 @@ def test_show_a_counted_kb_restricted(tmp_path: Path, capsys: pytest.CaptureFixt
     capsys.readouterr()
     assert main(["corpus", "show", str(out), "--locations", "table,drawer"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert (
-        lines[0]
-        == f"P_L(location | object) of {out} (28 lines from 3 files, 2 malformed among candidate lines)"
+    assert lines[0] == (
+        f"P_L(location | object) of {out} (28 lines from 3 files, 2 malformed among candidate "
+        "lines)"
     )
     assert lines[1].split() == ["object", "table", "drawer", "N_obj"]
     assert lines[3].split() == ["milk", "1.0000", "0.0000", "98"]
