@@ -9,6 +9,8 @@ from typing import Any
 
 from groundsym.errors import InputError
 
+from .arguments import seed
+
 
 def register_explore(subparsers: Any) -> None:
     """Add the ``explore`` subcommand to the groundsym parser."""
@@ -24,7 +26,7 @@ def register_explore(subparsers: Any) -> None:
     )
     p.add_argument("--episodes", type=int, default=1, metavar="N", help="episodes (default 1)")
     p.add_argument("--memory", required=True, metavar="M.db", help="long-term memory file")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--seed", type=seed, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument(
         "--observations", metavar="OUT.jsonl", help="also write the observations as JSON Lines"
     )

@@ -9,6 +9,8 @@ from typing import Any
 
 from groundsym.errors import InputError
 
+from .arguments import seed
+
 DEFAULT_SYMBOLS = "symbols.json"
 
 
@@ -163,7 +165,7 @@ def register(subparsers: Any) -> None:
         default="prior",
         help="order of the questions (default: prior)",
     )
-    q.add_argument("--seed", type=int, default=0, help="seed of --order uniform")
+    q.add_argument("--seed", type=seed, default=0, help="seed of --order uniform")
     q.add_argument(
         "--max-questions", type=int, default=None, metavar="N", help="ask at most N questions"
     )
@@ -196,7 +198,7 @@ def register(subparsers: Any) -> None:
             "base give P(fridge | cluster). Prints one line per seed and the mean and sd."
         ),
     )
-    q.add_argument("--seed", type=int, default=0, help="first seed (default: 0)")
+    q.add_argument("--seed", type=seed, default=0, help="first seed (default: 0)")
     q.add_argument(
         "--seeds",
         type=int,

@@ -145,6 +145,7 @@ def add_command(args: argparse.Namespace) -> int:
     """Add the observations of the given files to the memory; return the exit code."""
     from pathlib import Path
 
+    from groundsym.files import same_file
     from groundsym.store import open_memory, read_observations
 
     given = {
@@ -153,6 +154,9 @@ def add_command(args: argparse.Namespace) -> int:
         "merge_below": args.merge_below,
     }
     given = {k: v for k, v in given.items() if v is not None}
+    for i, name in enumerate(args.observations):
+        if any(name == other or same_file(name, other) for other in args.observations[:i]):
+            raise InputError(f"{name}: given twice; each observation file is added once")
     # Read (and check) every file before touching the memory: a bad line adds nothing.
     batches = [(name, read_observations(name)) for name in args.observations]
     path = Path(args.memory)

@@ -36,7 +36,8 @@ def register(subparsers: Any) -> None:
         type=float,
         default=30.0,
         metavar="S",
-        help="time limit in seconds for translation and search together (default: 30)",
+        help="time limit in seconds for translation and search together (default: 30; at "
+        "most a week)",
     )
     p.add_argument(
         "--backend",

@@ -10,6 +10,8 @@ from typing import Any
 from groundsym.errors import ExecutionError
 from groundsym.files import write_text_atomic
 
+from .arguments import seed
+
 TASKS = ("set-table", "stow-away")
 
 
@@ -57,7 +59,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--kb", metavar="kb.json", help="knowledge base (default: the shipped one)")
     p.add_argument("--scene", metavar="S", help="kitchen scene file (default: the shipped one)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the kitchen")
+    p.add_argument("--seed", type=seed, default=0, metavar="S", help="seed of the kitchen")
     p.add_argument(
         "--faults",
         metavar="SPEC",
@@ -101,7 +103,7 @@ def register(subparsers: Any) -> None:
         metavar="DIR",
         help="output folder (default: ./groundsym-demo)",
     )
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed (default 0)")
+    p.add_argument("--seed", type=seed, default=0, metavar="S", help="seed (default 0)")
     p.add_argument(
         "--episodes",
         type=int,

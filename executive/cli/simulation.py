@@ -14,6 +14,7 @@ from typing import Any
 
 from groundsym.errors import InputError
 
+from .arguments import seed
 from .explore import register_explore
 
 
@@ -35,7 +36,7 @@ def register(subparsers: Any) -> None:
         ),
     )
     render.add_argument("--scene", metavar="FILE", help="scene file (default: the shipped one)")
-    render.add_argument("--seed", type=int, default=0, metavar="S", help="layout seed (default 0)")
+    render.add_argument("--seed", type=seed, default=0, metavar="S", help="layout seed (default 0)")
     render.add_argument(
         "-o", "--output", default="kitchen.png", metavar="PNG", help="picture to write"
     )

@@ -133,11 +133,16 @@ class PlanResult:
         return "\n".join(lines) + "\n"
 
 
+#: The longest time limit (s) a planner call takes: a week. A larger limit (``1e10``, as
+#: good as none) is held to it, since the operating system's timers cannot wait longer.
+MAX_SECONDS: Final = 7 * 24 * 3600.0
+
+
 def _seconds(timeout: object) -> float:
-    """Return a time limit given by the user, checked to be a positive number of seconds."""
+    """Return a time limit given by the user: a positive number of seconds, at most a week."""
     if not isinstance(timeout, int | float) or not math.isfinite(timeout) or timeout <= 0:
         raise InputError(f"timeout must be a positive number of seconds, got {timeout!r}")
-    return float(timeout)
+    return min(float(timeout), MAX_SECONDS)
 
 
 class Planner:

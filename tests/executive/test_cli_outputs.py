@@ -152,3 +152,43 @@ def refused_before_work(argv: list[str], memory: Path, capsys: pytest.CaptureFix
     err = capsys.readouterr().err
     assert "does not exist; create it first\n" in err
     assert memory.read_bytes() == before
+
+
+def test_memory_add_of_one_file_twice_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    observations = ROOT / "tests/data/memory/kitchen.jsonl"
+    alias = tmp_path / "again.jsonl"
+    alias.symlink_to(observations)  # another name for the same file
+    path = tmp_path / "m.db"
+    assert main(["memory", "add", "--memory", str(path), str(observations), str(alias)]) == 2
+    assert capsys.readouterr().err == (
+        f"groundsym memory: {alias}: given twice; each observation file is added once\n"
+    )
+    assert not path.exists()
+
+
+def test_a_time_limit_beyond_the_timers_is_held_to_a_week(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    domain, problem = ROOT / "domains/kitchen.pddl", ROOT / "problems/set-table-1.pddl"
+    assert main(["plan", str(domain), str(problem), "--timeout", "1e10"]) == 0
+    assert capsys.readouterr().out.startswith("(")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["explore", "--memory", "m.db"],
+        ["sim", "render"],
+        ["run", "set-table"],
+        ["symbols", "confirm"],
+    ],
+)
+def test_a_negative_seed_is_a_usage_error(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main([*argv, "--seed", "-1"])
+    assert exit_.value.code == 2
+    assert "a seed is a whole number ≥ 0, got -1" in capsys.readouterr().err
