@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Final
 
@@ -17,8 +18,22 @@ ACTIONS: Final = ("seen", "pickup", "putdown")
 SUPPORT_ACTIONS: Final = frozenset({"pickup", "putdown"})
 
 
+#: A legal name as groundsym writes it in PDDL, for classes, objects and places: a
+#: lower-case letter, then letters, digits, '-' or '_'. Every stage checks names with it.
+NAME: Final = re.compile(r"[a-z][a-z0-9_-]*\Z")
+
+
+def _plain_numbers(values: object) -> bool:
+    """Return True unless values (nested lists) hold a boolean, a string or None."""
+    if isinstance(values, list | tuple):
+        return all(_plain_numbers(v) for v in values)
+    return not isinstance(values, bool | str | bytes) and values is not None
+
+
 def readonly(values: ArrayLike, shape: tuple[int, ...], what: str) -> NDArray[np.float64]:
     """Return a read-only float64 copy of values, checked for shape and finiteness."""
+    if not _plain_numbers(values):
+        raise ObservationError(f"{what} must be numbers, got {values!r}")
     try:
         array = np.array(values, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -62,8 +77,12 @@ class Observation:
     object: str = field(default="")
 
     def __post_init__(self) -> None:
-        if not isinstance(self.label, str) or not self.label.strip():
-            raise ObservationError(f"label must be a non-empty string, got {self.label!r}")
+        for what, name in (("label", self.label), ("object", self.object or self.label)):
+            if not isinstance(name, str) or not NAME.match(name):
+                raise ObservationError(
+                    f"{what} must be a lower-case name (a letter, then letters, digits, '-' "
+                    f"or '_'), got {name!r}"
+                )
         object.__setattr__(self, "mean", readonly(self.mean, (3,), "mean"))
         object.__setattr__(self, "cov", readonly(self.cov, (3, 3), "cov"))
         check_covariance(self.cov, "cov")
@@ -95,10 +114,21 @@ class Observation:
         object: str = "",
     ) -> Observation:
         """Return an observation whose covariance is sigma² · I (sigma in metres)."""
-        if not isinstance(sigma, int | float) or not math.isfinite(sigma) or sigma <= 0:
+        if (
+            isinstance(sigma, bool)
+            or not isinstance(sigma, int | float)
+            or not math.isfinite(sigma)
+            or sigma <= 0
+        ):
             raise ObservationError(f"sigma must be a positive number of metres, got {sigma!r}")
         return cls(
-            label, np.asarray(mean), np.eye(3) * float(sigma) ** 2, action, task, time, object
+            label,
+            readonly(mean, (3,), "mean"),
+            np.eye(3) * float(sigma) ** 2,
+            action,
+            task,
+            time,
+            object,
         )
 
     def to_json(self) -> dict[str, Any]:

@@ -16,7 +16,6 @@ it, every container is closed and every hand empty unless the caller says otherw
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,11 +27,8 @@ from numpy.typing import NDArray
 
 from groundsym.errors import InputError, SourceError, UnknownNameError
 from groundsym.files import parse_json, write_text_atomic
-from groundsym.observation import Observation
+from groundsym.observation import NAME, Observation
 from groundsym.region import Symbols
-
-#: A legal PDDL name as groundsym writes it: a lower-case letter, then letters, digits, - or _.
-NAME = re.compile(r"[a-z][a-z0-9_-]*\Z")
 
 #: The name of the hand when the caller names none.
 DEFAULT_HANDS = ("hand",)

@@ -14,7 +14,6 @@ Region membership, putdown candidates and the protocols other stages use are def
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -27,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from groundsym.errors import SourceError, UnknownNameError
 from groundsym.files import parse_json, write_json_atomic
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
+from groundsym.observation import NAME
 from groundsym.region import (
     MEMBERSHIP_QUANTILE,
     REGION_TOLERANCE,
@@ -36,8 +36,6 @@ from groundsym.region import (
     locate,
 )
 
-#: A legal location name: a lower-case letter, then letters, digits, '-' or '_'.
-NAME: Final = re.compile(r"[a-z][a-z0-9_-]*\Z")
 #: The functions a location can have: put things ``in`` it (a container) or ``on`` it.
 FUNCTIONS: Final = ("in", "on")
 

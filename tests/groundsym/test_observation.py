@@ -41,3 +41,40 @@ def test_json_round_trip_and_sigma() -> None:
         Observation.from_json({"label": "cup", "mean": [1, 2, 3]})
     with pytest.raises(ObservationError, match="unknown field 'colour'"):
         Observation.from_json({"label": "cup", "mean": [1, 2, 3], "sigma": 1, "colour": 1})
+
+
+@pytest.mark.parametrize(
+    ("record", "message"),
+    [
+        (
+            {"label": "Milk", "object": "milk-2", "mean": [0, 0, 1], "sigma": 0.01},
+            "label must be a lower-case name (a letter, then letters, digits, '-' or '_'), "
+            "got 'Milk'",
+        ),
+        (
+            {"label": "milk", "object": "Milk-2", "mean": [0, 0, 1], "sigma": 0.01},
+            "object must be a lower-case name (a letter, then letters, digits, '-' or '_'), "
+            "got 'Milk-2'",
+        ),
+        (
+            {"label": "milk", "mean": [0, 0, 1], "sigma": True},
+            "sigma must be a positive number of metres, got True",
+        ),
+        (
+            {"label": "milk", "mean": [True, 0, 1], "sigma": 0.01},
+            "mean must be numbers, got [True, 0, 1]",
+        ),
+        (
+            {"label": "milk", "mean": ["0", "0", "1"], "sigma": 0.01},
+            "mean must be numbers, got ['0', '0', '1']",
+        ),
+        (
+            {"label": "milk", "mean": [[0, 0], 1, 2], "sigma": 0.01},
+            "mean must be numbers, got [[0, 0], 1, 2]",
+        ),
+    ],
+)
+def test_names_and_numbers_are_checked_at_the_door(record: dict, message: str) -> None:  # type: ignore[type-arg]
+    with pytest.raises(ObservationError) as error:
+        Observation.from_json(record)
+    assert str(error.value) == message
