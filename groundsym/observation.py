@@ -30,14 +30,29 @@ def _plain_numbers(values: object) -> bool:
     return not isinstance(values, bool | str | bytes) and values is not None
 
 
+def _finite_number(value: object) -> bool:
+    """Return True for an int or float (not a bool) that is a finite float."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:  # an integer of hundreds of digits
+        return False
+
+
+def _short(values: object) -> str:
+    text = repr(values)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def readonly(values: ArrayLike, shape: tuple[int, ...], what: str) -> NDArray[np.float64]:
     """Return a read-only float64 copy of values, checked for shape and finiteness."""
     if not _plain_numbers(values):
-        raise ObservationError(f"{what} must be numbers, got {values!r}")
+        raise ObservationError(f"{what} must be numbers, got {_short(values)}")
     try:
         array = np.array(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ObservationError(f"{what} must be numbers, got {values!r}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ObservationError(f"{what} must be numbers, got {_short(values)}") from exc
     if array.shape != shape:
         raise ObservationError(f"{what} must have shape {shape}, got {array.shape}")
     if not np.all(np.isfinite(array)):
@@ -90,10 +105,10 @@ class Observation:
             raise ObservationError(
                 f"action must be one of {', '.join(ACTIONS)}, got {self.action!r}"
             )
-        if self.time is not None and (
-            not isinstance(self.time, int | float) or not math.isfinite(self.time)
-        ):
-            raise ObservationError(f"time must be a finite number of seconds, got {self.time!r}")
+        if self.time is not None and not _finite_number(self.time):
+            raise ObservationError(
+                f"time must be a finite number of seconds, got {_short(self.time)}"
+            )
         if not self.object:
             object.__setattr__(self, "object", self.label)
 
@@ -114,13 +129,10 @@ class Observation:
         object: str = "",
     ) -> Observation:
         """Return an observation whose covariance is sigma² · I (sigma in metres)."""
-        if (
-            isinstance(sigma, bool)
-            or not isinstance(sigma, int | float)
-            or not math.isfinite(sigma)
-            or sigma <= 0
-        ):
-            raise ObservationError(f"sigma must be a positive number of metres, got {sigma!r}")
+        if not _finite_number(sigma) or sigma <= 0:
+            raise ObservationError(
+                f"sigma must be a positive number of metres, got {_short(sigma)}"
+            )
         return cls(
             label,
             readonly(mean, (3,), "mean"),

@@ -43,6 +43,15 @@ def test_json_round_trip_and_sigma() -> None:
         Observation.from_json({"label": "cup", "mean": [1, 2, 3], "sigma": 1, "colour": 1})
 
 
+@pytest.mark.parametrize("field", ["mean", "sigma", "time"])
+def test_integers_of_400_digits_are_refused_not_a_traceback(field: str) -> None:
+    huge = 10**400
+    record: dict[str, object] = {"label": "cup", "mean": [0, 0, 1], "sigma": 0.01}
+    record[field] = [huge, 0, 1] if field == "mean" else huge
+    with pytest.raises(ObservationError, match=f"^{field} must be .*\\.\\.\\.$"):
+        Observation.from_json(record)
+
+
 @pytest.mark.parametrize(
     ("record", "message"),
     [
