@@ -55,6 +55,7 @@ from sim.fault_injection import FaultInjector
 from sim.faults import FaultSettings
 from sim.layout import ObjectLayout
 from sim.manipulation import Manipulation
+from sim.parts import KitchenParts
 from sim.placement import Placement
 from sim.places import Places
 from sim.reach import Reacher
@@ -133,16 +134,10 @@ class Kitchen:
         self._articulation = Articulations(bodies, self._places, clock, self.settings)
         reacher = Reacher(bodies)
         self._placement = Placement(bodies, self._places, self._articulation, reacher, clock)
-        layout = ObjectLayout(
-            self.scene,
-            self.settings,
-            bodies,
-            self._places,
-            self._articulation,
-            reacher,
-            self._placement,
-            clock,
+        parts = KitchenParts(
+            self.settings, bodies, self._places, self._articulation, reacher, self._placement, clock
         )
+        layout = ObjectLayout(self.scene, parts)
         self._injector = FaultInjector(
             self._faults,
             self._fault_rng,
@@ -153,16 +148,7 @@ class Kitchen:
             layout,
             clock,
         )
-        self._hand = Manipulation(
-            self.settings,
-            bodies,
-            self._places,
-            self._articulation,
-            reacher,
-            self._placement,
-            self._injector,
-            clock,
-        )
+        self._hand = Manipulation(parts, self._injector)
         layout.lay_out(self._layout_rng, disturb=self._injector.before_episode)
         if self.gui:
             p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1, physicsClientId=c)

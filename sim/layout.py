@@ -14,52 +14,31 @@ import numpy as np
 from numpy.typing import NDArray
 
 from groundsym.errors import WorldError
-from sim.articulation import Articulations
-from sim.bodies import Bodies, Thing
-from sim.clock import Clock
+from sim.bodies import Thing
 from sim.objects import ObjectClass, object_class
 from sim.orientation import heading_vectors
-from sim.placement import Placement
-from sim.places import Places
-from sim.reach import Reacher
+from sim.parts import KitchenParts
 from sim.robot import MOUNT
 from sim.scene import Scene
-from sim.settings import KitchenSettings
 
 
 class ObjectLayout:
     """Puts the kitchen's objects at free, reachable spots in their places."""
 
-    def __init__(
-        self,
-        scene: Scene,
-        settings: KitchenSettings,
-        bodies: Bodies,
-        places: Places,
-        articulations: Articulations,
-        reacher: Reacher,
-        placement: Placement,
-        clock: Clock,
-    ) -> None:
+    def __init__(self, scene: Scene, parts: KitchenParts) -> None:
         self._scene = scene
-        self._settings = settings
-        self._bodies = bodies
-        self._places = places
-        self._articulations = articulations
-        self._reacher = reacher
-        self._placement = placement
-        self._clock = clock
+        self._parts = parts
 
     def lay_out(self, rng: np.random.Generator, disturb: Callable[[], None]) -> None:
         """Create and lay out the scene's objects; disturb runs before blocked ones move again."""
-        bodies = self._bodies
+        bodies = self._parts.bodies
         for name in bodies.articulated:
-            self._articulations.set(name, 1.0)
+            self._parts.articulations.set(name, 1.0)
         by_place: dict[str, list[Thing]] = {}
         for placement in self._scene.objects:
             thing = bodies.make(placement.name, object_class(placement.cls))
             if placement.position is not None:
-                check = self._placement.assess(
+                check = self._parts.placement.assess(
                     thing.cls.label, np.asarray(placement.position), None, None
                 )
                 if not check.check.ok or check.pose is None:
@@ -76,9 +55,9 @@ class ObjectLayout:
         disturb()
         self._unblock(rng)
         for name in bodies.articulated:
-            self._articulations.set(name, 0.0)
-        self._clock.step(self._settings.initial_settle_steps)
-        self._clock.steps = 0  # the episode's clock starts once the kitchen has settled
+            self._parts.articulations.set(name, 0.0)
+        self._parts.clock.step(self._parts.settings.initial_settle_steps)
+        self._parts.clock.steps = 0  # the episode's clock starts once the kitchen has settled
 
     def _fill(
         self, place: str, things: list[Thing], rng: np.random.Generator, rounds: int = 20
@@ -86,7 +65,7 @@ class ObjectLayout:
         """Lay things out in place; when the last ones find no room, start the place again."""
         for _ in range(rounds):
             for thing in things:
-                self._bodies.teleport(thing, ((0.0, 0.0, -5.0 - thing.body), (0, 0, 0, 1)))
+                self._parts.bodies.teleport(thing, ((0.0, 0.0, -5.0 - thing.body), (0, 0, 0, 1)))
             if all(self.put_somewhere(thing, place, rng, False, 80) for thing in things):
                 return
         raise WorldError(
@@ -100,7 +79,7 @@ class ObjectLayout:
 
         Only an object with another one placed later within 0.35 m can have been blocked.
         """
-        bodies = self._bodies
+        bodies = self._parts.bodies
         for _ in range(rounds):
             order = list(bodies.things.values())
             positions = {t.name: bodies.pose(t)[0] for t in order}
@@ -112,11 +91,11 @@ class ObjectLayout:
                 ):
                     continue
                 centre, quat = bodies.pose(thing)
-                place = self._places.at(centre)
+                place = self._parts.places.at(centre)
                 if place is None:
                     continue
-                stand = self._places.piece_of(place).furniture.name
-                reach, _ = self._reacher.plan(thing.cls, centre, quat, stand, thing.body)
+                stand = self._parts.places.piece_of(place).furniture.name
+                reach, _ = self._parts.reacher.plan(thing.cls, centre, quat, stand, thing.body)
                 if not reach.ok:
                     blocked.append((thing, place))
             if not blocked:
@@ -136,7 +115,7 @@ class ObjectLayout:
         self, place: str, cls: ObjectClass, rng: np.random.Generator
     ) -> NDArray[np.float64]:
         """Return a random candidate centre in place, a margin in from its sides."""
-        box = self._places.boxes()[place]
+        box = self._parts.places.boxes()[place]
         margin = 0.5 * max(cls.footprint) + 0.01
         lo = box.lo + np.array([margin, margin, 0.0])
         hi = box.hi - np.array([margin, margin, 0.0])
@@ -155,19 +134,19 @@ class ObjectLayout:
         guard: bool = False,
     ) -> bool:
         """Move thing to a random free spot in place that its stand reaches; False if none."""
-        bodies = self._bodies
+        bodies = self._parts.bodies
         bodies.teleport(thing, ((0.0, 0.0, -5.0 - thing.body), (0, 0, 0, 1)))
-        stand = bodies.pieces[self._places.piece_of(place).furniture.name].stand
+        stand = bodies.pieces[self._parts.places.piece_of(place).furniture.name].stand
         heading, _ = heading_vectors(stand.yaw)
         mount = stand.position[:2] + MOUNT[0] * heading[:2]
-        for _ in range(attempts or self._settings.layout_attempts):
+        for _ in range(attempts or self._parts.settings.layout_attempts):
             candidate = self._sample_in(place, thing.cls, rng)
             if float(np.linalg.norm(candidate[:2] - mount)) > 0.8:
                 continue  # beyond the arm: no need to ask the planner
-            assessment = self._placement.assess(
+            assessment = self._parts.placement.assess(
                 thing.cls.label,
                 candidate,
-                self._places.piece_of(place).furniture.name,
+                self._parts.places.piece_of(place).furniture.name,
                 thing.body,
                 closed_ok=True,
                 guard=guard,
@@ -175,14 +154,14 @@ class ObjectLayout:
             )
             if not assessment.check.ok or assessment.pose is None:
                 continue
-            if self._places.at(np.asarray(assessment.pose[0])) != place:
+            if self._parts.places.at(np.asarray(assessment.pose[0])) != place:
                 continue
             bodies.teleport(thing, assessment.pose)
             return True
         if strict:
             raise WorldError(
                 f"no free spot in {place} that the robot reaches for {thing.name} after "
-                f"{self._settings.layout_attempts} tries; give it another place in "
+                f"{self._parts.settings.layout_attempts} tries; give it another place in "
                 f"{self._scene.path or 'the scene'}"
             )
         return False

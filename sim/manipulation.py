@@ -13,61 +13,46 @@ from numpy.typing import NDArray
 
 from groundsym.observation import Observation
 from groundsym.world import FailureReason, Outcome
-from sim.articulation import Articulations
-from sim.bodies import Bodies, Thing
+from sim.bodies import Thing
 from sim.bullet import p
-from sim.clock import Clock
 from sim.fault_injection import FaultInjector
 from sim.motion import run
-from sim.placement import Placement
-from sim.places import Places
-from sim.reach import Reacher
+from sim.parts import KitchenParts
 from sim.robot import HOME, Waypoint
-from sim.settings import KitchenSettings
 
 
 class Manipulation:
     """The robot's picks and put-downs among the kitchen's bodies."""
 
-    def __init__(
-        self,
-        settings: KitchenSettings,
-        bodies: Bodies,
-        places: Places,
-        articulations: Articulations,
-        reacher: Reacher,
-        placement: Placement,
-        faults: FaultInjector,
-        clock: Clock,
-    ) -> None:
-        self._settings = settings
-        self._bodies = bodies
-        self._places = places
-        self._articulations = articulations
-        self._reacher = reacher
-        self._placement = placement
+    def __init__(self, parts: KitchenParts, faults: FaultInjector) -> None:
         self._faults = faults
-        self._clock = clock
+        self._parts = parts
         self.slip_pending = False  # the load will drop at the next base motion or put-down
         self._picked_from: tuple[NDArray[np.float64], tuple[float, ...]] | None = None
 
     def _run(self, path: tuple[Waypoint, ...], carry: bool) -> None:
-        run(self._bodies.robot, self._clock, path, carry, self._settings.robot.steps_per_waypoint)
+        run(
+            self._parts.bodies.robot,
+            self._parts.clock,
+            path,
+            carry,
+            self._parts.settings.robot.steps_per_waypoint,
+        )
 
     def _observation(self, thing: Thing, where: NDArray[np.float64], action: str) -> Observation:
         return Observation.isotropic(
             thing.cls.label,
             where,
-            self._settings.action_sigma,
+            self._parts.settings.action_sigma,
             action,
             None,
-            self._clock.time(),
+            self._parts.clock.time(),
             thing.name,
         )
 
     def pick(self, name: str, stand: str | None) -> Outcome:
         """Pick the named object from where it is, from stand."""
-        bodies = self._bodies
+        bodies = self._parts.bodies
         robot = bodies.robot
         if robot.held is not None:
             holding = bodies.thing_of(robot.held).name
@@ -84,11 +69,11 @@ class Manipulation:
         mount = bodies.pieces[stand].stand.position
         if float(np.linalg.norm(centre[:2] - mount[:2])) > 1.3:
             return Outcome.fail(FailureReason.UNREACHABLE, f"{name} is too far from stand {stand}")
-        place = self._places.at(centre)
-        articulation = None if place is None else self._places.articulation_of(place)
-        if articulation is not None and not self._articulations.is_open(articulation):
+        place = self._parts.places.at(centre)
+        articulation = None if place is None else self._parts.places.articulation_of(place)
+        if articulation is not None and not self._parts.articulations.is_open(articulation):
             return Outcome.fail(FailureReason.CLOSED, f"{name} is in {place}, which is closed")
-        reach, _ = self._reacher.plan(thing.cls, centre, quat, stand, thing.body)
+        reach, _ = self._parts.reacher.plan(thing.cls, centre, quat, stand, thing.body)
         if not reach.ok:
             assert reach.reason is not None
             blocker = next(
@@ -100,7 +85,7 @@ class Manipulation:
         self._touch(thing, False)  # the fingers close around it, not through it
         self._run(reach.approach, carry=False)
         robot.set_fingers(thing.cls.grasp_width / 2)
-        self._clock.step(2)
+        self._parts.clock.step(2)
         now, _ = bodies.pose(thing)
         if float(np.linalg.norm(now - centre)) > 0.02:
             robot.set_fingers(0.04)
@@ -120,7 +105,7 @@ class Manipulation:
 
     def drop(self) -> Outcome:
         """Let the held object slip: it falls back where it was picked from."""
-        bodies = self._bodies
+        bodies = self._parts.bodies
         robot = bodies.robot
         held = robot.held
         self.slip_pending = False
@@ -132,15 +117,15 @@ class Manipulation:
         # It falls back onto the spot it was lifted from, the way it stood there.
         where, upright = self._picked_from or bodies.pose(thing)
         bodies.teleport(thing, (tuple((where + np.array([0.0, 0.0, 0.01])).tolist()), upright))
-        self._clock.step(self._settings.settle_steps)
-        self._faults.log.append(f"slip: {thing.name} dropped at {self._clock.time():.1f} s")
+        self._parts.clock.step(self._parts.settings.settle_steps)
+        self._faults.log.append(f"slip: {thing.name} dropped at {self._parts.clock.time():.1f} s")
         return Outcome.fail(
             FailureReason.SLIPPED, f"{thing.name} slipped out of the hand and fell back"
         )
 
     def place(self, position: NDArray[np.float64], stand: str | None) -> Outcome:
         """Put the held object down with its centre at position (3,) from stand."""
-        bodies = self._bodies
+        bodies = self._parts.bodies
         robot = bodies.robot
         if robot.held is None:
             return Outcome.fail(FailureReason.HAND_EMPTY, "holding nothing to put down")
@@ -151,8 +136,8 @@ class Manipulation:
         if self.slip_pending:
             return self.drop()
         thing = bodies.thing_of(robot.held)
-        cleared = self._placement.cleared(thing.cls.label, position)
-        assessment = self._placement.assess(
+        cleared = self._parts.placement.cleared(thing.cls.label, position)
+        assessment = self._parts.placement.assess(
             thing.cls.label, position, stand, thing.body, guard=not cleared
         )
         check = assessment.check
@@ -167,7 +152,7 @@ class Manipulation:
         modes = [(assessment.reach.mode, assessment.reach.flip)]
         # Planned again with the load in the hand, so that what it carries is checked
         # along the path that is run (not only along the assessment's).
-        reach, carry = self._reacher.plan(
+        reach, carry = self._parts.reacher.plan(
             thing.cls, centre, quat, stand, thing.body, modes, lift=False, load=thing.body
         )
         if not reach.ok or carry is None:
@@ -181,7 +166,7 @@ class Manipulation:
         robot.attach(thing.body)
         self._run(reach.approach, carry=True)
         robot.release()
-        self._clock.step(self._settings.settle_steps)
+        self._parts.clock.step(self._parts.settings.settle_steps)
         self._run(reach.retreat, carry=False)
         self._touch(thing, True)
         rest, _ = bodies.pose(thing)
@@ -199,8 +184,8 @@ class Manipulation:
 
     def _touch(self, thing: Thing, collide: bool) -> None:
         """Let the arm collide with thing or not (not while it holds or grasps it)."""
-        client = self._bodies.client
-        arm = self._bodies.robot.arm
+        client = self._parts.bodies.client
+        arm = self._parts.bodies.robot.arm
         for link in range(-1, p.getNumJoints(arm, physicsClientId=client)):
             p.setCollisionFilterPair(
                 arm, thing.body, link, -1, int(collide), physicsClientId=client
