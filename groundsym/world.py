@@ -6,6 +6,27 @@ never knows location symbols: it speaks of objects (instance names such as
 ``milk-1``), positions in the world frame (z up, metres), stand poses where the mobile
 base can stop, and articulations (doors, drawers). The executive ties a door to a
 symbol by geometry (the articulation nearest the symbol's region).
+
+Every answer of a World is one a real robot could get:
+
+* **Geometry is the map.** :meth:`World.stands`, :meth:`World.articulations` (name,
+  kind, handle, stand: no state) and :meth:`World.check_on_map` (support and reach
+  against the furniture alone, every door and drawer taken open, no objects) come
+  from the static map of the furniture, as a real robot's map would.
+* **State is sensed.** Where objects are and whether a door is open comes only from
+  :meth:`World.perceive` (objects in view, articulations in view seen open or closed)
+  and from the robot's own actions (a pick, put-down, open or close and its outcome).
+  A door that closed out of view is not reported until it is seen or an action at
+  its stand is refused.
+* **Acting is local.** A pick names a class and the position the robot believes; the
+  world grasps there (:data:`GRASP_TOLERANCE`). A put-down is checked physically
+  where the robot stands. The robot's own ``pickup``/``putdown`` observations are
+  noisy: their means are drawn from the covariance they state.
+* **Messages tell only what was sensed.** A failure's message and
+  :attr:`Outcome.obstacle` name no object the robot has not perceived.
+
+:class:`WorldOnly` wraps any world so that exactly the protocol is reachable (no
+``truth``, no bodies): the composition root hands it to the executive.
 """
 
 from __future__ import annotations
@@ -50,14 +71,23 @@ class StandPose:
         object.__setattr__(self, "position", frozen_array(self.position, (3,), "position"))
 
 
+#: A pick grasps an object of the class asked for whose centre lies within this
+#: distance (m, 3-D) of the position given: what the open gripper and a compliant
+#: approach forgive. Farther, or another class, and the pick fails.
+GRASP_TOLERANCE = 0.06
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Articulation:
-    """A door or drawer: name, kind ("door" or "drawer"), handle position (3,), open or not."""
+    """A door or drawer of the map: name, kind ("door" or "drawer"), handle (3,), stand.
+
+    ``position`` is the handle with the door or drawer closed (map geometry); whether it
+    is open is not part of the map (see :attr:`Perception.articulations`).
+    """
 
     name: str
     kind: str
     position: NDArray[np.float64]
-    is_open: bool
     stand: str  # the stand pose the robot must be at to operate it
 
     def __post_init__(self) -> None:
@@ -166,16 +196,33 @@ class View:
         return bool(distance <= self.depth[row, col] + self.tolerance)
 
 
+@dataclass(frozen=True, slots=True)
+class ArticulationSeen:
+    """A door or drawer that was in view, and whether it was seen open."""
+
+    name: str
+    is_open: bool
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Perception:
-    """The result of looking: observations (labelled ``seen``) and the views they came from."""
+    """The result of looking: observations (labelled ``seen``), the views, the doors in view.
+
+    ``articulations`` holds the doors and drawers that were in view, each seen open or
+    closed; one out of view is absent (its state was not sensed).
+    """
 
     observations: tuple[Observation, ...]
     views: tuple[View, ...] = field(default=())
+    articulations: tuple[ArticulationSeen, ...] = field(default=())
 
     def covers(self, point: NDArray[np.float64] | list[float] | tuple[float, ...]) -> bool:
         """Return True when any view had point in sight."""
         return any(view.covers(point) for view in self.views)
+
+    def seen_open(self, articulation: str) -> bool | None:
+        """Return whether the articulation was seen open, or None when it was not in view."""
+        return next((a.is_open for a in self.articulations if a.name == articulation), None)
 
 
 @runtime_checkable
@@ -192,7 +239,7 @@ class World(Protocol):
         ...
 
     def articulations(self) -> tuple[Articulation, ...]:
-        """Return the doors and drawers with their current state."""
+        """Return the doors and drawers of the map (geometry only, no open/closed state)."""
         ...
 
     def current_stand(self) -> str | None:
@@ -212,11 +259,20 @@ class World(Protocol):
         ...
 
     def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
-        """Look (at target, or straight ahead from the current stand) and report what is seen."""
+        """Look (at target, or straight ahead from the current stand) and report what is seen.
+
+        The objects and the doors and drawers in view, nothing else.
+        """
         ...
 
-    def pick(self, name: str) -> Outcome:
-        """Pick up the named object from where it is, from the current stand."""
+    def pick(self, label: str, position: NDArray[np.float64]) -> Outcome:
+        """Grasp an object of class label at position (3,), from the current stand.
+
+        It succeeds when an object of that class lies within :data:`GRASP_TOLERANCE` of
+        position; the outcome's ``pickup`` observation names the object grasped (as
+        perception identifies it). Nothing there: ``NOT_FOUND``; something else there,
+        or the grasp slid off: ``GRASP_FAILED``.
+        """
         ...
 
     def place(self, position: NDArray[np.float64]) -> Outcome:
@@ -231,6 +287,105 @@ class World(Protocol):
         """Close a door or drawer (the robot must be at its stand)."""
         ...
 
-    def check_placement(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
-        """Return whether an object of class label can rest at position from some stand."""
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        """Return whether the map lets an object of class label rest at position.
+
+        Against the furniture alone (every door and drawer taken open; no objects): the
+        support below (``position`` of the result is the centre at rest), the furniture's
+        clearance, the arm's reach from the place's stand or the nearest other one. Room
+        among objects is the robot's to judge from what it believes.
+        """
         ...
+
+    def model_size(self, label: str) -> NDArray[np.float64]:
+        """Return the full size (3,) in m of the class's shape model (what perception matches)."""
+        ...
+
+
+#: The methods of the World protocol, in the order they are documented.
+WORLD_METHODS = (
+    "stands",
+    "articulations",
+    "current_stand",
+    "holding",
+    "time",
+    "move_to",
+    "perceive",
+    "pick",
+    "place",
+    "open",
+    "close",
+    "check_on_map",
+    "model_size",
+)
+
+
+class WorldOnly:
+    """A world seen through the protocol alone: nothing but :data:`WORLD_METHODS` is reachable.
+
+    The composition root (the command line, a benchmark) holds the simulator and hands
+    the executive ``WorldOnly(kitchen)``: no ``truth``, no bodies, no private poses.
+    """
+
+    __slots__ = ("__world",)
+
+    def __init__(self, world: World) -> None:
+        missing = [m for m in WORLD_METHODS if not callable(getattr(world, m, None))]
+        if missing:
+            raise TypeError(f"not a World: it lacks {', '.join(missing)}")
+        self.__world = world
+
+    def __repr__(self) -> str:
+        return f"WorldOnly({type(self.__world).__name__})"
+
+    def stands(self) -> tuple[StandPose, ...]:
+        """Return the stand poses the base can move to."""
+        return self.__world.stands()
+
+    def articulations(self) -> tuple[Articulation, ...]:
+        """Return the doors and drawers of the map."""
+        return self.__world.articulations()
+
+    def current_stand(self) -> str | None:
+        """Return the name of the stand pose the base is at, or None."""
+        return self.__world.current_stand()
+
+    def holding(self) -> str | None:
+        """Return the instance name of the object in the hand, or None."""
+        return self.__world.holding()
+
+    def time(self) -> float:
+        """Return the world's clock (s)."""
+        return self.__world.time()
+
+    def move_to(self, stand: str) -> Outcome:
+        """Move the base to a stand pose."""
+        return self.__world.move_to(stand)
+
+    def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
+        """Look and report what is seen."""
+        return self.__world.perceive(target)
+
+    def pick(self, label: str, position: NDArray[np.float64]) -> Outcome:
+        """Grasp an object of class label at position."""
+        return self.__world.pick(label, position)
+
+    def place(self, position: NDArray[np.float64]) -> Outcome:
+        """Put the held object down at position."""
+        return self.__world.place(position)
+
+    def open(self, articulation: str) -> Outcome:
+        """Open a door or drawer."""
+        return self.__world.open(articulation)
+
+    def close(self, articulation: str) -> Outcome:
+        """Close a door or drawer."""
+        return self.__world.close(articulation)
+
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        """Return whether the map lets an object of class label rest at position."""
+        return self.__world.check_on_map(label, position)
+
+    def model_size(self, label: str) -> NDArray[np.float64]:
+        """Return the full size (3,) of the class's shape model."""
+        return self.__world.model_size(label)
