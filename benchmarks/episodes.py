@@ -20,6 +20,7 @@ Fault rates (per sim/faults.py), documented here as the benchmark's conditions::
     door=0.05       a door closes behind the robot with probability 0.05 per action
     clutter=3       three extra objects on the table
     missing=0.2     each object is elsewhere than believed with probability 0.2
+    miss=0.1        each visible object goes undetected in a view with probability 0.1
 
     python benchmarks/episodes.py                      # 200 nominal seeds, 50 per fault
     python benchmarks/episodes.py --seeds 10 --fault-seeds 5   # a quick check
@@ -43,8 +44,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script,
 from benchmarks.common import print_table
 
 if TYPE_CHECKING:
+    from executive.cli.judge import TaskResult
     from executive.planning import Planner
-    from executive.task import TaskResult
     from groundsym.knowledge import KnowledgeBase
     from groundsym.memory import SpatialMemory
     from groundsym.pddl import Domain
@@ -57,6 +58,7 @@ FAULTS = {
     "door": "door=0.05",
     "clutter": "clutter=3",
     "missing": "missing=0.2",
+    "miss": "miss=0.1",
 }
 TASKS = ("set-table", "stow-away")
 #: The set-table items (cup, plate, knife, milk, cereal by default; the knife and the
@@ -132,15 +134,14 @@ def run_prepared(
     planner: Planner,
 ) -> TaskResult:
     """Return the result of one task run by the prepared robot in a kitchen laid out afresh."""
+    from executive.cli.judge import judged_task
     from executive.execution.settings import ExecutiveSettings
-    from executive.task import run_task
 
-    return run_task(
+    return judged_task(
         kitchen,
         prepared.domain,
         prepared.symbols,
         task,
-        truth=lambda: kitchen.truth,
         spatial=memory,
         learn=memory.add_many,
         kb=prepared.kb,

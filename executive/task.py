@@ -1,8 +1,10 @@
-"""One task in a world with a ground truth: the executive's report and the truth's verdict.
+"""One task in a world: the world memory, the PDDL backend and the executive, run once.
 
 :func:`run_task` builds the world memory, the PDDL backend and the executive for one
-task (``set-table``, ``stow-away`` or goal literals) and runs it; the caller passes the
-world's ground truth, which judges the goals (:func:`executive.evaluation.judge`).
+task (``set-table``, ``stow-away`` or goal literals) and runs it in a
+:class:`~groundsym.world.World`. It never sees a ground truth: the composition root that
+holds the simulator wraps it in :class:`~groundsym.world.WorldOnly` and judges the
+result itself (:mod:`executive.cli.judge`).
 """
 
 from __future__ import annotations
@@ -21,7 +23,6 @@ from groundsym.region import Symbols
 from groundsym.world import World
 
 from .episode import EpisodeLog
-from .evaluation import Truth, Verdict, judge
 from .execution.backend import PddlBackend
 from .execution.loop import Executive, initial_memory
 from .execution.report import EpisodeReport
@@ -48,26 +49,18 @@ def _quiet(_: str) -> None:
 
 
 @dataclass(frozen=True, slots=True)
-class TaskResult:
-    """One task in a world with a ground truth: the executive's report and the truth's verdict."""
+class TaskRun:
+    """One task as the executive ran it: its report, its log, the first problem and plan.
+
+    ``doors`` ties each container symbol to the articulation that closes it (by the
+    map's geometry), as the executive used it.
+    """
 
     report: EpisodeReport
-    verdict: Verdict
     log: EpisodeLog
+    doors: dict[str, str]
     problem_text: str | None = None
     plan_text: str | None = None
-
-    @property
-    def success(self) -> bool:
-        """Return True when the ground truth agrees the goals were reached."""
-        return self.verdict.success
-
-    def summary(self) -> str:
-        """Return the summary line with the truth's verdict."""
-        truth = (
-            "truth agrees" if self.verdict.success else "truth: " + "; ".join(self.verdict.failures)
-        )
-        return f"{self.report.summary} [{truth}]"
 
 
 def run_task(
@@ -76,7 +69,6 @@ def run_task(
     symbols: Symbols,
     task: str | Sequence[Goal],
     *,
-    truth: Callable[[], Truth],
     spatial: SpatialMemory | None = None,
     learn: Callable[[Sequence[Observation]], object] | None = None,
     kb: KnowledgeBase | None = None,
@@ -85,12 +77,11 @@ def run_task(
     items: Sequence[str] | None = None,
     say: Say = _quiet,
     planner: Planner | None = None,
-) -> TaskResult:
-    """Return the result of one task (``set-table``, ``stow-away`` or goals) in a world.
+) -> TaskRun:
+    """Return the run of one task (``set-table``, ``stow-away`` or goals) in a world.
 
-    ``truth`` returns the world's ground truth when the episode has ended (the
-    simulator's, for the verdict); the robot's pickups and putdowns go to ``learn``
-    (e.g. the long-term memory's ``add``).
+    The robot's pickups and putdowns go to ``learn`` (e.g. the long-term memory's
+    ``add``). Nothing here reads a ground truth.
     """
     from groundsym.pddl import write_problem
 
@@ -119,9 +110,7 @@ def run_task(
     finally:
         if own:
             planner.close()
-    verdict = judge(truth(), symbols, report.goals, memory.doors)
-    executive.log.add("verdict", **verdict.to_json())
     problem = None if backend.first_problem is None else write_problem(backend.first_problem)
     plans = executive.log.events("plan")
     plan_text = "".join(s + "\n" for s in plans[0]["steps"]) if plans else None
-    return TaskResult(report, verdict, executive.log, problem, plan_text)
+    return TaskRun(report, executive.log, dict(memory.doors), problem, plan_text)

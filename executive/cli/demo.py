@@ -45,7 +45,8 @@ from sim.operator import explore
 
 from ..execution.settings import ExecutiveSettings
 from ..planning import Planner
-from ..task import TaskResult, run_task, shipped_domain
+from ..task import shipped_domain
+from .judge import TaskResult, judged_task
 
 #: The locations the demo grounds (the kitchen's places the knowledge base has words for).
 DEMO_LOCATIONS = ("fridge", "table", "cupboard", "shelf", "counter", "drawer")
@@ -201,12 +202,11 @@ def run_demo(settings: DemoSettings, say: Say = print) -> DemoReport:
                 for task in ("set-table", "stow-away"):
                     started = time.monotonic()
                     say(f"[{task}] planning from the world memory and executing ...")
-                    result = run_task(
+                    result = judged_task(
                         kitchen,
                         domain,
                         table,
                         task,
-                        truth=lambda: kitchen.truth,
                         spatial=store.memory,
                         learn=store.add,
                         kb=kb,

@@ -127,7 +127,8 @@ def run_command(args: argparse.Namespace) -> int:
     from groundsym.symbols import SymbolTable
 
     from ..execution.settings import ExecutiveSettings
-    from ..task import run_task, shipped_domain
+    from ..task import shipped_domain
+    from .judge import judged_task
 
     settings = ExecutiveSettings(
         max_replans=args.max_replans,
@@ -153,12 +154,11 @@ def run_command(args: argparse.Namespace) -> int:
             print("groundsym run: this kitchen draws no pictures", file=sys.stderr)
         results = []
         for task in args.task:
-            result = run_task(
+            result = judged_task(
                 kitchen,
                 domain,
                 symbols,
                 task,
-                truth=lambda: kitchen.truth,
                 spatial=store.memory,
                 learn=store.add,
                 kb=kb,

@@ -30,7 +30,8 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
     Faults, if any, start after the demonstrations (the operator's chores are nominal).
     """
     from executive.cli.demo import DEMO_EPISODES, DEMO_LOCATIONS
-    from executive.task import run_task, shipped_domain
+    from executive.cli.judge import judged_task
+    from executive.task import shipped_domain
     from groundsym.grounding import ground
     from groundsym.grounding.teacher import OracleTeacher, confirm
     from groundsym.knowledge import KnowledgeBase
@@ -52,12 +53,11 @@ def learn_and_work(seed: int, planner: Any, faults: str | None = None) -> tuple[
         if faults:
             kitchen.faults = FaultSettings.parse(faults)
         for task in ("set-table", "stow-away"):
-            result = run_task(
+            result = judged_task(
                 kitchen,
                 domain,
                 table,
                 task,
-                truth=lambda: kitchen.truth,
                 spatial=memory,
                 learn=memory.add_many,
                 kb=kb,
