@@ -202,7 +202,7 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark and print its table; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seeds", type=int, default=200, help="nominal seeds (default 200)")
+    parser.add_argument("--seeds", type=int, default=200, help="nominal seeds (default 200; 0 runs no nominal episode)")
     parser.add_argument("--fault-seeds", type=int, default=50, help="seeds per fault (default 50)")
     parser.add_argument(
         "--faults",
@@ -222,9 +222,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"({', '.join(prepared.symbols.names())}), {prepared.questions} teacher answers",
         flush=True,
     )
-    conditions = [("nominal", args.seeds)] + [
-        (c, args.fault_seeds) for c in args.faults.split(",") if c
-    ]
+    conditions = [("nominal", args.seeds)] if args.seeds > 0 else []
+    conditions += [(c, args.fault_seeds) for c in args.faults.split(",") if c]
     for condition, _ in conditions:
         if condition != "nominal" and condition not in FAULTS:
             parser.error(f"unknown fault {condition!r} (known: {', '.join(FAULTS)})")
