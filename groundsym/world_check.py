@@ -95,7 +95,10 @@ def check_world(
     ``names`` are the world's instance names (known to the caller, e.g. from the ground
     truth): none may appear in a message before the robot perceived it. ``twin`` is a
     second world built the same way from the same seed: the same probe must give the same
-    answers. ``seed_note`` says how the world was built (it heads the error).
+    answers; both must start in the same state (freshly built: a world probed once is
+    not its twin's equal any more). ``seed_note`` says how the world was built (it heads
+    the error). The probe leaves the world at a stand, the picked object put back if it
+    could be.
     """
     names = tuple(names)
     probe = _Probe(world, names)
