@@ -1,7 +1,11 @@
 """The package layers are one-way: groundsym <- sim <- executive; start-up loads little."""
 
+import ast
+import importlib.util
+import pkgutil
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -10,6 +14,8 @@ ROOT = Path(__file__).parents[1]
 KITCHEN = ROOT / "domains" / "kitchen.pddl"
 #: What a command that only reads PDDL never needs.
 HEAVY = ("numpy", "scipy", "unified_planning", "up_fast_downward", "pybullet", "matplotlib")
+#: What no module of groundsym may import: the physics, the planner, the layers above.
+NOT_IN_GROUNDSYM = ("pybullet", "pybullet_data", "unified_planning", "up_fast_downward")
 
 
 def loaded_after(statement: str) -> set[str]:
@@ -89,4 +95,84 @@ def test_importing_groundsym_loads_no_numpy_until_an_observation_name_is_used() 
     assert groundsym.SUPPORT_ACTIONS == SUPPORT_ACTIONS
     assert {"ACTIONS", "Observation", "GroundsymError"} <= set(dir(groundsym))
     with pytest.raises(AttributeError, match="has no attribute 'Observaton'"):
-        _ = groundsym.Observaton  # type: ignore[attr-defined]
+        _ = groundsym.Observaton
+
+
+def walk(package: str) -> Iterator[tuple[str, Path]]:
+    """Yield (dotted name, source file) of package and every module below it, importing none.
+
+    ``pkgutil.walk_packages`` would import each subpackage to read its ``__path__``
+    (``executive.skills`` alone pulls in numpy and the whole skill stack); the finders
+    that ``pkgutil.iter_modules`` yields locate each source file without importing it.
+    """
+    yield package, ROOT / package / "__init__.py"
+    stack = [(package, ROOT / package)]
+    while stack:
+        prefix, folder = stack.pop()
+        for info in pkgutil.iter_modules([str(folder)], prefix + "."):
+            spec = info.module_finder.find_spec(info.name, None)
+            assert spec is not None and spec.origin is not None, info.name
+            yield info.name, Path(spec.origin)
+            if info.ispkg:
+                stack.append((info.name, Path(spec.origin).parent))
+
+
+def imports_of(name: str, source: Path) -> set[str]:
+    """Return every dotted name source imports (relative imports resolved), lazy ones too."""
+    package = name if source.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(source.read_text(encoding="utf-8"), str(source))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = importlib.util.resolve_name("." * node.level + (node.module or ""), package)
+            found.add(base)
+            found.update(f"{base}.{alias.name}" for alias in node.names if alias.name != "*")
+    return found
+
+
+def tops(names: set[str]) -> set[str]:
+    return {n.split(".")[0] for n in names}
+
+
+def test_the_walk_finds_every_module_of_groundsym_and_the_executive() -> None:
+    walked = {name: path for package in ("groundsym", "executive") for name, path in walk(package)}
+    assert {"groundsym.world", "groundsym.pddl.compile.tidy", "executive.skills.pick"} <= set(
+        walked
+    )
+    assert {"executive.cli", "executive.cli.demo", "executive.__main__"} <= set(walked)
+    on_disk = {
+        ".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+        for package in ("groundsym", "executive")
+        for p in (ROOT / package).rglob("*.py")
+    }
+    assert set(walked) == on_disk
+    assert len(walked) >= 90
+    assert all(path.is_file() for path in walked.values())
+
+
+def test_the_import_reader_resolves_relative_imports() -> None:
+    found = imports_of("groundsym.pddl.compile", ROOT / "groundsym/pddl/compile/__init__.py")
+    assert {"groundsym.pddl.compile.tidy", "groundsym.pddl.compile.tidy.tidy"} <= found
+    found = imports_of("executive.skills.pick", ROOT / "executive/skills/pick.py")
+    assert "groundsym.world" in found or "groundsym.world.Outcome" in found
+    assert not any(n.startswith(".") for n in found)
+
+
+def test_no_groundsym_module_imports_the_physics_or_the_planner() -> None:
+    offending = {
+        name: sorted(tops(imports_of(name, path)) & set(NOT_IN_GROUNDSYM))
+        for name, path in walk("groundsym")
+    }
+    assert {name: found for name, found in offending.items() if found} == {}
+
+
+def test_executive_modules_import_sim_only_in_the_command_line() -> None:
+    offending = {
+        name: sorted(n for n in imports_of(name, path) if n.split(".")[0] == "sim")
+        for name, path in walk("executive")
+        if name != "executive.cli" and not name.startswith("executive.cli.")
+    }
+    assert {name: found for name, found in offending.items() if found} == {}
+    demo = imports_of("executive.cli.demo", ROOT / "executive/cli/demo.py")
+    assert "sim" in tops(demo)  # the composition root is where the kitchen is wired in
