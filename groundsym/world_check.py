@@ -292,7 +292,8 @@ class _Probe:
     # -- recording ---------------------------------------------------------------------------
 
     def problem(self, text: str) -> None:
-        line = _line(text) if len(text) > 2 * QUOTE else " ".join(text.split())
+        """Record a problem on one line (once: a broken clock is not reported at every call)."""
+        line = " ".join(text.split())
         if line not in self.problems:
             self.problems.append(line)
 
