@@ -176,3 +176,27 @@ def test_executive_modules_import_sim_only_in_the_command_line() -> None:
     assert {name: found for name, found in offending.items() if found} == {}
     demo = imports_of("executive.cli.demo", ROOT / "executive/cli/demo.py")
     assert "sim" in tops(demo)  # the composition root is where the kitchen is wired in
+
+
+def test_only_the_composition_root_judges_or_reads_the_truth() -> None:
+    """The judge (executive.evaluation) and a world's truth are used only beside the CLI."""
+    core = {
+        name: path
+        for name, path in walk("executive")
+        if name != "executive.cli" and not name.startswith("executive.cli.")
+    }
+    judging = {
+        name: sorted(n for n in imports_of(name, path) if n.startswith("executive.evaluation"))
+        for name, path in core.items()
+        if name != "executive.evaluation"
+    }
+    assert {name: found for name, found in judging.items() if found} == {}
+    readers = {
+        name
+        for name, path in core.items()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Attribute) and node.attr in ("truth", "fault_log", "things")
+    }
+    assert readers == set()
+    judge = imports_of("executive.cli.judge", ROOT / "executive/cli/judge.py")
+    assert {"executive.evaluation", "groundsym.world.WorldOnly"} <= judge
