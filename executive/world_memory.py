@@ -13,6 +13,15 @@ An object seen where no symbol's region is (a shelf or drawer nobody named yet) 
 the pickup skill goes there by that position, so the plan can still fetch it. No goal is
 ever at it and nothing is put down there. Seen missing from that position, the object's
 belief falls back to the prior over the symbols.
+
+Doors and drawers are believed open or closed, one belief per articulation of the map
+(:attr:`WorldMemory.door_open`); a container symbol tied to an articulation is open
+exactly when its articulation is believed open. The belief starts *closed* (the map
+holds no state, and a closed door is the safe assumption: a plan opens it, and opening
+an open one costs a motion, not a failure). It changes only from what the robot senses:
+a door in view (:attr:`groundsym.world.Perception.articulations`), its own open or
+close (success, or "already open"), and a pick or put-down refused as ``closed`` at a
+stand (:meth:`WorldMemory.refused_closed`). A door out of view keeps its believed state.
 """
 
 from __future__ import annotations
@@ -67,7 +76,9 @@ class ObjectBelief:
     ``confirmed`` says the most probable place comes from seeing or placing the object
     there (not from a prior): only a confirmed place counts towards a goal. ``spot``
     says it was seen at ``position``, where no symbol's region is: its place is then
-    :data:`ELSEWHERE`, and ``belief`` is where it would be otherwise.
+    :data:`ELSEWHERE`, and ``belief`` is where it would be otherwise. ``spread`` is the
+    standard deviation (m) of ``position`` in the floor plane, from the observation's
+    covariance (its largest axis; 0 when not known).
     """
 
     name: str
@@ -77,6 +88,7 @@ class ObjectBelief:
     seen_at: float | None = None
     confirmed: bool = False
     spot: bool = False
+    spread: float = 0.0
 
     def __post_init__(self) -> None:
         if not self.name or not self.cls:
@@ -93,6 +105,10 @@ class ObjectBelief:
             object.__setattr__(self, "position", frozen_array(self.position, (3,), "position"))
         if self.spot and self.position is None:
             raise ValueError(f"{self.name} is at a spot of its own but has no position")
+        if not (math.isfinite(self.spread) and self.spread >= 0):
+            raise ValueError(
+                f"spread of {self.name} must be a number of metres ≥ 0, got {self.spread}"
+            )
 
     @property
     def place(self) -> str | None:
@@ -115,6 +131,7 @@ class ObjectBelief:
             "position": None if self.position is None else self.position.tolist(),
             "confirmed": self.confirmed,
             "spot": self.spot,
+            "spread": round(self.spread, 6),
         }
 
 
@@ -132,6 +149,12 @@ class BeliefChange:
         return {"object": self.object, "before": self.before, "after": self.after, "why": self.why}
 
 
+def spread_of(cov: ArrayLike) -> float:
+    """Return the standard deviation (m) of a (3, 3) covariance along its widest floor axis."""
+    block = np.asarray(cov, dtype=np.float64)[:2, :2]
+    return float(np.sqrt(max(float(np.linalg.eigvalsh(block).max()), 0.0)))
+
+
 def class_of(name: str) -> str:
     """Return the class of an instance name: ``milk-1`` -> ``milk`` (else the name itself)."""
     head, sep, tail = name.rpartition("-")
@@ -143,8 +166,12 @@ class WorldMemory:
     """The executive's working memory of the world (mutable: it follows the episode).
 
     ``symbols`` are the location symbols; ``prior`` answers where a class is usually
-    found; ``doors`` maps each container symbol to the articulation that closes it
-    (found by geometry) and ``open`` holds what the robot believes of each door.
+    found; ``door_open`` holds what the robot believes of every articulation of the map
+    (see the module docstring); ``doors`` maps each container symbol to the
+    articulation that closes it (found by geometry) and ``open`` the believed state of
+    each container symbol (a tied one follows its articulation). ``stands`` keeps each
+    articulation's stand; ``sizes`` the shape models' sizes (class -> (3,) m) asked
+    from the world once.
     """
 
     symbols: Symbols
@@ -153,6 +180,10 @@ class WorldMemory:
     objects: dict[str, ObjectBelief] = field(default_factory=dict)
     doors: dict[str, str] = field(default_factory=dict)
     open: dict[str, bool] = field(default_factory=dict)
+    door_open: dict[str, bool] = field(default_factory=dict)
+    door_stands: dict[str, str] = field(default_factory=dict)  # articulation -> its stand
+    door_handles: dict[str, NDArray[np.float64]] = field(default_factory=dict)  # closed handle
+    sizes: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     held: dict[str, str | None] = field(default_factory=dict)
     opened_extra: set[str] = field(default_factory=set)  # opened by skills, outside the plan
     place_failures: dict[str, int] = field(default_factory=dict)  # putdowns without a pose
@@ -223,6 +254,7 @@ class WorldMemory:
         position: NDArray[np.float64] | Sequence[float] | None = None,
         time: float | None = None,
         confirmed: bool | None = None,
+        spread: float = 0.0,
     ) -> ObjectBelief:
         """Add (or replace) an object, at a symbol, at a position, or else by the class prior.
 
@@ -245,13 +277,23 @@ class WorldMemory:
         else:
             belief = self.prior_of(cls)
             confirmed = confirmed and spot
-        entry = ObjectBelief(name, cls, belief, pos, time, confirmed=confirmed, spot=spot)
+        entry = ObjectBelief(
+            name, cls, belief, pos, time, confirmed=confirmed, spot=spot, spread=spread
+        )
         self.objects[name] = entry
         return entry
 
     def tie_doors(self, articulations: Iterable[Articulation], *, reach: float = 1.5) -> None:
-        """Tie each container symbol to the nearest articulation (within reach m) and its state."""
+        """Tie each container symbol to the nearest articulation (within reach m) by map geometry.
+
+        Every articulation gets a believed state: closed, unless one is already believed
+        (see the module docstring); a tied symbol's ``open`` follows it.
+        """
         arts = list(articulations)
+        for art in arts:
+            self.door_open.setdefault(art.name, False)
+            self.door_stands[art.name] = art.stand
+            self.door_handles[art.name] = art.position
         for symbol in self.symbol_names():
             if not self.is_container(symbol) or not arts:
                 continue
@@ -259,18 +301,47 @@ class WorldMemory:
             best = min(arts, key=lambda a: float(np.linalg.norm(a.position - mean)))
             if float(np.linalg.norm(best.position - mean)) <= reach:
                 self.doors[symbol] = best.name
-                self.open[symbol] = best.is_open
+                self.open[symbol] = self.door_open[best.name]
 
-    def door_states(self, articulations: Iterable[Articulation]) -> list[str]:
-        """Update the open/closed belief from the world's articulations; return changed symbols."""
-        by_name = {a.name: a for a in articulations}
-        changed = []
-        for symbol, door in self.doors.items():
-            art = by_name.get(door)
-            if art is not None and self.open.get(symbol) != art.is_open:
-                self.open[symbol] = art.is_open
-                changed.append(symbol)
+    def tied_to(self, articulation: str) -> list[str]:
+        """Return the container symbols the articulation closes (sorted)."""
+        return sorted(s for s, door in self.doors.items() if door == articulation)
+
+    def believe_door(self, articulation: str, opened: bool) -> bool:
+        """Believe the articulation open or closed (tied symbols follow); True on a change."""
+        changed = self.door_open.get(articulation) != opened
+        self.door_open[articulation] = opened
+        for symbol in self.tied_to(articulation):
+            self.open[symbol] = opened
         return changed
+
+    def saw_doors(self, perception: Perception) -> dict[str, bool]:
+        """Take the states of the doors in view; return those that changed {name: is_open}."""
+        changed = {}
+        for seen in perception.articulations:
+            if self.believe_door(seen.name, seen.is_open):
+                changed[seen.name] = seen.is_open
+        return changed
+
+    def refused_closed(self, stand: str | None, position: ArrayLike) -> str | None:
+        """Believe closed the articulation a pick or put-down at position was refused by.
+
+        Of the articulations operated from stand: the one tied to the symbol holding
+        position, else the one whose handle is nearest it. Returns its name (None when
+        the stand operates none).
+        """
+        here = [a for a, s in self.door_stands.items() if s == stand]
+        if not here:
+            return None
+        point = np.asarray(position, dtype=np.float64)
+        located = self.symbols.locate(point)
+        door = self.doors.get(located)
+        if door not in here:
+            door = min(
+                sorted(here), key=lambda a: float(np.linalg.norm(self.door_handles[a] - point))
+            )
+        self.believe_door(door, False)
+        return door
 
     # -- updates from acting and perceiving ----------------------------------------------
 
@@ -289,8 +360,12 @@ class WorldMemory:
         position: NDArray[np.float64] | None,
         time: float | None,
         hand: str | None = None,
+        spread: float = 0.0,
     ) -> BeliefChange:
-        """Record that the named object left the hand and rests at position (None: not known)."""
+        """Record that the named object left the hand and rests at position (None: not known).
+
+        ``spread`` is the standard deviation (m) of position (see :func:`spread_of`).
+        """
         for h, held in self.held.items():
             if held == name and (hand is None or hand == h):
                 self.held[h] = None
@@ -311,7 +386,7 @@ class WorldMemory:
             entry = ObjectBelief(name, cls, belief, None, time, confirmed=False)
             self.objects[name] = entry
         else:
-            entry = self.add_object(name, cls, position=position, time=time)
+            entry = self.add_object(name, cls, position=position, time=time, spread=spread)
         return BeliefChange(name, None, entry.place, "released")
 
     def saw(self, observation: Observation) -> BeliefChange | None:
@@ -322,7 +397,13 @@ class WorldMemory:
         old = self.objects.get(name)
         before = None if old is None else old.place
         cls = old.cls if old is not None else observation.label
-        entry = self.add_object(name, cls, position=observation.mean, time=observation.time)
+        entry = self.add_object(
+            name,
+            cls,
+            position=observation.mean,
+            time=observation.time,
+            spread=spread_of(observation.cov),
+        )
         if before == entry.place and old is not None and old.belief.get(before or "", 0) > 0.999:
             return None
         return BeliefChange(name, before, entry.place, "seen")
@@ -387,8 +468,11 @@ class WorldMemory:
         An object not seen lowers its belief at a place only when that place (its region's
         mean, or the object's last known position there) was really in view, and, when
         ``searched`` is given, only for places it accepts (the executive accepts the
-        places seen from their own stand: a glance across the room proves little).
+        places seen from their own stand: a glance across the room proves little). The
+        doors in view are taken first (:meth:`saw_doors`), so a door seen open lets the
+        robot judge what is behind it.
         """
+        self.saw_doors(perception)
         changes: list[BeliefChange] = []
         seen: set[str] = set()
         for observation in perception.observations:
@@ -455,6 +539,7 @@ class WorldMemory:
         return {
             "objects": [self.objects[n].to_json() for n in sorted(self.objects)],
             "open": dict(sorted(self.open.items())),
+            "doors": dict(sorted(self.door_open.items())),
             "holding": dict(self.held),
         }
 

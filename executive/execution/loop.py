@@ -155,7 +155,6 @@ class Executive:
     def _begin(self, task: str | Sequence[Goal], state: EpisodeState, t0: float) -> None:
         """Look before the episode (around, or ahead) and fix its goals."""
         self._senses.sync()
-        self.memory.door_states(self.world.articulations())
         start = self.log.add(
             "start", task=state.task, goals=[], memory=self.memory.to_json(), time=t0
         )
@@ -344,14 +343,22 @@ class Executive:
         ]
 
     def _close_extra(self) -> None:
-        """Close what the skills opened outside the plan (a drawer no symbol stands for)."""
+        """Close what the skills opened outside the plan (a drawer no symbol stands for).
+
+        Only what the robot still believes open: one seen closed since needs nothing.
+        """
         for name in sorted(self.memory.opened_extra):
-            art = next((a for a in self.world.articulations() if a.name == name), None)
-            if art is None or not art.is_open or self.world.holding() is not None:
+            stand = self.memory.door_stands.get(name)
+            if stand is None or not self.memory.door_open.get(name, False):
+                self.memory.opened_extra.discard(name)
                 continue
-            if self.world.current_stand() != art.stand:
-                self.world.move_to(art.stand)
+            if self.world.holding() is not None:
+                continue
+            if self.world.current_stand() != stand:
+                self.world.move_to(stand)
             outcome = self.world.close(name)
+            if outcome.success:
+                self.memory.believe_door(name, False)
             self.log.add(
                 "close",
                 articulation=name,
@@ -425,13 +432,7 @@ class Executive:
                 changes=changes,
                 time=self.world.time(),
             )
-            if (
-                not result.success
-                and skill.kind is SkillKind.PLACE
-                and result.outcome.position is None
-                and result.candidates
-                and not any(c.accepted for c in result.candidates)
-            ):
+            if not result.success and skill.kind is SkillKind.PLACE and result.no_room:
                 item, location = skill.arg("item", step.args), skill.arg("location", step.args)
                 if item is not None and location is not None:
                     state.failed = (item, location)
@@ -479,7 +480,8 @@ def initial_memory(
 
     Each object of the spatial memory is where its latest observation puts it; the
     prior over places comes from the spatial memory and the knowledge base; container
-    symbols are tied to the world's nearest articulations, whose states are read.
+    symbols are tied to the map's nearest articulations by geometry, every door and
+    drawer believed closed until the robot sees it or operates it.
     """
     memory = WorldMemory(symbols, prior=memory_prior(spatial, symbols, kb), hands=hands)
     if spatial is not None:

@@ -1,10 +1,13 @@
 """Re-homing: a stow-away item whose putdown found no room at its home gets another home.
 
-After ``full_after`` putdowns of an item that found no pose at one place, a backend
-that is :class:`~executive.execution.backend.Rehoming` is asked for the item's other
-homes; the goal moves to the most likely one where a pose can be sampled now. When
-none has room, a neighbour at the full place that has another home with room goes
-there first, and the item's goal waits for it (see :meth:`Rehomer.make_room_at`).
+After ``full_after`` putdowns of an item that found no room at one place (no pose
+sampled, or every pose refused at the place), a backend that is
+:class:`~executive.execution.backend.Rehoming` is asked for the item's other homes; the
+goal moves to the most likely one where a pose can be sampled now, by the map and the
+robot's belief (a home that is full without the robot knowing it is found out there,
+and left in turn). When none has room, a neighbour at the full place that has another
+home with room goes there first, and the item's goal waits for it (see
+:meth:`Rehomer.make_room_at`).
 """
 
 from __future__ import annotations
@@ -92,8 +95,8 @@ class Rehomer:
                 self.put_back(ctx, item)  # the plan must open the home: hands free first
             new = Goal((self.names.at, item, home))
             return tuple(new if g == old else g for g in goals)
-        if not others:
-            return None  # the task's goals are fixed (or no other place is left)
+        if not others and len(avoid) <= 1:
+            return None  # the task's goals are fixed: no other home was ever given
         self.log.add(
             "rehome",
             object=item,

@@ -1,6 +1,7 @@
 """What the robot feels and sees during an episode, and the looks it takes to check its belief.
 
-Proprioception follows the hand and the doors; perception updates the world memory;
+Proprioception follows the hand; perception updates the world memory (objects, and the
+doors and drawers in view);
 the executive looks again where goal objects are believed but not confirmed
 (:meth:`Senses.verify`), around from every stand (:meth:`Senses.survey`) and at every
 goal place at the end (:meth:`Senses.sweep`).
@@ -48,7 +49,10 @@ class Senses:
     say: Callable[[str], None]
 
     def sync(self) -> list[str]:
-        """Follow the hand and the doors (proprioception); return what changed."""
+        """Follow the hand (proprioception); return what changed.
+
+        Doors are not felt: their belief follows what the robot sees and does.
+        """
         changed = []
         held = self.world.holding()
         hand = self.memory.hands[0]
@@ -59,15 +63,18 @@ class Senses:
             elif held is not None:
                 self.memory.picked(held, hand)
             changed.append(f"hand holds {held or 'nothing'}")
-        changed += [
-            f"{s} is {'open' if self.memory.open[s] else 'closed'}"
-            for s in self.memory.door_states(self.world.articulations())
-        ]
         return changed
 
     def look(self, target: np.ndarray | None) -> Perception:
         """Return what the robot sees towards target (ahead when None); the memory follows it."""
         perception = self.world.perceive(target)
+        doors = self.memory.saw_doors(perception)
+        if doors:
+            self.log.add("doors", seen=dict(sorted(doors.items())), time=self.world.time())
+            self.say(
+                "    seen "
+                + ", ".join(f"{d} {'open' if o else 'closed'}" for d, o in sorted(doors.items()))
+            )
         self.memory.perceived(perception, searched_from_here(self.world, self.memory))
         return perception
 

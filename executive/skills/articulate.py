@@ -15,13 +15,14 @@ def articulate(ctx: SkillContext, location: str, opening: bool) -> SkillResult:
     if door is None:
         memory.open[location] = opening
         return SkillResult(Outcome.ok(f"{location} has no door to {verb}"))
-    art = next((a for a in ctx.world.articulations() if a.name == door), None)
-    if art is None:
-        return SkillResult(Outcome.fail(FailureReason.UNKNOWN, f"the world has no {door!r}"))
-    moved = go(ctx, art.stand)
+    stand = memory.door_stands.get(door)
+    if stand is None:
+        return SkillResult(Outcome.fail(FailureReason.UNKNOWN, f"the map has no {door!r}"))
+    moved = go(ctx, stand)
     if not moved.success:
-        return SkillResult(moved, stand=art.stand)
+        return SkillResult(moved, stand=stand)
     outcome = ctx.world.open(door) if opening else ctx.world.close(door)
     if outcome.success:
-        memory.open[location] = opening
-    return SkillResult(outcome, outcome.observations, (), (), art.stand)
+        # Done, or found so already: either way the robot now knows its state.
+        memory.believe_door(door, opening)
+    return SkillResult(outcome, outcome.observations, (), (), stand)

@@ -1,4 +1,4 @@
-"""What every skill acts with and returns, and the moves they share: go, look, open here.
+"""What every skill acts with and returns, and the moves they share: go, look, open a door.
 
 A :class:`SkillContext` holds the world, the world memory, the random generator and
 the bounds of the skills; a :class:`SkillResult` is the world's outcome with the robot's
@@ -43,13 +43,18 @@ class Candidate:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class SkillResult:
-    """What a skill did: the world's outcome, the robot's own observations, what it saw."""
+    """What a skill did: the world's outcome, the robot's own observations, what it saw.
+
+    ``no_room`` says a putdown found no room at its place: no pose was accepted, or
+    every pose tried was refused there (occupied, colliding, unsupported).
+    """
 
     outcome: Outcome
     observations: tuple[Observation, ...] = ()
     perceptions: tuple[Perception, ...] = ()
     candidates: tuple[Candidate, ...] = ()
     stand: str | None = None
+    no_room: bool = False
 
     @property
     def success(self) -> bool:
@@ -74,6 +79,7 @@ class SkillContext:
     grid_points: int = 600  # at most this many grid points (0: no sweep)
     height_tolerance: float = 0.08  # m: a rest outside the region stays this near its height
     stands_tried: int = 2  # on an unreachable target, try this many stands nearest to it
+    place_retries: int = 2  # a putdown refused at the place: look, resample, try this often more
     perceived: Callable[[Perception], None] | None = field(default=None)
 
 
@@ -115,17 +121,26 @@ RETRY_ELSEWHERE = frozenset({FailureReason.UNREACHABLE, FailureReason.NOT_AT_STA
 BASE_BLOCKED = frozenset({FailureReason.COLLISION, FailureReason.UNREACHABLE})
 
 
+def open_door(ctx: SkillContext, articulation: str) -> bool:
+    """Open an articulation from the current stand; return True when it is open now.
+
+    Success (also "already open") makes it believed open; an articulation tied to no
+    symbol is remembered as opened outside the plan (closed again at the end).
+    """
+    if not ctx.world.open(articulation).success:
+        return False
+    ctx.memory.believe_door(articulation, True)
+    if not ctx.memory.tied_to(articulation):
+        ctx.memory.opened_extra.add(articulation)
+    return True
+
+
 def open_here(ctx: SkillContext) -> str | None:
-    """Open a closed articulation operated from the current stand; return its name, or None."""
+    """Open an articulation operated from the current stand believed closed; return it, or None."""
     here = ctx.world.current_stand()
-    for art in ctx.world.articulations():
-        if art.stand == here and not art.is_open and ctx.world.open(art.name).success:
-            tied = [s for s, door in ctx.memory.doors.items() if door == art.name]
-            for symbol in tied:
-                ctx.memory.open[symbol] = True
-            if not tied:
-                ctx.memory.opened_extra.add(art.name)
-            return art.name
+    for name, stand in sorted(ctx.memory.door_stands.items()):
+        if stand == here and not ctx.memory.door_open.get(name, False) and open_door(ctx, name):
+            return name
     return None
 
 

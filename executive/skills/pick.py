@@ -1,19 +1,25 @@
-"""The pickup skill: go where the item is believed to be, look, pick it up.
+"""The pickup skill: go where the item is believed to be, look, pick it at its believed pose.
 
-A pick looks inside a closed drawer or door at its stand when the item is not in
-sight, opens what closes an unmodelled compartment, and moves a neighbour that blocks
-the hand aside (:func:`make_room`).
+The robot reaches only where it believes the item is: the world is asked to grasp an
+object of the item's class at the freshest believed position (the mean just perceived,
+when the look saw it); an item known only by a prior is not reached for blindly. A
+grasp that finds nothing (or something else) there lowers the belief, and the robot
+looks once more and tries again if it sees the item now. A container found closed at its
+own stand is opened; a drawer or door the domain does not model is opened to look
+inside when the item is not in sight; a neighbour that blocks the hand is moved aside
+(:func:`make_room`).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from groundsym.observation import Observation
 from groundsym.region import Symbol
 from groundsym.world import FailureReason, Outcome, Perception
 
-from ..world_memory import ELSEWHERE
+from ..world_memory import ELSEWHERE, class_of, spread_of
 from .context import (
     BASE_BLOCKED,
     RETRY_ELSEWHERE,
@@ -22,20 +28,25 @@ from .context import (
     go,
     look,
     off_path,
+    open_door,
     open_here,
     stands_near,
 )
 from .putdown import place_from_nearest_stand, sample_rest
 
+#: Failures of a grasp at a believed pose that say the belief there was wrong.
+MISSED = frozenset({FailureReason.NOT_FOUND, FailureReason.GRASP_FAILED})
+
 
 def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
-    """Go where the item is believed to be, look, and pick it up.
+    """Go where the item is believed to be, look, and pick it up at its believed pose.
 
     From :data:`~executive.world_memory.ELSEWHERE` (a spot no symbol stands for) the
     robot goes by the position the item was last seen at.
     """
     memory = ctx.memory
     belief = memory.objects.get(item)
+    cls = belief.cls if belief is not None else class_of(item)
     if location == ELSEWHERE:
         if belief is None or belief.position is None or belief.place != ELSEWHERE:
             return SkillResult(
@@ -65,18 +76,23 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             break
         perception = look(ctx, target)
         perceptions.append(perception)
-        seen = next((o for o in perception.observations if o.object == item), None)
-        if (
+        seen = _seen(perception, item)
+        if seen is None and _open_container(ctx, location, stand):
+            # Its container, believed open, was seen closed at its own stand: opened now.
+            perception = look(ctx, target)
+            perceptions.append(perception)
+            seen = _seen(perception, item)
+        elif (
             seen is None
             and location != ELSEWHERE
             and memory.place_of(item) != location
             and open_here(ctx) is not None
         ):
             # Not in sight, but a drawer or door here was closed: look inside it first.
-            memory.add_object(item, belief.cls if belief else None, at=location)
+            memory.add_object(item, cls, at=location)
             perception = look(ctx, target)
             perceptions.append(perception)
-            seen = next((o for o in perception.observations if o.object == item), None)
+            seen = _seen(perception, item)
         seen_any = seen_any or seen is not None
         if seen is None and memory.place_of(item) != location:
             # Looked where it should be and it is not there: the world memory moved it.
@@ -86,25 +102,24 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
                 f"(now believed at {memory.place_of(item) or 'an unknown place'})",
             )
             break
-        outcome = ctx.world.pick(item)
-        if outcome.reason is FailureReason.CLOSED:
-            # Behind a door or in a drawer the domain does not model (no symbol of its
-            # own): open what closes this stand's furniture, look again, and try once more.
-            opened = open_here(ctx)
-            if opened is not None:
-                perceptions.append(look(ctx, target))
-                outcome = ctx.world.pick(item)
-        if outcome.reason is FailureReason.COLLISION:
-            # Something stands in the way of the hand: move the neighbour nearest the
-            # robot aside on the same place, then try once more.
-            cleared = make_room(ctx, item, location, stand, outcome.obstacle)
-            extra += cleared
-            if cleared:
-                outcome = ctx.world.pick(item)
+        outcome = _reach(ctx, item, cls, location, stand, target, perceptions, extra)
         if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
             break
-    if outcome.success:
+    grasped = _grasped(ctx, outcome)
+    if outcome.success and grasped == item:
         memory.picked(item, hand)
+    elif outcome.success:
+        # Something else came up at the item's believed pose: the hand says what it
+        # holds, the item is probably not there, and the executive replans.
+        held = grasped or "something"
+        if memory.place_of(item) == location:
+            memory.missed(item, location)
+        outcome = Outcome.fail(
+            FailureReason.UNKNOWN,
+            f"picked up {held} where {item} was believed, not {item}",
+            observations=outcome.observations,
+            duration=outcome.duration,
+        )
     elif memory.place_of(item) == location and (
         outcome.reason is FailureReason.NOT_FOUND or not seen_any
     ):
@@ -112,6 +127,124 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         memory.missed(item, location)
     observations = tuple(extra) + tuple(outcome.observations)
     return SkillResult(outcome, observations, tuple(perceptions), (), stand)
+
+
+def _seen(perception: Perception, item: str) -> Observation | None:
+    return next((o for o in perception.observations if o.object == item), None)
+
+
+def believed_position(ctx: SkillContext, item: str, location: str) -> NDArray[np.float64] | None:
+    """Return where the item is believed to be at location (3,), or None (only a prior).
+
+    The position comes from the latest look or put-down that placed it there (the
+    world memory keeps the freshest); an item believed at location by a prior alone
+    has none.
+    """
+    entry = ctx.memory.objects.get(item)
+    if entry is None or entry.position is None or entry.place != location:
+        return None
+    return np.asarray(entry.position, dtype=np.float64)
+
+
+def _open_container(ctx: SkillContext, location: str, stand: str) -> bool:
+    """Open location's door when it is believed closed and operated from stand; True if opened."""
+    memory = ctx.memory
+    door = memory.doors.get(location)
+    if door is None or memory.accessible(location) or memory.door_stands.get(door) != stand:
+        return False
+    return ctx.world.holding() is None and open_door(ctx, door)
+
+
+def _reach(
+    ctx: SkillContext,
+    item: str,
+    cls: str,
+    location: str,
+    stand: str,
+    target: NDArray[np.float64],
+    perceptions: list[Perception],
+    extra: list[Observation],
+) -> Outcome:
+    """Grasp the item at its believed pose from stand: once, then once more after a remedy.
+
+    Refused as closed: the door of this stand's furniture is believed closed, opened,
+    and the place looked at again. Blocked by a neighbour: it is moved aside. Nothing
+    (or something else) at the believed pose: the belief there is lowered, the robot
+    looks again and tries once more if it sees the item now.
+    """
+    memory = ctx.memory
+    position = believed_position(ctx, item, location)
+    if position is None:
+        return Outcome.fail(
+            FailureReason.NOT_FOUND,
+            f"{item} has no believed position at {location} (only a prior): "
+            "not reaching for it blindly",
+        )
+    outcome = ctx.world.pick(cls, position)
+    if outcome.reason is FailureReason.CLOSED:
+        # Behind a door or in a drawer found closed: believe it so, open it if it is
+        # this stand's, look again, and try once more.
+        door = memory.refused_closed(stand, position)
+        if door is None or ctx.world.holding() is not None or not open_door(ctx, door):
+            return outcome
+        perceptions.append(look(ctx, target))
+        position = believed_position(ctx, item, location)
+        if position is None:
+            return _not_seen_again(item, location, outcome)
+        outcome = ctx.world.pick(cls, position)
+    if outcome.reason is FailureReason.COLLISION:
+        # Something stands in the way of the hand: move the neighbour nearest the
+        # robot aside on the same place, then try once more.
+        cleared = make_room(ctx, item, location, stand, outcome.obstacle)
+        extra += cleared
+        if not cleared:
+            return outcome
+        position = believed_position(ctx, item, location)
+        if position is None:
+            return _not_seen_again(item, location, outcome)
+        outcome = ctx.world.pick(cls, position)
+    if outcome.reason in MISSED:
+        # The belief at that pose was wrong (or the grasp slid off): lower it, look
+        # again from here, and try once more if the item is seen now.
+        place = memory.place_of(item)
+        if place is not None:
+            memory.missed(item, place)
+        perception = look(ctx, target)
+        perceptions.append(perception)
+        position = believed_position(ctx, item, location)
+        if _seen(perception, item) is None or position is None:
+            return outcome
+        outcome = ctx.world.pick(cls, position)
+    return outcome
+
+
+def _not_seen_again(item: str, location: str, before: Outcome) -> Outcome:
+    why = before.reason.value if before.reason is not None else "a failure"
+    return Outcome.fail(
+        FailureReason.NOT_FOUND,
+        f"{item} is not at {location}: looked again after {why} and did not see it",
+    )
+
+
+def _grasped(ctx: SkillContext, outcome: Outcome) -> str | None:
+    """Return the object a successful pick grasped, updating the memory of it; else None.
+
+    The pickup observation names it (as perception identifies it), else the hand.
+    """
+    if not outcome.success:
+        return None
+    pickup = next((o for o in outcome.observations if o.action == "pickup"), None)
+    if pickup is not None:
+        if pickup.object not in ctx.memory.objects:
+            ctx.memory.add_object(
+                pickup.object,
+                pickup.label,
+                position=pickup.mean,
+                time=pickup.time,
+                spread=spread_of(pickup.cov),
+            )
+        return pickup.object
+    return ctx.world.holding()
 
 
 def make_room(
@@ -155,10 +288,17 @@ def make_room(
     else:
         return []
     where = memory.objects[blocker].position
-    taken = ctx.world.pick(blocker)
+    if where is None:  # pragma: no cover - candidates have believed positions
+        return []
+    taken = ctx.world.pick(memory.objects[blocker].cls, np.asarray(where))
     if not taken.success:
+        if taken.reason in MISSED and memory.place_of(blocker) is not None:
+            memory.missed(blocker, memory.place_of(blocker) or location)
         return []
     observations = list(taken.observations)
+    # What came up is what is in the way now, whichever object it is.
+    blocker = _grasped(ctx, taken) or blocker
+    where = memory.objects[blocker].position if blocker in memory.objects else where
     memory.picked(blocker)
     cls = memory.objects[blocker].cls
     away = ((np.asarray(base[:2], dtype=np.float64), np.asarray(goal, dtype=np.float64)),)

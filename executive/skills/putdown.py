@@ -1,18 +1,23 @@
 """The putdown skill: sample a pose from the location symbol's region, check it, put down.
 
 Candidate positions come from the region (:func:`groundsym.region.region_draws`, in
-ever wider rounds, then a grid sweep, :func:`groundsym.region.region_grid`); the
-world's placement check moves each onto the support below and refuses those that
-collide, float or cannot be reached; a rest must be at the symbol
-(:func:`groundsym.region.rests_at`), keep the hand's way clear and leave room beside
-the objects the robot knows of. The item goes down at the best of the first accepted
-poses. :func:`room_for` is the same sampling as a dry run.
+ever wider rounds, then a grid sweep, :func:`groundsym.region.region_grid`). The map
+(:meth:`groundsym.world.World.check_on_map`) moves each onto the support below and
+refuses those that float, meet furniture or cannot be reached; the robot's belief
+refuses those too near an object it believes there (:func:`believed_in_the_way`); a
+rest must be at the symbol (:func:`groundsym.region.rests_at`), keep the hand's way
+clear and leave room beside the objects the robot knows of. The item goes down at the
+best of the first accepted poses. Nothing in this is the world's truth: whether the
+pose is really free is found out at the place, where the world may refuse the
+put-down; then the robot looks there, its belief follows, and it samples again
+(:attr:`SkillContext.place_retries` times). :func:`room_for` is the sampling as a dry run.
 """
 
 from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +25,7 @@ from numpy.typing import NDArray
 from groundsym.region import Symbol, region_draws, region_grid, rests_at
 from groundsym.world import FailureReason, Outcome
 
+from ..world_memory import spread_of
 from .context import (
     BASE_BLOCKED,
     RETRY_ELSEWHERE,
@@ -27,24 +33,78 @@ from .context import (
     SkillContext,
     SkillResult,
     go,
+    look,
     off_path,
     stands_near,
 )
 
+#: Refusals at the place that say the belief about room there was wrong (look, resample).
+REFUSED_THERE = frozenset(
+    {
+        FailureReason.OCCUPIED,
+        FailureReason.COLLISION,
+        FailureReason.NOT_SUPPORTED,
+        FailureReason.CLOSED,
+    }
+)
+#: Centimetre kept between two footprints beyond their radii and the belief's spread.
+GAP = 0.01
+#: How many standard deviations of a believed position a footprint is widened by.
+SIGMAS = 2.0
+
 
 def _in_unmodelled_compartment(ctx: SkillContext, rest: NDArray[np.float64]) -> str | None:
-    """Return the open drawer or door (tied to no symbol) whose inside rest is in, or None.
+    """Return the drawer or door (tied to no symbol) believed open whose inside rest is in.
 
     The robot opens such a compartment only to take something out of it (the domain
     has no symbol for it); nothing is put into it, or it would be lost to the plan.
+    The handle is the map's (the door closed); the state is the robot's belief.
     """
-    tied = set(ctx.memory.doors.values())
-    for art in ctx.world.articulations():
-        if not art.is_open or art.name in tied:
+    memory = ctx.memory
+    tied = set(memory.doors.values())
+    for name, handle in sorted(memory.door_handles.items()):
+        if not memory.door_open.get(name, False) or name in tied:
             continue
-        near = float(np.linalg.norm(rest[:2] - art.position[:2])) < 0.35
-        if near and float(rest[2]) < float(art.position[2]) + 0.1:
-            return art.name
+        near = float(np.linalg.norm(rest[:2] - handle[:2])) < 0.35
+        if near and float(rest[2]) < float(handle[2]) + 0.1:
+            return name
+    return None
+
+
+def model_size(ctx: SkillContext, label: str) -> NDArray[np.float64]:
+    """Return the full size (3,) in m of the class's shape model (asked once, then kept)."""
+    size = ctx.memory.sizes.get(label)
+    if size is None:
+        size = np.asarray(ctx.world.model_size(label), dtype=np.float64)
+        ctx.memory.sizes[label] = size
+    return size
+
+
+def believed_in_the_way(
+    ctx: SkillContext, item: str, label: str, rest: NDArray[np.float64]
+) -> str | None:
+    """Return an object the robot believes too near rest for item to go there, or None.
+
+    Decision: each footprint is a disc of radius half the larger floor extent of its
+    class's shape model (exact for the round things of a kitchen, a little short at a
+    box's corners, which the physical check at the place catches). A believed object
+    (confirmed, with a position, not in the hand) is in the way when the two discs,
+    each widened by ``GAP`` and the other's ``SIGMAS`` standard deviations of belief,
+    overlap in the floor plane and the two bodies overlap in height.
+    """
+    memory = ctx.memory
+    size = model_size(ctx, label)
+    radius, height = 0.5 * float(max(size[0], size[1])), float(size[2])
+    held = set(memory.held.values())
+    for other, belief in sorted(memory.objects.items()):
+        if other == item or other in held or belief.position is None or not belief.confirmed:
+            continue
+        theirs = model_size(ctx, belief.cls)
+        apart = radius + 0.5 * float(max(theirs[0], theirs[1])) + GAP + SIGMAS * belief.spread
+        if float(np.linalg.norm(belief.position[:2] - rest[:2])) >= apart:
+            continue
+        if abs(float(belief.position[2] - rest[2])) < 0.5 * (height + float(theirs[2])) + GAP:
+            return other
     return None
 
 
@@ -64,11 +124,15 @@ def sample_rest(
     symbol: Symbol,
     name_of_item: str = "",
     keep_away: Sequence[tuple[NDArray[np.float64], NDArray[np.float64]]] = (),
+    avoid: Sequence[NDArray[np.float64]] = (),
 ) -> tuple[NDArray[np.float64] | None, list[Candidate]]:
     """Return an accepted resting position in the symbol's region (or None) and every candidate.
 
-    Every candidate within ``ctx.clearance`` (floor plane) of a segment of
-    ``keep_away`` (the hand's way from a stand to an item) is refused, in every round.
+    A candidate is accepted by the map (``check_on_map``: support, furniture, reach)
+    and by belief (:func:`believed_in_the_way`), never by the world's truth. Every
+    candidate within ``ctx.clearance`` (floor plane) of a segment of ``keep_away``
+    (the hand's way from a stand to an item) or of a point of ``avoid`` (poses refused
+    at the place before) is refused, in every round.
     """
     candidates: list[Candidate] = []
 
@@ -82,14 +146,14 @@ def sample_rest(
     def accept(sample: NDArray[np.float64]) -> NDArray[np.float64] | None:
         """Return where the sample comes to rest when it is accepted, else None."""
         raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, lift])
-        check = ctx.world.check_placement(label, raised)
+        check = ctx.world.check_on_map(label, raised)
         rest = check.position
         if not check.ok or rest is None:
             why = check.reason.value if check.reason is not None else "refused"
             if not check.supported:
                 why = "not-supported"
             elif not check.free:
-                why = "occupied"
+                why = "collision"  # the map's only obstacles are furniture
             elif not check.reachable:
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
@@ -98,6 +162,18 @@ def sample_rest(
             if off_path(start[:2], end[:2], np.asarray(rest[:2])) < ctx.clearance:
                 candidates.append(Candidate(raised, rest, False, "crowded", "keeps clear"))
                 return None
+        for point in avoid:
+            if float(np.linalg.norm(np.asarray(point)[:2] - rest[:2])) < ctx.clearance:
+                candidates.append(
+                    Candidate(raised, rest, False, "refused", "refused at the place before")
+                )
+                return None
+        believed = believed_in_the_way(ctx, name_of_item, label, rest)
+        if believed is not None:
+            candidates.append(
+                Candidate(raised, rest, False, "occupied", f"{believed} is believed there")
+            )
+            return None
         compartment = _in_unmodelled_compartment(ctx, rest)
         if compartment is not None:
             candidates.append(
@@ -219,7 +295,15 @@ def _rounds(attempts: int) -> tuple[int, int, int, int]:
 
 
 def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
-    """Sample a free, supported, reachable pose in the location's region and put the item there."""
+    """Sample a pose in the location's region the map and belief allow, and put the item there.
+
+    The world checks the put-down physically at the place. Refused there (occupied,
+    colliding, unsupported, or in a compartment found closed), the robot looks at the
+    refused pose from its stand, its belief follows what it sees, and it samples again
+    away from the refused poses, up to ``ctx.place_retries`` more times. A refusal
+    because the location itself is closed ends the step (the plan must open it, with
+    the hand free).
+    """
     memory = ctx.memory
     if ctx.world.holding() != item:
         held = ctx.world.holding()
@@ -241,30 +325,72 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
     label = memory.objects[item].cls if item in memory.objects else item
     # Each putdown of this item that found no pose earns the next one more attempts.
     tries = memory.place_failures.get(item, 0)
-    base_attempts = ctx.place_attempts
-    ctx.place_attempts = base_attempts * (1 + min(tries, 3))
-    try:
-        rest, candidates = sample_rest(ctx, location, label, symbol, item)
-    finally:
-        ctx.place_attempts = base_attempts
-    if rest is None:
+    refused: list[NDArray[np.float64]] = []
+    candidates: list[Candidate] = []
+    perceptions = []
+    observations: list[Any] = []
+    outcome: Outcome | None = None
+    stand = None
+    for _ in range(1 + ctx.place_retries):
+        base_attempts = ctx.place_attempts
+        ctx.place_attempts = base_attempts * (1 + min(tries, 3))
+        try:
+            rest, sampled = sample_rest(ctx, location, label, symbol, item, avoid=refused)
+        finally:
+            ctx.place_attempts = base_attempts
+        candidates += sampled
+        if rest is None:
+            break
+        outcome, stand = _put_down(ctx, location, rest)
+        observations += outcome.observations
+        if outcome.success or ctx.world.holding() != item or outcome.reason not in REFUSED_THERE:
+            break
+        # Refused at the place: what the robot believed there was wrong. Look at it.
+        perceptions.append(look(ctx, rest))
+        refused.append(rest)
+        if outcome.reason is FailureReason.CLOSED:
+            door = memory.refused_closed(stand, rest)
+            if door is not None and door == memory.doors.get(location):
+                break  # the place itself is closed: the plan must open it
+    if outcome is None:
         memory.place_failures[item] = tries + 1
-        reasons = Counter(c.why for c in candidates)
-        common = ", ".join(f"{why} ×{n}" for why, n in reasons.most_common(3)) or "no candidates"
-        reason = {
-            "occupied": FailureReason.OCCUPIED,
-            "not-supported": FailureReason.NOT_SUPPORTED,
-            "unreachable": FailureReason.UNREACHABLE,
-            "collision": FailureReason.COLLISION,
-        }.get(reasons.most_common(1)[0][0] if reasons else "", FailureReason.UNKNOWN)
         return SkillResult(
-            Outcome.fail(
-                reason,
-                f"no pose for {item} in the region of {location} was accepted after "
-                f"{len(candidates)} attempts ({common})",
-            ),
-            candidates=tuple(candidates),
+            _no_pose(item, location, candidates), candidates=tuple(candidates), no_room=True
         )
+    if outcome.success:
+        putdown = next((o for o in outcome.observations if o.action == "putdown"), None)
+        at = outcome.position
+        if at is None:
+            at = putdown.mean if putdown is not None else refused[-1] if refused else None
+        memory.released(
+            item,
+            at,
+            ctx.world.time(),
+            hand,
+            spread=0.0 if putdown is None else spread_of(putdown.cov),
+        )
+    elif ctx.world.holding() != item:
+        # It left the hand (slipped): where it is now, only looking can tell.
+        memory.released(item, None, ctx.world.time(), hand)
+    no_room = (
+        not outcome.success
+        and ctx.world.holding() == item
+        and outcome.reason in (REFUSED_THERE - {FailureReason.CLOSED})
+    )
+    return SkillResult(
+        outcome,
+        tuple(observations),
+        tuple(perceptions),
+        tuple(candidates),
+        stand,
+        no_room=no_room,
+    )
+
+
+def _put_down(
+    ctx: SkillContext, location: str, rest: NDArray[np.float64]
+) -> tuple[Outcome, str | None]:
+    """Put the held item at rest from the stands nearest it; return the outcome and the stand."""
     outcome = Outcome.fail(FailureReason.UNREACHABLE, f"no stand reaches {location}")
     stand = None
     for stand in stands_near(ctx.world, rest)[: ctx.stands_tried]:
@@ -277,11 +403,21 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
         outcome = ctx.world.place(rest)
         if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
             break
-    if outcome.success:
-        memory.released(
-            item, outcome.position if outcome.position is not None else rest, ctx.world.time(), hand
-        )
-    elif ctx.world.holding() != item:
-        # It left the hand (slipped): where it is now, only looking can tell.
-        memory.released(item, None, ctx.world.time(), hand)
-    return SkillResult(outcome, outcome.observations, (), tuple(candidates), stand)
+    return outcome, stand
+
+
+def _no_pose(item: str, location: str, candidates: Sequence[Candidate]) -> Outcome:
+    """Return the failure of a putdown for which no candidate pose was accepted."""
+    reasons = Counter(c.why for c in candidates)
+    common = ", ".join(f"{why} ×{n}" for why, n in reasons.most_common(3)) or "no candidates"
+    reason = {
+        "occupied": FailureReason.OCCUPIED,
+        "not-supported": FailureReason.NOT_SUPPORTED,
+        "unreachable": FailureReason.UNREACHABLE,
+        "collision": FailureReason.COLLISION,
+    }.get(reasons.most_common(1)[0][0] if reasons else "", FailureReason.UNKNOWN)
+    return Outcome.fail(
+        reason,
+        f"no pose for {item} in the region of {location} was accepted after "
+        f"{len(candidates)} attempts ({common})",
+    )

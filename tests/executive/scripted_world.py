@@ -1,13 +1,18 @@
 """A small scripted World for testing the executive without physics.
 
 Places are axis-aligned boxes (a container has a door), each with a stand in front of
-it; the robot must stand at a place's stand to act there and sees only that place.
-Objects sit at positions; a pick takes one, a place puts the held one down at a
-position (snapped onto the place's floor). Deterministic failures are injected by
+it; the robot must stand at a place's stand to act there and sees only that place (its
+objects, and its door open or closed). Objects sit at positions; a pick grasps the
+object of the class asked for nearest the position given, within
+:data:`groundsym.world.GRASP_TOLERANCE`; a place puts the held one down at a position
+(snapped onto the place's floor), refused when the place is full or another object is
+in the way. Like a real robot's, the world's answers tell only what was sensed: the map
+(:meth:`ScriptedWorld.check_on_map`) knows the boxes and no objects, and no message
+names an object the robot has not perceived. Deterministic failures are injected by
 script: an action fails with a reason, an action reports success but its effect is
-different (the object ends elsewhere), and a person moves an object after step k.
-The camera is real enough for :meth:`groundsym.world.View.covers`: a look-at view, a
-perspective projection and a depth image, which stops at a closed door.
+different (the object ends elsewhere), a person moves an object or opens or closes a
+door after step k. The camera is real enough for :meth:`groundsym.world.View.covers`: a
+look-at view, a perspective projection and a depth image, which stops at a closed door.
 """
 
 from __future__ import annotations
@@ -21,7 +26,9 @@ from numpy.typing import NDArray
 
 from groundsym.observation import Observation
 from groundsym.world import (
+    GRASP_TOLERANCE,
     Articulation,
+    ArticulationSeen,
     FailureReason,
     Outcome,
     Perception,
@@ -32,6 +39,10 @@ from groundsym.world import (
 
 CAMERA_HEIGHT = 1.3
 STAND_OFFSET = 0.9
+#: The full size (m) of every class's shape model unless ScriptedWorld.sizes says otherwise.
+DEFAULT_SIZE = (0.08, 0.08, 0.1)
+#: Two objects' centres closer than this (m) collide at a put-down.
+TOUCHING = 0.06
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -139,6 +150,15 @@ class Displacement:
 
 
 @dataclass(slots=True)
+class DoorMove:
+    """A person opens or closes a door right after the robot's n-th action (1-based)."""
+
+    after: int
+    door: str
+    open: bool = False
+
+
+@dataclass(slots=True)
 class ScriptedWorld:
     """A deterministic World: places, objects at positions, doors, scripted failures."""
 
@@ -157,6 +177,10 @@ class ScriptedWorld:
     full: frozenset[str] = frozenset()  # places with no room left for a putdown
     capacity: dict[str, int] = field(default_factory=dict)  # place -> objects it holds at most
     blocked_by: dict[str, str] = field(default_factory=dict)  # item -> neighbour in the way
+    door_moves: list[DoorMove] = field(default_factory=list)
+    sizes: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # by class
+    perceived: set[str] = field(default_factory=set)  # objects the robot has seen or held
+    picked_at: list[tuple[str, NDArray[np.float64]]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         for p in self.places:
@@ -205,6 +229,10 @@ class ScriptedWorld:
             if d.after == self.actions and d.object != self.hand:
                 self.positions[d.object] = np.asarray(d.position, dtype=np.float64)
                 self.trace.append(f"displaced {d.object}")
+        for m in self.door_moves:
+            if m.after == self.actions:
+                self.doors_open[m.door] = m.open
+                self.trace.append(f"person {'opened' if m.open else 'closed'} {m.door}")
 
     def _here(self) -> Place | None:
         return next((p for p in self.places if p.stand == self.stand), None)
@@ -216,12 +244,12 @@ class ScriptedWorld:
         return tuple(StandPose(p.stand, p.stand_position, np.pi / 2) for p in self.places)
 
     def articulations(self) -> tuple[Articulation, ...]:
-        """Return the doors (handle at the front face of the box)."""
+        """Return the doors of the map (handle at the front face of the box; no state)."""
         out = []
         for p in self.places:
             if p.door is not None:
                 handle = np.array([p.hi[0], p.lo[1], (p.lo[2] + p.hi[2]) / 2])
-                out.append(Articulation(p.door, "door", handle, self.doors_open[p.door], p.stand))
+                out.append(Articulation(p.door, "door", handle, p.stand))
         return tuple(out)
 
     def current_stand(self) -> str | None:
@@ -261,7 +289,7 @@ class ScriptedWorld:
         return View(look_at(eye, target), perspective(), depth)
 
     def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
-        """Report the objects inside the current place (none behind a closed door)."""
+        """Report the objects inside the current place (none behind a closed door) and its door."""
         del target
         self.trace.append("perceive")
         view = self.view()
@@ -272,33 +300,63 @@ class ScriptedWorld:
         if not self._is_closed(here):
             for name, pos in sorted(self.positions.items()):
                 if name != self.hand and here.holds(pos):
+                    self.perceived.add(name)
                     seen.append(
                         Observation.isotropic(
                             self.labels[name], pos, 0.01, "seen", time=self.clock, object=name
                         )
                     )
-        return Perception(tuple(seen), (view,))
+        doors = (
+            () if here.door is None else (ArticulationSeen(here.door, not self._is_closed(here)),)
+        )
+        return Perception(tuple(seen), (view,), doors)
 
-    def pick(self, name: str) -> Outcome:
-        """Pick the named object at the current place."""
+    def _known(self, name: str) -> str:
+        """Return the object's name if the robot has perceived it, else "an object"."""
+        return name if name in self.perceived else "an object"
+
+    def pick(self, label: str, position: NDArray[np.float64]) -> Outcome:
+        """Grasp the object nearest position (within the tolerance) at the current place."""
         failure = self._tick("pick")
-        self.trace.append(f"pick {name}")
+        position = np.asarray(position, dtype=np.float64)
+        self.picked_at.append((label, position.copy()))
         try:
             if self.hand is not None:
+                self.trace.append(f"pick {label}")
                 return Outcome.fail(FailureReason.HAND_FULL, f"holding {self.hand}")
             here = self._here()
-            pos = self.positions.get(name)
-            if here is None or pos is None or not here.holds(pos):
-                return Outcome.fail(FailureReason.NOT_FOUND, f"{name} is not here")
+            if here is None or not here.holds(position):
+                self.trace.append(f"pick {label}")
+                return Outcome.fail(
+                    FailureReason.UNREACHABLE, "the position is not at the place the robot is at"
+                )
             if self._is_closed(here):
+                self.trace.append(f"pick {label}")
                 return Outcome.fail(FailureReason.CLOSED, f"{here.name} is closed")
+            near = sorted(
+                (float(np.linalg.norm(q - position)), n)
+                for n, q in self.positions.items()
+                if n != self.hand and float(np.linalg.norm(q - position)) <= GRASP_TOLERANCE
+            )
+            if not near:
+                self.trace.append(f"pick {label}")
+                return Outcome.fail(FailureReason.NOT_FOUND, f"no {label} there")
+            name = near[0][1]
+            self.trace.append(f"pick {name}")
+            pos = self.positions[name]
+            if self.labels[name] != label:
+                return Outcome.fail(FailureReason.GRASP_FAILED, f"something else than a {label}")
             if failure is not None and not failure.silent:
                 return Outcome.fail(failure.reason, "scripted failure")
             other = self.blocked_by.get(name)
             if other is not None and np.linalg.norm(self.positions[other] - pos) < 0.15:
+                known = other if other in self.perceived else None
                 return Outcome.fail(
-                    FailureReason.COLLISION, f"the arm would collide with {other}", obstacle=other
+                    FailureReason.COLLISION,
+                    f"the arm would collide with {self._known(other)}",
+                    obstacle=known,
                 )
+            self.perceived.add(name)
             self.hand = name
             obs = Observation.isotropic(
                 self.labels[name], pos, 0.01, "pickup", object=name, time=self.clock
@@ -323,6 +381,21 @@ class ScriptedWorld:
             if self._is_closed(target):
                 return Outcome.fail(FailureReason.CLOSED, f"{target.name} is closed")
             name = self.hand
+            rest = np.array([position[0], position[1], target.lo[2] + 0.05])
+            holding = sum(
+                1 for n, q in self.positions.items() if n != self.hand and target.holds(q)
+            )
+            if target.name in self.full or holding >= self.capacity.get(target.name, 99):
+                return Outcome.fail(FailureReason.OCCUPIED, f"{target.name} has no room left")
+            touching = sorted(
+                n
+                for n, q in self.positions.items()
+                if n != self.hand and float(np.linalg.norm(rest - q)) <= TOUCHING
+            )
+            if touching:
+                return Outcome.fail(
+                    FailureReason.OCCUPIED, f"{self._known(touching[0])} is in the way"
+                )
             if failure is not None and not failure.silent:
                 if failure.reason is FailureReason.SLIPPED:
                     # It drops onto failure.position, else the place in front of the robot.
@@ -330,7 +403,6 @@ class ScriptedWorld:
                     self.positions[name] = np.asarray(where, dtype=np.float64).copy()
                     self.hand = None
                 return Outcome.fail(failure.reason, "scripted failure")
-            rest = np.array([position[0], position[1], target.lo[2] + 0.05])
             if failure is not None and failure.silent and failure.position is not None:
                 rest = np.asarray(failure.position, dtype=np.float64)
             self.positions[name] = rest
@@ -369,8 +441,12 @@ class ScriptedWorld:
         """Close a door."""
         return self._articulate(articulation, False)
 
-    def check_placement(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
-        """Return whether position is over a place (snapped to its floor) and free."""
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        """Return whether position is over a place (snapped to its floor): the boxes only.
+
+        Every place has a stand that reaches it; objects, fullness and doors are not on
+        the map.
+        """
         del label
         p = np.asarray(position, dtype=np.float64)
         target = next(
@@ -382,15 +458,11 @@ class ScriptedWorld:
                 False, True, True, None, FailureReason.NOT_SUPPORTED, "no support"
             )
         rest = np.array([p[0], p[1], target.lo[2] + 0.05])
-        holding = sum(1 for n, q in self.positions.items() if n != self.hand and target.holds(q))
-        if target.name in self.full or holding >= self.capacity.get(target.name, 99):
-            return PlacementCheck(
-                False, False, True, rest, FailureReason.OCCUPIED, f"{target.name} is full"
-            )
-        free = all(
-            np.linalg.norm(rest - q) > 0.06 for n, q in self.positions.items() if n != self.hand
-        )
-        return PlacementCheck(True, free, True, rest, None if free else FailureReason.OCCUPIED, "")
+        return PlacementCheck(True, True, True, rest)
+
+    def model_size(self, label: str) -> NDArray[np.float64]:
+        """Return the full size (3,) of the class's shape model."""
+        return np.array(self.sizes.get(label, DEFAULT_SIZE), dtype=np.float64)
 
 
 # -- symbols over the boxes (the executive only needs name, function, mean, contains, sample) --

@@ -316,22 +316,29 @@ def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Plan
         assert (after[0]["action"], after[0]["args"][1]) == ("putdown", new)
 
 
-def test_a_new_home_is_one_with_room_now(planner: Planner) -> None:
+def test_a_new_home_is_one_with_room_by_belief_and_a_full_one_is_found_out_there(
+    planner: Planner,
+) -> None:
     w = world({"cup-1": "table"})
     ex = executive(w, planner)
     first = ex.run("stow-away").goals[0].fact[2]
     ranked = [h for h, _ in ex.backend.homes("stow-away", "cup-1", [first], ex.memory)]  # type: ignore[attr-defined]
     assert first not in ranked and "table" not in ranked and len(ranked) >= 2
+    # The next home is full too, but the robot has never seen it so: its belief finds
+    # room there, it goes, is refused there, and moves on to the one after.
     w = world({"cup-1": "table"}, full=frozenset({first, ranked[0]}))
     ex = executive(w, planner)
     report = ex.run("stow-away")
     assert report.success, report.message
     assert w.truth()["cup-1"] == ranked[1]
-    (moved,) = ex.log.events("rehome")
-    assert moved["new"] == ranked[1] and f"no room at {ranked[0]} either" in moved["text"]
-    # The full next home was only asked (a dry run): the robot never went to put it there.
-    puts = [s["args"][1] for s in ex.log.events("step") if s["action"] == "putdown"]
-    assert ranked[0] not in puts
+    moves = [(r["old"], r["new"]) for r in ex.log.events("rehome")]
+    assert moves == [(first, ranked[0]), (ranked[0], ranked[1])]
+    refused = [
+        s["args"][1]
+        for s in ex.log.events("step")
+        if s["action"] == "putdown" and s["reason"] == "occupied"
+    ]
+    assert refused == [first, first, ranked[0], ranked[0]]
 
 
 def test_no_home_with_room_ends_the_episode_with_a_report(planner: Planner) -> None:
@@ -340,8 +347,12 @@ def test_no_home_with_room_ends_the_episode_with_a_report(planner: Planner) -> N
     ex = executive(w, planner)
     report = ex.run("stow-away")
     assert not report.success
-    (moved,) = ex.log.events("rehome")
-    assert moved["new"] is None and moved["text"].startswith("no other home of cup-1 has room")
+    records = ex.log.events("rehome")
+    tried = [r["new"] for r in records if r["new"] is not None]
+    assert len(tried) == len(set(tried)) >= 2  # every home at most once
+    last = records[-1]
+    assert last["new"] is None and last["text"].startswith("no other home of cup-1 has room")
+    assert w.truth()["cup-1"] is None  # still in the hand: it was never put down anywhere
 
 
 def test_a_set_table_goal_never_moves_when_the_table_is_full(planner: Planner) -> None:
@@ -419,12 +430,14 @@ class FixedHomes(PddlBackend):
 
 
 def crowded_counter(planner: Planner, goals: tuple[Any, ...]) -> tuple[ScriptedWorld, Executive]:
-    """The counter holds one object, the cup is on it; the plate's only other home is full."""
+    """The counter holds one object, the cup is on it; the plate's only other home, the
+    fridge, is taken by a pot the robot has seen there."""
     w = world(
-        {"cup-1": "counter", "plate-1": "table"},
+        {"cup-1": "counter", "plate-1": "table", "pot-1": "fridge"},
         capacity={"counter": 1},
-        full=frozenset({"fridge"}),
+        sizes={"pot": (0.7, 0.5, 0.2)},
     )
+    w.positions["pot-1"] = at(w.places, "fridge")
     symbols = box_symbols(w.places)
     wm = WorldMemory(symbols, prior=prior)
     for name, pos in w.positions.items():
@@ -442,7 +455,9 @@ def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_othe
     w, ex = crowded_counter(planner, goals)
     report = ex.run("stow-away")
     assert report.success, report.message
-    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter", "pot-1": "fridge"}
+    # The fridge was judged full by belief (the pot): the robot never went to try it.
+    assert "open fridge-door" not in w.trace
     texts = [r["text"] for r in ex.log.events("rehome")]
     assert texts[0] == "no other home of plate-1 has room (tried fridge)"
     assert (
@@ -460,7 +475,7 @@ def test_a_neighbour_the_task_has_no_goal_for_gets_one_to_make_room(planner: Pla
     w, ex = crowded_counter(planner, (Goal(("at", "plate-1", "counter")),))
     report = ex.run("stow-away")
     assert report.success, report.message
-    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter", "pot-1": "fridge"}
     # The cup's new goal is the episode's, and the truth is asked about it too.
     assert report.goals == (Goal(("at", "plate-1", "counter")), Goal(("at", "cup-1", "shelf")))
 

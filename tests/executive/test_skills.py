@@ -50,7 +50,7 @@ class Table:
 
 @dataclass
 class OneGap:
-    """A world whose only free spot is a gap 5 cm wide at ``gap`` on the upper board."""
+    """A map whose only free spot is a gap 5 cm wide at ``gap`` on the upper board."""
 
     gap: NDArray[np.float64]
     asked: int = 0
@@ -61,12 +61,15 @@ class OneGap:
     def articulations(self) -> tuple[Articulation, ...]:
         return ()
 
-    def check_placement(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
         self.asked += 1
         rest = np.array([position[0], position[1], 0.9])
         if np.linalg.norm(rest[:2] - self.gap[:2]) < 0.025:
             return PlacementCheck(True, True, True, rest)
-        return PlacementCheck(True, False, True, rest, FailureReason.OCCUPIED, "full")
+        return PlacementCheck(True, False, True, rest, FailureReason.COLLISION, "furniture")
+
+    def model_size(self, label: str) -> NDArray[np.float64]:
+        return np.array([0.08, 0.08, 0.1])
 
 
 def context(world: OneGap, attempts: int = 60, grid: int = 600) -> SkillContext:
