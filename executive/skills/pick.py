@@ -112,6 +112,8 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         # Something else came up at the item's believed pose: the hand says what it
         # holds, the item is probably not there, and the executive replans.
         held = grasped or "something"
+        if grasped is not None:
+            memory.picked(grasped, hand)
         if memory.place_of(item) == location:
             memory.missed(item, location)
         outcome = Outcome.fail(

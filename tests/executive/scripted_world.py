@@ -180,6 +180,7 @@ class ScriptedWorld:
     door_moves: list[DoorMove] = field(default_factory=list)
     sizes: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # by class
     perceived: set[str] = field(default_factory=set)  # objects the robot has seen or held
+    dark: bool = False  # the camera sees nothing (no views, no objects, no doors)
     picked_at: list[tuple[str, NDArray[np.float64]]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -294,7 +295,7 @@ class ScriptedWorld:
         self.trace.append("perceive")
         view = self.view()
         here = self._here()
-        if view is None or here is None:
+        if view is None or here is None or self.dark:
             return Perception(())
         seen = []
         if not self._is_closed(here):

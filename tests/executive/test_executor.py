@@ -10,6 +10,7 @@ import pytest
 from scripted_backend import ScriptedBackend
 from scripted_world import (
     Displacement,
+    DoorMove,
     Failure,
     ScriptedWorld,
     at,
@@ -192,6 +193,24 @@ def test_search_by_belief_tries_the_next_likely_place(planner: Planner) -> None:
     assert picks[-1] == "counter"
     assert "open fridge-door" in w.trace  # it looked inside before believing it empty
     assert w.truth()["milk-1"] == "table"
+
+
+def test_a_door_closed_behind_the_robots_back_is_found_out_at_the_place(
+    planner: Planner,
+) -> None:
+    # The robot opens the fridge and fetches the cup from the table; meanwhile a person
+    # closes the fridge. Believed open, it is found closed when the put-down is refused.
+    w = world({"cup-1": "table"}, door_moves=[DoorMove(2, "fridge-door")])
+    ex = executive(w, planner)
+    report = ex.run([Goal(("at", "cup-1", "fridge"))])
+    assert report.success, report.message
+    assert w.trace.index("person closed fridge-door") < w.trace.index("place")
+    assert w.trace.count("open fridge-door") == 2
+    first = report.discrepancies[0]
+    assert first.kind == "failure" and first.message.startswith("closed")
+    assert w.truth()["cup-1"] == "fridge"
+    # The first plan was made believing the fridge closed (the map says nothing): it opened it.
+    assert ex.log.events("plan")[0]["steps"][0] == "(open fridge hand)"
 
 
 def test_an_impossible_goal_ends_with_a_report(planner: Planner) -> None:

@@ -1,4 +1,5 @@
-"""Putdown sampling: region draws, the grid sweep over a crowded region, the room check."""
+"""The skills: putdown sampling (region draws, the grid sweep, the room check on the map
+and from belief), picks at the believed pose, put-downs checked at the place."""
 
 from __future__ import annotations
 
@@ -6,8 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
+from scripted_world import ScriptedWorld, at, box_symbols, world
 
-from executive.skills import SkillContext, room_for
+from executive.skills import SkillContext, pick, place, room_for
+from executive.skills.putdown import believed_in_the_way, sample_rest
 from executive.world_memory import WorldMemory
 from groundsym.region import region_draws, region_grid
 from groundsym.world import Articulation, FailureReason, PlacementCheck, StandPose
@@ -131,3 +134,137 @@ def test_a_pose_a_room_check_kept_is_tried_first_and_only_once() -> None:
     ctx.grid_points = 0
     assert room_for(ctx, "cup-1", "cup", "shelf") is None  # random draws miss the gap
     assert "cup-1" not in ctx.memory.reserved
+
+
+# -- the skills against the scripted world: acting on belief, finding out at the place ------
+
+
+def scripted(w: ScriptedWorld) -> SkillContext:
+    """A skill context on the scripted kitchen, the robot believing what it was given."""
+    memory = WorldMemory(box_symbols(w.places))
+    memory.tie_doors(w.articulations())
+    return SkillContext(w, memory, np.random.default_rng(0))
+
+
+def test_room_at_an_unseen_place_is_judged_from_belief_not_truth() -> None:
+    # A pot the robot never saw takes the whole shelf: the belief has room there.
+    w = world({"pot-1": "shelf"}, sizes={"pot": (0.7, 0.5, 0.2)})
+    ctx = scripted(w)
+    rest = room_for(ctx, "cup-1", "cup", "shelf")
+    assert rest is not None and w.place_named("shelf").holds(rest)
+    assert w.trace == []  # nothing moved, nothing looked: the map and the belief alone
+    # A pot believed there that is truly gone: every spot of the shelf is refused.
+    w = world({}, sizes={"pot": (0.7, 0.5, 0.2)})
+    ctx = scripted(w)
+    ctx.memory.add_object("pot-1", "pot", position=at(w.places, "shelf"))
+    ctx.grid_points = 50
+    rest, candidates = sample_rest(ctx, "shelf", "cup", ctx.memory.symbols.get("shelf"), "cup-1")
+    assert rest is None
+    occupied = [c for c in candidates if c.why == "occupied"]
+    assert occupied and {c.detail for c in occupied} == {"pot-1 is believed there"}
+
+
+def test_a_believed_footprint_is_widened_by_its_spread() -> None:
+    w = world({})
+    ctx = scripted(w)
+    spot = at(w.places, "table")
+    beside = spot + np.array([0.11, 0.0, 0.0])  # 8 cm + 1 cm apart, and 2 cm to spare
+    ctx.memory.add_object("cup-2", "cup", position=spot)
+    assert believed_in_the_way(ctx, "cup-1", "cup", beside) is None
+    ctx.memory.add_object("cup-2", "cup", position=spot, spread=0.02)
+    assert believed_in_the_way(ctx, "cup-1", "cup", beside) == "cup-2"
+    # A board above is no obstacle; a prior without a position is none either.
+    assert believed_in_the_way(ctx, "cup-1", "cup", spot + np.array([0.0, 0.0, 0.3])) is None
+    ctx.memory.add_object("cup-2", "cup", at="table")
+    assert believed_in_the_way(ctx, "cup-1", "cup", spot) is None
+
+
+def test_a_pick_at_a_stale_pose_fails_and_lowers_the_belief() -> None:
+    # The cup was put down at `old` and moved 15 cm since; the camera sees nothing.
+    w = world({"cup-1": "table"}, dark=True)
+    ctx = scripted(w)
+    old = w.positions["cup-1"].copy()
+    w.positions["cup-1"] = old + np.array([0.15, 0.0, 0.0])
+    ctx.memory.add_object("cup-1", "cup", position=old)
+    result = pick(ctx, "cup-1", "table", "hand")
+    assert result.outcome.reason is FailureReason.NOT_FOUND
+    assert [(label, p.tolist()) for label, p in w.picked_at] == [("cup", old.tolist())]
+    assert ctx.memory.place_of("cup-1") != "table"
+    assert ctx.memory.objects["cup-1"].belief["table"] < 0.02
+    assert ctx.memory.objects["cup-1"].position is None and w.hand is None
+    # With the camera back, a look sees it: the next pick grasps it where it was seen.
+    w.dark = False
+    ctx.memory.add_object("cup-1", "cup", at="table")
+    result = pick(ctx, "cup-1", "table", "hand")
+    assert result.success and w.hand == "cup-1" and ctx.memory.held["hand"] == "cup-1"
+    assert np.allclose(w.picked_at[-1][1], w.positions["cup-1"])
+
+
+def test_an_item_known_by_a_prior_alone_is_not_reached_for_blindly() -> None:
+    w = world({"cup-1": "table"}, dark=True)
+    ctx = scripted(w)
+    ctx.memory.add_object("cup-1", "cup", at="table")  # no position
+    result = pick(ctx, "cup-1", "table", "hand")
+    assert result.outcome.reason is FailureReason.NOT_FOUND
+    assert "only a prior" in result.outcome.message
+    assert w.picked_at == []
+
+
+def test_another_object_grasped_at_the_believed_pose_is_held_and_the_pick_fails() -> None:
+    w = world({"cup-2": "table"}, dark=True)
+    ctx = scripted(w)
+    ctx.memory.add_object("cup-1", "cup", position=w.positions["cup-2"])
+    result = pick(ctx, "cup-1", "table", "hand")
+    assert not result.success and result.outcome.reason is FailureReason.UNKNOWN
+    assert result.outcome.message == "picked up cup-2 where cup-1 was believed, not cup-1"
+    assert ctx.memory.held["hand"] == "cup-2" and w.hand == "cup-2"
+    assert ctx.memory.place_of("cup-1") != "table"
+
+
+def test_a_putdown_refused_at_the_place_looks_and_succeeds_elsewhere_in_the_region() -> None:
+    # A plate the robot never saw stands where a room check kept a pose for the cup.
+    w = world({"cup-1": "shelf", "plate-1": "table"}, hand="cup-1")
+    ctx = scripted(w)
+    ctx.memory.picked("cup-1")
+    plate = w.positions["plate-1"].copy()
+    ctx.memory.reserved["cup-1"] = ("table", plate)
+    result = place(ctx, "cup-1", "table", "hand")
+    assert result.success, result.outcome.message
+    assert w.trace.count("place") == 2 and len(result.perceptions) == 1
+    assert ctx.memory.confirmed("plate-1") and ctx.memory.place_of("plate-1") == "table"
+    rest = w.positions["cup-1"]
+    assert w.place_named("table").holds(rest)
+    assert float(np.linalg.norm(rest[:2] - plate[:2])) >= 0.08 + 0.01
+    assert ctx.memory.place_of("cup-1") == "table" and ctx.memory.held["hand"] is None
+
+
+def test_a_putdown_refused_everywhere_at_the_place_says_there_is_no_room() -> None:
+    w = world({"cup-1": "shelf"}, hand="cup-1", full=frozenset({"table"}))
+    ctx = scripted(w)
+    ctx.memory.picked("cup-1")
+    result = place(ctx, "cup-1", "table", "hand")
+    assert result.outcome.reason is FailureReason.OCCUPIED and result.no_room
+    assert w.trace.count("place") == 1 + ctx.place_retries
+    assert w.hand == "cup-1" and ctx.memory.held["hand"] == "cup-1"
+
+
+def test_a_putdown_into_a_container_found_closed_fails_and_believes_it_closed() -> None:
+    w = world({"cup-1": "table"}, hand="cup-1")
+    ctx = scripted(w)
+    ctx.memory.picked("cup-1")
+    ctx.memory.believe_door("fridge-door", True)  # believed open, truly closed
+    result = place(ctx, "cup-1", "fridge", "hand")
+    assert result.outcome.reason is FailureReason.CLOSED and not result.no_room
+    assert w.trace.count("place") == 1
+    assert ctx.memory.open["fridge"] is False and not ctx.memory.accessible("fridge")
+
+
+def test_a_pick_in_a_container_found_closed_at_its_stand_opens_it() -> None:
+    w = world({"milk-1": "fridge"})
+    ctx = scripted(w)
+    ctx.memory.add_object("milk-1", "milk", position=w.positions["milk-1"])
+    ctx.memory.believe_door("fridge-door", True)  # believed open, truly closed
+    result = pick(ctx, "milk-1", "fridge", "hand")
+    assert result.success and w.hand == "milk-1"
+    assert w.trace.index("open fridge-door") < w.trace.index("pick milk-1")
+    assert ctx.memory.open["fridge"] is True

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import KITCHEN
-from scripted_world import at, box_symbols, kitchen_places, world
+from scripted_world import DoorMove, at, box_symbols, kitchen_places, world
 
 from executive.signature import kitchen_signature
+from executive.skills import SkillContext, articulate, pick
 from executive.world_memory import (
     ELSEWHERE,
     MISS_FACTOR,
@@ -177,3 +178,52 @@ def test_memory_prior_mixes_memory_and_knowledge_base() -> None:
     milk = prior("milk")  # no memory of milk: the knowledge base alone
     assert max(milk, key=milk.__getitem__) == "fridge"
     assert sum(milk.values()) == pytest.approx(1.0)
+
+
+def test_doors_start_believed_closed_and_follow_only_what_is_seen() -> None:
+    w = world({})
+    w.doors_open["fridge-door"] = True  # truly open from the start
+    wm = WorldMemory(box_symbols(w.places))
+    wm.tie_doors(w.articulations())
+    assert wm.door_open == {"fridge-door": False, "cupboard-door": False}
+    assert wm.open == {"fridge": False, "cupboard": False}
+    w.move_to("table-stand")
+    wm.perceived(w.perceive())
+    assert wm.open["fridge"] is False  # out of view: still believed closed
+    w.move_to("fridge-stand")
+    perception = w.perceive()
+    assert perception.seen_open("fridge-door") is True
+    assert wm.saw_doors(perception) == {"fridge-door": True}
+    assert wm.open["fridge"] is True and wm.accessible("fridge")
+    assert wm.saw_doors(perception) == {}  # nothing new
+
+
+def test_a_door_closed_out_of_view_is_believed_open_until_the_robot_sees_it() -> None:
+    # The robot opens the fridge, then picks the cup at the table; meanwhile a person
+    # closes the fridge behind its back.
+    w = world({"cup-1": "table"}, door_moves=[DoorMove(2, "fridge-door")])
+    wm = WorldMemory(box_symbols(w.places))
+    wm.add_object("cup-1", position=w.positions["cup-1"])
+    wm.tie_doors(w.articulations())
+    ctx = SkillContext(w, wm, np.random.default_rng(0))
+    assert articulate(ctx, "fridge", True).success
+    assert pick(ctx, "cup-1", "table", "hand").success
+    assert "person closed fridge-door" in w.trace and not w.doors_open["fridge-door"]
+    wm.perceived(w.perceive())  # from the table: the fridge is not in view
+    assert wm.open["fridge"] is True and ("open", "fridge") in wm.facts(SIGNATURE)
+    w.move_to("fridge-stand")
+    wm.perceived(w.perceive())
+    assert wm.open["fridge"] is False and wm.door_open["fridge-door"] is False
+    assert ("open", "fridge") not in wm.facts(SIGNATURE)
+
+
+def test_a_refusal_as_closed_marks_the_door_of_that_stands_furniture_closed() -> None:
+    places = kitchen_places()
+    w = world({})
+    wm = WorldMemory(box_symbols(places))
+    wm.tie_doors(w.articulations())
+    wm.believe_door("fridge-door", True)
+    assert wm.refused_closed("table-stand", at(places, "table")) is None  # no door there
+    assert wm.open["fridge"] is True
+    assert wm.refused_closed("fridge-stand", at(places, "fridge")) == "fridge-door"
+    assert wm.open["fridge"] is False and not wm.accessible("fridge")
