@@ -1,12 +1,15 @@
 """The skills that act in a World, and which PDDL action is which skill.
 
-The skills ground a plan step in the world: ``pick`` goes to where the item is believed
-to be, looks, and picks it (:mod:`.pick`); ``place`` samples candidate positions from the
-location symbol's region, lets the world's placement check move each onto the support
-below and refuse those that collide, float or cannot be reached (a bounded number of
-attempts), and puts the item down at the first accepted one (:mod:`.putdown`);
-``open``/``close`` operate the door tied to a container symbol (:mod:`.articulate`). The
-world memory follows every action. :mod:`.skill_map` says which action is which skill.
+The skills ground a plan step in the world, acting only on what the robot sensed:
+``pick`` goes to where the item is believed to be, looks, and grasps it at its believed
+pose (:mod:`.pick`); ``place`` samples candidate positions from the location symbol's
+region, lets the map (``check_on_map``) move each onto the support below and refuse
+those that meet furniture, float or cannot be reached, refuses those too near an
+object it believes there (a bounded number of attempts), and puts the item down at the
+best accepted one, looking and sampling again when the world refuses it at the place
+(:mod:`.putdown`); ``open``/``close`` operate the door tied to a container symbol
+(:mod:`.articulate`). The world memory follows every action and look, doors included.
+:mod:`.skill_map` says which action is which skill.
 """
 
 from .articulate import articulate

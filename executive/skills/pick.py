@@ -32,7 +32,7 @@ from .context import (
     open_here,
     stands_near,
 )
-from .putdown import place_from_nearest_stand, sample_rest
+from .putdown import REFUSED_THERE, place_from_nearest_stand, sample_rest
 
 #: Failures of a grasp at a believed pose that say the belief there was wrong.
 MISSED = frozenset({FailureReason.NOT_FOUND, FailureReason.GRASP_FAILED})
@@ -257,8 +257,10 @@ def make_room(
     The object the world named as the obstacle is moved when it is on the same place;
     otherwise the candidates are the objects the robot knows on the way from its stand
     to the item (within ctx.clearance of that path, in the floor plane) or next to it,
-    and the one nearest the stand is picked. It is put down elsewhere on the same place
-    (away from the item). Nothing is done when there is no such object.
+    and the one nearest the stand is chosen (a world that names no obstacle leaves the
+    robot these). It is grasped at its believed pose (what comes up is what is moved)
+    and put down elsewhere on the same place (away from the item). Nothing is done when
+    there is no such object.
     """
     memory = ctx.memory
     belief = memory.objects.get(item)
@@ -322,6 +324,8 @@ def make_room(
                 continue
             put = place_from_nearest_stand(ctx, rest)
             observations += list(put.observations)
+            if not put.success and put.reason in REFUSED_THERE:
+                look(ctx, rest)  # refused there: what is in the way, the belief learns
             if put.success:
                 memory.released(
                     blocker, put.position if put.position is not None else rest, ctx.world.time()

@@ -34,7 +34,7 @@ from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
 from groundsym.pddl.plan import Goal
-from groundsym.world import FailureReason
+from groundsym.world import FailureReason, WorldOnly
 
 DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
 SIGNATURE = kitchen_signature(load_domain(DOMAIN))
@@ -107,6 +107,24 @@ def test_set_table_reaches_its_goal_in_the_truth(planner: Planner) -> None:
     # The robot learns from its own actions: three pickups and three putdowns.
     assert sorted(o.action for o in learned) == ["pickup"] * 3 + ["putdown"] * 3
     assert ex.learned == 6
+
+
+def test_the_executive_needs_nothing_but_the_protocol(planner: Planner) -> None:
+    w = world({"milk-1": "fridge", "cup-1": "shelf"})
+    ex = executive(w, planner)
+    ex.world = WorldOnly(w)
+    report = ex.run([Goal(("at", "milk-1", "table")), Goal(("at", "cup-1", "table"))])
+    assert report.success, report.message
+    assert w.truth() == {"milk-1": "table", "cup-1": "table"}
+    # Every grasp was at a pose the robot had seen the object at, within the tolerance.
+    assert all(
+        min(
+            np.linalg.norm(p - q)
+            for q in (at(w.places, "fridge", -0.2), at(w.places, "shelf", -0.2))
+        )
+        < 0.02
+        for _, p in w.picked_at
+    )
 
 
 def symbols_contain(w: ScriptedWorld, name: str, position: list[float]) -> bool:
