@@ -34,7 +34,7 @@ from ..episode import EpisodeLog
 from ..planning.planner import Status
 from ..signature import KitchenSignature
 from ..skills import KITCHEN_SKILLS, SkillContext, SkillKind, SkillMap, run_skill
-from ..world_memory import OntologyKnowledge, WorldMemory, memory_prior
+from ..world_memory import OntologyKnowledge, WorldMemory, memory_prior, spread_of
 from .backend import Planned, TaskBackend
 from .monitor import (
     ActionModel,
@@ -487,7 +487,11 @@ def initial_memory(
     if spatial is not None:
         for name, observation in sorted(spatial.latest_observations().items()):
             memory.add_object(
-                name, observation.label, position=observation.mean, time=observation.time
+                name,
+                observation.label,
+                position=observation.mean,
+                time=observation.time,
+                spread=spread_of(observation.cov),
             )
     memory.tie_doors(world.articulations())
     held = world.holding()

@@ -17,6 +17,7 @@ from executive.world_memory import (
     WorldMemory,
     class_of,
     memory_prior,
+    spread_of,
 )
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
@@ -227,3 +228,19 @@ def test_a_refusal_as_closed_marks_the_door_of_that_stands_furniture_closed() ->
     assert wm.open["fridge"] is True
     assert wm.refused_closed("fridge-stand", at(places, "fridge")) == "fridge-door"
     assert wm.open["fridge"] is False and not wm.accessible("fridge")
+
+
+def test_a_seen_objects_position_keeps_the_spread_of_its_observation() -> None:
+    places = kitchen_places()
+    wm = WorldMemory(box_symbols(places))
+    cov = np.diag([0.03**2, 0.01**2, 0.05**2])  # the height's spread is not the floor's
+    wm.saw(Observation("cup", at(places, "table"), cov, object="cup-1"))
+    assert wm.objects["cup-1"].spread == pytest.approx(0.03)
+    assert wm.objects["cup-1"].to_json()["spread"] == pytest.approx(0.03)
+    assert spread_of(np.eye(3) * 0.02**2) == pytest.approx(0.02)
+    with pytest.raises(
+        ValueError, match=r"spread of cup-1 must be a number of metres ≥ 0, got -0.1"
+    ):
+        ObjectBelief("cup-1", "cup", {"table": 1.0}, spread=-0.1)
+    with pytest.raises(ValueError, match="spread of cup-1 must be a number"):
+        ObjectBelief("cup-1", "cup", {"table": 1.0}, spread=float("nan"))
