@@ -10,6 +10,7 @@ import pytest
 from scripted_backend import ScriptedBackend
 from scripted_world import (
     Displacement,
+    DoorMove,
     Failure,
     ScriptedWorld,
     at,
@@ -33,7 +34,7 @@ from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
 from groundsym.pddl.plan import Goal
-from groundsym.world import FailureReason
+from groundsym.world import FailureReason, WorldOnly
 
 DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
 SIGNATURE = kitchen_signature(load_domain(DOMAIN))
@@ -106,6 +107,24 @@ def test_set_table_reaches_its_goal_in_the_truth(planner: Planner) -> None:
     # The robot learns from its own actions: three pickups and three putdowns.
     assert sorted(o.action for o in learned) == ["pickup"] * 3 + ["putdown"] * 3
     assert ex.learned == 6
+
+
+def test_the_executive_needs_nothing_but_the_protocol(planner: Planner) -> None:
+    w = world({"milk-1": "fridge", "cup-1": "shelf"})
+    ex = executive(w, planner)
+    ex.world = WorldOnly(w)
+    report = ex.run([Goal(("at", "milk-1", "table")), Goal(("at", "cup-1", "table"))])
+    assert report.success, report.message
+    assert w.truth() == {"milk-1": "table", "cup-1": "table"}
+    # Every grasp was at a pose the robot had seen the object at, within the tolerance.
+    assert all(
+        min(
+            np.linalg.norm(p - q)
+            for q in (at(w.places, "fridge", -0.2), at(w.places, "shelf", -0.2))
+        )
+        < 0.02
+        for _, p in w.picked_at
+    )
 
 
 def symbols_contain(w: ScriptedWorld, name: str, position: list[float]) -> bool:
@@ -192,6 +211,24 @@ def test_search_by_belief_tries_the_next_likely_place(planner: Planner) -> None:
     assert picks[-1] == "counter"
     assert "open fridge-door" in w.trace  # it looked inside before believing it empty
     assert w.truth()["milk-1"] == "table"
+
+
+def test_a_door_closed_behind_the_robots_back_is_found_out_at_the_place(
+    planner: Planner,
+) -> None:
+    # The robot opens the fridge and fetches the cup from the table; meanwhile a person
+    # closes the fridge. Believed open, it is found closed when the put-down is refused.
+    w = world({"cup-1": "table"}, door_moves=[DoorMove(2, "fridge-door")])
+    ex = executive(w, planner)
+    report = ex.run([Goal(("at", "cup-1", "fridge"))])
+    assert report.success, report.message
+    assert w.trace.index("person closed fridge-door") < w.trace.index("place")
+    assert w.trace.count("open fridge-door") == 2
+    first = report.discrepancies[0]
+    assert first.kind == "failure" and first.message.startswith("closed")
+    assert w.truth()["cup-1"] == "fridge"
+    # The first plan was made believing the fridge closed (the map says nothing): it opened it.
+    assert ex.log.events("plan")[0]["steps"][0] == "(open fridge hand)"
 
 
 def test_an_impossible_goal_ends_with_a_report(planner: Planner) -> None:
@@ -316,22 +353,29 @@ def test_a_stow_away_item_whose_home_is_full_goes_to_its_next_home(planner: Plan
         assert (after[0]["action"], after[0]["args"][1]) == ("putdown", new)
 
 
-def test_a_new_home_is_one_with_room_now(planner: Planner) -> None:
+def test_a_new_home_is_one_with_room_by_belief_and_a_full_one_is_found_out_there(
+    planner: Planner,
+) -> None:
     w = world({"cup-1": "table"})
     ex = executive(w, planner)
     first = ex.run("stow-away").goals[0].fact[2]
     ranked = [h for h, _ in ex.backend.homes("stow-away", "cup-1", [first], ex.memory)]  # type: ignore[attr-defined]
     assert first not in ranked and "table" not in ranked and len(ranked) >= 2
+    # The next home is full too, but the robot has never seen it so: its belief finds
+    # room there, it goes, is refused there, and moves on to the one after.
     w = world({"cup-1": "table"}, full=frozenset({first, ranked[0]}))
     ex = executive(w, planner)
     report = ex.run("stow-away")
     assert report.success, report.message
     assert w.truth()["cup-1"] == ranked[1]
-    (moved,) = ex.log.events("rehome")
-    assert moved["new"] == ranked[1] and f"no room at {ranked[0]} either" in moved["text"]
-    # The full next home was only asked (a dry run): the robot never went to put it there.
-    puts = [s["args"][1] for s in ex.log.events("step") if s["action"] == "putdown"]
-    assert ranked[0] not in puts
+    moves = [(r["old"], r["new"]) for r in ex.log.events("rehome")]
+    assert moves == [(first, ranked[0]), (ranked[0], ranked[1])]
+    refused = [
+        s["args"][1]
+        for s in ex.log.events("step")
+        if s["action"] == "putdown" and s["reason"] == "occupied"
+    ]
+    assert refused == [first, first, ranked[0], ranked[0]]
 
 
 def test_no_home_with_room_ends_the_episode_with_a_report(planner: Planner) -> None:
@@ -340,8 +384,12 @@ def test_no_home_with_room_ends_the_episode_with_a_report(planner: Planner) -> N
     ex = executive(w, planner)
     report = ex.run("stow-away")
     assert not report.success
-    (moved,) = ex.log.events("rehome")
-    assert moved["new"] is None and moved["text"].startswith("no other home of cup-1 has room")
+    records = ex.log.events("rehome")
+    tried = [r["new"] for r in records if r["new"] is not None]
+    assert len(tried) == len(set(tried)) >= 2  # every home at most once
+    last = records[-1]
+    assert last["new"] is None and last["text"].startswith("no other home of cup-1 has room")
+    assert w.truth()["cup-1"] is None  # still in the hand: it was never put down anywhere
 
 
 def test_a_set_table_goal_never_moves_when_the_table_is_full(planner: Planner) -> None:
@@ -419,12 +467,14 @@ class FixedHomes(PddlBackend):
 
 
 def crowded_counter(planner: Planner, goals: tuple[Any, ...]) -> tuple[ScriptedWorld, Executive]:
-    """The counter holds one object, the cup is on it; the plate's only other home is full."""
+    """The counter holds one object, the cup is on it; the plate's only other home, the
+    fridge, is taken by a pot the robot has seen there."""
     w = world(
-        {"cup-1": "counter", "plate-1": "table"},
+        {"cup-1": "counter", "plate-1": "table", "pot-1": "fridge"},
         capacity={"counter": 1},
-        full=frozenset({"fridge"}),
+        sizes={"pot": (0.7, 0.5, 0.2)},
     )
+    w.positions["pot-1"] = at(w.places, "fridge")
     symbols = box_symbols(w.places)
     wm = WorldMemory(symbols, prior=prior)
     for name, pos in w.positions.items():
@@ -442,7 +492,9 @@ def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_othe
     w, ex = crowded_counter(planner, goals)
     report = ex.run("stow-away")
     assert report.success, report.message
-    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter", "pot-1": "fridge"}
+    # The fridge was judged full by belief (the pot): the robot never went to try it.
+    assert "open fridge-door" not in w.trace
     texts = [r["text"] for r in ex.log.events("rehome")]
     assert texts[0] == "no other home of plate-1 has room (tried fridge)"
     assert (
@@ -460,7 +512,7 @@ def test_a_neighbour_the_task_has_no_goal_for_gets_one_to_make_room(planner: Pla
     w, ex = crowded_counter(planner, (Goal(("at", "plate-1", "counter")),))
     report = ex.run("stow-away")
     assert report.success, report.message
-    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter", "pot-1": "fridge"}
     # The cup's new goal is the episode's, and the truth is asked about it too.
     assert report.goals == (Goal(("at", "plate-1", "counter")), Goal(("at", "cup-1", "shelf")))
 
