@@ -272,7 +272,7 @@ class ScriptedWorld:
         if failure is not None:
             return Outcome.fail(failure.reason, "scripted failure")
         if stand not in {p.stand for p in self.places}:
-            return Outcome.fail(FailureReason.UNKNOWN, f"no stand {stand!r}")
+            return Outcome.fail(FailureReason.NOT_FOUND, f"no stand {stand!r}")
         self.stand = stand
         return Outcome.ok(duration=1.0)
 
