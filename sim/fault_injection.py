@@ -2,8 +2,9 @@
 
 Before the episode some objects go missing from their places and clutter is put out;
 after each action an object may be displaced and a door behind the robot closed; a pick
-draws whether its load will slip. Every draw comes from one generator, in that order, and
-every fault that fires is written to :attr:`FaultInjector.log`.
+draws whether its load will slip. Every draw comes from one generator, in that order;
+the detector's misses draw from a second one of their own (so a miss rate leaves every
+other fault as it was). Every fault that fires is written to :attr:`FaultInjector.log`.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ class FaultInjector:
         self,
         settings: FaultSettings,
         rng: np.random.Generator,
+        miss_rng: np.random.Generator,
         scene: Scene,
         bodies: Bodies,
         places: Places,
@@ -38,6 +40,7 @@ class FaultInjector:
         self.settings = settings
         self.log: list[str] = []
         self._rng = rng
+        self._miss_rng = miss_rng
         self._scene = scene
         self._bodies = bodies
         self._places = places
@@ -48,6 +51,17 @@ class FaultInjector:
     def slips(self) -> bool:
         """Return whether the load just picked will slip (one draw per pick)."""
         return bool(self._rng.random() < self.settings.slip)
+
+    def misses(self, names: list[str]) -> set[str]:
+        """Return which of the detected objects (names, in order) the detector misses this time.
+
+        One draw per object from the miss generator, whatever the rate.
+        """
+        draws = self._miss_rng.random(len(names))
+        missed = {n for n, u in zip(names, draws, strict=True) if u < self.settings.miss}
+        for name in sorted(missed):
+            self.log.append(f"miss: {name} not detected at {self._clock.time():.1f} s")
+        return missed
 
     def before_episode(self) -> None:
         """Move missing objects to other places and put the clutter out."""

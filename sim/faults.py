@@ -1,6 +1,6 @@
 """Fault injection: things that go wrong in a real kitchen, seeded and named on the command line.
 
-``--faults slip=0.2,displace=0.1,door=0.1,clutter=3,missing=0.1`` means:
+``--faults slip=0.2,displace=0.1,door=0.1,clutter=3,missing=0.1,miss=0.1`` means:
 
 slip=P
     grasp slip: with probability P per transport (one pick and the put-down that follows)
@@ -19,6 +19,10 @@ missing=P
     an object missing from where it was believed: with probability P per object, before
     the episode it is moved elsewhere (another free spot on another place; never removed,
     so every goal stays reachable).
+miss=P
+    a missed detection: in each :meth:`Kitchen.perceive`, each object the detector found
+    goes unreported with probability P (a draw per object from a stream of its own).
+    ``miss=1`` hides every object; the doors and drawers in view are still reported.
 
 Every draw comes from a numpy Generator seeded from the kitchen's seed, so a fault fires
 the same way on every run with that seed.
@@ -35,12 +39,12 @@ class FaultSpecError(InputError, ValueError):
     """A --faults specification names an unknown fault or gives a bad value."""
 
 
-_PROBABILITIES = ("slip", "displace", "door", "missing")
+_PROBABILITIES = ("slip", "displace", "door", "missing", "miss")
 
 
 @dataclass(frozen=True, slots=True)
 class FaultSettings:
-    """Fault rates: probabilities slip, displace, door, missing in [0, 1]; clutter objects ≥ 0."""
+    """Fault rates: probabilities slip, displace, door, missing, miss in [0, 1]; clutter ≥ 0."""
 
     slip: float = 0.0
     displace: float = 0.0
@@ -48,6 +52,7 @@ class FaultSettings:
     clutter: int = 0
     missing: float = 0.0
     clutter_place: str = "table"
+    miss: float = 0.0
 
     def __post_init__(self) -> None:
         for name in _PROBABILITIES:
@@ -73,7 +78,7 @@ class FaultSettings:
 
     @classmethod
     def parse(cls, text: str) -> FaultSettings:
-        """Return the settings of "slip=0.2,displace=0.1,door=0.1,clutter=3,missing=0.1".
+        """Return the settings of "slip=0.2,displace=0.1,door=0.1,clutter=3,missing=0.1,miss=0.1".
 
         An empty text or "none" means no faults; a name may appear once.
         """

@@ -6,26 +6,35 @@ robot can reach (seeded), closes the doors and lets everything settle. Physics r
 240 Hz. The clock (:meth:`Kitchen.time`) counts simulated seconds: physics steps / 240
 plus base travel at 0.5 m/s (the base itself moves kinematically between stand poses).
 
-Actions follow :mod:`groundsym.world`: each returns an :class:`Outcome` and never raises
-for an ordinary failure. Picks and put-downs happen from the current stand; a put-down
-lowers the object onto the support found below the requested centre, releases it, lets
-it settle for :attr:`KitchenSettings.settle_steps` and reports where it came to rest.
-Doors and the drawer are operated only from their own stand. Each pick and put-down
-returns the robot's own ``pickup``/``putdown`` observation (label, centre, a small
-isotropic covariance from the arm's kinematics). :meth:`Kitchen.perceive` renders the
-head camera (:mod:`sim.perception`) and reports what is visible.
+The kitchen answers as :mod:`groundsym.world` asks, as a robot's senses would:
 
-:meth:`Kitchen.check_placement` snaps a candidate onto the support below it and answers
-whether it is supported (a level surface of furniture under the whole footprint, not the
-floor), free (1 cm from other objects, clear of the furniture, and not keeping the hand
-from a neighbour it could pick), reachable (a collision-free reach from the stand of the
-place it is in, else the nearest other stand; the message names the stand) and not
-behind a closed door (``CLOSED``).
+* **The map**: :meth:`~Kitchen.stands`, :meth:`~Kitchen.articulations` (each door's and
+  the drawer's handle with it closed, computed once when the kitchen is built) and
+  :meth:`~Kitchen.check_on_map` (support, furniture clearance and reach against the
+  furniture alone, every door and drawer open, no objects: :class:`sim.map.KitchenMap`)
+  carry no state.
+* **Sensing**: :meth:`~Kitchen.perceive` renders the head camera (:mod:`sim.perception`)
+  and reports the objects detected and the doors and drawers in view, seen open or closed.
+* **Acting**: :meth:`~Kitchen.pick` grasps the object of a class nearest the position
+  the robot believes, within :data:`groundsym.world.GRASP_TOLERANCE`. A put-down lowers
+  the object onto the support found below the requested centre (checked physically,
+  among the objects really there), releases it, lets it settle for
+  :attr:`KitchenSettings.settle_steps` and reports where it came to rest. Doors and the
+  drawer are operated only from their own stand. Each pick and put-down returns the
+  robot's own ``pickup``/``putdown`` observation, its mean drawn from the isotropic
+  covariance it states; the outcome's ``position`` is that mean.
+* **Messages**: a failure's message and ``obstacle`` name an object only when it is in
+  view (detected since the base last moved) or in the hand (:mod:`sim.sight`);
+  :attr:`Kitchen.perceived_names` holds every object ever detected or grasped.
 
 When a put-down changes a carried object between a top and a side grasp, the hand is
-assumed to re-grip it on the way (the regrasp itself is not simulated). The ground truth
-(:attr:`Kitchen.truth`) is for tests and evaluators only; ``close()`` without a name (or
-leaving the ``with`` block) disconnects the kitchen.
+assumed to re-grip it on the way (the regrasp itself is not simulated).
+
+Not part of the protocol (the executive gets ``WorldOnly(kitchen)``): the ground truth
+:attr:`Kitchen.truth`, :meth:`Kitchen.pick_named` and :meth:`Kitchen.check_placement`
+(the truth-based check among the objects) are for the demonstrating operator
+(:mod:`sim.operator`), tests and evaluators. ``close()`` without a name (or leaving the
+``with`` block) disconnects the kitchen.
 """
 
 from __future__ import annotations
@@ -40,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from groundsym.world import (
     Articulation,
+    ArticulationSeen,
     FailureReason,
     Outcome,
     Perception,
@@ -55,6 +65,8 @@ from sim.fault_injection import FaultInjector
 from sim.faults import FaultSettings
 from sim.layout import ObjectLayout
 from sim.manipulation import Manipulation
+from sim.map import KitchenMap
+from sim.objects import object_class
 from sim.parts import KitchenParts
 from sim.placement import Placement
 from sim.places import Places
@@ -63,6 +75,7 @@ from sim.render import render_kitchen
 from sim.robot import HOME, Robot
 from sim.scene import Scene, load_scene
 from sim.settings import KitchenSettings
+from sim.sight import Sight, redact
 from sim.truth import GroundTruth, ObjectTruth
 
 #: Speed (m/s) at which base travel is counted on the clock.
@@ -88,6 +101,10 @@ class Kitchen:
         self._layout_rng = np.random.default_rng([self.seed, 1])
         self._fault_rng = np.random.default_rng([self.seed, 2])
         self._vision_rng = np.random.default_rng([self.seed, 3])
+        self._action_rng = np.random.default_rng([self.seed, 4])  # own observations' noise
+        self._miss_rng = np.random.default_rng([self.seed, 5])  # the miss fault
+        self._sight = Sight()
+        self._map: KitchenMap | None = None
         self._closed = False
         self.client = connect(gui)
         self.clock = Clock(self.client, gui)
@@ -132,6 +149,7 @@ class Kitchen:
         bodies, clock = self._bodies, self.clock
         self._places = Places(bodies)
         self._articulation = Articulations(bodies, self._places, clock, self.settings)
+        self._map_articulations = self._closed_handles()  # the doors are shut: map geometry
         reacher = Reacher(bodies)
         self._placement = Placement(bodies, self._places, self._articulation, reacher, clock)
         parts = KitchenParts(
@@ -141,6 +159,7 @@ class Kitchen:
         self._injector = FaultInjector(
             self._faults,
             self._fault_rng,
+            self._miss_rng,
             self.scene,
             bodies,
             self._places,
@@ -148,8 +167,9 @@ class Kitchen:
             layout,
             clock,
         )
-        self._hand = Manipulation(parts, self._injector)
+        self._hand = Manipulation(parts, self._injector, self._action_rng)
         layout.lay_out(self._layout_rng, disturb=self._injector.before_episode)
+        self._map = KitchenMap(self.scene, self.settings, Path(self._assets.name))
         if self.gui:
             p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1, physicsClientId=c)
 
@@ -174,21 +194,8 @@ class Kitchen:
         return tuple(piece.stand for piece in self.pieces.values())
 
     def articulations(self) -> tuple[Articulation, ...]:
-        """Return the doors and drawers with their handle positions and whether they are open."""
-        out = []
-        for name, piece in self._bodies.articulated.items():
-            joint = piece.layout.joint
-            assert joint is not None
-            out.append(
-                Articulation(
-                    name,
-                    "door" if joint.kind == "revolute" else "drawer",
-                    self._articulation.handle(name),
-                    self._articulation.is_open(name),
-                    piece.furniture.name,
-                )
-            )
-        return tuple(out)
+        """Return the doors and drawers of the map: kind, handle with it closed, stand."""
+        return self._map_articulations
 
     def current_stand(self) -> str | None:
         """Return the name of the stand the base is at."""
@@ -205,7 +212,7 @@ class Kitchen:
 
     def move_to(self, stand: str) -> Outcome:
         """Move the base to a stand; fails with SLIPPED (base unmoved) when the load drops."""
-        start = self.time()
+        start, held = self.time(), self.holding()
         if stand not in self.pieces:
             return self._done(
                 Outcome.fail(
@@ -213,11 +220,12 @@ class Kitchen:
                     f"unknown stand {stand!r} (known: {', '.join(self.pieces)})",
                 ),
                 start,
+                held,
             )
         if self._hand.slip_pending:
-            return self._done(self._hand.drop(), start)
+            return self._done(self._hand.drop(), start, held)
         if stand == self._stand:
-            return self._done(Outcome.ok(f"already at {stand}"), start)
+            return self._done(Outcome.ok(f"already at {stand}"), start, held)
         old = self.pieces[self._stand].stand if self._stand is not None else None
         target = self.pieces[stand].stand
         self.robot.set_arm(HOME)
@@ -233,44 +241,84 @@ class Kitchen:
             return self._done(
                 Outcome.fail(FailureReason.COLLISION, f"cannot stand at {stand}: {blocked}"),
                 start,
+                held,
             )
         distance = (
             0.0 if old is None else float(np.linalg.norm(target.position[:2] - old.position[:2]))
         )
         self.clock.travel += distance / BASE_SPEED
         self._stand = stand
-        return self._done(Outcome.ok(f"moved to {stand} ({distance:.2f} m)"), start)
+        self._sight.moved()
+        return self._done(Outcome.ok(f"moved to {stand} ({distance:.2f} m)"), start, held)
 
     def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
-        """Render the head camera (at target, or at the furniture in front) and detect objects."""
+        """Render the head camera (at target, or at the furniture in front) and report it.
+
+        The objects detected (see :mod:`sim.perception`; the ``miss`` fault may drop some)
+        and the doors and drawers in view — one is in view when its handle, closed or
+        where it is now, is in sight — each with whether it is open.
+        """
         stand = self.robot.stand
         assert stand is not None
-        targets = self._targets()
         looks: list[NDArray[np.float64]]
         if target is not None:
             looks = [np.asarray(target, dtype=np.float64)]
         else:
             looks = self._look_points()
         cameras = [vision.camera_pose_for(stand.position, stand.yaw, look) for look in looks]
-        return vision.perceive(self.client, cameras, targets, self._vision_rng, time=self.time())
+        seen = vision.perceive(
+            self.client, cameras, self._targets(), self._vision_rng, time=self.time()
+        )
+        missed = self._injector.misses(sorted({o.object for o in seen.observations}))
+        observations = tuple(o for o in seen.observations if o.object not in missed)
+        self._sight.saw(o.object for o in observations)
+        doors = tuple(
+            ArticulationSeen(a.name, self._articulation.is_open(a.name))
+            for a in self._map_articulations
+            if seen.covers(a.position) or seen.covers(self._articulation.handle(a.name))
+        )
+        return Perception(observations, seen.views, doors)
 
-    def pick(self, name: str) -> Outcome:
-        """Pick the named object from where it is, from the current stand."""
-        start = self.time()
-        outcome = self._hand.pick(name, self._stand)
-        return self._done(outcome, start, fault_step=True)
+    def pick(self, label: str, position: NDArray[np.float64]) -> Outcome:
+        """Grasp the object of class label nearest position (3,), within the grasp tolerance.
+
+        Nothing within :data:`groundsym.world.GRASP_TOLERANCE`: ``NOT_FOUND``; only
+        objects of other classes there: ``GRASP_FAILED``. The success message and the
+        ``pickup`` observation name the object grasped.
+        """
+        start, held = self.time(), self.holding()
+        outcome = self._hand.pick_at(label, np.asarray(position, dtype=np.float64), self._stand)
+        return self._done(outcome, start, held, fault_step=True)
+
+    def pick_named(self, name: str) -> Outcome:
+        """Pick the named object where it is, from the current stand.
+
+        The demonstrating operator's (:mod:`sim.operator`), who knows the truth; not part
+        of the World protocol, whose pick names a class and a believed position.
+        """
+        start, held = self.time(), self.holding()
+        thing = self.things.get(name)
+        if thing is None:
+            outcome = Outcome.fail(
+                FailureReason.NOT_FOUND,
+                f"no object {name!r} in the kitchen (known: {', '.join(sorted(self.things))})",
+            )
+            return self._done(outcome, start, held)
+        return self._done(self._hand.pick(thing, self._stand), start, held, fault_step=True)
 
     def place(self, position: NDArray[np.float64]) -> Outcome:
         """Put the held object down with its centre at position (3,) from the current stand."""
-        start = self.time()
+        start, held = self.time(), self.holding()
         outcome = self._hand.place(np.asarray(position, dtype=np.float64), self._stand)
-        return self._done(outcome, start, fault_step=True)
+        if held is not None and self.holding() is None and outcome.observations:
+            self._sight.saw([held])  # it was just put down there: the robot knows it
+        return self._done(outcome, start, held, fault_step=True)
 
     def open(self, articulation: str) -> Outcome:
         """Open a door or the drawer (the robot must be at its stand, hand empty)."""
-        start = self.time()
+        start, held = self.time(), self.holding()
         return self._done(
-            self._articulation.operate(articulation, 1.0, self._stand), start, fault_step=True
+            self._articulation.operate(articulation, 1.0, self._stand), start, held, fault_step=True
         )
 
     def close(self, articulation: str | None = None) -> Outcome:
@@ -278,29 +326,57 @@ class Kitchen:
         if articulation is None:
             self.shutdown()
             return Outcome.ok("kitchen closed")
-        start = self.time()
+        start, held = self.time(), self.holding()
         return self._done(
-            self._articulation.operate(articulation, 0.0, self._stand), start, fault_step=True
+            self._articulation.operate(articulation, 0.0, self._stand), start, held, fault_step=True
         )
+
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        """Return whether the furniture map lets an object of class label rest at position.
+
+        Against the furniture alone, every door and drawer taken open and no objects
+        (:class:`sim.map.KitchenMap`): the support below (the result's ``position`` is
+        the centre at rest), the furniture's clearance, and a reach from the stand of the
+        place the point is in or the nearest other one (the message names it).
+        """
+        assert self._map is not None
+        return self._map.check(label, position)
+
+    def model_size(self, label: str) -> NDArray[np.float64]:
+        """Return the full size (3,) in m of the class's shape model (UnknownNameError if none)."""
+        size = np.array(object_class(label).size, dtype=np.float64)
+        size.setflags(write=False)
+        return size
 
     def shutdown(self) -> None:
         """Disconnect from the physics client and remove the generated assets."""
         if not self._closed:
             self._closed = True
             disconnect(self.client)
+            if self._map is not None:
+                self._map.close()
             self._assets.cleanup()
 
+    # ------------------------------------------------------------------ beyond the protocol
     def check_placement(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
-        """Return whether an object of class label can rest at position, reached from some stand.
+        """Return whether an object of class label can rest at position among the true objects.
 
-        The candidate is snapped onto the support found below it (its centre at rest
+        Not part of the World protocol (it reads the truth: objects and door states); it
+        is the operator's and the tests'. It answers whether the spot is supported, free
+        (1 cm from other objects, clear of the furniture, and not keeping the hand from a
+        neighbour it could pick), not behind a closed door (``CLOSED``) and reachable. The
+        candidate is snapped onto the support found below it (its centre at rest
         goes to ``position`` of the result). Reachability is tried from the stand of
         the place the point is in, then from the nearest other stand; the message names
         the stand that reaches it.
         """
         return self._placement.check(label, position)
 
-    # ------------------------------------------------------------------ ground truth
+    @property
+    def perceived_names(self) -> frozenset[str]:
+        """Return the name of every object ever detected or grasped (for contract checks)."""
+        return frozenset(self._sight.perceived)
+
     @property
     def truth(self) -> GroundTruth:
         """Return a snapshot of the true state (for tests and evaluators only)."""
@@ -335,18 +411,44 @@ class Kitchen:
             yield thing.name, thing.cls.label
 
     # ------------------------------------------------------------------ internals
-    def _done(self, outcome: Outcome, start: float, fault_step: bool = False) -> Outcome:
+    def _done(
+        self, outcome: Outcome, start: float, held: str | None = None, fault_step: bool = False
+    ) -> Outcome:
+        """Return outcome with its duration, naming only objects the robot has perceived.
+
+        held is what the hand held before the action (a load that slipped was known).
+        """
         if fault_step or outcome.success:
             self._injector.after_action(self._stand)
+        if outcome.success and outcome.observations:
+            self._sight.saw(o.object for o in outcome.observations if o.action == "pickup")
+        known = self._sight.known((held, self.holding()))
+        hidden = [name for name in self.things if name not in known]
         return Outcome(
             outcome.success,
-            outcome.message,
+            redact(outcome.message, hidden),
             outcome.reason,
             outcome.observations,
             outcome.position,
             self.time() - start,
-            outcome.obstacle,
+            outcome.obstacle if outcome.obstacle in known else None,
         )
+
+    def _closed_handles(self) -> tuple[Articulation, ...]:
+        """Return the doors and drawers with their handle positions (call with all closed)."""
+        out = []
+        for name, piece in self._bodies.articulated.items():
+            joint = piece.layout.joint
+            assert joint is not None
+            out.append(
+                Articulation(
+                    name,
+                    "door" if joint.kind == "revolute" else "drawer",
+                    self._articulation.handle(name),
+                    piece.furniture.name,
+                )
+            )
+        return tuple(out)
 
     def _base_blocked(self) -> str:
         c = self.client

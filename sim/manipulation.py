@@ -1,9 +1,14 @@
 """Picking and putting down objects from the current stand, and a load slipping out of the hand.
 
-A pick runs the planned approach, closes the fingers and lifts the object; a put-down
-checks the spot, re-grips the load for the planned hand pose (a real hand regrasps
-between a top and a side grasp), lowers it, releases it and lets it settle. Each returns
-the robot's own ``pickup``/``putdown`` observation.
+A pick is asked for a class at a position (what the robot believes): the nearest object
+of that class within :data:`groundsym.world.GRASP_TOLERANCE` of it is grasped. The pick
+runs the planned approach, closes the fingers and lifts the object; a put-down checks
+the spot, re-grips the load for the planned hand pose (a real hand regrasps between a
+top and a side grasp), lowers it, releases it and lets it settle. Each returns the
+robot's own ``pickup``/``putdown`` observation, whose mean is drawn from the isotropic
+covariance it states (σ = :attr:`KitchenSettings.action_sigma`): the arm's kinematics
+know where the hand was only that well. The outcome's ``position`` is that observed
+mean; the checks (did it stay where it was put?) use the true pose.
 """
 
 from __future__ import annotations
@@ -12,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from groundsym.observation import Observation
-from groundsym.world import FailureReason, Outcome
+from groundsym.world import GRASP_TOLERANCE, FailureReason, Outcome
 from sim.bodies import Thing
 from sim.bullet import p
 from sim.fault_injection import FaultInjector
@@ -22,11 +27,17 @@ from sim.robot import HOME, Waypoint
 
 
 class Manipulation:
-    """The robot's picks and put-downs among the kitchen's bodies."""
+    """The robot's picks and put-downs among the kitchen's bodies.
 
-    def __init__(self, parts: KitchenParts, faults: FaultInjector) -> None:
+    rng draws the noise of the robot's own observations.
+    """
+
+    def __init__(
+        self, parts: KitchenParts, faults: FaultInjector, rng: np.random.Generator
+    ) -> None:
         self._faults = faults
         self._parts = parts
+        self._rng = rng
         self.slip_pending = False  # the load will drop at the next base motion or put-down
         self._picked_from: tuple[NDArray[np.float64], tuple[float, ...]] | None = None
 
@@ -39,30 +50,55 @@ class Manipulation:
             self._parts.settings.robot.steps_per_waypoint,
         )
 
-    def _observation(self, thing: Thing, where: NDArray[np.float64], action: str) -> Observation:
+    def observation(self, thing: Thing, where: NDArray[np.float64], action: str) -> Observation:
+        """Return the robot's own observation of thing truly at where (3,): a noisy mean."""
+        sigma = self._parts.settings.action_sigma
         return Observation.isotropic(
             thing.cls.label,
-            where,
-            self._parts.settings.action_sigma,
+            np.asarray(where, dtype=np.float64) + self._rng.normal(0.0, sigma, 3),
+            sigma,
             action,
             None,
             self._parts.clock.time(),
             thing.name,
         )
 
-    def pick(self, name: str, stand: str | None) -> Outcome:
-        """Pick the named object from where it is, from stand."""
+    def pick_at(self, label: str, position: NDArray[np.float64], stand: str | None) -> Outcome:
+        """Pick the object of class label nearest position (3,), within the grasp tolerance."""
         bodies = self._parts.bodies
         robot = bodies.robot
         if robot.held is not None:
             holding = bodies.thing_of(robot.held).name
             return Outcome.fail(FailureReason.HAND_FULL, f"already holding {holding}")
-        thing = bodies.things.get(name)
-        if thing is None:
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            return Outcome.fail(FailureReason.UNKNOWN, f"bad position {position!r}")
+        if stand is None:
+            return Outcome.fail(FailureReason.NOT_AT_STAND, "the base is at no stand")
+        near = []
+        for thing in bodies.things.values():
+            distance = float(np.linalg.norm(bodies.pose(thing)[0] - position))
+            if distance <= GRASP_TOLERANCE:
+                near.append((distance, thing.name, thing))
+        at = f"({position[0]:.2f}, {position[1]:.2f}, {position[2]:.2f})"
+        if not near:
+            return Outcome.fail(FailureReason.NOT_FOUND, f"nothing to grasp at {at}")
+        same = [item for item in near if item[2].cls.label == label]
+        if not same:
+            other = min(near)[2]
             return Outcome.fail(
-                FailureReason.NOT_FOUND,
-                f"no object {name!r} in the kitchen (known: {', '.join(sorted(bodies.things))})",
+                FailureReason.GRASP_FAILED,
+                f"no {label} to grasp at {at}: the fingers closed on {other.name}",
             )
+        return self.pick(min(same)[2], stand)
+
+    def pick(self, thing: Thing, stand: str | None) -> Outcome:
+        """Pick thing from where it is, from stand (the operator may name what it picks)."""
+        bodies = self._parts.bodies
+        robot = bodies.robot
+        name = thing.name
+        if robot.held is not None:
+            holding = bodies.thing_of(robot.held).name
+            return Outcome.fail(FailureReason.HAND_FULL, f"already holding {holding}")
         if stand is None:
             return Outcome.fail(FailureReason.NOT_AT_STAND, "the base is at no stand")
         centre, quat = bodies.pose(thing)
@@ -72,7 +108,9 @@ class Manipulation:
         place = self._parts.places.at(centre)
         articulation = None if place is None else self._parts.places.articulation_of(place)
         if articulation is not None and not self._parts.articulations.is_open(articulation):
-            return Outcome.fail(FailureReason.CLOSED, f"{name} is in {place}, which is closed")
+            return Outcome.fail(
+                FailureReason.CLOSED, f"cannot pick {name}: {place} is closed ({articulation})"
+            )
         reach, _ = self._parts.reacher.plan(thing.cls, centre, quat, stand, thing.body)
         if not reach.ok:
             assert reach.reason is not None
@@ -94,13 +132,13 @@ class Manipulation:
             return Outcome.fail(FailureReason.GRASP_FAILED, f"{name} moved before the grasp")
         robot.attach(thing.body)
         self._run(reach.retreat, carry=True)
-        observation = self._observation(thing, centre, "pickup")
+        observation = self.observation(thing, centre, "pickup")
         self._picked_from = (centre, quat)
         self.slip_pending = self._faults.slips()
         return Outcome.ok(
             f"picked {name} from {place or 'somewhere'}",
             observations=(observation,),
-            position=centre,
+            position=observation.mean,
         )
 
     def drop(self) -> Outcome:
@@ -171,16 +209,18 @@ class Manipulation:
         self._touch(thing, True)
         rest, _ = bodies.pose(thing)
         self._picked_from = None
-        observation = self._observation(thing, rest, "putdown")
+        observation = self.observation(thing, rest, "putdown")
         drift = float(np.linalg.norm(rest - centre))
         if drift > 0.05:
             return Outcome.fail(
                 FailureReason.UNKNOWN,
                 f"{thing.name} did not stay where it was put: it moved {drift:.2f} m",
                 observations=(observation,),
-                position=rest,
+                position=observation.mean,
             )
-        return Outcome.ok(f"put {thing.name} down", observations=(observation,), position=rest)
+        return Outcome.ok(
+            f"put {thing.name} down", observations=(observation,), position=observation.mean
+        )
 
     def _touch(self, thing: Thing, collide: bool) -> None:
         """Let the arm collide with thing or not (not while it holds or grasps it)."""

@@ -7,7 +7,8 @@ object its head camera sees at each stand (``seen``). The positions therefore ca
 platform's constraints: only places the robot could reach and see appear in the data.
 
 The operator is the person. It knows the kitchen (it reads the ground truth to tell
-where things are and which places exist) and keeps things where it likes them — its
+where things are, which places exist and which doors are open, and has the robot pick
+an object by its name: :meth:`DemonstrationKitchen.pick_named`) and keeps things where it likes them — its
 placement policy, :data:`HOMES`:
 
 =================================  ========================================
@@ -35,8 +36,8 @@ An episode is three tasks, each a list of commands "bring X to P":
 For each command the robot opens the target's door or drawer if it has one (doors need
 an empty hand), goes to the object's stand, opens it there if needed, picks the object,
 goes to the target's stand, puts the object at a free spot the operator picks in the
-target place (the kitchen's placement check drops the candidate onto the support below
-and says whether it is free and reachable), and closes the doors behind it. A failed
+target place (the kitchen's truth-based placement check drops the candidate onto the
+support below and says whether it is free and reachable), and closes the doors behind it. A failed
 put-down is retried at another spot a few times, then the object goes back where it
 came from (or, failing that, to any open place) and the command is dropped: the data
 holds only what really happened. Like a person, the operator fetches what stands in
@@ -59,7 +60,7 @@ from numpy.typing import NDArray
 from groundsym.errors import SettingsError
 from groundsym.observation import Observation
 from groundsym.region import Box
-from groundsym.world import Articulation, Outcome, World
+from groundsym.world import Articulation, Outcome, PlacementCheck, World
 from sim.truth import GroundTruth
 
 #: The operator's placement policy: class → homes with their weights (see the module doc).
@@ -88,11 +89,24 @@ TASKS = ("breakfast", "tidying", "shopping")
 
 
 class DemonstrationKitchen(World, Protocol):
-    """A world the operator can demonstrate in: the World protocol plus the ground truth."""
+    """A world the operator can demonstrate in: the World protocol plus what a person knows.
+
+    The person teleoperating the demonstrations knows the kitchen: the ground truth,
+    which object it means (it picks by instance name) and where there is room among
+    the objects really there (the truth-based placement check).
+    """
 
     @property
     def truth(self) -> GroundTruth:
         """Return the ground truth (for the operator, who knows the kitchen)."""
+        ...
+
+    def pick_named(self, name: str) -> Outcome:
+        """Pick the named object where it is, from the current stand."""
+        ...
+
+    def check_placement(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        """Return whether an object of class label can rest at position among the objects."""
         ...
 
 
@@ -275,7 +289,7 @@ class Operator:
         if not self.visit(source, command.task):
             self.record.failed.append((command, f"cannot get to {source}"))
             return False
-        picked = self.kitchen.pick(command.name)
+        picked = self.kitchen.pick_named(command.name)
         self.looked.discard(source)
         self.record.keep(picked, command.task)
         if not picked.success:
@@ -384,7 +398,7 @@ class Operator:
             if not moved.success:
                 return False
         closure = self.closure(place)
-        if closure is not None and not closure.is_open:
+        if closure is not None and not self.kitchen.truth.open.get(closure.name, False):
             if self.kitchen.holding() is not None:
                 return False
             opened = self.kitchen.open(closure.name)
@@ -401,7 +415,11 @@ class Operator:
     def leave(self, place: str, task: str) -> None:
         """Close the place's door or drawer if it is open (the operator likes it shut)."""
         closure = self.closure(place)
-        if closure is None or not closure.is_open or self.kitchen.holding() is not None:
+        if (
+            closure is None
+            or not self.kitchen.truth.open.get(closure.name, False)
+            or self.kitchen.holding() is not None
+        ):
             return
         stand = self.stand_of(place)
         if (

@@ -6,6 +6,17 @@ is linearised to metres along the optical axis. An object is detected only where
 pixels are visible in the segmentation — a closed door hides what is behind it — and its
 position comes from those pixels alone, back-projected to 3-D.
 
+The detector
+    It stands for a trained instance detector that works perfectly when it works:
+    the *identity* of an object (its instance name, ``milk-1``) and its class come from
+    the segmentation mask, so a detection is never of the wrong object or class, and
+    there are no false detections (nothing is reported that is not there). What it can
+    get wrong is the position (the noise model below) and whether it reports an object
+    at all: too few pixels or too small a visible share is not detected, and the
+    kitchen's ``miss=P`` fault (:mod:`sim.faults`) drops each detected object with
+    probability P per look. The kitchen also reports the doors and drawers in view with
+    their state (one is in view when its handle, closed or where it is now, is in sight).
+
 Centre estimate (the near-surface correction)
     The camera sees an object's surface, which is nearer than its centre. The detector
     knows each object's shape model (a box or an upright cylinder with known half-extents)

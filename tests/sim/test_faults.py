@@ -11,8 +11,11 @@ from sim.kitchen import Kitchen
 
 
 def test_parse_every_fault() -> None:
-    settings = FaultSettings.parse("slip=0.2,displace=0.1,door=0.1,clutter=3,missing=0.1")
-    assert settings == FaultSettings(slip=0.2, displace=0.1, door=0.1, clutter=3, missing=0.1)
+    text = "slip=0.2,displace=0.1,door=0.1,clutter=3,missing=0.1,miss=0.3"
+    settings = FaultSettings.parse(text)
+    assert settings == FaultSettings(
+        slip=0.2, displace=0.1, door=0.1, clutter=3, missing=0.1, miss=0.3
+    )
     assert settings.any
     assert FaultSettings.parse(str(settings)) == settings
 
@@ -27,9 +30,10 @@ def test_no_faults() -> None:
     ("text", "message"),
     [
         ("slp=0.2", "unknown fault 'slp' (known: clutter, clutter_place, displace, door, "
-                    "missing, slip). Did you mean 'slip'?"),
+                    "miss, missing, slip). Did you mean 'slip'?"),
         ("slip", "expected NAME=VALUE in the fault specification, got 'slip' (names: slip, "
-                 "displace, door, clutter, missing, clutter_place)"),
+                 "displace, door, clutter, missing, clutter_place, miss)"),
+        ("miss=2", "fault miss must be a probability between 0 and 1, got 2.0"),
         ("slip=lots", "fault slip must be a number, got 'lots' (e.g. slip=0.1)"),
         ("slip=1.5", "fault slip must be a probability between 0 and 1, got 1.5"),
         ("clutter=2.5", "fault clutter must be a whole number of objects, got '2.5'"),
@@ -74,9 +78,10 @@ def test_clutter_stands_on_the_table() -> None:
 def test_a_slipping_object_falls_back_where_it_came_from() -> None:
     with Kitchen(seed=2, faults=FaultSettings(slip=1.0)) as kitchen:
         assert kitchen.move_to("shelf").success
-        assert kitchen.pick("cup-1").success
+        assert kitchen.pick("cup", kitchen.truth.position("cup-1")).success
         moved = kitchen.move_to("table")
         assert moved.reason == FailureReason.SLIPPED
+        assert moved.message == "cup-1 slipped out of the hand and fell back"  # it held it
         assert kitchen.current_stand() == "shelf"  # the base did not leave
         assert kitchen.holding() is None
         assert kitchen.truth.place_of("cup-1") == "shelf"

@@ -24,10 +24,10 @@ def test_the_kitchen_is_a_world(kitchen: Kitchen) -> None:
     assert {s.name for s in kitchen.stands()} == {
         "fridge", "counter", "cupboard", "shelf", "shelf2", "table"
     }  # fmt: skip
-    assert {(a.name, a.kind, a.stand, a.is_open) for a in kitchen.articulations()} == {
-        ("fridge-door", "door", "fridge", False),
-        ("cupboard-door", "door", "cupboard", False),
-        ("drawer", "drawer", "counter", False),
+    assert {(a.name, a.kind, a.stand) for a in kitchen.articulations()} == {
+        ("fridge-door", "door", "fridge"),
+        ("cupboard-door", "door", "cupboard"),
+        ("drawer", "drawer", "counter"),
     }
 
 
@@ -39,23 +39,27 @@ def test_every_object_starts_in_its_place(kitchen: Kitchen) -> None:
 
 def test_pick_from_the_fridge_and_put_on_the_table() -> None:
     with Kitchen(seed=1) as k:
-        assert k.pick("milk-1").reason == FailureReason.UNREACHABLE  # from the table stand
+        milk = k.truth.position("milk-1")
+        assert k.pick("milk", milk).reason == FailureReason.UNREACHABLE  # from the table stand
         assert k.move_to("fridge").success
-        closed = k.pick("milk-1")
+        closed = k.pick("milk", milk)
         assert closed.reason == FailureReason.CLOSED
+        assert closed.message == "cannot pick an object: fridge is closed (fridge-door)"
         assert k.open("fridge-door").success
-        picked = k.pick("milk-1")
+        picked = k.pick("milk", milk + np.array([0.03, -0.02, 0.01]))  # a believed pose, close
         assert picked.success, picked.message
+        assert picked.message == "picked milk-1 from fridge"
         assert k.holding() == "milk-1"
-        assert [o.action for o in picked.observations] == ["pickup"]
+        assert [(o.action, o.object) for o in picked.observations] == [("pickup", "milk-1")]
         assert k.move_to("table").success
         check = k.check_placement("milk", np.array([0.1, -0.35, 0.9]))
         assert check.ok, check.message
         assert check.position is not None
         placed = k.place(check.position)
         assert placed.success, placed.message
-        assert placed.position is not None
-        assert np.linalg.norm(placed.position - check.position) < 0.005
+        assert placed.position is not None  # observed: within a few σ of where it rests
+        assert np.linalg.norm(placed.position - k.truth.position("milk-1")) < 0.03
+        assert np.linalg.norm(k.truth.position("milk-1") - check.position) < 0.005
         assert k.truth.place_of("milk-1") == "table"
         assert k.holding() is None
         assert k.time() > 10.0  # two base moves of ~2.6 m at 0.5 m/s
@@ -119,7 +123,10 @@ def test_the_placement_check_refuses_an_occupied_spot(kitchen: Kitchen) -> None:
 
 def test_empty_and_full_hands(kitchen: Kitchen) -> None:
     assert kitchen.place(np.array([0.0, -0.35, 0.8])).reason == FailureReason.HAND_EMPTY
-    assert kitchen.pick("spoon-1").reason == FailureReason.NOT_FOUND
+    nothing = kitchen.pick("spoon", np.array([0.0, -0.35, 0.8]))
+    assert nothing.reason == FailureReason.NOT_FOUND
+    assert nothing.message == "nothing to grasp at (0.00, -0.35, 0.80)"
+    assert kitchen.pick_named("spoon-1").reason == FailureReason.NOT_FOUND
 
 
 def test_the_start_up_banner_stays_off_the_terminal(tmp_path: object) -> None:
@@ -167,14 +174,14 @@ def test_every_action_succeeds_nominally_in_95_percent_of_20_seeds() -> None:
         with Kitchen(seed=seed) as k:
             did("move", k.move_to("fridge").success)
             did("open", k.open("fridge-door").success)
-            if did("pick", k.pick("milk-1").success):
+            if did("pick", k.pick("milk", k.truth.position("milk-1")).success):
                 did("move", k.move_to("table").success)
                 placed = k.place(_table_spot(k, "milk", rng))
                 did("place", placed.success and k.truth.place_of("milk-1") == "table")
                 did("move", k.move_to("fridge").success)
             did("close", k.close("fridge-door").success and not k.truth.open["fridge-door"])
             did("move", k.move_to("shelf").success)
-            if did("pick", k.pick("cup-1").success):
+            if did("pick", k.pick("cup", k.truth.position("cup-1")).success):
                 did("move", k.move_to("table").success)
                 placed = k.place(_table_spot(k, "cup", rng))
                 did("place", placed.success and k.truth.place_of("cup-1") == "table")
@@ -237,7 +244,7 @@ def test_a_put_down_may_not_keep_the_hand_from_a_neighbour() -> None:
     with Kitchen(seed=0) as k:
         k.move_to("fridge")
         k.open("fridge-door")
-        assert k.pick("milk-1").success
+        assert k.pick_named("milk-1").success
         k.move_to("table")
         spot = k.check_placement("milk", np.array([0.0, -0.35, 0.9]))
         assert spot.position is not None and k.place(spot.position).success

@@ -74,7 +74,7 @@ class ScriptedKitchen:
     def articulations(self) -> tuple[Articulation, ...]:
         return tuple(
             Articulation(a, "drawer" if a == "drawer" else "door",
-                         PLACES[a if a == "drawer" else s].centre, self.open_[a], s)
+                         PLACES[a if a == "drawer" else s].centre, s)
             for a, s in DOORS.items()
         )  # fmt: skip
 
@@ -107,7 +107,14 @@ class ScriptedKitchen:
         return any(not self.open_[a] for a, s in DOORS.items()
                    if (a == place) or (a != "drawer" and s == place))  # fmt: skip
 
-    def pick(self, name: str) -> Outcome:
+    def pick(self, label: str, position: np.ndarray) -> Outcome:
+        near = [n for n, pos in self.positions.items()
+                if self.labels[n] == label and np.linalg.norm(pos - position) <= 0.06]  # fmt: skip
+        if not near:
+            return Outcome.fail(FailureReason.NOT_FOUND, "nothing to grasp there")
+        return self.pick_named(near[0])
+
+    def pick_named(self, name: str) -> Outcome:
         if self.held is not None:
             return Outcome.fail(FailureReason.HAND_FULL, "hand full")
         place = self.truth.place_of(name)
@@ -142,6 +149,12 @@ class ScriptedKitchen:
             return Outcome.fail(FailureReason.NOT_AT_STAND, "not at its stand")
         self.open_[articulation] = opened
         return Outcome.ok()
+
+    def check_on_map(self, label: str, position: np.ndarray) -> PlacementCheck:
+        return self.check_placement(label, position)
+
+    def model_size(self, label: str) -> np.ndarray:
+        return np.full(3, 2 * HALF)
 
     def check_placement(self, label: str, position: np.ndarray) -> PlacementCheck:
         place = self.truth.place_at(position)
