@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from groundsym.world import PlacementCheck, StandPose
+from groundsym.world import FailureReason, PlacementCheck, StandPose
 from sim.articulation import Articulations
 from sim.bodies import Bodies, load_furniture
 from sim.bullet import connect, disconnect
@@ -65,6 +65,10 @@ class KitchenMap:
         place the point is in or the nearest other stand (the message names it).
         """
         point = np.asarray(position, dtype=np.float64)
+        if point.shape != (3,) or not np.all(np.isfinite(point)):
+            return PlacementCheck(
+                False, False, False, None, FailureReason.UNKNOWN, f"bad position {position!r}"
+            )
         return self._placement.assess(label, point, None, None, closed_ok=True, guard=False).check
 
     def close(self) -> None:

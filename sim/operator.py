@@ -8,8 +8,8 @@ platform's constraints: only places the robot could reach and see appear in the 
 
 The operator is the person. It knows the kitchen (it reads the ground truth to tell
 where things are, which places exist and which doors are open, and has the robot pick
-an object by its name: :meth:`DemonstrationKitchen.pick_named`) and keeps things where it likes them — its
-placement policy, :data:`HOMES`:
+an object by its name: :meth:`DemonstrationKitchen.pick_named`) and keeps things where
+it likes them — its placement policy, :data:`HOMES`:
 
 =================================  ========================================
 class                              home

@@ -190,6 +190,9 @@ def test_the_map_check_snaps_onto_the_surface_and_refuses_the_floor(kitchen: Kit
     far = kitchen.check_on_map("cup", np.array([0.0, 0.15, table.lo[2] + 0.05]))
     assert far.supported and far.free and not far.reachable
     assert far.reason == FailureReason.UNREACHABLE
+    bad = kitchen.check_on_map("cup", np.array([0.0, np.nan, 0.8]))
+    assert (bad.ok, bad.reason) == (False, FailureReason.UNKNOWN)
+    assert bad.message == "bad position array([0. , nan, 0.8])"
 
 
 def test_model_size_is_the_class_shape(kitchen: Kitchen) -> None:

@@ -377,17 +377,20 @@ def test_explore_is_reproducible_and_its_positions_are_real_places(
     # Everything seen was really there when it was seen: objects move only when the
     # robot moves them, so an object is where it was last picked up or put down (or,
     # before that, where its first pickup found it, or where it stays all along).
-    where = {n: obj.position for n, obj in truth.objects.items()}
+    # The robot's own observations are noisy too: their covariance adds to the sighting's.
+    exact = np.zeros((3, 3))
+    where = {n: (obj.position, exact) for n, obj in truth.objects.items()}
     for o in reversed(again):
         if o.action == "pickup":
-            where[o.object] = o.mean
+            where[o.object] = (o.mean, o.cov)
     checked = 0
     for o in again:
         if o.is_support:
-            where[o.object] = o.mean
+            where[o.object] = (o.mean, o.cov)
         else:
-            error = o.mean - where[o.object]
-            assert float(error @ np.linalg.solve(o.cov, error)) < 16.27, o.to_json()
+            mean, cov = where[o.object]
+            error = o.mean - mean
+            assert float(error @ np.linalg.solve(o.cov + cov, error)) < 16.27, o.to_json()
             checked += 1
     assert checked > 0
 
