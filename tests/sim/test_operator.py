@@ -74,7 +74,7 @@ class ScriptedKitchen:
     def articulations(self) -> tuple[Articulation, ...]:
         return tuple(
             Articulation(a, "drawer" if a == "drawer" else "door",
-                         PLACES[a if a == "drawer" else s].centre, self.open_[a], s)
+                         PLACES[a if a == "drawer" else s].centre, s)
             for a, s in DOORS.items()
         )  # fmt: skip
 
@@ -107,7 +107,14 @@ class ScriptedKitchen:
         return any(not self.open_[a] for a, s in DOORS.items()
                    if (a == place) or (a != "drawer" and s == place))  # fmt: skip
 
-    def pick(self, name: str) -> Outcome:
+    def pick(self, label: str, position: np.ndarray) -> Outcome:
+        near = [n for n, pos in self.positions.items()
+                if self.labels[n] == label and np.linalg.norm(pos - position) <= 0.06]  # fmt: skip
+        if not near:
+            return Outcome.fail(FailureReason.NOT_FOUND, "nothing to grasp there")
+        return self.pick_named(near[0])
+
+    def pick_named(self, name: str) -> Outcome:
         if self.held is not None:
             return Outcome.fail(FailureReason.HAND_FULL, "hand full")
         place = self.truth.place_of(name)
@@ -142,6 +149,12 @@ class ScriptedKitchen:
             return Outcome.fail(FailureReason.NOT_AT_STAND, "not at its stand")
         self.open_[articulation] = opened
         return Outcome.ok()
+
+    def check_on_map(self, label: str, position: np.ndarray) -> PlacementCheck:
+        return self.check_placement(label, position)
+
+    def model_size(self, label: str) -> np.ndarray:
+        return np.full(3, 2 * HALF)
 
     def check_placement(self, label: str, position: np.ndarray) -> PlacementCheck:
         place = self.truth.place_at(position)
@@ -364,17 +377,20 @@ def test_explore_is_reproducible_and_its_positions_are_real_places(
     # Everything seen was really there when it was seen: objects move only when the
     # robot moves them, so an object is where it was last picked up or put down (or,
     # before that, where its first pickup found it, or where it stays all along).
-    where = {n: obj.position for n, obj in truth.objects.items()}
+    # The robot's own observations are noisy too: their covariance adds to the sighting's.
+    exact = np.zeros((3, 3))
+    where = {n: (obj.position, exact) for n, obj in truth.objects.items()}
     for o in reversed(again):
         if o.action == "pickup":
-            where[o.object] = o.mean
+            where[o.object] = (o.mean, o.cov)
     checked = 0
     for o in again:
         if o.is_support:
-            where[o.object] = o.mean
+            where[o.object] = (o.mean, o.cov)
         else:
-            error = o.mean - where[o.object]
-            assert float(error @ np.linalg.solve(o.cov, error)) < 16.27, o.to_json()
+            mean, cov = where[o.object]
+            error = o.mean - mean
+            assert float(error @ np.linalg.solve(o.cov + cov, error)) < 16.27, o.to_json()
             checked += 1
     assert checked > 0
 
