@@ -60,7 +60,7 @@ def set_table(kitchen: Kitchen, rng: np.random.Generator) -> tuple[int, int]:
             door = "drawer"
         if door is not None:
             act(kitchen.open(door).success)
-        act(kitchen.pick(name).success)
+        act(kitchen.pick_named(name).success)
         if door is not None and kitchen.holding() is None:
             act(kitchen.close(door).success)
         act(kitchen.move_to("table").success)
