@@ -202,7 +202,12 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark and print its table; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seeds", type=int, default=200, help="nominal seeds (default 200; 0 runs no nominal episode)")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=200,
+        help="nominal seeds (default 200; 0 runs no nominal episode)",
+    )
     parser.add_argument("--fault-seeds", type=int, default=50, help="seeds per fault (default 50)")
     parser.add_argument(
         "--faults",
