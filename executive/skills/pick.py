@@ -85,10 +85,14 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         elif (
             seen is None
             and location != ELSEWHERE
-            and memory.place_of(item) != location
+            and (
+                memory.place_of(item) != location
+                or believed_position(ctx, item, location) is None
+            )
             and open_here(ctx) is not None
         ):
-            # Not in sight, but a drawer or door here was closed: look inside it first.
+            # Not in sight (nor ever seen here), but a drawer or door here is believed
+            # closed: search inside it before giving the place up.
             memory.add_object(item, cls, at=location)
             perception = look(ctx, target)
             perceptions.append(perception)
