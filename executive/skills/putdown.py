@@ -143,9 +143,28 @@ def sample_rest(
     spread_z = 0.0 if cov is None else float(np.sqrt(np.asarray(cov)[2, 2]))
     lift = ctx.lift + min(2.0 * spread_z, 0.15)
 
+    def _refused_by_belief(point: NDArray[np.float64]) -> tuple[str, str] | None:
+        """Return (why, detail) when keep-away, earlier refusals or belief rule point out."""
+        for start, end in keep_away:
+            if off_path(start[:2], end[:2], point[:2]) < ctx.clearance:
+                return "crowded", "keeps clear"
+        for spot in avoid:
+            if float(np.linalg.norm(np.asarray(spot)[:2] - point[:2])) < ctx.clearance:
+                return "refused", "refused at the place before"
+        believed = believed_in_the_way(ctx, name_of_item, label, point)
+        if believed is not None:
+            return "occupied", f"{believed} is believed there"
+        return None
+
     def accept(sample: NDArray[np.float64]) -> NDArray[np.float64] | None:
         """Return where the sample comes to rest when it is accepted, else None."""
         raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, lift])
+        # What belief alone refuses is refused before the map is asked (its reach is the
+        # costly part); the sample, at the region's height, stands for its rest here.
+        early = _refused_by_belief(np.asarray(sample, dtype=np.float64))
+        if early is not None:
+            candidates.append(Candidate(raised, None, False, *early))
+            return None
         check = ctx.world.check_on_map(label, raised)
         rest = check.position
         if not check.ok or rest is None:
