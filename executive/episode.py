@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from groundsym.errors import InputError
-from groundsym.files import write_text_atomic
+from groundsym.files import load_json, write_text_atomic
 
 
 class EpisodeLogError(InputError):
@@ -73,7 +73,7 @@ class EpisodeLog:
             if not line.strip():
                 continue
             try:
-                record = json.loads(line)
+                record = load_json(line)
             except json.JSONDecodeError as exc:
                 raise EpisodeLogError(
                     f"{path}:{number}: expected a JSON object, {exc.msg}"

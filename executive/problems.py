@@ -92,9 +92,11 @@ def parse_goal(text: str) -> Formula:
     if written and not written.startswith("("):
         written = f"({written})"
 
+    shown = text if len(text) <= 80 else text[:77] + "..."
+
     def fail(found: str) -> ProblemError:
         return ProblemError(
-            f"expected a goal like '(at cup-1 table)' or '(not (open fridge))', got {text!r}"
+            f"expected a goal like '(at cup-1 table)' or '(not (open fridge))', got {shown!r}"
             f" ({found})"
         )
 

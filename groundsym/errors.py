@@ -70,11 +70,26 @@ class SourceError(InputError):
                 where += f":{self.column}"
         text = f"{where}: {self.message}"
         if self.source_line is not None:
-            shown = self.source_line.rstrip("\n").expandtabs(1)
+            shown, caret = _excerpt(self.source_line.rstrip("\n").expandtabs(1), self.column)
             text += f"\n    {shown}"
-            if self.column is not None:
-                text += "\n    " + " " * max(self.column - 1, 0) + "^"
+            if caret is not None:
+                text += "\n    " + " " * caret + "^"
         return text
+
+
+#: The widest source line quoted whole; a longer one is cut around the column.
+_QUOTED: int = 120
+
+
+def _excerpt(line: str, column: int | None) -> tuple[str, int | None]:
+    """Return the line as quoted (cut to about _QUOTED characters) and the caret's offset."""
+    caret = None if column is None else max(column - 1, 0)
+    if len(line) <= _QUOTED:
+        return line, caret
+    begin = 0 if caret is None else max(0, caret - _QUOTED // 2)
+    end = begin + _QUOTED
+    shown = ("..." if begin else "") + line[begin:end] + ("..." if end < len(line) else "")
+    return shown, None if caret is None else caret - begin + (3 if begin else 0)
 
 
 class ParseError(SourceError):

@@ -35,10 +35,12 @@ from pathlib import Path
 from typing import Any, Final
 
 from groundsym.errors import InputError, SourceError
+from groundsym.nesting import MAX_JSON_DEPTH, json_too_deep
 
 __all__ = [
     "atomic_output",
     "check_writable",
+    "load_json",
     "parse_json",
     "same_file",
     "source_line",
@@ -225,6 +227,20 @@ def _expected_json(reason: str) -> str:
     return f"expected JSON: {reason}"
 
 
+def load_json(text: str) -> Any:
+    """Return the JSON value in text; JSONDecodeError also for nesting deeper than the bound.
+
+    The nesting is measured before decoding (:mod:`groundsym.nesting`), so that no
+    depth of arrays or objects ends in a RecursionError.
+    """
+    deep = json_too_deep(text)
+    if deep is not None:
+        raise json.JSONDecodeError(
+            f"arrays and objects nested deeper than {MAX_JSON_DEPTH} levels", text, deep
+        )
+    return json.loads(text)
+
+
 def parse_json(
     text: str,
     path: str | Path | None,
@@ -237,7 +253,7 @@ def parse_json(
     message; the default reads ``expected JSON: Expecting value``.
     """
     try:
-        return json.loads(text)
+        return load_json(text)
     except json.JSONDecodeError as exc:
         source = source_line(text, exc.lineno)
         raise error(message(exc.msg), path, exc.lineno, exc.colno, source) from None

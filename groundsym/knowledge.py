@@ -47,7 +47,7 @@ from types import MappingProxyType
 from typing import Any, Literal, Protocol
 
 from groundsym.errors import KnowledgeBaseError, SourceError, UnknownNameError
-from groundsym.files import write_text_atomic
+from groundsym.files import load_json, write_text_atomic
 
 __all__ = [
     "CHECKED_CANDIDATES",
@@ -306,7 +306,7 @@ class KnowledgeBase:
     def from_json_text(cls, text: str, path: str | None = None) -> KnowledgeBase:
         """Return the knowledge base in the JSON text (path names it in error messages)."""
         try:
-            data = json.loads(text)
+            data = load_json(text)
         except json.JSONDecodeError as exc:
             lines = text.splitlines()
             line = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None

@@ -36,7 +36,7 @@ from typing import Any, Final
 import numpy as np
 
 from groundsym.errors import MemoryFileError, ObservationError, RecordError, SourceError
-from groundsym.files import atomic_output
+from groundsym.files import atomic_output, load_json
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.mixture import ComponentBuffer
 from groundsym.observation import Observation
@@ -461,7 +461,7 @@ def read_observations(path: str | Path) -> list[Observation]:
             continue
         excerpt = line if len(line) <= 160 else line[:157] + "..."
         try:
-            record = json.loads(line)
+            record = load_json(line)
         except json.JSONDecodeError as exc:
             column = exc.colno if exc.colno <= len(excerpt) + 1 else None
             raise RecordError(

@@ -31,6 +31,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from groundsym.errors import InputError, ParseError
 from groundsym.files import source_line
+from groundsym.nesting import MAX_PDDL_DEPTH, line_and_column, pddl_too_deep
 
 from .ast import (
     Action,
@@ -538,6 +539,17 @@ def _parse(text: str, path: str | Path | None) -> Domain | Problem:
 
 def _run_parser(text: str, start: str, where: str | None) -> Any:
     """Return the tree of text from grammar rule start; raise ParseError on any failure."""
+    deep = pddl_too_deep(text)
+    if deep is not None:
+        line, column = line_and_column(text, deep)
+        raise ParseError(
+            f"parentheses nested deeper than {MAX_PDDL_DEPTH} levels: expected a flatter "
+            "formula (one (and ...) or (or ...) holds any number of parts)",
+            where,
+            line,
+            column,
+            source_line(text, line),
+        )
     try:
         return _parser().parse(text, start=start)
     except UnexpectedInput as exc:

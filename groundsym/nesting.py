@@ -1,0 +1,92 @@
+"""Nesting depth of bracketed text, measured before a parser recurses into it.
+
+Python's parsers and the tree walks after them recurse once a level, so a file of
+100,000 opening brackets would end in a RecursionError. Every reader of PDDL or JSON
+measures the nesting first (one vectorised pass over the text, in chunks so that memory
+stays bounded) and refuses a file nested deeper than its format's bound with a located
+error. Comments (PDDL) and strings (JSON) are blanked out first, keeping every offset.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Final
+
+import numpy as np
+
+__all__ = [
+    "MAX_JSON_DEPTH",
+    "MAX_PDDL_DEPTH",
+    "first_too_deep",
+    "json_too_deep",
+    "line_and_column",
+    "pddl_too_deep",
+]
+
+#: Deepest PDDL nesting read (parentheses): far beyond any hand-written domain or
+#: problem, and well inside what the checks, the compilers and the planner recurse through.
+MAX_PDDL_DEPTH: Final = 200
+
+#: Deepest JSON nesting read (arrays and objects): groundsym's files need at most four.
+MAX_JSON_DEPTH: Final = 100
+
+#: Characters measured at a time (a chunk costs 12 bytes a character while measured).
+_CHUNK: Final = 1 << 20
+
+_PDDL_COMMENT = re.compile(r";[^\n]*")
+_JSON_STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)
+
+
+def _blank(match: re.Match[str]) -> str:
+    return " " * len(match.group())
+
+
+def first_too_deep(
+    text: str, opening: str, closing: str, limit: int, *, chunk: int = _CHUNK
+) -> int | None:
+    """Return the offset of the first opening bracket nested deeper than limit, or None.
+
+    A closing bracket without its opening one does not lower the depth below zero; chunk
+    is how many characters are measured at a time.
+    """
+    if sum(text.count(c) for c in opening) <= limit:
+        return None  # cannot be that deep: the common case costs one count a bracket
+    opens = [ord(c) for c in opening]
+    closes = [ord(c) for c in closing]
+    depth = 0
+    for begin in range(0, len(text), chunk):
+        codes = np.frombuffer(text[begin : begin + chunk].encode("utf-32-le"), dtype="<u4")
+        step = np.zeros(codes.shape, dtype=np.int64)
+        for code in opens:
+            step[codes == code] = 1
+        for code in closes:
+            step[codes == code] = -1
+        running = depth + np.cumsum(step)
+        # the depth clamped at zero: the running sum less its lowest point so far below 0
+        levels = running - np.minimum(np.minimum.accumulate(running), 0)
+        over = np.flatnonzero(levels > limit)
+        if over.size:
+            return begin + int(over[0])
+        depth = int(levels[-1])
+    return None
+
+
+def pddl_too_deep(text: str, limit: int = MAX_PDDL_DEPTH) -> int | None:
+    """Return the offset of the first '(' of text nested deeper than limit, comments aside."""
+    if text.count("(") <= limit:
+        return None
+    return first_too_deep(_PDDL_COMMENT.sub(_blank, text), "(", ")", limit)
+
+
+def json_too_deep(text: str, limit: int = MAX_JSON_DEPTH) -> int | None:
+    """Return the offset of the first '[' or '{' of text nested deeper than limit, strings aside."""
+    if text.count("[") + text.count("{") <= limit:
+        return None
+    return first_too_deep(_JSON_STRING.sub(_blank, text), "[{", "]}", limit)
+
+
+def line_and_column(text: str, offset: int) -> tuple[int, int]:
+    """Return the 1-based (line, column) of offset in text."""
+    line = text.count("\n", 0, offset) + 1
+    column = offset - (text.rfind("\n", 0, offset) + 1) + 1
+    return line, column

@@ -1,0 +1,135 @@
+"""Hostile inputs never make a traceback (issue 15): one clear message, exit 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from executive.cli import main
+from groundsym.nesting import MAX_JSON_DEPTH, MAX_PDDL_DEPTH
+from groundsym.store import open_memory
+
+ROOT = Path(__file__).resolve().parents[2]
+KITCHEN = ROOT / "domains" / "kitchen.pddl"
+PROBLEM = ROOT / "problems" / "set-table-1.pddl"
+SYMBOLS = ROOT / "tests" / "data" / "pddl" / "symbols.json"
+DEEP = 100_000
+DEEP_JSON = "[" * DEEP + "]" * DEEP
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str | Path) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+# -- finding 8: nesting depth ----------------------------------------------------------------
+
+
+def test_nesting_depth_of_100000_in_a_problem_is_refused_by_check(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = PROBLEM.read_text()
+    head = text[: text.index("(:goal")]
+    problem = tmp_path / "deep.pddl"
+    problem.write_text(head + "(:goal " + "(and " * DEEP + "(at cup-1 table)" + ")" * DEEP + "))")
+    line = head.count("\n") + 1
+    code, _, err = run(capsys, "check", KITCHEN, problem)
+    assert code == 2
+    # (define and (:goal hold the first two levels
+    column = len(head) - head.rindex("\n") - 1 + len("(:goal ") + 5 * (MAX_PDDL_DEPTH - 2) + 1
+    assert err.splitlines()[-3] == (
+        f"groundsym check: {problem}:{line}:{column}: parentheses nested deeper than "
+        f"{MAX_PDDL_DEPTH} levels: expected a flatter formula (one (and ...) or (or ...) "
+        "holds any number of parts)"
+    )
+    assert "Traceback" not in err and len(err) < 1000
+
+
+def test_nesting_depth_of_100000_in_a_domain_is_refused_by_check(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    domain = tmp_path / "deep.pddl"
+    domain.write_text("(define (domain d)\n" + "(" * DEEP)
+    code, _, err = run(capsys, "check", domain)
+    assert code == 2
+    assert err.startswith(f"groundsym check: {domain}:2:{MAX_PDDL_DEPTH}: parentheses nested")
+
+
+def test_nesting_depth_of_100000_in_a_goal_is_refused_by_problem(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    world = tmp_path / "world.json"
+    world.write_text(json.dumps({"objects": [{"name": "cup-1", "class": "cup", "at": "table"}]}))
+    out = tmp_path / "p.pddl"
+    goal = "(not " * DEEP + "(at cup-1 table)" + ")" * DEEP
+    code, _, err = run(
+        capsys, "problem", "--goal", goal, "--world", world, "--domain", KITCHEN, "-o", out
+    )
+    assert code == 2
+    assert err == (
+        "groundsym problem: expected a goal like '(at cup-1 table)' or '(not (open fridge))', "
+        f"got '{goal[:77]}...' (parentheses nested deeper than {MAX_PDDL_DEPTH} levels: "
+        "expected a flatter formula (one (and ...) or (or ...) holds any number of parts))\n"
+    )
+    assert not out.exists()
+
+
+def test_nesting_depth_of_100000_in_observations_adds_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = tmp_path / "m.db"
+    observations = tmp_path / "obs.jsonl"
+    good = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.01, "action": "putdown"}'
+    observations.write_text(good + "\n" + '{"mean": ' + DEEP_JSON + "}\n")
+    code, _, err = run(capsys, "memory", "add", "--memory", db, observations)
+    assert code == 2
+    assert err.splitlines()[0] == (
+        f"groundsym memory: {observations}:2:{MAX_JSON_DEPTH + 9}: not a JSON object: arrays "
+        f"and objects nested deeper than {MAX_JSON_DEPTH} levels"
+    )
+    assert not db.exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("symbols", "show", "--symbols", "{file}"),
+        ("extend", str(KITCHEN), "--symbols", "{file}", "-o", "{out}"),
+        ("world", "snapshot", "--memory", "{memory}", "--symbols", "{file}", "-o", "{out}"),
+        ("symbols", "confirm", "--symbols", str(SYMBOLS), "--oracle", "{file}", "-o", "{out}"),
+        ("corpus", "show", "{file}"),
+    ],
+    ids=["symbols-show", "extend", "world-snapshot", "oracle", "kb"],
+)
+def test_nesting_depth_of_100000_in_a_json_file_is_refused(
+    argv: tuple[str, ...], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    deep = tmp_path / "deep.json"
+    deep.write_text('{"symbols":\n' + DEEP_JSON + "}")
+    out = tmp_path / "out"
+    memory = tmp_path / "m.db"
+    open_memory(memory, create=True).close()
+    filled = [a.format(file=deep, out=out, memory=memory) for a in argv]
+    code, _, err = run(capsys, *filled)
+    assert code == 2
+    assert f"{deep}:2:{MAX_JSON_DEPTH}: " in err
+    assert f"nested deeper than {MAX_JSON_DEPTH} levels" in err.splitlines()[0]
+    assert "Traceback" not in err and len(err) < 1000
+    assert not out.exists()
+
+
+def test_nesting_depth_of_100000_in_a_world_file_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    world = tmp_path / "world.json"
+    world.write_text(DEEP_JSON)
+    out = tmp_path / "p.pddl"
+    code, _, err = run(
+        capsys, "problem", "--task", "set-table", "--world", world, "--domain", KITCHEN, "-o", out
+    )
+    assert code == 2
+    assert err.splitlines()[0].startswith(f"groundsym problem: {world}:1:{MAX_JSON_DEPTH + 1}: ")
+    assert not out.exists()
