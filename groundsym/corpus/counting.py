@@ -369,6 +369,16 @@ def _scan_block(
     plurals = spec.admits_plurals
     years = spec.years
     every_line = spec.every_line
+    # Line numbers are needed only for malformed lines; the newlines are counted from the
+    # last one reported, not from the block's start, so many bad lines stay linear.
+    counted_to, counted = start, base
+
+    def line_number(line_start: int) -> int:
+        nonlocal counted_to, counted
+        counted += count(b"\n", counted_to, line_start)
+        counted_to = line_start
+        return counted + 1
+
     for m in scanner.finditer(data, start, end):
         hit = m.start()
         if hit >= end:
@@ -402,7 +412,7 @@ def _scan_block(
                 parse_line(line)
             except LineFormatError as exc:
                 # line numbers are only needed here, so they are counted only here
-                number = base + count(b"\n", start, line_start) + 1
+                number = line_number(line_start)
                 tally.add_malformed(f"{name}:{number}", str(exc))
             continue
         if len(content) != 3:
@@ -419,7 +429,7 @@ def _scan_block(
             try:
                 weight = line_weight(0, fields[3].split(b"\t") if len(fields) > 3 else [], years)
             except LineFormatError as exc:
-                number = base + count(b"\n", start, line_start) + 1
+                number = line_number(line_start)
                 tally.add_malformed(f"{name}:{number}", str(exc))
                 continue
         tally.add_match(obj, loc, middle[0].lower(), weight)

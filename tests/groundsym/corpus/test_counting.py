@@ -47,6 +47,7 @@ fridge: in 6+6+25+20 = 57, from 2; table: on 9+2+10+0+0+11 = 32, at 7.
 
 from __future__ import annotations
 
+import gzip
 import tempfile
 from pathlib import Path
 
@@ -374,3 +375,36 @@ def test_the_prefilter_never_loses_a_matching_line(
     assert fast.malformed <= slow.malformed
     if slow.malformed <= MAX_EXAMPLES:
         assert set(fast.examples) <= set(slow.examples)
+
+
+@pytest.mark.parametrize("read_size", [1 << 12, 1 << 18])
+def test_quadratic_corpus_path_many_malformed_lines_in_gzip_keep_their_numbers(
+    tmp_path: Path, read_size: int
+) -> None:
+    """Issue 15, finding 11: 20,000 bad lines of a gzip stream, each at its own line number.
+
+    The stream inflates into a few big blocks; line numbers are counted on from the last
+    bad line (linear), not from the block's start for each bad line (quadratic).
+    """
+    good = b"milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3\n"
+    bad = b"milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\n"  # no count
+    lines = []
+    for i in range(20_000):
+        lines.extend([good] * (i % 3))
+        lines.append(bad)
+    path = tmp_path / "bad.txt.gz"
+    path.write_bytes(gzip.compress(b"".join(lines)))
+    tally = count_file(path, spec(), read_size=read_size)
+    bad_numbers = [n for n, line in enumerate(lines, 1) if line is bad]
+    assert tally.malformed == 20_000 and tally.lines == len(lines)
+    assert tally.examples == [
+        f"{path}:{n}: expected at least 3 tab-separated fields (head word, n-gram, count), found 2"
+        for n in bad_numbers[:MAX_EXAMPLES]
+    ]
+    assert tally.pairs == {("milk", "fridge"): 3 * sum(i % 3 for i in range(20_000))}
+    # the numbers of later blocks too: the same lines after a long good start
+    late = [good] * 50_000 + lines
+    path.write_bytes(gzip.compress(b"".join(late)))
+    tally = count_file(path, spec(), read_size=read_size)
+    assert tally.examples[0].startswith(f"{path}:{50_000 + bad_numbers[0]}: ")
+    assert tally.examples[-1].startswith(f"{path}:{50_000 + bad_numbers[MAX_EXAMPLES - 1]}: ")
