@@ -27,7 +27,7 @@ from typing import Any, Final, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from groundsym.errors import InputError, ParseError, UnknownNameError
+from groundsym.errors import InputError, ParseError, UnknownNameError, unknown_message
 from groundsym.pddl import (
     OBJECT,
     And,
@@ -294,6 +294,36 @@ def _location_kinds(
         else:
             kinds[name] = sig.location_type
     return kinds
+
+
+def known_locations(domain: Domain, symbols: Symbols | None, at: str = "at") -> tuple[str, ...]:
+    """Return the locations the domain's constants and the symbols name (empty: no such list)."""
+    sig = kitchen_signature(domain, at)
+    names = dict.fromkeys(
+        c.name for c in domain.constants if domain.is_subtype(c.type, sig.location_type)
+    )
+    if symbols is not None:
+        names.update(dict.fromkeys(symbols.names()))
+    return tuple(names)
+
+
+def check_places(state: WorldState, known: Sequence[str], where: str) -> None:
+    """Raise ProblemError when state puts an object, or a door, at a place not in known.
+
+    where names the world state in the message. An empty known list accepts every place
+    (then the world state is the only list of places there is).
+    """
+    if not known:
+        return
+    allowed = set(known)
+    for obj in state.objects:
+        if obj.at is not None and obj.at not in allowed:
+            raise ProblemError(
+                f"{where}: object {obj.name!r} is at an {unknown_message('place', obj.at, known)}"
+            )
+    for place in state.open:
+        if place not in allowed:
+            raise ProblemError(f"{where}: 'open' names an {unknown_message('place', place, known)}")
 
 
 def make_problem(

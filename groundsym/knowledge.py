@@ -100,6 +100,21 @@ class ClassHierarchy(Protocol):
         ...
 
 
+#: The most digits a count has (in a knowledge base and on a corpus line): counts are
+#: below 10^18, beyond any corpus (Google's syntactic n-grams hold about 10^11 words) and
+#: inside a 64-bit integer.
+MAX_COUNT_DIGITS = 18
+
+
+def _is_count(n: Any) -> bool:
+    return isinstance(n, int) and not isinstance(n, bool) and 0 <= n < 10**MAX_COUNT_DIGITS
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 @dataclass(frozen=True, slots=True)
 class Source:
     """A corpus file that was counted into a knowledge base, and how many lines it had."""
@@ -186,9 +201,10 @@ class KnowledgeBase:
                 _check_known("object", obj, object_set, "counts")
                 for loc, n in row.items():
                     _check_known("location", loc, location_set, f"counts[{obj!r}]")
-                    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+                    if not _is_count(n):
                         raise KnowledgeValueError(
-                            f"counts[{obj!r}][{loc!r}]: expected a non-negative integer, got {n!r}"
+                            f"counts[{obj!r}][{loc!r}]: expected a non-negative integer below "
+                            f"10^{MAX_COUNT_DIGITS}, got {_short(n)}"
                         )
                     counts[obj][loc] = n
             totals_in = self.object_totals
@@ -198,9 +214,10 @@ class KnowledgeBase:
                 totals = {}
                 for obj in objects:
                     n = totals_in.get(obj, 0)
-                    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+                    if not _is_count(n):
                         raise KnowledgeValueError(
-                            f"object_totals[{obj!r}]: expected a non-negative integer, got {n!r}"
+                            f"object_totals[{obj!r}]: expected a non-negative integer below "
+                            f"10^{MAX_COUNT_DIGITS}, got {_short(n)}"
                         )
                     if n < sum(counts[obj].values()):
                         raise KnowledgeValueError(

@@ -13,6 +13,7 @@ Region membership, putdown candidates and the protocols other stages use are def
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -399,6 +400,45 @@ def _region_from_json(entry: Any, what: str, path: str | Path | None) -> dict[st
     }
 
 
+def _shown(value: Any) -> str:
+    """Return a short JSON rendering of value for a message."""
+    text = json.dumps(value) if not isinstance(value, str | int | float) else repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _list_of(value: Any, what: str, path: str | Path | None) -> list[Any]:
+    _expect(isinstance(value, list), f"expected {what} to be a list, got {_shown(value)}", path)
+    result: list[Any] = value
+    return result
+
+
+def _names_map(value: Any, what: str, example: str, path: str | Path | None) -> dict[str, str]:
+    _expect(
+        isinstance(value, dict) and all(isinstance(v, str) for v in value.values()),
+        f"expected {what} to be an object of names {example}, got {_shown(value)}",
+        path,
+    )
+    result: dict[str, str] = value
+    return result
+
+
+def _answer_from_json(entry: Any, index: int, path: str | Path | None) -> Answer:
+    _expect(
+        isinstance(entry, dict)
+        and isinstance(entry.get("cluster"), str)
+        and isinstance(entry.get("symbol"), str)
+        and isinstance(entry.get("answer"), bool),
+        f"expected the teacher's answer {index + 1} to be "
+        f'{{"cluster": "c0", "symbol": "fridge", "answer": true}}, got {_shown(entry)}',
+        path,
+    )
+    return Answer(entry["cluster"], entry["symbol"], entry["answer"])
+
+
 def _table_from_json(data: Any, path: str | Path | None) -> SymbolTable:
     _expect(
         isinstance(data, dict) and "symbols" in data,
@@ -425,30 +465,54 @@ def _table_from_json(data: Any, path: str | Path | None) -> SymbolTable:
         teacher = data.get("teacher", {})
         _expect(isinstance(teacher, dict), 'expected "teacher" to be an object', path)
         answers = tuple(
-            Answer(str(a["cluster"]), str(a["symbol"]), bool(a["answer"]))
-            for a in teacher.get("answers", [])
+            _answer_from_json(a, k, path)
+            for k, a in enumerate(
+                _list_of(teacher.get("answers", []), '"answers" of "teacher"', path)
+            )
         )
         matrix = data.get("matrix", {})
         _expect(isinstance(matrix, dict), 'expected "matrix" to be an object', path)
+        for cid, row in matrix.items():
+            _expect(
+                isinstance(row, dict) and all(_is_number(p) for p in row.values()),
+                f"expected matrix row {cid!r} to be an object of probabilities "
+                f'{{"fridge": 0.7, ...}}, got {_shown(row)}',
+                path,
+            )
         locations = data.get("locations")
         if locations is None:
             locations = sorted(
                 {s for row in matrix.values() for s in row} | {s.name for s in symbols}
             )
+        _expect(
+            isinstance(locations, list) and all(isinstance(n, str) for n in locations),
+            f'expected "locations" to be a list of names ["fridge", ...], got {_shown(locations)}',
+            path,
+        )
+        threshold = data.get("threshold", 0.1)
+        _expect(
+            _is_number(threshold),
+            f'expected "threshold" to be a number, got {_shown(threshold)}',
+            path,
+        )
         return SymbolTable(
             tuple(symbols),
             tuple(unnamed),
             matrix,
             tuple(locations),
-            data.get("like", {}),
+            _names_map(data.get("like", {}), '"like"', '{"shelf2": "shelf", ...}', path),
             answers,
-            float(data.get("threshold", 0.1)),
-            data.get("functions", {}),
-            data.get("merged", {}),
+            float(threshold),
+            _names_map(data.get("functions", {}), '"functions"', '{"fridge": "in", ...}', path),
+            _names_map(data.get("merged", {}), '"merged"', '{"c3": "c0", ...}', path),
         )
     except SymbolFileError:
         raise
-    except (ValueError, TypeError, KeyError) as exc:
+    except KeyError as exc:
+        raise SymbolFileError(
+            f"invalid symbols file: missing field {exc.args[0]!r}", path
+        ) from None
+    except (ValueError, TypeError) as exc:
         raise SymbolFileError(f"invalid symbols file: {exc}", path) from None
 
 

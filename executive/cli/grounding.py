@@ -375,9 +375,13 @@ def confirm_command(args: argparse.Namespace) -> int:
 
     _check_positive(args.max_questions, "--max-questions")
     table = SymbolTable.load(args.symbols)
-    teacher: Teacher = (
-        OracleTeacher.load(args.oracle) if args.oracle else TerminalTeacher(sys.stdin, sys.stdout)
-    )
+    teacher: Teacher
+    if args.oracle:
+        oracle = OracleTeacher.load(args.oracle)
+        oracle.check_names(table.locations, args.oracle)
+        teacher = oracle
+    else:
+        teacher = TerminalTeacher(sys.stdin, sys.stdout)
     done = confirm(
         table,
         teacher,

@@ -163,7 +163,7 @@ def plan_command(args: argparse.Namespace) -> int:
 
 def problem_command(args: argparse.Namespace) -> int:
     """Write a problem for a task from a world state."""
-    from executive.problems import make_problem
+    from executive.problems import check_places, known_locations, make_problem
     from groundsym.pddl.parser import load_domain, parse_problem
     from groundsym.pddl.writer import write_problem
     from groundsym.snapshot import WorldState
@@ -175,6 +175,7 @@ def problem_command(args: argparse.Namespace) -> int:
 
     # the knowledge base says where stow-away's items belong and which places have doors
     kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
+    check_places(state, known_locations(domain, symbols, args.at), str(args.world))
     task = args.task if args.task else list(args.goal)
     if args.item and args.task != "set-table":
         raise InputError("--item is for --task set-table; give other goals with --goal")

@@ -38,8 +38,14 @@ from groundsym.corpus.ngrams import (
     parse_line,
 )
 from groundsym.corpus.reader import READ_SIZE, Block, iter_blocks
-from groundsym.errors import InputError
-from groundsym.knowledge import CHECKED_CANDIDATES, CHECKED_EVERY_LINE, KnowledgeBase, Source
+from groundsym.errors import CorpusError, InputError
+from groundsym.knowledge import (
+    CHECKED_CANDIDATES,
+    CHECKED_EVERY_LINE,
+    MAX_COUNT_DIGITS,
+    KnowledgeBase,
+    Source,
+)
 
 __all__ = [
     "MAX_EXAMPLES",
@@ -352,10 +358,22 @@ def count_file(
     name = str(path)
     lines = 0
     for block in iter_blocks(path, on_progress, read_size):
+        _refuse_binary(block, name, lines)
         lines = _scan_block(block, scanner, spec, tally, name, lines)
     tally.lines = lines
     tally.sources.append(Source(name, lines))
     return tally
+
+
+def _refuse_binary(block: Block, name: str, base: int) -> None:
+    """Raise CorpusError at the first NUL byte of the block: the file is not text."""
+    nul = block.data.find(b"\x00", block.start, block.end)
+    if nul >= 0:
+        line = base + block.data.count(b"\n", block.start, nul) + 1
+        raise CorpusError(
+            f"{name}:{line}: binary data (a NUL byte) in a corpus file: expected lines of "
+            "syntactic n-grams (gzip or text); is this the right file?"
+        )
 
 
 def _scan_block(
@@ -398,7 +416,9 @@ def _scan_block(
             line = line[:-1]
         fields = line.split(b"\t", 3)
         content = []
-        well_formed = len(fields) >= 3 and fields[2].isdigit()
+        well_formed = (
+            len(fields) >= 3 and fields[2].isdigit() and len(fields[2]) <= MAX_COUNT_DIGITS
+        )
         if well_formed:
             for tok in fields[1].split(b" "):
                 parts = tok.rsplit(b"/", 3)
@@ -477,7 +497,12 @@ def count_file_reference(path: str | Path, spec: CountSpec) -> Tally:
     """
     tally = Tally()
     name = str(path)
-    text = b"".join(block.data[block.start : block.end] for block in iter_blocks(path))
+    blocks = list(iter_blocks(path))
+    base = 0
+    for block in blocks:
+        _refuse_binary(block, name, base)
+        base += block.data.count(b"\n", block.start, block.end)
+    text = b"".join(block.data[block.start : block.end] for block in blocks)
     lines = text.split(b"\n")
     if lines and lines[-1] == b"":
         lines.pop()

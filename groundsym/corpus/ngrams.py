@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from groundsym.knowledge import MAX_COUNT_DIGITS
+
 __all__ = [
     "MARKER_LABELS",
     "LineFormatError",
@@ -60,6 +62,14 @@ class PatternMatch:
     third_pos: bytes
 
 
+def _check_count(count: bytes, what: str) -> None:
+    if len(count) > MAX_COUNT_DIGITS:
+        shown = count[:24].decode("ascii") + ("..." if len(count) > 24 else "")
+        raise LineFormatError(
+            f"{what} {shown} is beyond any corpus (expected below 10^{MAX_COUNT_DIGITS})"
+        )
+
+
 def parse_token(text: bytes) -> Token:
     """Return the Token of ``word/POS/label/head`` (split from the right; word may hold '/')."""
     parts = text.rsplit(b"/", 3)
@@ -90,6 +100,7 @@ def parse_line(line: bytes) -> tuple[list[Token], int, list[bytes]]:
             f"expected an integer count in the third field, "
             f"found {count.decode('utf-8', 'replace')!r}"
         )
+    _check_count(count, "count")
     tokens = [parse_token(t) for t in fields[1].split(b" ")]
     return tokens, int(count), fields[3:]
 
@@ -106,6 +117,7 @@ def line_weight(total: int, years: list[bytes], span: tuple[int, int] | None) ->
             raise LineFormatError(
                 f"expected a year entry year,count, found {entry.decode('utf-8', 'replace')!r}"
             )
+        _check_count(n, f"count of year {year.decode('ascii')}")
         if low <= int(year) <= high:
             weight += int(n)
     return weight

@@ -22,7 +22,7 @@ ground-truth regions (axis-aligned boxes), as a simulator can.
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final, Protocol, TextIO
@@ -124,6 +124,22 @@ class OracleTeacher:
         """Return True when the region lies in the true place called symbol."""
         self.questions += 1
         return self.truth(region) == symbol
+
+    def check_names(self, locations: Iterable[str], path: str | Path | None = None) -> None:
+        """Raise GroundTruthError when none of the places is a location of L.
+
+        Such an oracle would answer no to every question and forbid every binding: it is
+        the ground truth of another kitchen, or its places are spelt otherwise.
+        """
+        known = sorted(set(locations))
+        if not set(self.places) & set(known):
+            shown = ", ".join(sorted(self.places)[:10])
+            raise GroundTruthError(
+                f"none of the ground-truth places ({shown}) is a location of the symbols "
+                f"({', '.join(known) or 'none'}): give the places of this kitchen, named as "
+                "its locations",
+                path,
+            )
 
     @classmethod
     def load(cls, path: str | Path, slack: float = ORACLE_SLACK) -> OracleTeacher:

@@ -636,6 +636,12 @@ def check_domain(domain: Domain) -> Domain:
 def check_problem(problem: Problem, domain: Domain | None = None) -> Problem:
     """Return problem with its warnings (checked against domain when given), or raise."""
     ctx = _Context(problem.path, problem.source)
+    if problem.goal is None:
+        raise ctx.error(
+            f"problem {problem.name!r} has no :goal: expected (:goal FORMULA) after its :init "
+            "(the planner needs a goal to plan for)",
+            problem.pos,
+        )
     _order_warnings(ctx, problem.sections, _PROBLEM_ORDER)
     _names_only(ctx, problem.objects, ":objects")
     _no_duplicates(ctx, problem.objects, "object", tolerate_same=True)

@@ -133,3 +133,142 @@ def test_nesting_depth_of_100000_in_a_world_file_is_refused(
     assert code == 2
     assert err.splitlines()[0].startswith(f"groundsym problem: {world}:1:{MAX_JSON_DEPTH + 1}: ")
     assert not out.exists()
+
+
+# -- finding 10: accepted silently, or with the wrong code ------------------------------------
+
+CYCLIC = """(define (domain cyc)
+  (:requirements :typing)
+  (:types a - b b - a)
+  (:predicates (p ?x - a))
+  (:action noop :parameters (?x - a) :precondition (p ?x) :effect (not (p ?x))))
+"""
+NO_GOAL = """(define (problem ng) (:domain kitchen)
+  (:objects cup-1 - item hand - hand)
+  (:init (handempty hand)))
+"""
+
+
+@pytest.mark.parametrize("command", ["check", "plan"])
+def test_accepted_silently_a_cyclic_types_section_exits_2(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    domain = tmp_path / "cyc.pddl"
+    domain.write_text(CYCLIC)
+    problem = tmp_path / "p.pddl"
+    problem.write_text("(define (problem p) (:domain cyc) (:objects x - a) (:init) (:goal (p x)))")
+    argv = [domain, problem] + (["--backend", "direct"] if command == "plan" else [])
+    code, _, err = run(capsys, command, *argv)
+    assert code == 2
+    assert err.splitlines()[0] == (
+        f"groundsym {command}: {domain}:3:11: type 'a' is its own ancestor: the type hierarchy "
+        "has a cycle"
+    )
+
+
+@pytest.mark.parametrize("command", ["check", "plan"])
+def test_accepted_silently_a_problem_without_goal_exits_2(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    problem = tmp_path / "ng.pddl"
+    problem.write_text(NO_GOAL)
+    argv = [KITCHEN, problem] + (["--backend", "direct"] if command == "plan" else [])
+    code, _, err = run(capsys, command, *argv)
+    assert code == 2
+    assert err.splitlines()[-3:] == [
+        f"groundsym {command}: {problem}:1:18: problem 'ng' has no :goal: expected "
+        "(:goal FORMULA) after its :init (the planner needs a goal to plan for)",
+        "    (define (problem ng) (:domain kitchen)",
+        "                     ^",
+    ]
+
+
+def test_accepted_silently_an_oracle_naming_no_symbol_changes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    symbols = tmp_path / "symbols.json"
+    symbols.write_bytes(SYMBOLS.read_bytes())
+    oracle = tmp_path / "places.json"
+    oracle.write_text(json.dumps({"Fridge": {"min": [0, 0, 0], "max": [1, 1, 1]}}))
+    code, _, err = run(
+        capsys, "symbols", "confirm", "--all", "--symbols", symbols, "--oracle", oracle
+    )
+    assert code == 2
+    assert err == (
+        f"groundsym symbols: {oracle}: none of the ground-truth places (Fridge) is a location "
+        "of the symbols (fridge, table): give the places of this kitchen, named as its "
+        "locations\n"
+    )
+    assert symbols.read_bytes() == SYMBOLS.read_bytes()
+
+
+def test_accepted_silently_an_unknown_place_in_world_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    world = tmp_path / "world.json"
+    world.write_text(json.dumps({"objects": [{"name": "cup-1", "class": "cup", "at": "fridg"}]}))
+    out = tmp_path / "p.pddl"
+    code, _, err = run(
+        capsys, "problem", "--task", "stow-away", "--world", world, "--symbols", SYMBOLS,
+        "--domain", KITCHEN, "-o", out,
+    )  # fmt: skip
+    assert code == 2
+    assert err == (
+        f"groundsym problem: {world}: object 'cup-1' is at an unknown place 'fridg' "
+        "(known: fridge, table). Did you mean 'fridge'?\n"
+    )
+    assert not out.exists()
+
+
+def test_accepted_silently_locations_as_a_string(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = json.loads(SYMBOLS.read_text())
+    data["locations"] = "fridge"
+    symbols = tmp_path / "symbols.json"
+    symbols.write_text(json.dumps(data))
+    code, _, err = run(capsys, "symbols", "show", "--symbols", symbols)
+    assert code == 2
+    assert err == (
+        f'groundsym symbols: {symbols}: expected "locations" to be a list of names '
+        "[\"fridge\", ...], got 'fridge'\n"
+    )
+
+
+def test_accepted_silently_a_random_binary_corpus(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    corpus = tmp_path / "random.bin"
+    corpus.write_bytes(bytes(range(256)) * 64)
+    out = tmp_path / "kb.json"
+    code, _, err = run(
+        capsys, "corpus", "count", corpus, "--objects", "milk", "--locations", "fridge", "-o", out
+    )
+    assert code == 2
+    assert err == (
+        f"groundsym corpus: {corpus}:1: binary data (a NUL byte) in a corpus file: expected "
+        "lines of syntactic n-grams (gzip or text); is this the right file?\n"
+    )
+    assert not out.exists()
+
+
+def test_accepted_silently_a_count_of_1e26(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    corpus = tmp_path / "big.txt"
+    corpus.write_text(f"milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t{10**26}\n")
+    out = tmp_path / "kb.json"
+    args = ("corpus", "count", corpus, "--objects", "milk", "--locations", "fridge", "-o", out)
+    code, _, err = run(capsys, *args)
+    assert code == 0  # a malformed line: skipped and reported, like every other
+    assert err.splitlines()[-1] == (
+        f"  {corpus}:1: count 100000000000000000000000... is beyond any corpus "
+        "(expected below 10^18)"
+    )
+    assert json.loads(out.read_text())["counts"] == {"milk": {"fridge": 0}}
+    kb = json.loads(out.read_text())
+    kb["counts"]["milk"]["fridge"] = 10**26
+    out.write_text(json.dumps(kb))
+    code, _, err = run(capsys, "corpus", "show", out)
+    assert code == 2
+    assert "counts['milk']['fridge']: expected a non-negative integer below 10^18, got " in err

@@ -298,7 +298,12 @@ def test_answer_fails_without_ontology_or_known_ancestor() -> None:
         ),
         (
             {"counts": {"milk": {"fridge": -1}}},
-            "counts['milk']['fridge']: expected a non-negative integer, got -1",
+            "counts['milk']['fridge']: expected a non-negative integer below 10^18, got -1",
+        ),
+        (
+            {"counts": {"milk": {"fridge": 10**26}}},
+            "counts['milk']['fridge']: expected a non-negative integer below 10^18, "
+            "got 100000000000000000000000000",
         ),
         (
             {"counts": {"tea": {"fridge": 1}}},
