@@ -25,6 +25,7 @@ output path is destroyed: ``-`` means standard output, and a character device
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import stat
@@ -38,6 +39,7 @@ from groundsym.errors import InputError, SourceError
 from groundsym.nesting import MAX_JSON_DEPTH, json_too_deep
 
 __all__ = [
+    "WRITE_ERRORS",
     "atomic_output",
     "check_writable",
     "load_json",
@@ -80,6 +82,11 @@ def check_writable(path: str | Path) -> None:
         raise InputError(f"{path}: the folder {folder} does not exist; create it first")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"{path}: the folder {folder} may not be written")
+
+
+#: What a write of a file that could be opened fails with: the device or the quota is full,
+#: the file too big, the disk failing.
+WRITE_ERRORS: Final = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO})
 
 
 def _umask() -> int:
@@ -157,24 +164,36 @@ def atomic_output(
     folder = real.parent
     try:
         handle, name = tempfile.mkstemp(prefix=f".{real.name}.", suffix=suffix, dir=folder)
-    except FileNotFoundError:
-        if folder.is_dir():
-            raise
+    except FileNotFoundError as exc:
+        if folder.is_dir():  # a folder that takes no files, as /proc
+            raise InputError(
+                f"{path}: cannot write in the folder {folder}: {exc.strerror}"
+            ) from None
         raise InputError(f"{path}: the folder {folder} does not exist; create it first") from None
     except PermissionError:
         raise InputError(
             f"{path}: cannot write in the folder {folder}: permission denied"
         ) from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write in the folder {folder}: {exc.strerror}") from None
     os.close(handle)
     temporary = Path(name)
     try:
-        yield temporary
-        os.chmod(temporary, mode)
-        _sync(temporary)
-        if overwrite:
-            os.replace(temporary, real)
-        else:
-            _publish_new(temporary, real)
+        try:
+            yield temporary
+        except OSError as exc:
+            if exc.errno not in WRITE_ERRORS:
+                raise
+            raise InputError(f"{path}: cannot write: {exc.strerror}") from None
+        try:
+            os.chmod(temporary, mode)
+            _sync(temporary)
+            if overwrite:
+                os.replace(temporary, real)
+            else:
+                _publish_new(temporary, real)
+        except OSError as exc:
+            raise InputError(f"{path}: cannot write: {exc.strerror}") from None
     finally:
         temporary.unlink(missing_ok=True)
 

@@ -247,6 +247,8 @@ class ComponentBuffer:
             D = e * f - d * c
             E = d * f - b * e
             det = a * A + d * D + e * E
+            if not det > 0.0:
+                continue  # a numerically singular pair: no distance to trust, no merge
             q = (
                 A * x * x
                 + (a * c - e * e) * y * y

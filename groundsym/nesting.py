@@ -12,8 +12,6 @@ from __future__ import annotations
 import re
 from typing import Final
 
-import numpy as np
-
 __all__ = [
     "MAX_JSON_DEPTH",
     "MAX_PDDL_DEPTH",
@@ -51,6 +49,8 @@ def first_too_deep(
     """
     if sum(text.count(c) for c in opening) <= limit:
         return None  # cannot be that deep: the common case costs one count a bracket
+    import numpy as np  # here: most texts never get this far, and start-up stays quick
+
     opens = [ord(c) for c in opening]
     closes = [ord(c) for c in closing]
     depth = 0

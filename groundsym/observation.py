@@ -61,8 +61,14 @@ def readonly(values: ArrayLike, shape: tuple[int, ...], what: str) -> NDArray[np
     return array
 
 
+#: The smallest variance an observation may state (m²): a standard deviation of 1 µm,
+#: far below any sensor's. Smaller ones make the determinants of the merge test underflow
+#: to zero (three variances of 1e-300 multiply to 0.0).
+MIN_VARIANCE: Final = 1e-12
+
+
 def check_covariance(cov: NDArray[np.float64], what: str = "covariance") -> None:
-    """Raise ObservationError unless cov is symmetric positive-definite."""
+    """Raise ObservationError unless cov is symmetric positive-definite, no variance tiny."""
     if not np.allclose(cov, cov.T, rtol=1e-9, atol=1e-12):
         raise ObservationError(f"{what} must be symmetric, got {cov.tolist()}")
     try:
@@ -72,6 +78,12 @@ def check_covariance(cov: NDArray[np.float64], what: str = "covariance") -> None
             f"{what} must be positive-definite (m², all eigenvalues > 0), "
             f"got eigenvalues {np.linalg.eigvalsh(cov).tolist()}"
         ) from None
+    smallest = float(np.linalg.eigvalsh(cov)[0])
+    if smallest < MIN_VARIANCE:
+        raise ObservationError(
+            f"{what} states a variance of {smallest:.3g} m²: expected at least {MIN_VARIANCE:g} "
+            "m² (a standard deviation of 1 µm; no sensor is surer)"
+        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)

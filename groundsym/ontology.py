@@ -81,10 +81,21 @@ class Ontology:
     def load(cls, path: str | Path) -> Ontology:
         """Return the ontology of a TOML file; OntologyError (file:line) if it is bad."""
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            data = Path(path).read_bytes()
         except OSError as exc:
             raise OntologyError(
                 f"cannot read the ontology file: {exc.strerror or exc}", path
+            ) from None
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            before = data[: exc.start]
+            raise OntologyError(
+                f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected a TOML "
+                "ontology",
+                path,
+                before.count(b"\n") + 1,
+                exc.start - (before.rfind(b"\n") + 1) + 1,
             ) from None
         return cls.parse(text, path)
 

@@ -218,11 +218,25 @@ def load_scene(path: str | Path | None = None) -> Scene:
     """Return the scene in the TOML file at path (default: the shipped default kitchen)."""
     file = DEFAULT_SCENE if path is None else Path(path)
     try:
-        text = file.read_text(encoding="utf-8")
+        data = file.read_bytes()
+    except IsADirectoryError:
+        raise InputError(
+            f"{file}: is a folder, not a scene file; give a TOML file such as {DEFAULT_SCENE}"
+        ) from None
     except OSError as exc:
         raise InputError(
             f"cannot read scene file {str(file)!r}: {exc.strerror}; "
             f"give an existing TOML file (the default is {DEFAULT_SCENE})"
+        ) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = data[: exc.start]
+        raise SceneError(
+            f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected a TOML scene",
+            file,
+            before.count(b"\n") + 1,
+            exc.start - (before.rfind(b"\n") + 1) + 1,
         ) from None
     return parse_scene(text, file)
 
@@ -274,6 +288,26 @@ class _Builder:
                 )
         return SceneError(message, self.path, line, col, _line(self.text, line))
 
+    def error_in(
+        self, message: str, section: str, index: int, key: str | None = None
+    ) -> SceneError:
+        """Return the error located at key in the index-th [[section]] table (else its header)."""
+        headers = list(re.finditer(rf"^\s*\[\[\s*{re.escape(section)}\s*\]\]", self.text, re.M))
+        if index >= len(headers):  # an inline array of tables: no header to point at
+            return self.error(message, key)
+        begin = headers[index].start()
+        following = re.compile(r"^\s*\[", re.MULTILINE).search(self.text, headers[index].end())
+        end = len(self.text) if following is None else following.start()
+        at = begin
+        if key is not None:
+            hit = re.compile(rf"^\s*{re.escape(key)}\s*=|[{{,]\s*{re.escape(key)}\s*=", re.M)
+            found = hit.search(self.text, begin, end)
+            if found is not None:
+                at = found.start() + len(found.group(0)) - len(found.group(0).lstrip(" \t{,"))
+        line = self.text.count("\n", 0, at) + 1
+        column = at - (self.text.rfind("\n", 0, at) + 1) + 1
+        return SceneError(message, self.path, line, column, _line(self.text, line))
+
     def section(self, data: Mapping[str, Any], key: str, kind: type) -> Any:
         value = data.get(key)
         if not isinstance(value, kind):
@@ -298,7 +332,7 @@ class _Builder:
         for i, o in enumerate(data.get("objects", [])):
             objects.append(self.placement(o, i, counts))
         try:
-            room = tuple(float(v) for v in kitchen.get("room", (-3.0, -2.0, 3.0, 2.0)))
+            room = _floats(kitchen.get("room", (-3.0, -2.0, 3.0, 2.0)), 4, "room")
             if len(room) != 4 or room[0] >= room[2] or room[1] >= room[3]:
                 raise ValueError(f"room must be [x_min, y_min, x_max, y_max], got {list(room)}")
             return Scene(
@@ -342,26 +376,27 @@ class _Builder:
                 kind=str(raw["kind"]),
                 position=_floats(raw["position"], 2, "position"),  # type: ignore[arg-type]
                 size=_floats(raw["size"], 3, "size"),  # type: ignore[arg-type]
-                yaw=float(raw.get("yaw", 0.0)),
+                yaw=_number(raw.get("yaw", 0.0), "yaw"),
                 colour=_floats(raw.get("colour", (0.8, 0.8, 0.8)), 3, "colour"),  # type: ignore[arg-type]
-                bottom=float(raw.get("bottom", 0.0)),
-                boards=tuple(float(b) for b in raw.get("boards", ())),
+                bottom=_number(raw.get("bottom", 0.0), "bottom"),
+                boards=_floats(raw.get("boards", ()), None, "boards"),
                 door=None
                 if door is None
                 else Door(
                     name=str(door["name"]),
                     hinge=str(door.get("hinge", "left")),
-                    angle=math.radians(float(door.get("angle", 100.0))),
+                    angle=math.radians(_number(door.get("angle", 100.0), "angle")),
                 ),
                 drawer=None if drawer is None else Drawer(**_drawer_args(drawer)),
-                stand_distance=float(raw.get("stand_distance", 0.5)),
+                stand_distance=_number(raw.get("stand_distance", 0.5), "stand_distance"),
             )
         except KeyError as exc:
-            raise self.error(
-                f"furniture #{index + 1} lacks the key {exc.args[0]!r}", "name", index
+            raise self.error_in(
+                f"furniture #{index + 1} lacks the key {exc.args[0]!r}", "furniture", index
             ) from None
         except (ValueError, TypeError) as exc:
-            raise self.error(f"furniture #{index + 1}: {exc}", "name", index) from None
+            key = _key_of(exc, allowed)
+            raise self.error_in(f"furniture #{index + 1}: {exc}", "furniture", index, key) from None
 
     def placement(self, raw: Any, index: int, counts: dict[str, int]) -> ObjectPlacement:
         allowed = {"class", "name", "place", "position"}
@@ -384,17 +419,45 @@ class _Builder:
                 position=None if position is None else _floats(position, 3, "position"),  # type: ignore[arg-type]
             )
         except KeyError as exc:
-            raise self.error(
-                f"object #{index + 1} lacks the key {exc.args[0]!r}", "class", index
+            raise self.error_in(
+                f"object #{index + 1} lacks the key {exc.args[0]!r}", "objects", index
             ) from None
         except (ValueError, TypeError) as exc:
-            raise self.error(f"object #{index + 1}: {exc}", "class", index) from None
+            key = _key_of(exc, allowed)
+            raise self.error_in(f"object #{index + 1}: {exc}", "objects", index, key) from None
 
 
-def _floats(values: Any, n: int, what: str) -> tuple[float, ...]:
-    if not isinstance(values, list | tuple) or len(values) != n:
-        raise ValueError(f"{what} must be a list of {n} numbers, got {values!r}")
-    return tuple(float(v) for v in values)
+class _ValueAtKeyError(ValueError):
+    """A value of the scene that is not what its key takes; key locates it in the file."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(message)
+        self.key = key
+
+
+def _number(value: Any, key: str) -> float:
+    """Return value as a float: a finite TOML number (not a boolean, not a string)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _ValueAtKeyError(key, f"{key} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise _ValueAtKeyError(key, f"{key} must be a finite number, got {value}")
+    return float(value)
+
+
+def _floats(values: Any, n: int | None, what: str) -> tuple[float, ...]:
+    if not isinstance(values, list | tuple) or (n is not None and len(values) != n):
+        count = "numbers" if n is None else f"{n} numbers"
+        raise _ValueAtKeyError(what, f"{what} must be a list of {count}, got {values!r}")
+    return tuple(_number(v, what) for v in values)
+
+
+def _key_of(exc: BaseException, keys: set[str]) -> str | None:
+    """Return the key an error concerns: its own, or the first key its message names."""
+    if isinstance(exc, _ValueAtKeyError):
+        return exc.key
+    text = str(exc)
+    named = [(text.find(k), k) for k in keys if re.search(rf"\b{re.escape(k)}\b", text)]
+    return min(named)[1] if named else None
 
 
 def _drawer_args(raw: Any) -> dict[str, Any]:
@@ -404,4 +467,4 @@ def _drawer_args(raw: Any) -> dict[str, Any]:
     unknown = set(raw) - known
     if unknown:
         raise ValueError(f"unknown drawer key {sorted(unknown)[0]!r} (known: {sorted(known)})")
-    return {k: (str(v) if k == "name" else float(v)) for k, v in raw.items()}
+    return {k: (str(v) if k == "name" else _number(v, k)) for k, v in raw.items()}

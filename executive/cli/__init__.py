@@ -92,7 +92,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         check_outputs(args)
-        return handler(args)
+        code = handler(args)
+        sys.stdout.flush()  # a full device fails here, inside the command, not at exit
+        return code
     except GroundsymError as exc:
         print(f"groundsym {args.command}: {exc}", file=sys.stderr)
         return exc.exit_code
@@ -102,9 +104,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         # The reader of our output went away (`groundsym memory show | head`): not an error
         # of ours. Point stdout at devnull so the interpreter's final flush stays quiet.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        _quiet_stdout()
         return 141
+    except OSError as exc:
+        # Writing the output failed (standard output on a full device, a file given with
+        # -o that vanished): say where and why; anything else is a bug and is raised.
+        from groundsym.files import WRITE_ERRORS
+
+        where = exc.filename
+        if where is None and exc.errno in WRITE_ERRORS:
+            where = "standard output"  # files are written through groundsym.files, which says
+        if where is None:
+            raise
+        print(f"groundsym {args.command}: {where}: cannot write: {exc.strerror}", file=sys.stderr)
+        if where == "standard output":
+            _quiet_stdout()
+        return 2
+
+
+def _quiet_stdout() -> None:
+    """Point standard output at devnull, so that the interpreter's final flush stays quiet."""
+    try:
+        fileno = sys.stdout.fileno()
+    except (OSError, ValueError):  # pragma: no cover - a captured stdout has no descriptor
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fileno)
+    os.close(devnull)
 
 
 def check_outputs(args: argparse.Namespace) -> None:

@@ -160,6 +160,7 @@ def add_command(args: argparse.Namespace) -> int:
     # Read (and check) every file before touching the memory: a bad line adds nothing.
     batches = [(name, read_observations(name)) for name in args.observations]
     path = Path(args.memory)
+    created: Path | None = None
     if path.exists():
         memory = open_memory(path)
         stored = memory.settings
@@ -173,17 +174,24 @@ def add_command(args: argparse.Namespace) -> int:
             open_memory(path, wanted)  # raises the message naming both settings
     else:
         memory = open_memory(path, MemorySettings(**given), create=True)
-    with memory:
-        total = memory.add(obs for _, batch in batches for obs in batch)
-        mixtures = memory.memory.buffers()
-        components = sum(b.n for b in mixtures.values())
-        classes = {label for _, label in mixtures}
-        names = ", ".join(Path(name).name if name != "-" else "<stdin>" for name, _ in batches)
-        print(
-            f"added {total} observations from {names} to {args.memory} "
-            f"({memory.memory.observation_count()} in all; {len(classes)} classes, "
-            f"{components} components)"
-        )
+        created = path
+    try:
+        with memory:
+            total = memory.add(obs for _, batch in batches for obs in batch)
+            mixtures = memory.memory.buffers()
+            count = memory.memory.observation_count()
+    except BaseException:
+        if created is not None:  # the add committed nothing: leave no empty memory behind
+            for leftover in (created, *(Path(f"{created}{s}") for s in ("-wal", "-shm"))):
+                leftover.unlink(missing_ok=True)
+        raise
+    components = sum(b.n for b in mixtures.values())
+    classes = {label for _, label in mixtures}
+    names = ", ".join(Path(name).name if name != "-" else "<stdin>" for name, _ in batches)
+    print(
+        f"added {total} observations from {names} to {args.memory} "
+        f"({count} in all; {len(classes)} classes, {components} components)"
+    )
     return 0
 
 

@@ -66,8 +66,15 @@ def register(subparsers: Any) -> None:
 
 
 def _check_scene(scene: str | None) -> None:
-    """Raise InputError when a scene file was named but does not exist."""
-    if scene is not None and not Path(scene).is_file():
+    """Raise InputError when a scene file was named but does not exist or is a folder."""
+    if scene is None:
+        return
+    if Path(scene).is_dir():
+        raise InputError(
+            f"--scene {scene}: is a folder; give a scene file (TOML), such as "
+            "sim/scenes/default/kitchen.toml"
+        )
+    if not Path(scene).is_file():
         raise InputError(f"--scene {scene}: no such file")
 
 

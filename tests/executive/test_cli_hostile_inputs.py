@@ -9,7 +9,9 @@ import pytest
 
 from executive.cli import main
 from groundsym.nesting import MAX_JSON_DEPTH, MAX_PDDL_DEPTH
+from groundsym.observation import Observation
 from groundsym.store import open_memory
+from sim.scene import DEFAULT_SCENE
 
 ROOT = Path(__file__).resolve().parents[2]
 KITCHEN = ROOT / "domains" / "kitchen.pddl"
@@ -272,3 +274,146 @@ def test_accepted_silently_a_count_of_1e26(
     code, _, err = run(capsys, "corpus", "show", out)
     assert code == 2
     assert "counts['milk']['fridge']: expected a non-negative integer below 10^18, got " in err
+
+
+# -- finding 9: tracebacks where a clear message is due ---------------------------------------
+
+TINY = (
+    '{"label": "cup", "mean": [0, 0, 0], "cov": [[1e-300, 0, 0], [0, 1e-300, 0], [0, 0, 1e-300]]}'
+)
+
+
+def test_tracebacks_two_observations_of_covariance_1e300_leave_no_memory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = tmp_path / "m.db"
+    observations = tmp_path / "tiny.jsonl"
+    observations.write_text(TINY + "\n" + TINY + "\n")
+    code, _, err = run(capsys, "memory", "add", "--memory", db, observations)
+    assert code == 2
+    assert err.splitlines()[0] == (
+        f"groundsym memory: {observations}:1: cov states a variance of 1e-300 m²: expected at "
+        "least 1e-12 m² (a standard deviation of 1 µm; no sensor is surer)"
+    )
+    assert list(tmp_path.iterdir()) == [observations]
+
+
+def test_tracebacks_a_sigma_whose_square_is_1e300_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    observations = tmp_path / "tiny.jsonl"
+    observations.write_text('{"label": "cup", "mean": [0, 0, 0], "sigma": 1e-150}\n')
+    code, _, err = run(capsys, "memory", "add", "--memory", tmp_path / "m.db", observations)
+    assert code == 2 and "cov states a variance of 1e-300 m²" in err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "[kitchen]\nname = 'k'\n\x00\xff\n",
+            "3:2: not a text file: byte 0xff is not UTF-8; expected a TOML scene",
+        ),
+        (
+            DEFAULT_SCENE.read_text().replace("bottom = 0.3", "bottom = nan", 1),
+            "16:1: furniture #1: bottom must be a finite number, got nan",
+        ),
+        (
+            DEFAULT_SCENE.read_text().replace("stand_distance = 0.63", "stand_distance = inf"),
+            "27:1: furniture #2: stand_distance must be a finite number, got inf",
+        ),
+    ],
+    ids=["binary", "nan", "inf"],
+)
+def test_tracebacks_a_binary_or_nan_scene_is_refused(
+    text: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scene = tmp_path / "scene.toml"
+    scene.write_bytes(text.encode("latin-1") if "\xff" in text else text.encode("utf-8"))
+    code, _, err = run(capsys, "sim", "places", "--scene", scene, "-o", tmp_path / "p.json")
+    assert code == 2
+    assert err.splitlines()[0] == f"groundsym sim: {scene}:{message}"
+    assert not (tmp_path / "p.json").exists()
+
+
+def test_tracebacks_a_binary_ontology_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    ontology = tmp_path / "ontology.toml"
+    ontology.write_bytes(b"[classes]\n\x89PNG\r\n")
+    memory = tmp_path / "m.db"
+    open_memory(memory, create=True).close()
+    code, _, err = run(
+        capsys, "memory", "query", "--memory", memory, "--ontology", ontology, "--clusters", "1"
+    )
+    assert code == 2
+    assert err.splitlines()[0] == (
+        f"groundsym memory: {ontology}:2:1: not a text file: byte 0x89 is not UTF-8; "
+        "expected a TOML ontology"
+    )
+
+
+def test_tracebacks_a_matrix_row_that_is_not_an_object(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = json.loads(SYMBOLS.read_text())
+    data["matrix"] = {"c0": [0.5, 0.5]}
+    symbols = tmp_path / "symbols.json"
+    symbols.write_text(json.dumps(data))
+    code, _, err = run(capsys, "symbols", "show", "--symbols", symbols)
+    assert code == 2
+    assert err == (
+        f"groundsym symbols: {symbols}: expected matrix row 'c0' to be an object of "
+        'probabilities {"fridge": 0.7, ...}, got [0.5, 0.5]\n'
+    )
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("extend", str(KITCHEN), "--symbols", str(SYMBOLS)),
+        ("memory", "plot", "--memory", "{memory}", "--max-deviation", "0.4"),
+        ("ground", "--memory", "{memory}", "--locations", "fridge,table"),
+        ("sim", "places"),
+    ],
+    ids=["extend", "memory-plot", "ground", "sim-places"],
+)
+@pytest.mark.parametrize("target", ["folder", "proc"])
+def test_tracebacks_an_output_that_cannot_be_written(
+    argv: tuple[str, ...], target: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    memory = tmp_path / "m.db"
+    with open_memory(memory, create=True) as opened:
+        opened.add([Observation.isotropic("cup", (0.0, 0.0, 0.8), 0.01, "putdown")])
+    if target == "proc" and not Path("/proc/self").is_dir():
+        pytest.skip("needs /proc, a folder that takes no new files")
+    out = tmp_path if target == "folder" else Path("/proc/groundsym-out")
+    filled = [a.format(memory=memory) for a in argv]
+    code, _, err = run(capsys, *filled, "-o", out)
+    assert code == 2
+    expected = (
+        f"{out}: is a folder; name a file to write"
+        if target == "folder"
+        else f"{out}: cannot write in the folder /proc: "
+    )
+    assert expected in err.splitlines()[-1]
+    assert "Traceback" not in err
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_tracebacks_stdout_on_a_full_device() -> None:
+    import subprocess
+    import sys
+
+    with open("/dev/full", "w") as full:
+        done = subprocess.run(
+            [sys.executable, "-m", "executive", "symbols", "show", "--symbols", str(SYMBOLS)],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            check=False,
+        )
+    assert done.returncode == 2
+    assert done.stderr == (
+        "groundsym symbols: standard output: cannot write: No space left on device\n"
+    )
