@@ -82,14 +82,31 @@ _QUOTED: int = 120
 
 
 def _excerpt(line: str, column: int | None) -> tuple[str, int | None]:
-    """Return the line as quoted (cut to about _QUOTED characters) and the caret's offset."""
+    """Return the line as quoted and the caret's offset in it.
+
+    A long line is cut to about _QUOTED characters around the column; control
+    characters (a NUL, an escape sequence) are shown escaped, ``\\x1b``, never sent raw
+    to the terminal.
+    """
     caret = None if column is None else max(column - 1, 0)
-    if len(line) <= _QUOTED:
-        return line, caret
-    begin = 0 if caret is None else max(0, caret - _QUOTED // 2)
-    end = begin + _QUOTED
-    shown = ("..." if begin else "") + line[begin:end] + ("..." if end < len(line) else "")
-    return shown, None if caret is None else caret - begin + (3 if begin else 0)
+    begin, end = 0, len(line)
+    if len(line) > _QUOTED:
+        begin = 0 if caret is None else max(0, caret - _QUOTED // 2)
+        end = begin + _QUOTED
+    head = printable(line[begin : caret if caret is not None and caret < end else end])
+    shown = ("..." if begin else "") + printable(line[begin:end])
+    shown += "..." if end < len(line) else ""
+    return shown, None if caret is None else len(head) + (3 if begin else 0)
+
+
+def printable(text: str) -> str:
+    """Return text with its control characters escaped (``\\x00``, ``\\x1b``), tabs kept."""
+    if text.isprintable():
+        return text
+    return "".join(
+        c if c.isprintable() or c == "\t" else c.encode("unicode_escape").decode("ascii")
+        for c in text
+    )
 
 
 class ParseError(SourceError):

@@ -82,6 +82,11 @@ def check_writable(path: str | Path) -> None:
         raise InputError(f"{path}: the folder {folder} does not exist; create it first")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"{path}: the folder {folder} may not be written")
+    try:  # access() answers yes to root everywhere: try a nameless file (Linux) or a named one
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write in the folder {folder}: {exc.strerror}") from None
 
 
 #: What a write of a file that could be opened fails with: the device or the quota is full,

@@ -459,6 +459,14 @@ def read_observations(path: str | Path) -> list[Observation]:
             ) from None
         if not line.strip():
             continue
+        nul = line.find("\x00")
+        if nul >= 0:
+            raise RecordError(
+                "binary data (a NUL byte): expected a JSON object a line; is this the right file?",
+                shown,
+                number,
+                nul + 1,
+            )
         excerpt = line if len(line) <= 160 else line[:157] + "..."
         try:
             record = load_json(line)

@@ -9,7 +9,7 @@ from typing import Any
 
 from groundsym.errors import InputError
 
-from .arguments import seed
+from .arguments import check_scene, seed
 
 
 def register_explore(subparsers: Any) -> None:
@@ -46,8 +46,7 @@ def explore_command(args: argparse.Namespace) -> int:
                 raise InputError(
                     f"{option} {value}: the folder {folder} does not exist; create it first"
                 )
-    if args.scene is not None and not Path(args.scene).is_file():
-        raise InputError(f"--scene {args.scene}: no such file")
+    check_scene(args.scene)
 
     import numpy as np
 

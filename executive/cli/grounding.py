@@ -370,7 +370,13 @@ def confirm_command(args: argparse.Namespace) -> int:
     import numpy as np
 
     from groundsym.grounding import describe_table
-    from groundsym.grounding.teacher import OracleTeacher, Teacher, TerminalTeacher, confirm
+    from groundsym.grounding.teacher import (
+        OracleTeacher,
+        Teacher,
+        TeacherStoppedError,
+        TerminalTeacher,
+        confirm,
+    )
     from groundsym.symbols import SymbolTable
 
     _check_positive(args.max_questions, "--max-questions")
@@ -382,17 +388,28 @@ def confirm_command(args: argparse.Namespace) -> int:
         teacher = oracle
     else:
         teacher = TerminalTeacher(sys.stdin, sys.stdout)
-    done = confirm(
-        table,
-        teacher,
-        margin=args.margin,
-        order=args.order,
-        rng=np.random.default_rng(args.seed),
-        everything=args.all,
-        max_questions=args.max_questions,
-        merge=not args.no_merge,
-    )
     target = args.output or args.symbols
+    try:
+        done = confirm(
+            table,
+            teacher,
+            margin=args.margin,
+            order=args.order,
+            rng=np.random.default_rng(args.seed),
+            everything=args.all,
+            max_questions=args.max_questions,
+            merge=not args.no_merge,
+        )
+    except TeacherStoppedError as stopped:
+        if not stopped.given:
+            raise  # nothing answered: nothing to keep, the file stays as it was
+        stopped.table.save(target)
+        print(
+            f"groundsym symbols: {stopped}; kept the {stopped.given} "
+            f"{'answer' if stopped.given == 1 else 'answers'} given before it in {target}",
+            file=sys.stderr,
+        )
+        return 130 if stopped.interrupted else stopped.exit_code
     done.save(target)
     asked = len(done.answers) - len(table.answers)
     print(describe_table(done, args.margin))

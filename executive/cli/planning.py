@@ -196,7 +196,8 @@ def problem_command(args: argparse.Namespace) -> int:
         if memory_file is not None:
             memory_file.close()
     text = write_problem(problem)
-    parse_problem(text, args.output, domain=domain)  # what is written must read back
+    # what is written must read back; the file is not written yet, so name its source
+    parse_problem(text, f"<the problem made from {args.world}>", domain=domain)
     _write(args.output, text)
     goals = _goal_count(problem)
     print(f"wrote {args.output}: {len(problem.objects)} objects, {goals} goals")

@@ -14,7 +14,7 @@ from typing import Any
 
 from groundsym.errors import InputError
 
-from .arguments import seed
+from .arguments import check_scene, seed
 from .explore import register_explore
 
 
@@ -65,19 +65,6 @@ def register(subparsers: Any) -> None:
     register_explore(subparsers)
 
 
-def _check_scene(scene: str | None) -> None:
-    """Raise InputError when a scene file was named but does not exist or is a folder."""
-    if scene is None:
-        return
-    if Path(scene).is_dir():
-        raise InputError(
-            f"--scene {scene}: is a folder; give a scene file (TOML), such as "
-            "sim/scenes/default/kitchen.toml"
-        )
-    if not Path(scene).is_file():
-        raise InputError(f"--scene {scene}: no such file")
-
-
 def _missing(parser: argparse.ArgumentParser) -> int:
     parser.print_help()
     return 2
@@ -94,7 +81,7 @@ def render_command(args: argparse.Namespace) -> int:
         raise InputError(
             f"-o {args.output}: the folder {output.parent} does not exist; create it first"
         )
-    _check_scene(args.scene)
+    check_scene(args.scene)
 
     from sim.kitchen import Kitchen
     from sim.render import render_kitchen
@@ -114,7 +101,7 @@ def places_command(args: argparse.Namespace) -> int:
     from groundsym.files import write_text_atomic
 
     output = Path(args.output)
-    _check_scene(args.scene)
+    check_scene(args.scene)
     from sim.kitchen import Kitchen
 
     with Kitchen(args.scene, seed=0) as kitchen:

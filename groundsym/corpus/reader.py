@@ -1,7 +1,8 @@
 """Streaming corpus files: gzip (by magic bytes, multi-member) or plain text, in blocks of lines.
 
 Gzip is inflated with ISA-L's igzip (several times faster than zlib); the member trailer's
-CRC and length are checked, a stream that ends inside a member is reported as truncated,
+CRC and length are checked, a stream that ends inside a member is reported as cut short
+or damaged (the two look alike: damage can hide the member's end),
 and each block holds whole lines only, so a caller can scan it as one buffer.
 """
 
@@ -58,7 +59,7 @@ def iter_chunks(
     """Yield the decompressed bytes of the file at path, chunk by chunk (not line-aligned).
 
     on_progress(n) is called with the number of file bytes consumed since its last call.
-    Raises CorpusError when the file cannot be read or its gzip stream is truncated or
+    Raises CorpusError when the file cannot be read or its gzip stream is cut short or
     corrupt; the message names the file and how far it got.
     """
     p = Path(path)
@@ -134,9 +135,9 @@ def _gzip(
             data = rest
         data = fh.read(size)
     raise CorpusError(
-        f"{path}: truncated gzip stream: the file ends inside member {members} after "
-        f"{consumed:,} compressed bytes ({produced:,} bytes decompressed); the file is "
-        f"incomplete, download it again"
+        f"{path}: the gzip stream ends inside member {members} after {consumed:,} compressed "
+        f"bytes ({produced:,} bytes decompressed): the file was cut short or damaged before "
+        "its end; download it again"
     )
 
 

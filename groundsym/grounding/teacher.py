@@ -48,6 +48,16 @@ class TeacherError(InputError):
     """A teacher could not answer (end of input, bad ground-truth file)."""
 
 
+class TeacherStoppedError(TeacherError):
+    """The teacher stopped answering part way; ``table`` holds the answers given before."""
+
+    def __init__(self, reason: str, table: SymbolTable, given: int, interrupted: bool) -> None:
+        super().__init__(reason)
+        self.table = table
+        self.given = given
+        self.interrupted = interrupted
+
+
 class GroundTruthError(SourceError):
     """A ground-truth regions file is not valid JSON or not a map of boxes."""
 
@@ -229,6 +239,20 @@ def confirm(
         banned = no | {(m, j) for m in parts for j in range(n_symbols)}
         return assign(matrix, table.threshold, pairs, banned)
 
+    def result() -> SymbolTable:
+        """Return the table bound with the answers given so far."""
+        return bind_matrix(
+            table_clusters(table),
+            matrix,
+            names,
+            table.functions,
+            threshold=table.threshold,
+            ids=ids,
+            answers=answers,
+            like=table.like,
+            merged=table.merged,
+        )
+
     def value(binding: dict[int, int]) -> float:
         return float(sum(matrix[i, j] for i, j in binding.items()))
 
@@ -291,7 +315,14 @@ def confirm(
         for s in candidates:
             if max_questions is not None and asked >= max_questions:
                 break
-            reply = bool(teacher.ask(regions[c], names[s]))
+            try:
+                reply = bool(teacher.ask(regions[c], names[s]))
+            except (TeacherError, KeyboardInterrupt) as exc:
+                reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+                stopped = TeacherStoppedError(
+                    reason, result(), asked, interrupted=isinstance(exc, KeyboardInterrupt)
+                )
+                raise stopped from None
             asked += 1
             answers.append(Answer(ids[c], names[s], reply))
             if reply:
@@ -303,18 +334,7 @@ def confirm(
             no.add((c, s))
         if max_questions is not None and asked >= max_questions:
             break
-
-    return bind_matrix(
-        table_clusters(table),
-        matrix,
-        names,
-        table.functions,
-        threshold=table.threshold,
-        ids=ids,
-        answers=answers,
-        like=table.like,
-        merged=table.merged,
-    )
+    return result()
 
 
 def binding_of(table: SymbolTable) -> dict[str, str]:

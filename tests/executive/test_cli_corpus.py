@@ -126,10 +126,10 @@ def test_truncated_gzip_fails_and_writes_nothing(
     assert code == 2
     err = capsys.readouterr().err
     assert err.startswith(
-        f"groundsym corpus: {cut}: truncated gzip stream: the file ends inside member 1 after "
+        f"groundsym corpus: {cut}: the gzip stream ends inside member 1 after "
         "300 compressed bytes ("
     )
-    assert err.endswith("the file is incomplete, download it again\n")
+    assert err.endswith("the file was cut short or damaged before its end; download it again\n")
     assert list(tmp_path.iterdir()) == [cut]
 
 

@@ -417,3 +417,160 @@ def test_tracebacks_stdout_on_a_full_device() -> None:
     assert done.stderr == (
         "groundsym symbols: standard output: cannot write: No space left on device\n"
     )
+
+
+# -- finding 12: messages ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "where"),
+    [
+        ("size = [0.7, 0.5, 1.5]", "size = [0.7, -0.5, 1.5]", "33:1: furniture #3: furniture size"),
+        ("travel = 0.26", "travel = 0.5", "26:1: furniture #2: drawer travel must be less"),
+        ('class = "milk"', 'class = "mlk"', 'class = "mlk"'),
+    ],
+    ids=["size", "drawer-travel", "object-class"],
+)
+def test_messages_scene_errors_point_at_their_own_line(
+    old: str, new: str, where: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = DEFAULT_SCENE.read_text()
+    assert old in text
+    scene = tmp_path / "scene.toml"
+    scene.write_text(text.replace(old, new, 1))
+    code, _, err = run(capsys, "sim", "places", "--scene", scene, "-o", tmp_path / "p.json")
+    assert code == 2
+    lines = err.splitlines()
+    if where.startswith("class"):
+        line = text[: text.index(old)].count("\n") + 1
+        assert lines[0].startswith(f"groundsym sim: {scene}:{line}:1: object #")
+        assert lines[1].strip() == where
+    else:
+        assert lines[0].startswith(f"groundsym sim: {scene}:{where}")
+    assert "line 6" not in err
+
+
+@pytest.mark.parametrize(
+    ("patch", "message"),
+    [
+        (
+            {"teacher": {"answers": [{"cluster": "c0", "answer": True}]}},
+            'expected the teacher\'s answer 1 to be {"cluster": "c0", "symbol": "fridge", '
+            '"answer": true}, got {"cluster": "c0", "answer": true}',
+        ),
+        (
+            {"functions": ["in"]},
+            'expected "functions" to be an object of names {"fridge": "in", ...}, got ["in"]',
+        ),
+    ],
+    ids=["answer-without-symbol", "functions-as-a-list"],
+)
+def test_messages_symbols_json_errors_show_no_python_internals(
+    patch: dict[str, object], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = json.loads(SYMBOLS.read_text()) | patch
+    symbols = tmp_path / "symbols.json"
+    symbols.write_text(json.dumps(data))
+    code, _, err = run(capsys, "symbols", "show", "--symbols", symbols)
+    assert code == 2
+    assert err == f"groundsym symbols: {symbols}: {message}\n"
+
+
+def test_messages_a_gzip_damaged_mid_stream_is_not_called_truncated(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import gzip
+
+    line = b"milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t%d\n"
+    whole = gzip.compress(b"".join(line % (i * 7919 % 1000) for i in range(20_000)), mtime=0)
+    corpus = tmp_path / "damaged.gz"
+    ends_inside = []
+    # one byte zeroed near the end of the deflate data, the file's length unchanged: some
+    # such damage hides the member's end, and the stream ends inside it as a cut one does
+    for back in range(95, 75, -1):
+        damaged = bytearray(whole)
+        damaged[len(whole) - back] = 0
+        corpus.write_bytes(bytes(damaged))
+        args = ("corpus", "count", corpus, "--objects", "milk", "--locations", "fridge")
+        code, _, err = run(capsys, *args, "-o", tmp_path / "kb.json")
+        assert code == 2 and "truncated" not in err
+        if "ends inside member 1" in err:
+            ends_inside.append(err)
+    assert ends_inside
+    assert all(
+        m.endswith("cut short or damaged before its end; download it again\n") for m in ends_inside
+    )
+
+
+@pytest.mark.parametrize("command", [("sim", "places"), ("explore", "--memory", "m.db")])
+def test_messages_a_scene_folder_is_not_called_missing(
+    command: tuple[str, ...], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _, err = run(capsys, *command, "--scene", tmp_path)
+    assert code == 2
+    assert err.endswith(
+        f"--scene {tmp_path}: is a folder; give a scene file (TOML), such as "
+        "sim/scenes/default/kitchen.toml\n"
+    )
+
+
+def test_messages_control_characters_are_escaped_when_quoted(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    domain = tmp_path / "esc.pddl"
+    domain.write_text("(define (domain d)\n  (:requirements \x1b[31m:strips))\n")
+    code, _, err = run(capsys, "check", domain)
+    assert code == 2
+    assert "\x1b" not in err
+    assert err.splitlines()[1:] == [
+        "      (:requirements \\x1b[31m:strips))",
+        "                     ^",
+    ]
+
+
+def test_messages_a_nul_file_is_not_printed_raw(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    nul = tmp_path / "nul.jsonl"
+    nul.write_bytes(b"\x00" * 100_000)
+    code, _, err = run(capsys, "memory", "add", "--memory", tmp_path / "m.db", nul)
+    assert code == 2
+    assert err == (
+        f"groundsym memory: {nul}:1:1: binary data (a NUL byte): expected a JSON object a "
+        "line; is this the right file?\n"
+    )
+    assert not (tmp_path / "m.db").exists()
+
+
+class _AnswersThenStops:
+    """A terminal that answers y, then reaches end of input or the user presses Ctrl-C."""
+
+    def __init__(self, stop: str) -> None:
+        self.lines = ["y\n"]
+        self.stop = stop
+
+    def readline(self) -> str:
+        if self.lines:
+            return self.lines.pop(0)
+        if self.stop == "ctrl-c":
+            raise KeyboardInterrupt
+        return ""
+
+
+@pytest.mark.parametrize(("stop", "code"), [("eof", 2), ("ctrl-c", 130)])
+def test_messages_interactive_confirm_keeps_the_answers_given(
+    stop: str,
+    code: int,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    symbols = tmp_path / "symbols.json"
+    symbols.write_bytes(SYMBOLS.read_bytes())
+    monkeypatch.setattr("sys.stdin", _AnswersThenStops(stop))
+    returned, _, err = run(capsys, "symbols", "confirm", "--all", "-s", symbols)
+    assert returned == code
+    assert err.endswith(f"; kept the 1 answer given before it in {symbols}\n")
+    kept = json.loads(symbols.read_text())["teacher"]
+    assert kept["answers"] == [{"cluster": "c0", "symbol": "fridge", "answer": True}]
+    assert kept["questions"] == 1

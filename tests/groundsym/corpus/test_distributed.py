@@ -35,7 +35,7 @@ def test_two_workers_share_the_files_and_agree_with_one_process(tmp_path: Path) 
         # a broken file on a worker comes back as a CorpusError naming it
         cut = tmp_path / "cut.gz"
         cut.write_bytes(gzip.compress(b"".join(b"%d\n" % i for i in range(5000)))[:100])
-        with pytest.raises(CorpusError, match=f"{cut}: truncated gzip stream"):
+        with pytest.raises(CorpusError, match=f"{cut}: the gzip stream ends inside member"):
             count_on_cluster(client, [files[0], cut], spec)
     assert sorted(done) == sorted(str(f) for f in files)
     assert len({task["worker"] for task in stream.data}) == 2

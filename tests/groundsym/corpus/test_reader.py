@@ -78,9 +78,11 @@ def test_truncated_gzip_names_the_file_and_how_far_it_got(tmp_path: Path) -> Non
         list(iter_chunks(path, read_size=64))
     message = str(err.value)
     assert message.startswith(
-        f"{path}: truncated gzip stream: the file ends inside member 1 after 200 compressed bytes ("
+        f"{path}: the gzip stream ends inside member 1 after 200 compressed bytes ("
     )
-    assert message.endswith("bytes decompressed); the file is incomplete, download it again")
+    assert message.endswith(
+        "bytes decompressed): the file was cut short or damaged before its end; download it again"
+    )
 
 
 def test_truncated_second_member(tmp_path: Path) -> None:
