@@ -42,6 +42,7 @@ __all__ = [
     "WRITE_ERRORS",
     "atomic_output",
     "check_writable",
+    "decode_text",
     "load_json",
     "parse_json",
     "same_file",
@@ -281,6 +282,25 @@ def parse_json(
     except json.JSONDecodeError as exc:
         source = source_line(text, exc.lineno)
         raise error(message(exc.msg), path, exc.lineno, exc.colno, source) from None
+
+
+def decode_text(
+    data: bytes, path: str | Path | None, error: type[SourceError], expected: str
+) -> str:
+    """Return data decoded as UTF-8, or raise error at the first byte that is not.
+
+    expected names what the file should hold ("a JSON symbols file").
+    """
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = data[: exc.start]
+        raise error(
+            f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected {expected}",
+            path,
+            before.count(b"\n") + 1,
+            exc.start - (before.rfind(b"\n") + 1) + 1,
+        ) from None
 
 
 def source_line(text: str | None, number: int) -> str | None:

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from groundsym.errors import SourceError, UnknownNameError
-from groundsym.files import parse_json, write_json_atomic
+from groundsym.files import decode_text, parse_json, write_json_atomic
 from groundsym.gaussian import Cluster, frozen_array, moment_merge
 from groundsym.observation import NAME
 from groundsym.region import (
@@ -364,7 +364,7 @@ class SymbolTable:
         """Return the table stored in the symbols.json file at path."""
         file = Path(path)
         try:
-            text = file.read_text(encoding="utf-8")
+            data = file.read_bytes()
         except FileNotFoundError:
             raise SymbolFileError(
                 "no such symbols file; ground a memory into it first (`groundsym ground`)",
@@ -372,6 +372,7 @@ class SymbolTable:
             ) from None
         except OSError as exc:
             raise SymbolFileError(f"cannot read the symbols file: {exc.strerror}", file) from None
+        text = decode_text(data, file, SymbolFileError, "a JSON symbols file")
         return _table_from_json(parse_json(text, file, SymbolFileError), file)
 
 

@@ -30,7 +30,7 @@ from typing import Any, Final, Protocol, TextIO
 import numpy as np
 
 from groundsym.errors import InputError, SourceError
-from groundsym.files import parse_json
+from groundsym.files import decode_text, parse_json
 from groundsym.grounding.assignment import CONFIRM_MARGIN, assign, margins
 from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
 from groundsym.grounding.describe import members_text
@@ -156,11 +156,12 @@ class OracleTeacher:
         """Return the oracle of a JSON file {"fridge": {"min": [x,y,z], "max": [x,y,z]}, ...}."""
         file = Path(path)
         try:
-            text = file.read_text(encoding="utf-8")
+            data = file.read_bytes()
         except OSError as exc:
             raise GroundTruthError(
                 f"cannot read the ground-truth regions: {exc.strerror}", file
             ) from None
+        text = decode_text(data, file, GroundTruthError, "a JSON file of places")
         return cls(places_from_json(parse_json(text, file, GroundTruthError), file), slack)
 
 
