@@ -1,10 +1,10 @@
 """Nesting depth of bracketed text, measured before a parser recurses into it.
 
 Python's parsers and the tree walks after them recurse once a level, so a file of
-100,000 opening brackets would end in a RecursionError. Every reader of PDDL or JSON
+100,000 opening brackets would end in a RecursionError. Every reader of PDDL, JSON or TOML
 measures the nesting first (one vectorised pass over the text, in chunks so that memory
 stays bounded) and refuses a file nested deeper than its format's bound with a located
-error. Comments (PDDL) and strings (JSON) are blanked out first, keeping every offset.
+error. Comments (PDDL, TOML) and strings (JSON, TOML) are blanked out first, keeping every offset.
 """
 
 from __future__ import annotations
@@ -15,10 +15,12 @@ from typing import Final
 __all__ = [
     "MAX_JSON_DEPTH",
     "MAX_PDDL_DEPTH",
+    "MAX_TOML_DEPTH",
     "first_too_deep",
     "json_too_deep",
     "line_and_column",
     "pddl_too_deep",
+    "toml_too_deep",
 ]
 
 #: Deepest PDDL nesting read (parentheses): far beyond any hand-written domain or
@@ -28,11 +30,18 @@ MAX_PDDL_DEPTH: Final = 200
 #: Deepest JSON nesting read (arrays and objects): groundsym's files need at most four.
 MAX_JSON_DEPTH: Final = 100
 
+#: Deepest TOML nesting read (arrays and inline tables): scenes and ontologies need three.
+MAX_TOML_DEPTH: Final = 50
+
 #: Characters measured at a time (a chunk costs 12 bytes a character while measured).
 _CHUNK: Final = 1 << 20
 
 _PDDL_COMMENT = re.compile(r";[^\n]*")
 _JSON_STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)
+# TOML strings (multi-line first) and comments, leftmost first: a '#' in a string is text
+_TOML_QUOTED = re.compile(
+    r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*'
+)
 
 
 def _blank(match: re.Match[str]) -> str:
@@ -83,6 +92,16 @@ def json_too_deep(text: str, limit: int = MAX_JSON_DEPTH) -> int | None:
     if text.count("[") + text.count("{") <= limit:
         return None
     return first_too_deep(_JSON_STRING.sub(_blank, text), "[{", "]}", limit)
+
+
+def toml_too_deep(text: str, limit: int = MAX_TOML_DEPTH) -> int | None:
+    """Return the offset of the first '[' or '{' of text nested deeper than limit, else None.
+
+    Strings and comments are left aside.
+    """
+    if text.count("[") + text.count("{") <= limit:
+        return None
+    return first_too_deep(_TOML_QUOTED.sub(_blank, text), "[{", "]}", limit)
 
 
 def line_and_column(text: str, offset: int) -> tuple[int, int]:

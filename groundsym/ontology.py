@@ -23,6 +23,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from groundsym.errors import SourceError, UnknownNameError
+from groundsym.nesting import MAX_TOML_DEPTH, line_and_column, toml_too_deep
 
 #: A class name: lower-case letters, digits, '-' and '_', starting with a letter.
 CLASS_NAME = re.compile(r"[a-z][a-z0-9_-]*\Z")
@@ -103,6 +104,17 @@ class Ontology:
     def parse(cls, text: str, path: str | Path | None = None) -> Ontology:
         """Return the ontology of TOML text; errors name path:line."""
         lines = text.splitlines()
+        deep = toml_too_deep(text)
+        if deep is not None:
+            row, column = line_and_column(text, deep)
+            raise OntologyError(
+                f"arrays and tables nested deeper than {MAX_TOML_DEPTH} levels: expected an "
+                "ontology of [classes]",
+                path,
+                row,
+                column,
+                lines[row - 1] if row <= len(lines) else None,
+            )
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:

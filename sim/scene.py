@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from groundsym.errors import InputError, SourceError
+from groundsym.nesting import MAX_TOML_DEPTH, line_and_column, toml_too_deep
 from sim.objects import OBJECT_CLASSES
 
 #: The default kitchen shipped with the package.
@@ -243,6 +244,17 @@ def load_scene(path: str | Path | None = None) -> Scene:
 
 def parse_scene(text: str, path: str | Path | None = None) -> Scene:
     """Return the scene described by TOML text (path names it in messages)."""
+    deep = toml_too_deep(text)
+    if deep is not None:
+        row, column = line_and_column(text, deep)
+        raise SceneError(
+            f"arrays and tables nested deeper than {MAX_TOML_DEPTH} levels: expected a scene "
+            "(see sim/scene.py for the format)",
+            path,
+            row,
+            column,
+            _line(text, row),
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -15,10 +15,12 @@ from groundsym.knowledge import KnowledgeBase
 from groundsym.nesting import (
     MAX_JSON_DEPTH,
     MAX_PDDL_DEPTH,
+    MAX_TOML_DEPTH,
     first_too_deep,
     json_too_deep,
     line_and_column,
     pddl_too_deep,
+    toml_too_deep,
 )
 from groundsym.pddl import parse_formula
 from groundsym.store import read_observations
@@ -119,3 +121,17 @@ def test_nesting_depth_of_100000_in_a_knowledge_base() -> None:
         f"kb.json:1:{MAX_JSON_DEPTH + 1}: expected a JSON knowledge base, arrays and objects "
         f"nested deeper than {MAX_JSON_DEPTH} levels"
     )
+
+
+def test_nesting_depth_toml_ignores_strings_and_comments() -> None:
+    assert toml_too_deep('a = "[[[[#"  # [[[[[[\nb = [[1]]\n', 2) is None
+    assert toml_too_deep("a = '[[[['\nb = [[[1]]]\n", 2) == 17
+
+
+def test_nesting_depth_of_100000_in_an_ontology() -> None:
+    from groundsym.ontology import Ontology
+
+    with pytest.raises(SourceError) as caught:
+        Ontology.parse("[classes]\nfood = " + "[" * DEEP + "]" * DEEP + "\n", "deep.toml")
+    assert (caught.value.line, caught.value.column) == (2, 8 + MAX_TOML_DEPTH)
+    assert f"nested deeper than {MAX_TOML_DEPTH} levels" in caught.value.message

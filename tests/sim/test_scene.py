@@ -159,3 +159,13 @@ def test_doors_and_drawers_are_validated() -> None:
         Door("d", hinge="top")
     with pytest.raises(ValueError, match="drawer travel must be less than its depth"):
         Drawer("d", depth=0.3, travel=0.3)
+
+
+def test_nesting_depth_of_100000_in_a_scene_is_a_located_error() -> None:
+    from groundsym.nesting import MAX_TOML_DEPTH
+
+    deep = 100_000
+    with pytest.raises(SceneError) as err:
+        parse_scene("[kitchen]\nroom = " + "[" * deep + "]" * deep + "\n", "deep.toml")
+    assert (err.value.line, err.value.column) == (2, 8 + MAX_TOML_DEPTH)
+    assert f"nested deeper than {MAX_TOML_DEPTH} levels" in err.value.message
