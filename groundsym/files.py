@@ -25,6 +25,7 @@ output path is destroyed: ``-`` means standard output, and a character device
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import stat
@@ -35,10 +36,14 @@ from pathlib import Path
 from typing import Any, Final
 
 from groundsym.errors import InputError, SourceError
+from groundsym.nesting import MAX_JSON_DEPTH, json_too_deep
 
 __all__ = [
+    "WRITE_ERRORS",
     "atomic_output",
     "check_writable",
+    "decode_text",
+    "load_json",
     "parse_json",
     "same_file",
     "source_line",
@@ -78,6 +83,16 @@ def check_writable(path: str | Path) -> None:
         raise InputError(f"{path}: the folder {folder} does not exist; create it first")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"{path}: the folder {folder} may not be written")
+    try:  # access() answers yes to root everywhere: try a nameless file (Linux) or a named one
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write in the folder {folder}: {exc.strerror}") from None
+
+
+#: What a write of a file that could be opened fails with: the device or the quota is full,
+#: the file too big, the disk failing.
+WRITE_ERRORS: Final = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO})
 
 
 def _umask() -> int:
@@ -155,24 +170,36 @@ def atomic_output(
     folder = real.parent
     try:
         handle, name = tempfile.mkstemp(prefix=f".{real.name}.", suffix=suffix, dir=folder)
-    except FileNotFoundError:
-        if folder.is_dir():
-            raise
+    except FileNotFoundError as exc:
+        if folder.is_dir():  # a folder that takes no files, as /proc
+            raise InputError(
+                f"{path}: cannot write in the folder {folder}: {exc.strerror}"
+            ) from None
         raise InputError(f"{path}: the folder {folder} does not exist; create it first") from None
     except PermissionError:
         raise InputError(
             f"{path}: cannot write in the folder {folder}: permission denied"
         ) from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write in the folder {folder}: {exc.strerror}") from None
     os.close(handle)
     temporary = Path(name)
     try:
-        yield temporary
-        os.chmod(temporary, mode)
-        _sync(temporary)
-        if overwrite:
-            os.replace(temporary, real)
-        else:
-            _publish_new(temporary, real)
+        try:
+            yield temporary
+        except OSError as exc:
+            if exc.errno not in WRITE_ERRORS:
+                raise
+            raise InputError(f"{path}: cannot write: {exc.strerror}") from None
+        try:
+            os.chmod(temporary, mode)
+            _sync(temporary)
+            if overwrite:
+                os.replace(temporary, real)
+            else:
+                _publish_new(temporary, real)
+        except OSError as exc:
+            raise InputError(f"{path}: cannot write: {exc.strerror}") from None
     finally:
         temporary.unlink(missing_ok=True)
 
@@ -225,6 +252,20 @@ def _expected_json(reason: str) -> str:
     return f"expected JSON: {reason}"
 
 
+def load_json(text: str) -> Any:
+    """Return the JSON value in text; JSONDecodeError also for nesting deeper than the bound.
+
+    The nesting is measured before decoding (:mod:`groundsym.nesting`), so that no
+    depth of arrays or objects ends in a RecursionError.
+    """
+    deep = json_too_deep(text)
+    if deep is not None:
+        raise json.JSONDecodeError(
+            f"arrays and objects nested deeper than {MAX_JSON_DEPTH} levels", text, deep
+        )
+    return json.loads(text)
+
+
 def parse_json(
     text: str,
     path: str | Path | None,
@@ -237,10 +278,29 @@ def parse_json(
     message; the default reads ``expected JSON: Expecting value``.
     """
     try:
-        return json.loads(text)
+        return load_json(text)
     except json.JSONDecodeError as exc:
         source = source_line(text, exc.lineno)
         raise error(message(exc.msg), path, exc.lineno, exc.colno, source) from None
+
+
+def decode_text(
+    data: bytes, path: str | Path | None, error: type[SourceError], expected: str
+) -> str:
+    """Return data decoded as UTF-8, or raise error at the first byte that is not.
+
+    expected names what the file should hold ("a JSON symbols file").
+    """
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = data[: exc.start]
+        raise error(
+            f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected {expected}",
+            path,
+            before.count(b"\n") + 1,
+            exc.start - (before.rfind(b"\n") + 1) + 1,
+        ) from None
 
 
 def source_line(text: str | None, number: int) -> str | None:

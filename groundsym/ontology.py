@@ -23,6 +23,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from groundsym.errors import SourceError, UnknownNameError
+from groundsym.nesting import MAX_TOML_DEPTH, line_and_column, toml_too_deep
 
 #: A class name: lower-case letters, digits, '-' and '_', starting with a letter.
 CLASS_NAME = re.compile(r"[a-z][a-z0-9_-]*\Z")
@@ -81,10 +82,21 @@ class Ontology:
     def load(cls, path: str | Path) -> Ontology:
         """Return the ontology of a TOML file; OntologyError (file:line) if it is bad."""
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            data = Path(path).read_bytes()
         except OSError as exc:
             raise OntologyError(
                 f"cannot read the ontology file: {exc.strerror or exc}", path
+            ) from None
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            before = data[: exc.start]
+            raise OntologyError(
+                f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected a TOML "
+                "ontology",
+                path,
+                before.count(b"\n") + 1,
+                exc.start - (before.rfind(b"\n") + 1) + 1,
             ) from None
         return cls.parse(text, path)
 
@@ -92,6 +104,17 @@ class Ontology:
     def parse(cls, text: str, path: str | Path | None = None) -> Ontology:
         """Return the ontology of TOML text; errors name path:line."""
         lines = text.splitlines()
+        deep = toml_too_deep(text)
+        if deep is not None:
+            row, column = line_and_column(text, deep)
+            raise OntologyError(
+                f"arrays and tables nested deeper than {MAX_TOML_DEPTH} levels: expected an "
+                "ontology of [classes]",
+                path,
+                row,
+                column,
+                lines[row - 1] if row <= len(lines) else None,
+            )
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:

@@ -36,7 +36,7 @@ from typing import Any, Final
 import numpy as np
 
 from groundsym.errors import MemoryFileError, ObservationError, RecordError, SourceError
-from groundsym.files import atomic_output
+from groundsym.files import atomic_output, load_json
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.mixture import ComponentBuffer
 from groundsym.observation import Observation
@@ -459,9 +459,17 @@ def read_observations(path: str | Path) -> list[Observation]:
             ) from None
         if not line.strip():
             continue
+        nul = line.find("\x00")
+        if nul >= 0:
+            raise RecordError(
+                "binary data (a NUL byte): expected a JSON object a line; is this the right file?",
+                shown,
+                number,
+                nul + 1,
+            )
         excerpt = line if len(line) <= 160 else line[:157] + "..."
         try:
-            record = json.loads(line)
+            record = load_json(line)
         except json.JSONDecodeError as exc:
             column = exc.colno if exc.colno <= len(excerpt) + 1 else None
             raise RecordError(

@@ -163,7 +163,7 @@ def plan_command(args: argparse.Namespace) -> int:
 
 def problem_command(args: argparse.Namespace) -> int:
     """Write a problem for a task from a world state."""
-    from executive.problems import make_problem
+    from executive.problems import check_places, known_locations, make_problem
     from groundsym.pddl.parser import load_domain, parse_problem
     from groundsym.pddl.writer import write_problem
     from groundsym.snapshot import WorldState
@@ -175,6 +175,7 @@ def problem_command(args: argparse.Namespace) -> int:
 
     # the knowledge base says where stow-away's items belong and which places have doors
     kb = KnowledgeBase.load(args.kb) if args.kb else KnowledgeBase.default()
+    check_places(state, known_locations(domain, symbols, args.at), str(args.world))
     task = args.task if args.task else list(args.goal)
     if args.item and args.task != "set-table":
         raise InputError("--item is for --task set-table; give other goals with --goal")
@@ -195,7 +196,8 @@ def problem_command(args: argparse.Namespace) -> int:
         if memory_file is not None:
             memory_file.close()
     text = write_problem(problem)
-    parse_problem(text, args.output, domain=domain)  # what is written must read back
+    # what is written must read back; the file is not written yet, so name its source
+    parse_problem(text, f"<the problem made from {args.world}>", domain=domain)
     _write(args.output, text)
     goals = _goal_count(problem)
     print(f"wrote {args.output}: {len(problem.objects)} objects, {goals} goals")

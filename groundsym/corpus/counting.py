@@ -38,8 +38,14 @@ from groundsym.corpus.ngrams import (
     parse_line,
 )
 from groundsym.corpus.reader import READ_SIZE, Block, iter_blocks
-from groundsym.errors import InputError
-from groundsym.knowledge import CHECKED_CANDIDATES, CHECKED_EVERY_LINE, KnowledgeBase, Source
+from groundsym.errors import CorpusError, InputError
+from groundsym.knowledge import (
+    CHECKED_CANDIDATES,
+    CHECKED_EVERY_LINE,
+    MAX_COUNT_DIGITS,
+    KnowledgeBase,
+    Source,
+)
 
 __all__ = [
     "MAX_EXAMPLES",
@@ -352,10 +358,22 @@ def count_file(
     name = str(path)
     lines = 0
     for block in iter_blocks(path, on_progress, read_size):
+        _refuse_binary(block, name, lines)
         lines = _scan_block(block, scanner, spec, tally, name, lines)
     tally.lines = lines
     tally.sources.append(Source(name, lines))
     return tally
+
+
+def _refuse_binary(block: Block, name: str, base: int) -> None:
+    """Raise CorpusError at the first NUL byte of the block: the file is not text."""
+    nul = block.data.find(b"\x00", block.start, block.end)
+    if nul >= 0:
+        line = base + block.data.count(b"\n", block.start, nul) + 1
+        raise CorpusError(
+            f"{name}:{line}: binary data (a NUL byte) in a corpus file: expected lines of "
+            "syntactic n-grams (gzip or text); is this the right file?"
+        )
 
 
 def _scan_block(
@@ -369,6 +387,16 @@ def _scan_block(
     plurals = spec.admits_plurals
     years = spec.years
     every_line = spec.every_line
+    # Line numbers are needed only for malformed lines; the newlines are counted from the
+    # last one reported, not from the block's start, so many bad lines stay linear.
+    counted_to, counted = start, base
+
+    def line_number(line_start: int) -> int:
+        nonlocal counted_to, counted
+        counted += count(b"\n", counted_to, line_start)
+        counted_to = line_start
+        return counted + 1
+
     for m in scanner.finditer(data, start, end):
         hit = m.start()
         if hit >= end:
@@ -388,7 +416,9 @@ def _scan_block(
             line = line[:-1]
         fields = line.split(b"\t", 3)
         content = []
-        well_formed = len(fields) >= 3 and fields[2].isdigit()
+        well_formed = (
+            len(fields) >= 3 and fields[2].isdigit() and len(fields[2]) <= MAX_COUNT_DIGITS
+        )
         if well_formed:
             for tok in fields[1].split(b" "):
                 parts = tok.rsplit(b"/", 3)
@@ -402,7 +432,7 @@ def _scan_block(
                 parse_line(line)
             except LineFormatError as exc:
                 # line numbers are only needed here, so they are counted only here
-                number = base + count(b"\n", start, line_start) + 1
+                number = line_number(line_start)
                 tally.add_malformed(f"{name}:{number}", str(exc))
             continue
         if len(content) != 3:
@@ -419,7 +449,7 @@ def _scan_block(
             try:
                 weight = line_weight(0, fields[3].split(b"\t") if len(fields) > 3 else [], years)
             except LineFormatError as exc:
-                number = base + count(b"\n", start, line_start) + 1
+                number = line_number(line_start)
                 tally.add_malformed(f"{name}:{number}", str(exc))
                 continue
         tally.add_match(obj, loc, middle[0].lower(), weight)
@@ -467,7 +497,12 @@ def count_file_reference(path: str | Path, spec: CountSpec) -> Tally:
     """
     tally = Tally()
     name = str(path)
-    text = b"".join(block.data[block.start : block.end] for block in iter_blocks(path))
+    blocks = list(iter_blocks(path))
+    base = 0
+    for block in blocks:
+        _refuse_binary(block, name, base)
+        base += block.data.count(b"\n", block.start, block.end)
+    text = b"".join(block.data[block.start : block.end] for block in blocks)
     lines = text.split(b"\n")
     if lines and lines[-1] == b"":
         lines.pop()

@@ -22,7 +22,7 @@ ground-truth regions (axis-aligned boxes), as a simulator can.
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final, Protocol, TextIO
@@ -30,7 +30,7 @@ from typing import Any, Final, Protocol, TextIO
 import numpy as np
 
 from groundsym.errors import InputError, SourceError
-from groundsym.files import parse_json
+from groundsym.files import decode_text, parse_json
 from groundsym.grounding.assignment import CONFIRM_MARGIN, assign, margins
 from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
 from groundsym.grounding.describe import members_text
@@ -46,6 +46,16 @@ ORACLE_SLACK: Final = 0.05
 
 class TeacherError(InputError):
     """A teacher could not answer (end of input, bad ground-truth file)."""
+
+
+class TeacherStoppedError(TeacherError):
+    """The teacher stopped answering part way; ``table`` holds the answers given before."""
+
+    def __init__(self, reason: str, table: SymbolTable, given: int, interrupted: bool) -> None:
+        super().__init__(reason)
+        self.table = table
+        self.given = given
+        self.interrupted = interrupted
 
 
 class GroundTruthError(SourceError):
@@ -125,16 +135,33 @@ class OracleTeacher:
         self.questions += 1
         return self.truth(region) == symbol
 
+    def check_names(self, locations: Iterable[str], path: str | Path | None = None) -> None:
+        """Raise GroundTruthError when none of the places is a location of L.
+
+        Such an oracle would answer no to every question and forbid every binding: it is
+        the ground truth of another kitchen, or its places are spelt otherwise.
+        """
+        known = sorted(set(locations))
+        if not set(self.places) & set(known):
+            shown = ", ".join(sorted(self.places)[:10])
+            raise GroundTruthError(
+                f"none of the ground-truth places ({shown}) is a location of the symbols "
+                f"({', '.join(known) or 'none'}): give the places of this kitchen, named as "
+                "its locations",
+                path,
+            )
+
     @classmethod
     def load(cls, path: str | Path, slack: float = ORACLE_SLACK) -> OracleTeacher:
         """Return the oracle of a JSON file {"fridge": {"min": [x,y,z], "max": [x,y,z]}, ...}."""
         file = Path(path)
         try:
-            text = file.read_text(encoding="utf-8")
+            data = file.read_bytes()
         except OSError as exc:
             raise GroundTruthError(
                 f"cannot read the ground-truth regions: {exc.strerror}", file
             ) from None
+        text = decode_text(data, file, GroundTruthError, "a JSON file of places")
         return cls(places_from_json(parse_json(text, file, GroundTruthError), file), slack)
 
 
@@ -213,6 +240,20 @@ def confirm(
         banned = no | {(m, j) for m in parts for j in range(n_symbols)}
         return assign(matrix, table.threshold, pairs, banned)
 
+    def result() -> SymbolTable:
+        """Return the table bound with the answers given so far."""
+        return bind_matrix(
+            table_clusters(table),
+            matrix,
+            names,
+            table.functions,
+            threshold=table.threshold,
+            ids=ids,
+            answers=answers,
+            like=table.like,
+            merged=table.merged,
+        )
+
     def value(binding: dict[int, int]) -> float:
         return float(sum(matrix[i, j] for i, j in binding.items()))
 
@@ -275,7 +316,14 @@ def confirm(
         for s in candidates:
             if max_questions is not None and asked >= max_questions:
                 break
-            reply = bool(teacher.ask(regions[c], names[s]))
+            try:
+                reply = bool(teacher.ask(regions[c], names[s]))
+            except (TeacherError, KeyboardInterrupt) as exc:
+                reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+                stopped = TeacherStoppedError(
+                    reason, result(), asked, interrupted=isinstance(exc, KeyboardInterrupt)
+                )
+                raise stopped from None
             asked += 1
             answers.append(Answer(ids[c], names[s], reply))
             if reply:
@@ -287,18 +335,7 @@ def confirm(
             no.add((c, s))
         if max_questions is not None and asked >= max_questions:
             break
-
-    return bind_matrix(
-        table_clusters(table),
-        matrix,
-        names,
-        table.functions,
-        threshold=table.threshold,
-        ids=ids,
-        answers=answers,
-        like=table.like,
-        merged=table.merged,
-    )
+    return result()
 
 
 def binding_of(table: SymbolTable) -> dict[str, str]:
