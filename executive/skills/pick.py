@@ -86,8 +86,7 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             seen is None
             and location != ELSEWHERE
             and (
-                memory.place_of(item) != location
-                or believed_position(ctx, item, location) is None
+                memory.place_of(item) != location or believed_position(ctx, item, location) is None
             )
             and open_here(ctx) is not None
         ):
