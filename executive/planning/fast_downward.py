@@ -23,6 +23,8 @@ from typing import Any, Final
 
 from groundsym.errors import PlanningError
 
+from .deadline import die_with_parent, dying_with_parent
+
 #: Fast Downward's lama-first alias: the search ``fast-downward`` runs by default.
 SATISFICING_SEARCH: Final = (
     "let(hlm,eval_modify_costs(landmark_sum(lm_factory=lm_reasonable_orders_hps(lm_rhw()),"
@@ -68,6 +70,7 @@ class Translator:
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
             start_new_session=True,
+            preexec_fn=die_with_parent(),
         )
         self._process, self._buffer = process, b""
         self._read_line(deadline)  # the ready line
@@ -179,9 +182,10 @@ def run_search(command: list[str], sas: str, folder: str, limit: float) -> tuple
     """Return (exit code, output) of the search binary on sas within limit seconds.
 
     The wall-clock limit is the pipe's timeout; the CPU limit (what Fast Downward's driver
-    sets) is applied to the running child with prlimit, since a preexec_fn would make
-    Python fork the whole planner process instead of spawning the binary.
+    sets) is applied to the running child with prlimit. On Linux the binary is killed
+    when the planner ends, even by SIGKILL (:mod:`executive.planning.deadline`).
     """
+    command, preexec = dying_with_parent(command)
     process = subprocess.Popen(
         command,
         stdin=subprocess.PIPE,
@@ -189,6 +193,7 @@ def run_search(command: list[str], sas: str, folder: str, limit: float) -> tuple
         stderr=subprocess.STDOUT,
         cwd=folder,
         start_new_session=True,
+        preexec_fn=preexec,
     )
     try:
         import resource
