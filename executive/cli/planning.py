@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
+import time
 from typing import Any
 
-from groundsym.errors import InputError
+from groundsym.errors import InputError, PlannerTimeoutError
 
 
 def register(subparsers: Any) -> None:
@@ -128,21 +130,67 @@ def _write(path: str, text: str) -> None:
 
 
 def plan_command(args: argparse.Namespace) -> int:
-    """Plan for DOMAIN and PROBLEM; print or write the plan."""
+    """Plan for DOMAIN and PROBLEM within --timeout; print or write the plan.
+
+    The time limit runs from here over reading, translating, searching and validating:
+    the command ends within it (and a second or two to stop and clean up) with exit code
+    4, whatever the size of the problem. SIGTERM and SIGHUP stop it the same way, with
+    the exit code 128 + the signal's number; either way the translator and search
+    processes are killed and the temporary folders removed (see
+    :mod:`executive.planning.deadline`).
+    """
     if not math.isfinite(args.timeout) or args.timeout <= 0:
         raise InputError(f"--timeout must be a positive number of seconds, got {args.timeout:g}")
-    from executive.planning import Planner
-    from groundsym.pddl.parser import load_domain, load_problem
+    from executive.planning.deadline import Guard, Stopped
+    from executive.planning.planner import MAX_SECONDS
 
-    domain = load_domain(args.domain)
-    problem = load_problem(args.problem, domain)
-    with Planner(
-        optimal=args.optimal,
-        timeout=args.timeout,
-        backend=args.backend,
-        validator=args.validator,
-    ) as planner:
-        result = planner.solve(domain, problem)
+    seconds = min(args.timeout, MAX_SECONDS)
+    start = time.monotonic()
+    stage = "reading the domain and problem"
+    guard = Guard(seconds)
+    try:
+        with guard:
+            from executive.planning import Planner, Status
+            from groundsym.pddl.parser import load_domain, load_problem
+
+            domain = load_domain(args.domain)
+            problem = load_problem(args.problem, domain)
+            stage = "translating, searching or validating"
+            with Planner(
+                optimal=args.optimal,
+                timeout=seconds,
+                backend=args.backend,
+                validator=args.validator,
+            ) as planner:
+                left = max(seconds - (time.monotonic() - start), 1e-3)
+                result = planner.solve(domain, problem, timeout=left)
+            guard.disarm()
+            if result.status == Status.TIMEOUT:
+                for warning in result.warnings:
+                    print(warning, file=sys.stderr)
+                raise PlannerTimeoutError(_timeout_message(seconds, stage))
+            stage = "writing the plan"
+            return _report(args, result)
+    except Stopped as stop:
+        if stop.timed_out:
+            raise PlannerTimeoutError(_timeout_message(seconds, stage)) from None
+        print(
+            f"groundsym plan: stopped by {signal.Signals(stop.signum).name} while {stage}; "
+            "the planner's processes were stopped and its temporary files removed",
+            file=sys.stderr,
+        )
+        return 128 + stop.signum
+
+
+def _timeout_message(seconds: float, stage: str) -> str:
+    return (
+        f"no plan within the time limit of {seconds:g} s (--timeout), which ran out while "
+        f"{stage}; raise --timeout or simplify the problem"
+    )
+
+
+def _report(args: argparse.Namespace, result: Any) -> int:
+    """Print or write a planner's result; return the exit code."""
     for warning in result.warnings:
         print(warning, file=sys.stderr)
     result.raise_for_status()

@@ -145,8 +145,8 @@ def test_running_out_of_time_exits_4(tmp_path: Path, capsys: pytest.CaptureFixtu
     args = ["plan", KITCHEN, problem, "--timeout", "0.001", "--backend", "direct", "-o", str(out)]
     assert main(args) == 4
     assert capsys.readouterr().err.splitlines()[-1] == (
-        "groundsym plan: no plan within the time limit of 0.001 s; "
-        "raise the planner's time limit or simplify the problem"
+        "groundsym plan: no plan within the time limit of 0.001 s (--timeout), which ran "
+        "out while reading the domain and problem; raise --timeout or simplify the problem"
     )
     assert not out.exists()
 
