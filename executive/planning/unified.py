@@ -9,7 +9,10 @@ importing the planner stays light.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import signal
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -153,10 +156,28 @@ def _solve_oneshot(problem: Any, *, optimal: bool, left: float) -> OneshotAnswer
         planner._plan_from_str = _read_up_plan
     with planner, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        answer = planner.solve(problem, timeout=left)
+        try:
+            answer = planner.solve(problem, timeout=left)
+        except BaseException:  # a deadline, a signal, Ctrl-C: stop the driver it started
+            _stop_driver(planner)
+            raise
     said = tuple(f"unified-planning: {w.message}" for w in caught)
     log = "".join(str(m.message) for m in answer.log_messages or ())
     return OneshotAnswer(answer.status.name, answer.plan, log, said)
+
+
+def _stop_driver(engine: Any) -> None:
+    """Kill the Fast Downward driver an interrupted engine left running, with its children.
+
+    unified-planning starts the driver in a session of its own (so its process group
+    holds the translator and search it starts) and forgets it only once it has ended.
+    """
+    process = getattr(engine, "_process", None)
+    if process is None or process.poll() is not None:
+        return
+    with contextlib.suppress(OSError):
+        os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
 
 
 def validate_plan(problem: Any, up_plan: Any) -> str | None:

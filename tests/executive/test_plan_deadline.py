@@ -169,7 +169,17 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _start(tmp_path: Path, stage: str) -> tuple[subprocess.Popen[bytes], set[int], Path]:
+def _descendants(pid: int) -> set[int]:
+    """Return the processes below pid: its children, theirs, and so on."""
+    found = _children(pid)
+    for child in list(found):
+        found |= _descendants(child)
+    return found
+
+
+def _start(
+    tmp_path: Path, stage: str, backend: str = "direct"
+) -> tuple[subprocess.Popen[bytes], set[int], Path]:
     """Start ``groundsym plan``; return it, its children and its TMPDIR once at `stage`.
 
     ``"searching"``: the search binary runs (beside the warm translator);
@@ -188,16 +198,21 @@ def _start(tmp_path: Path, stage: str) -> tuple[subprocess.Popen[bytes], set[int
             str(problem),
             "--timeout",
             "600",
+            "--backend",
+            backend,
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         env={**os.environ, "TMPDIR": str(temporary)},
+        cwd=tmp_path,  # unified-planning's driver writes output.sas here
     )
     for _ in range(1200):  # until the stage is reached, at most about a minute
-        children = _children(process.pid)
+        children = _children(process.pid) if backend == "direct" else _descendants(process.pid)
         programs = {child: _command(child) for child in children}
         searching = [c for c, line in programs.items() if "downward" in line.split(" ", 1)[0]]
         translating = [c for c, line in programs.items() if "translate_worker" in line]
+        if stage == "searching" and searching and backend != "direct":
+            return process, children, temporary  # the driver and the search
         if stage == "searching" and searching:
             assert len(children) == 2  # the warm translator and the search
             assert any(temporary.iterdir())  # the search's folder
@@ -213,13 +228,18 @@ def _start(tmp_path: Path, stage: str) -> tuple[subprocess.Popen[bytes], set[int
 
 @linux_only
 @pytest.mark.parametrize(
-    ("signum", "stage"),
-    [(signal.SIGTERM, "searching"), (signal.SIGHUP, "searching"), (signal.SIGTERM, "translating")],
+    ("signum", "stage", "backend"),
+    [
+        (signal.SIGTERM, "searching", "direct"),
+        (signal.SIGHUP, "searching", "direct"),
+        (signal.SIGTERM, "translating", "direct"),
+        (signal.SIGTERM, "searching", "unified-planning"),
+    ],
 )
 def test_finding_6_a_stopping_signal_kills_the_children_and_removes_the_temporary_folders(
-    tmp_path: Path, signum: signal.Signals, stage: str
+    tmp_path: Path, signum: signal.Signals, stage: str, backend: str
 ) -> None:
-    process, children, temporary = _start(tmp_path, stage)
+    process, children, temporary = _start(tmp_path, stage, backend)
     process.send_signal(signum)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 128 + signum
