@@ -6,6 +6,7 @@ every mixture (exact float64 bytes, so reopening gives identical mixtures). Each
 :meth:`LongTermMemory.add` is one transaction: a crash or an error mid-write loses no
 committed observation and commits nothing of the failed batch. Replaying the stored
 observations rebuilds the mixtures (:meth:`LongTermMemory.replay`).
+:meth:`LongTermMemory.remove` takes observations out again, also in one transaction.
 
 A file that is not an SQLite database, is an SQLite database of something else, has a
 newer schema, or is corrupt raises :class:`~groundsym.errors.MemoryFileError` and is
@@ -16,7 +17,8 @@ file as a groundsym memory):
 
 * ``meta(key, value)``: ``format``, ``schema_version``, ``gamma``, ``prune_below``,
   ``merge_below``, ``observations`` (the count reflected in ``mixtures``).
-* ``observations(id, label, object, action, task, time, mean, cov)``: ids 1, 2, ...;
+* ``observations(id, label, object, action, task, time, mean, cov)``: ids 1, 2, ...
+  without gaps (an observation's id is its line number in ``groundsym memory export``);
   mean and cov as float64 bytes.
 * ``mixtures(kind, label, scale, count, raw, means, covs, source_counts, source_ids,
   source_weights)``: the components of each mixture (weights = raw · scale).
@@ -28,18 +30,26 @@ import contextlib
 import json
 import sqlite3
 import sys
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any, Final
 
 import numpy as np
 
-from groundsym.errors import MemoryFileError, ObservationError, RecordError, SourceError
+from groundsym.errors import (
+    InputError,
+    MemoryFileError,
+    ObservationError,
+    RecordError,
+    SourceError,
+    UnknownNameError,
+)
 from groundsym.files import atomic_output, load_json
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.mixture import ComponentBuffer
 from groundsym.observation import Observation
+from groundsym.reduction import to_sym6
 
 #: The schema version this groundsym reads and writes.
 SCHEMA_VERSION: Final = 1
@@ -84,46 +94,34 @@ def _way_out(path: Path) -> str:
 
 
 class LongTermMemory:
-    """A spatial memory persisted in an SQLite file; use :func:`open_memory` to get one."""
+    """A spatial memory persisted in an SQLite file; use :func:`open_memory` to get one.
+
+    ``memory`` stays the same :class:`SpatialMemory` object for the life of the store:
+    :meth:`add`, :meth:`remove` and the refresh before a write update it in place, so
+    a caller holding ``store.memory`` always sees the stored state.
+    """
 
     def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
         self.path = path
         self._db = connection
+        self._version = -1
         self.settings, self.memory = self._load()
 
     # ---------------------------------------------------------------- reading
     def _load(self) -> tuple[MemorySettings, SpatialMemory]:
-        try:
+        """Return the stored settings and memory, read in one read transaction."""
+        with self._reading():
             self._db.execute("BEGIN")
             try:
-                meta = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
-                settings = _settings_of(meta, self.path)
-                count = int(meta.get("observations", "-1"))
-                objects = [
-                    row[0]
-                    for row in self._db.execute("SELECT object FROM observations ORDER BY id")
-                ]
-                last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
-                if count != len(objects) or last.fetchone()[0] != count:
-                    raise MemoryFileError(
-                        f"{self.path}: the memory is inconsistent (meta says {count} "
-                        f"observations, the table holds {len(objects)}); {_way_out(self.path)}"
-                    )
-                buffers = {}
-                for row in self._db.execute(
-                    "SELECT kind, label, scale, count, raw, means, covs, source_counts, "
-                    "source_ids, source_weights FROM mixtures ORDER BY kind, label"
-                ):
-                    buffers[(row[0], row[1])] = _buffer_of(row)
-                latest = {}
-                for row in self._db.execute(
-                    "SELECT label, object, action, task, time, mean, cov FROM observations "
-                    "WHERE id IN (SELECT MAX(id) FROM observations GROUP BY object) ORDER BY id"
-                ):
-                    obs = _observation_of(row)
-                    latest[obs.object] = obs
+                return self._read()
             finally:
                 self._db.execute("COMMIT")
+
+    @contextlib.contextmanager
+    def _reading(self) -> Iterator[None]:
+        """Turn what reading the stored state raises into MemoryFileError."""
+        try:
+            yield
         except sqlite3.DatabaseError as exc:
             raise MemoryFileError(
                 f"{self.path}: cannot read the memory ({exc}); {_way_out(self.path)}"
@@ -132,7 +130,57 @@ class LongTermMemory:
             raise MemoryFileError(
                 f"{self.path}: the memory holds a malformed record ({exc}); {_way_out(self.path)}"
             ) from None
+
+    def _read(self) -> tuple[MemorySettings, SpatialMemory]:
+        """Return the settings and memory as the current transaction sees them."""
+        meta = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
+        settings = _settings_of(meta, self.path)
+        count = int(meta.get("observations", "-1"))
+        objects = [
+            row[0] for row in self._db.execute("SELECT object FROM observations ORDER BY id")
+        ]
+        last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
+        if count != len(objects) or last.fetchone()[0] != count:
+            raise MemoryFileError(
+                f"{self.path}: the memory is inconsistent (meta says {count} "
+                f"observations, the table holds {len(objects)}); {_way_out(self.path)}"
+            )
+        buffers = {}
+        for row in self._db.execute(
+            "SELECT kind, label, scale, count, raw, means, covs, source_counts, "
+            "source_ids, source_weights FROM mixtures ORDER BY kind, label"
+        ):
+            buffers[(row[0], row[1])] = _buffer_of(row)
+        latest = {}
+        for row in self._db.execute(
+            "SELECT label, object, action, task, time, mean, cov FROM observations "
+            "WHERE id IN (SELECT MAX(id) FROM observations GROUP BY object) ORDER BY id"
+        ):
+            obs = _observation_of(row)
+            latest[obs.object] = obs
+        # Changes whenever another connection commits: tells a writer to read again.
+        self._version = self._db.execute("PRAGMA data_version").fetchone()[0]
         return settings, SpatialMemory.restore(settings, buffers, objects, latest)
+
+    def _reset(self, memory: SpatialMemory) -> None:
+        """Make self.memory hold memory's state, keeping the object (callers hold it)."""
+        if not hasattr(self, "memory"):
+            self.memory = memory
+            return
+        # SpatialMemory keeps its state in plain attributes; take them over wholesale.
+        vars(self.memory).update(vars(memory))
+
+    def _reload(self) -> None:
+        """Read the committed state again (after a failed write)."""
+        self.settings, memory = self._load()
+        self._reset(memory)
+
+    def _refresh(self) -> None:
+        """Inside a write transaction: read the state again if another writer committed."""
+        if self._db.execute("PRAGMA data_version").fetchone()[0] != self._version:
+            with self._reading():
+                self.settings, memory = self._read()
+            self._reset(memory)
 
     def observations(self) -> Iterator[Observation]:
         """Return an iterator over every stored observation, in the order they were added."""
@@ -149,7 +197,24 @@ class LongTermMemory:
         return memory
 
     # ---------------------------------------------------------------- writing
-    def add(self, observations: Iterable[Observation]) -> int:
+    def _write_failed(self, exc: BaseException, nothing: str) -> None:
+        """Put the committed state back after a failed write; raise MemoryFileError for SQLite's."""
+        # Nothing of the write was committed: put the in-memory mixtures back as well.
+        self._reload()
+        if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
+            raise MemoryFileError(
+                f"{self.path}: the memory is locked by another writer; {nothing}, "
+                "try again when it has finished"
+            ) from None
+        if isinstance(exc, sqlite3.DatabaseError):
+            raise MemoryFileError(
+                f"{self.path}: cannot write the memory ({exc}); {nothing}"
+            ) from None
+
+    def add(
+        self,
+        observations: Iterable[Observation],
+    ) -> int:
         """Add observations in one transaction (all or nothing); return how many were added."""
         batch = list(observations)
         for item in batch:
@@ -157,16 +222,15 @@ class LongTermMemory:
                 raise ObservationError(f"expected an Observation, got {type(item).__name__}")
         if not batch:
             return 0
-        memory = self.memory
-        first = memory.observation_count() + 1
-        touched: set[tuple[str, str]] = set()
-        rows = []
         try:
-            for obs in batch:
-                memory.add(obs)
-                touched.add(("support" if obs.is_support else "seen", obs.label))
-            for offset, obs in enumerate(batch):
-                rows.append(
+            with _transaction(self._db):
+                memory = self.memory
+                first = memory.observation_count() + 1
+                touched: set[tuple[str, str]] = set()
+                for obs in batch:
+                    memory.add(obs)
+                    touched.add(("support" if obs.is_support else "seen", obs.label))
+                rows = [
                     (
                         first + offset,
                         obs.label,
@@ -177,9 +241,9 @@ class LongTermMemory:
                         obs.mean.tobytes(),
                         obs.cov.tobytes(),
                     )
-                )
-            buffers = memory.buffers()
-            with _transaction(self._db):
+                    for offset, obs in enumerate(batch)
+                ]
+                buffers = memory.buffers()
                 self._db.executemany(
                     "INSERT INTO observations VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows
                 )
@@ -192,19 +256,156 @@ class LongTermMemory:
                     (str(memory.observation_count()),),
                 )
         except BaseException as exc:
-            # Nothing of the batch was committed: put the in-memory mixtures back as well.
-            self.settings, self.memory = self._load()
-            if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
-                raise MemoryFileError(
-                    f"{self.path}: the memory is locked by another writer; nothing was added, "
-                    f"try again when it has finished"
-                ) from None
-            if isinstance(exc, sqlite3.DatabaseError):
-                raise MemoryFileError(
-                    f"{self.path}: cannot write the memory ({exc}); nothing was added"
-                ) from None
+            self._write_failed(exc, "nothing was added")
             raise
         return len(batch)
+
+    def remove(
+        self,
+        ids: Collection[int] = (),
+        objects: Collection[str] = (),
+        labels: Collection[str] = (),
+        *,
+        before_commit: Callable[[list[tuple[int, Observation]]], None] | None = None,
+    ) -> list[tuple[int, Observation]]:
+        """Remove the observations selected by id, object or label (a union), in one transaction.
+
+        Returns the removed observations with the ids they had, in id order. Each id,
+        object and label given must select at least one observation, and the selection
+        must not be empty; otherwise nothing is removed (InputError, UnknownNameError).
+        The remaining observations are renumbered 1, 2, ... in their order, as a memory
+        built by adding only them would number them.
+
+        The mixtures stay those of adding only the remaining observations. Aging,
+        pruning and merging have no inverse (a pruned or merged component cannot be
+        taken apart), so each mixture (class and kind) that held a removed observation
+        is rebuilt by replaying its remaining observations in order; a mixture's updates
+        depend on its own observations only, so every other mixture is kept as it is,
+        its source ids renumbered. Rebuilding costs the replay of the affected classes,
+        in the same transaction. ``before_commit`` gets the removed observations inside
+        the transaction: a caller prints its report there, so that a report that cannot
+        be written rolls the removal back.
+        """
+        if not (ids or objects or labels):
+            raise InputError(
+                "nothing to remove: select observations with --id, --object or --label"
+            )
+        try:
+            with _transaction(self._db):
+                self._refresh()
+                removed = self._select(ids, objects, labels)
+                self._delete(removed)
+                with self._reading():
+                    self.settings, memory = self._read()
+                self._reset(memory)
+                result = [(obs_id, obs) for obs_id, obs in removed.items()]
+                if before_commit is not None:
+                    before_commit(result)
+        except BaseException as exc:
+            self._write_failed(exc, "nothing was removed")
+            raise
+        return result
+
+    def _select(
+        self, ids: Collection[int], objects: Collection[str], labels: Collection[str]
+    ) -> dict[int, Observation]:
+        """Return the observations selected (id → observation, in id order); raise if any given
+        id, object or label selects none."""
+        count = self.memory.observation_count()
+        for obs_id in ids:
+            if isinstance(obs_id, bool) or not isinstance(obs_id, int) or not 1 <= obs_id <= count:
+                raise InputError(
+                    f"no observation with id {obs_id!r}: the memory holds ids 1 to {count}"
+                    if count
+                    else f"no observation with id {obs_id!r}: the memory holds none"
+                )
+        selected: set[int] = {int(i) for i in ids}
+        for column, names in (("object", objects), ("label", labels)):
+            for name in names:
+                found = [
+                    row[0]
+                    for row in self._db.execute(
+                        f"SELECT id FROM observations WHERE {column} = ?", (name,)
+                    )
+                ]
+                if not found:
+                    known = {
+                        row[0]
+                        for row in self._db.execute(f"SELECT DISTINCT {column} FROM observations")
+                    }
+                    raise UnknownNameError("object" if column == "object" else "class", name, known)
+                selected.update(found)
+        removed = {}
+        for obs_id in sorted(selected):
+            row = self._db.execute(
+                "SELECT label, object, action, task, time, mean, cov FROM observations "
+                "WHERE id = ?",
+                (obs_id,),
+            ).fetchone()
+            removed[obs_id] = _observation_of(row)
+        return removed
+
+    def _delete(self, removed: dict[int, Observation]) -> None:
+        """Delete the observations, renumber the rest, rebuild the mixtures that held them."""
+        settings = self.settings
+        count = self.memory.observation_count()
+        affected = {
+            ("support" if obs.is_support else "seen", obs.label) for obs in removed.values()
+        }
+        gone = sorted(removed)
+        # new id of each remaining observation: its old id less the removed ids before it
+        renumber: dict[int, int] = {}
+        shift = 0
+        at = 0
+        for old in range(gone[0], count + 1):
+            if at < len(gone) and gone[at] == old:
+                at += 1
+                shift += 1
+            else:
+                renumber[old] = old - shift
+        self._db.executemany("DELETE FROM observations WHERE id = ?", [(i,) for i in gone])
+        # Ascending order: each row moves down into a slot that is already free.
+        self._db.executemany(
+            "UPDATE observations SET id = ? WHERE id = ?",
+            [(new, old) for old, new in renumber.items()],
+        )
+        self._db.execute(
+            "UPDATE meta SET value = ? WHERE key = 'observations'", (str(count - len(gone)),)
+        )
+        rows = []
+        for (kind, label), buffer in self.memory.buffers().items():
+            if (kind, label) in affected:
+                continue
+            if any(old in renumber for source in buffer.sources for old in source):
+                kept = buffer.copy()
+                kept.sources = [
+                    {renumber.get(old, old): w for old, w in source.items()}
+                    for source in kept.sources
+                ]
+                rows.append(_row_of(kind, label, kept))
+        for kind, label in sorted(affected):
+            actions = ("pickup", "putdown") if kind == "support" else ("seen",)
+            rebuilt = ComponentBuffer()
+            for row in self._db.execute(
+                "SELECT id, mean, cov FROM observations WHERE label = ? AND action IN "
+                f"({', '.join('?' * len(actions))}) ORDER BY id",
+                (label, *actions),
+            ):
+                rebuilt.add(
+                    row[0],
+                    np.frombuffer(row[1], dtype=np.float64),
+                    to_sym6(np.frombuffer(row[2], dtype=np.float64).reshape(3, 3)),
+                    settings.gamma,
+                    settings.prune_below,
+                    settings.merge_below,
+                )
+            if rebuilt.n:
+                rows.append(_row_of(kind, label, rebuilt))
+            else:
+                self._db.execute("DELETE FROM mixtures WHERE kind = ? AND label = ?", (kind, label))
+        self._db.executemany(
+            "INSERT OR REPLACE INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows
+        )
 
     def rebuild(self) -> None:
         """Replace the stored mixtures by those of replaying the stored observations."""
@@ -216,7 +417,7 @@ class LongTermMemory:
                 "INSERT INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 [_row_of(kind, label, b) for (kind, label), b in sorted(buffers.items())],
             )
-        self.memory = memory
+        self._reset(memory)
 
     def close(self) -> None:
         """Close the database connection."""

@@ -1,4 +1,4 @@
-"""Subcommands of the memory stage: ``groundsym memory add|show|query|plot``."""
+"""Subcommands of the memory stage: ``groundsym memory add|remove|export|show|query|plot``."""
 
 from __future__ import annotations
 
@@ -81,6 +81,42 @@ def register(subparsers: Any) -> None:
         help=f"merging distance D_min ≥ 0, Mahalanobis (default {DEFAULT_MERGE_BELOW:g})",
     )
     add.set_defaults(handler=add_command)
+
+    remove = commands.add_parser(
+        "remove",
+        help="remove observations (by id, object or class) from a memory",
+        description="Remove the observations selected by id, object or class (a union) from a "
+        "memory, in one transaction, and print what was removed. The mixtures of the classes "
+        "that held them are rebuilt from their remaining observations; the remaining "
+        "observations are numbered 1, 2, ... again. Ids are the line numbers of "
+        "`groundsym memory export`.",
+    )
+    _memory_option(remove)
+    remove.add_argument(
+        "--id", dest="ids", type=int, action="append", default=[], metavar="N",
+        help="observation id (repeatable)",
+    )  # fmt: skip
+    remove.add_argument(
+        "--object", dest="objects", action="append", default=[], metavar="NAME",
+        help="every observation of this object (repeatable)",
+    )  # fmt: skip
+    remove.add_argument(
+        "--label", dest="labels", action="append", default=[], metavar="CLASS",
+        help="every observation of this class (repeatable)",
+    )  # fmt: skip
+    remove.set_defaults(handler=remove_command)
+
+    export = commands.add_parser(
+        "export",
+        help="write every observation of a memory as JSON Lines",
+        description="Write every observation of a memory, in the order they were added, as "
+        "JSON Lines that `groundsym memory add` reads back (line N is observation id N).",
+    )
+    _memory_option(export)
+    export.add_argument(
+        "-o", "--output", default="-", metavar="OBS.jsonl", help="output file (default: stdout)"
+    )
+    export.set_defaults(handler=export_command)
 
     show = commands.add_parser("show", help="summarise a memory: settings, observations, mixtures")
     _memory_option(show)
@@ -192,6 +228,47 @@ def add_command(args: argparse.Namespace) -> int:
         f"added {total} observations from {names} to {args.memory} "
         f"({count} in all; {len(classes)} classes, {components} components)"
     )
+    return 0
+
+
+def _described(obs_id: int, obs: Any) -> str:
+    x, y, z = obs.mean.tolist()
+    return f"  {obs_id}: {obs.object} ({obs.label}) {obs.action} at ({x:.3f}, {y:.3f}, {z:.3f}) m"
+
+
+def remove_command(args: argparse.Namespace) -> int:
+    """Remove the selected observations from the memory; return the exit code."""
+    import sys
+
+    from groundsym.store import open_memory
+
+    with open_memory(args.memory) as memory:
+
+        def report(removed: list[tuple[int, Any]]) -> None:
+            # Printed before the commit: a report that cannot be written removes nothing.
+            mixtures = memory.memory.buffers()
+            print(
+                f"removed {len(removed)} observations from {args.memory} "
+                f"({memory.memory.observation_count()} left; "
+                f"{len({label for _, label in mixtures})} classes, "
+                f"{sum(b.n for b in mixtures.values())} components):"
+            )
+            for obs_id, obs in removed:
+                print(_described(obs_id, obs))
+            sys.stdout.flush()
+
+        memory.remove(args.ids, args.objects, args.labels, before_commit=report)
+    return 0
+
+
+def export_command(args: argparse.Namespace) -> int:
+    """Write every observation of the memory as JSON Lines; return the exit code."""
+    from groundsym.store import open_memory, write_observations
+
+    with open_memory(args.memory) as memory:
+        count = write_observations(args.output, memory.observations())
+    if args.output != "-":
+        print(f"exported {count} observations of {args.memory} to {args.output}")
     return 0
 
 

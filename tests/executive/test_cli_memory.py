@@ -146,3 +146,86 @@ def test_plot_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert out == f"wrote {figure}\n"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+# -- finding 4: one accepted observation poisons the memory: remove and export repair it ----
+
+
+def test_poisoned_memory_is_repaired_by_remove(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    code, out, err = run(
+        capsys, "memory", "remove", "--memory", db, "--id", "1", "--object", "yoghurt-1",
+        "--label", "bread",
+    )  # fmt: skip
+    assert (code, err) == (0, "")
+    lines = out.splitlines()
+    assert lines[0].startswith(f"removed 13 observations from {db} (77 left; 5 classes, ")
+    assert lines[1] == "  1: milk-1 (milk) putdown at (0.234, 2.458, 1.130) m"
+    assert len(lines) == 14
+    records = [json.loads(line) for line in KITCHEN.read_text().splitlines()]
+    kept = [
+        r
+        for i, r in enumerate(records, 1)
+        if i != 1 and r["object"] != "yoghurt-1" and r["label"] != "bread"
+    ]
+    rest = tmp_path / "rest.jsonl"
+    rest.write_text("".join(json.dumps(r) + "\n" for r in kept))
+    fresh = str(tmp_path / "fresh.db")
+    run(capsys, "memory", "add", "--memory", fresh, str(rest))
+    _, shown, _ = run(capsys, "memory", "show", "--memory", db, "--json")
+    _, expected, _ = run(capsys, "memory", "show", "--memory", fresh, "--json")
+    assert json.loads(shown)["mixtures"] == json.loads(expected)["mixtures"]
+    assert json.loads(shown)["observations"] == 77
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        ((), "nothing to remove: select observations with --id, --object or --label"),
+        (("--id", "2", "--id", "91"), "no observation with id 91: the memory holds ids 1 to 90"),
+        (("--id", "2", "--object", "milk-3"), "unknown object 'milk-3' (known: bowl-1, "),
+        (("--object", "milk-1", "--label", "Milk"), "unknown class 'Milk' (known: bowl, bread, "),
+    ],
+    ids=["nothing", "id", "object", "label"],
+)
+def test_poisoned_memory_remove_refuses_an_empty_selection(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: tuple[str, ...], message: str
+) -> None:
+    db = tmp_path / "m.db"
+    run(capsys, "memory", "add", "--memory", str(db), str(KITCHEN))
+    before = db.read_bytes()
+    code, out, err = run(capsys, "memory", "remove", "--memory", str(db), *argv)
+    assert (code, out) == (2, "")
+    assert err.startswith(f"groundsym memory: {message}")
+    assert db.read_bytes() == before
+
+
+def test_poisoned_memory_export_is_read_back_by_add(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    code, exported, err = run(capsys, "memory", "export", "--memory", db)
+    assert (code, err) == (0, "")
+    assert len(exported.splitlines()) == 90
+    records = [json.loads(line) for line in KITCHEN.read_text().splitlines()]
+    assert [json.loads(line)["time"] for line in exported.splitlines()] == [
+        r["time"] for r in records
+    ]
+    again = tmp_path / "again.jsonl"
+    code, out, _ = run(capsys, "memory", "export", "--memory", db, "-o", str(again))
+    assert (code, out) == (0, f"exported 90 observations of {db} to {again}\n")
+    assert again.read_text() == exported
+    copy = str(tmp_path / "copy.db")
+    run(capsys, "memory", "add", "--memory", copy, str(again))
+    _, shown, _ = run(capsys, "memory", "show", "--memory", db, "--json")
+    _, copied, _ = run(capsys, "memory", "show", "--memory", copy, "--json")
+    assert json.loads(shown)["mixtures"] == json.loads(copied)["mixtures"]
+    _, round_trip, _ = run(capsys, "memory", "export", "--memory", copy)
+    assert round_trip == exported
+    code, _, err = run(capsys, "memory", "export", "--memory", db, "-o", db)
+    assert code == 2
+    assert "groundsym memory: " in err and db in err

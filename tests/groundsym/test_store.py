@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from groundsym.errors import MemoryFileError, RecordError
+from groundsym.errors import InputError, MemoryFileError, RecordError, UnknownNameError
 from groundsym.memory import MemorySettings, replay
 from groundsym.observation import Observation
 from groundsym.store import open_memory, read_observations, write_observations
@@ -243,3 +243,84 @@ def test_a_bad_observation_names_file_and_line(tmp_path: Path) -> None:
         f"{path}:2: cov must be positive-definite (m², all eigenvalues > 0), "
         f"got eigenvalues [-1.0, 1.0, 1.0]\n    {line}"
     )
+
+
+# -- finding 4: one accepted observation poisons the memory: remove and export repair it ----
+
+
+@pytest.mark.parametrize("settings", [MemorySettings(0.95, 0.05, 2.0), MemorySettings(1, 0, 0)])
+def test_poisoned_memory_remove_leaves_the_mixtures_of_the_remaining_observations(
+    tmp_path: Path, settings: MemorySettings
+) -> None:
+    path = tmp_path / "m.db"
+    batch = observations(300)
+    with open_memory(path, settings, create=True) as memory:
+        memory.add(batch)
+        held = memory.memory  # the object a caller holds stays the live state
+        removed = memory.remove(ids=[1, 7, 150], objects=["o-3"], labels=[])
+        ids = {1, 7, 150} | {i for i, o in enumerate(batch, 1) if o.object == "o-3"}
+        assert [i for i, _ in removed] == sorted(ids)
+        assert [o.to_json() for _, o in removed] == [batch[i - 1].to_json() for i in sorted(ids)]
+        rest = [o for i, o in enumerate(batch, 1) if i not in ids]
+        assert memory.memory is held
+        assert memory.memory.observation_count() == len(rest)
+        assert same_memory(memory.memory, replay(rest, settings))
+        # Continuing after a removal equals continuing a memory that never had them.
+        memory.add(observations(40, seed=5))
+        expected = replay([*rest, *observations(40, seed=5)], settings)
+        assert same_memory(memory.memory, expected)
+    with open_memory(path) as memory:
+        assert same_memory(memory.memory, expected)
+        assert [o.to_json() for o in memory.observations()] == [
+            o.to_json() for o in [*rest, *observations(40, seed=5)]
+        ]
+        assert memory.memory.latest_observations().keys() == expected.latest_observations().keys()
+        assert [memory.memory.object_of(i) for i in range(1, len(rest) + 41)] == [
+            expected.object_of(i) for i in range(1, len(rest) + 41)
+        ]
+        # Removing a whole class leaves no mixture of it, as if it had never been added.
+        memory.remove(labels=["milk"])
+        assert "milk" not in memory.memory.classes("support") + memory.memory.classes("seen")
+        assert same_memory(memory.memory, memory.replay())
+
+
+def test_poisoned_memory_remove_refuses_an_empty_selection(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(observations(20))
+        with pytest.raises(InputError) as error:
+            memory.remove()
+        assert str(error.value) == (
+            "nothing to remove: select observations with --id, --object or --label"
+        )
+        with pytest.raises(InputError) as error:
+            memory.remove(ids=[3, 21])
+        assert str(error.value) == "no observation with id 21: the memory holds ids 1 to 20"
+        with pytest.raises(UnknownNameError) as error:
+            memory.remove(objects=["o-9"], labels=["cup"])
+        assert str(error.value).startswith("unknown object 'o-9' (known: o-0, ")
+        assert memory.memory.observation_count() == 20
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 20
+
+
+def test_poisoned_memory_remove_is_all_or_nothing(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(observations(30))
+        before = memory.memory.copy()
+        db = sqlite3.connect(path)
+        db.execute(
+            "CREATE TRIGGER refuse BEFORE INSERT ON mixtures WHEN NEW.label = 'plate' "
+            "BEGIN SELECT RAISE(ABORT, 'refused'); END"
+        )
+        db.commit()
+        db.close()
+        with pytest.raises(MemoryFileError) as error:
+            memory.remove(labels=["cup"], ids=[2])
+        assert str(error.value) == f"{path}: cannot write the memory (refused); nothing was removed"
+        assert same_memory(memory.memory, before)
+        assert memory.memory.observation_count() == 30
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 30
+        assert same_memory(memory.memory, before)
