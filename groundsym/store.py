@@ -8,6 +8,11 @@ committed observation and commits nothing of the failed batch. Replaying the sto
 observations rebuilds the mixtures (:meth:`LongTermMemory.replay`).
 :meth:`LongTermMemory.remove` takes observations out again, also in one transaction.
 
+Concurrent writers take turns: a writer waits up to :data:`BUSY_TIMEOUT` seconds for
+another's transaction to end (SQLite's busy timeout), then reads what the other
+committed before adding its own. In a folder that may not be written (where SQLite
+cannot create the ``-shm`` file WAL needs) the memory is opened read-only and immutable.
+
 A file that is not an SQLite database, is an SQLite database of something else, has a
 newer schema, or is corrupt raises :class:`~groundsym.errors.MemoryFileError` and is
 never written to.
@@ -28,8 +33,10 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import sqlite3
 import sys
+import tempfile
 from collections.abc import Callable, Collection, Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
@@ -55,6 +62,13 @@ from groundsym.reduction import to_sym6
 SCHEMA_VERSION: Final = 1
 #: ``PRAGMA application_id`` of a groundsym memory ("GSym").
 APPLICATION_ID: Final = int.from_bytes(b"GSym", "big")
+#: How long a writer waits for another writer's transaction to end (s) before giving up:
+#: SQLite's busy timeout. A ``memory add`` of tens of thousands of observations commits
+#: well within it, so a second concurrent one waits its turn instead of failing.
+BUSY_TIMEOUT: Final = 30.0
+#: The longest line of an observations file (bytes, the newline excluded): an observation
+#: takes a few hundred; a longer line is not an observation and is refused unread.
+MAX_LINE_BYTES: Final = 1 << 20
 _FORMAT: Final = "groundsym-memory"
 _HEADER: Final = b"SQLite format 3\x00"
 
@@ -101,8 +115,11 @@ class LongTermMemory:
     a caller holding ``store.memory`` always sees the stored state.
     """
 
-    def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
+    def __init__(
+        self, path: Path, connection: sqlite3.Connection, *, readonly: bool = False
+    ) -> None:
         self.path = path
+        self.readonly = readonly
         self._db = connection
         self._version = -1
         self.settings, self.memory = self._load()
@@ -197,14 +214,21 @@ class LongTermMemory:
         return memory
 
     # ---------------------------------------------------------------- writing
+    def _check_writable(self, nothing: str) -> None:
+        if self.readonly:
+            raise MemoryFileError(
+                f"{self.path}: the folder {self.path.resolve().parent} may not be written, so "
+                f"the memory was opened read-only; {nothing}"
+            )
+
     def _write_failed(self, exc: BaseException, nothing: str) -> None:
         """Put the committed state back after a failed write; raise MemoryFileError for SQLite's."""
         # Nothing of the write was committed: put the in-memory mixtures back as well.
         self._reload()
         if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
             raise MemoryFileError(
-                f"{self.path}: the memory is locked by another writer; {nothing}, "
-                "try again when it has finished"
+                f"{self.path}: another writer held the memory for more than "
+                f"{BUSY_TIMEOUT:g} s; {nothing}, try again when it has finished"
             ) from None
         if isinstance(exc, sqlite3.DatabaseError):
             raise MemoryFileError(
@@ -215,15 +239,21 @@ class LongTermMemory:
         self,
         observations: Iterable[Observation],
     ) -> int:
-        """Add observations in one transaction (all or nothing); return how many were added."""
+        """Add observations in one transaction (all or nothing); return how many were added.
+
+        A writer that committed meanwhile is waited for (up to :data:`BUSY_TIMEOUT`) and
+        read first.
+        """
         batch = list(observations)
         for item in batch:
             if not isinstance(item, Observation):
                 raise ObservationError(f"expected an Observation, got {type(item).__name__}")
         if not batch:
             return 0
+        self._check_writable("nothing was added")
         try:
             with _transaction(self._db):
+                self._refresh()
                 memory = self.memory
                 first = memory.observation_count() + 1
                 touched: set[tuple[str, str]] = set()
@@ -290,6 +320,7 @@ class LongTermMemory:
             raise InputError(
                 "nothing to remove: select observations with --id, --object or --label"
             )
+        self._check_writable("nothing was removed")
         try:
             with _transaction(self._db):
                 self._refresh()
@@ -409,6 +440,7 @@ class LongTermMemory:
 
     def rebuild(self) -> None:
         """Replace the stored mixtures by those of replaying the stored observations."""
+        self._check_writable("nothing was changed")
         memory = self.replay()
         buffers = memory.buffers()
         with _transaction(self._db):
@@ -466,8 +498,12 @@ def open_memory(
             )
         _create(path, MemorySettings() if settings is None else settings)
     _check_header(path)
+    readonly = not _writable_folder(path)
     try:
-        db = sqlite3.connect(path, isolation_level=None, timeout=10.0)
+        if readonly:
+            db = _connect_readonly(path)
+        else:
+            db = sqlite3.connect(path, isolation_level=None, timeout=BUSY_TIMEOUT)
     except sqlite3.Error as exc:
         raise MemoryFileError(f"{path}: cannot open the memory ({exc})") from None
     try:
@@ -490,10 +526,11 @@ def open_memory(
                 f"{path}: expected a groundsym memory (tables meta, observations, mixtures), "
                 f"found tables {', '.join(sorted(tables)) or 'none'}; {_way_out(path)}"
             )
-        if db.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
-            db.execute("PRAGMA journal_mode = WAL")
-        db.execute("PRAGMA synchronous = FULL")
-        memory = LongTermMemory(path, db)
+        if not readonly:
+            if db.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
+                db.execute("PRAGMA journal_mode = WAL")
+            db.execute("PRAGMA synchronous = FULL")
+        memory = LongTermMemory(path, db, readonly=readonly)
     except sqlite3.OperationalError as exc:
         db.close()
         raise MemoryFileError(
@@ -517,6 +554,49 @@ def open_memory(
             f"leave them out, or create a new memory file"
         )
     return memory
+
+
+def _writable_folder(path: Path) -> bool:
+    """Return True when files can be created beside path (SQLite's -wal and -shm)."""
+    folder = Path(os.path.realpath(path)).parent
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:  # access() answers yes to root even on a read-only mount: try a nameless file
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError:
+        return False
+    return True
+
+
+def _connect_readonly(path: Path) -> sqlite3.Connection:
+    """Return a read-only connection to a memory in a folder that may not be written.
+
+    WAL readers need a ``-shm`` file beside the database, which cannot be created
+    there. Without a write-ahead log holding changes (the last writer closed cleanly),
+    the file is opened immutable: SQLite then reads it as it is, with no locks and no
+    ``-shm``; no one can be writing it, since no one can create the log. A log that is
+    there and not empty holds committed changes, which immutable would skip: then the
+    file is opened plainly read-only, which reads the log where its ``-shm`` exists.
+    """
+    real = Path(os.path.realpath(path))
+    wal = Path(f"{real}-wal")
+    pending = wal.exists() and wal.stat().st_size > 0
+    query = "mode=ro" if pending else "mode=ro&immutable=1"
+    uri = f"{real.as_uri()}?{query}"
+    try:
+        db = sqlite3.connect(uri, uri=True, isolation_level=None, timeout=BUSY_TIMEOUT)
+        db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
+    except sqlite3.Error as exc:
+        if not pending:
+            raise
+        raise MemoryFileError(
+            f"{path}: the folder {real.parent} may not be written and the memory's "
+            f"write-ahead log {wal.name} holds changes that cannot be read without it "
+            f"({exc}); open the memory once where its folder may be written, or copy "
+            f"{path.name} together with {wal.name} to such a folder"
+        ) from None
+    return db
 
 
 def _check_header(path: Path) -> None:
@@ -642,22 +722,52 @@ def _observation_of(row: tuple[Any, ...]) -> Observation:
 def read_observations(path: str | Path) -> list[Observation]:
     """Return the observations of a JSON Lines file ("-" = stdin); RecordError at file:line.
 
-    Blank lines are skipped. The first bad line raises, so a caller commits nothing of a
-    bad file.
+    The file is read a line at a time, so memory grows with the observations, not with
+    the file; a line longer than :data:`MAX_LINE_BYTES` is refused without reading it to
+    its end. Blank lines are skipped. The first bad line raises, so a caller commits
+    nothing of a bad file.
     """
     shown = "<stdin>" if str(path) == "-" else str(path)
-    try:
-        data = sys.stdin.buffer.read() if str(path) == "-" else Path(path).read_bytes()
-    except OSError as exc:
-        raise SourceError(f"cannot read the observations: {exc.strerror or exc}", shown) from None
-    result = []
-    for number, raw in enumerate(data.splitlines(), 1):
+    with contextlib.ExitStack() as stack:
+        if str(path) == "-":
+            handle = sys.stdin.buffer
+        else:
+            try:
+                handle = stack.enter_context(Path(path).open("rb"))
+            except OSError as exc:
+                raise SourceError(
+                    f"cannot read the observations: {exc.strerror or exc}", shown
+                ) from None
+        return list(_observations_in(handle, shown))
+
+
+def _observations_in(handle: Any, shown: str) -> Iterator[Observation]:
+    """Yield the observations of an open binary JSON Lines stream, named shown in errors."""
+    number = 0
+    while True:
+        try:
+            raw = handle.readline(MAX_LINE_BYTES + 1)
+        except OSError as exc:
+            raise SourceError(
+                f"cannot read the observations: {exc.strerror or exc}", shown, number + 1
+            ) from None
+        if not raw:
+            return
+        number += 1
+        if len(raw) > MAX_LINE_BYTES and not raw.endswith(b"\n"):
+            raise RecordError(
+                f"the line is longer than {MAX_LINE_BYTES} bytes (1 MiB): expected one "
+                "observation, a JSON object, a line; is this the right file?",
+                shown,
+                number,
+            )
         try:
             line = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
             raise RecordError(
                 f"the line is not UTF-8 text (byte {exc.start + 1})", shown, number
             ) from None
+        line = line.rstrip("\r\n")
         if not line.strip():
             continue
         nul = line.find("\x00")
@@ -677,10 +787,9 @@ def read_observations(path: str | Path) -> list[Observation]:
                 f"not a JSON object: {exc.msg}", shown, number, column, excerpt
             ) from None
         try:
-            result.append(Observation.from_json(record))
+            yield Observation.from_json(record)
         except ObservationError as exc:
             raise RecordError(str(exc), shown, number, None, excerpt) from None
-    return result
 
 
 def write_observations(path: str | Path, observations: Iterable[Observation]) -> int:

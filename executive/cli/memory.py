@@ -43,7 +43,11 @@ observations are JSON Lines, one object a line:
   {{"label": "milk", "object": "milk-1", "mean": [x, y, z], "cov": [[...], [...], [...]],
    "action": "putdown", "task": "stow-away", "time": 12.5}}
 ("object" defaults to the label; "sigma" in metres may replace "cov"; "task" and
-"time" are optional). A bad line is reported as file:line and nothing is added.
+"time" are optional). A bad line is reported as file:line and nothing is added;
+so is a line longer than 1 MiB. The files are read a line at a time.
+
+Concurrent adds to one memory take turns: each waits up to 30 s for another's
+transaction to end (SQLite's busy timeout), then adds after what it committed.
 """
 
 

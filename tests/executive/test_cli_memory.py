@@ -1,9 +1,15 @@
 import json
+import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from executive.cli import main
+from groundsym.store import open_memory, read_observations
 
 DATA = Path(__file__).parent.parent / "data" / "memory"
 KITCHEN = DATA / "kitchen.jsonl"
@@ -229,3 +235,74 @@ def test_poisoned_memory_export_is_read_back_by_add(
     code, _, err = run(capsys, "memory", "export", "--memory", db, "-o", db)
     assert code == 2
     assert "groundsym memory: " in err and db in err
+
+
+# -- finding 5: concurrent writers and scale ----------------------------------------------
+
+
+def _groundsym(*argv: str, **options: Any) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        list(argv),
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=Path(__file__).parent.parent.parent,
+        **options,
+    )
+
+
+def test_concurrent_writers_two_adds_both_add(tmp_path: Path) -> None:
+    db = tmp_path / "m.db"
+    command = [sys.executable, "-m", "executive", "memory", "add", "--memory", str(db)]
+    writers = [
+        subprocess.Popen([*command, str(KITCHEN)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        for _ in range(3)
+    ]
+    for writer in writers:
+        _, err = writer.communicate()
+        assert (writer.returncode, err) == (0, b""), err
+    with open_memory(db) as memory:
+        assert memory.memory.observation_count() == 270
+        assert [o.to_json() for o in memory.observations()] == [
+            o.to_json() for o in read_observations(KITCHEN)
+        ] * 3
+
+
+def _in_read_only(folder: Path, argv: list[str]) -> list[str]:
+    """Return a command running argv with folder read-only (root may write anywhere else)."""
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        return argv
+    if shutil.which("unshare") is None:
+        pytest.skip("needs unshare to make a folder read-only for root")
+    mount = f"mount --bind {folder} {folder} && mount -o remount,ro,bind {folder} {folder}"
+    probe = subprocess.run(["unshare", "-m", "sh", "-c", mount], capture_output=True, check=False)
+    if probe.returncode != 0:
+        pytest.skip("cannot mount a folder read-only here")
+    return ["unshare", "-m", "sh", "-c", f'{mount} && exec "$@"', "sh", *argv]
+
+
+def test_concurrent_writers_show_in_a_read_only_folder(tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    db = folder / "m.db"
+    with open_memory(db, create=True) as memory:
+        memory.add(read_observations(KITCHEN))
+    assert not Path(f"{db}-shm").exists()  # the last writer closed cleanly
+    before = db.read_bytes()
+    try:
+        groundsym = [sys.executable, "-m", "executive", "memory"]
+        shown = _groundsym(*_in_read_only(folder, [*groundsym, "show", "--memory", str(db)]))
+        assert (shown.returncode, shown.stderr) == (0, "")
+        assert shown.stdout.startswith(f"{db}: 90 observations of 12 objects;")
+        add = [*groundsym, "add", "--memory", str(db), str(KITCHEN)]
+        added = _groundsym(*_in_read_only(folder, add))
+        assert added.returncode == 2
+        assert added.stderr == (
+            f"groundsym memory: {db}: the folder {folder} may not be written, so the memory "
+            "was opened read-only; nothing was added\n"
+        )
+    finally:
+        folder.chmod(0o755)
+    assert sorted(p.name for p in folder.iterdir()) == ["m.db"]
+    assert db.read_bytes() == before

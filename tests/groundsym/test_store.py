@@ -1,8 +1,12 @@
+import errno
+import io
 import sqlite3
 import subprocess
 import sys
 import textwrap
+import threading
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -10,7 +14,13 @@ import pytest
 from groundsym.errors import InputError, MemoryFileError, RecordError, UnknownNameError
 from groundsym.memory import MemorySettings, replay
 from groundsym.observation import Observation
-from groundsym.store import open_memory, read_observations, write_observations
+from groundsym.store import (
+    BUSY_TIMEOUT,
+    MAX_LINE_BYTES,
+    open_memory,
+    read_observations,
+    write_observations,
+)
 
 DATA = Path(__file__).parent.parent / "data" / "memory"
 
@@ -324,3 +334,97 @@ def test_poisoned_memory_remove_is_all_or_nothing(tmp_path: Path) -> None:
     with open_memory(path) as memory:
         assert memory.memory.observation_count() == 30
         assert same_memory(memory.memory, before)
+
+
+# -- finding 5: concurrent writers and scale ----------------------------------------------
+
+
+def test_concurrent_writers_a_second_writer_adds_after_the_first(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    first, second = observations(40), observations(30, seed=3)
+    open_memory(path, create=True).close()
+    with open_memory(path) as one, open_memory(path) as two:
+        assert one._db.execute("PRAGMA busy_timeout").fetchone()[0] == BUSY_TIMEOUT * 1000
+        held = two.memory
+        assert one.add(first) == 40
+        assert two.add(second) == 30  # it had read the memory before the first committed
+        assert two.memory is held
+        expected = replay([*first, *second], two.settings)
+        assert same_memory(two.memory, expected)
+        assert [(i, o.to_json()) for i, o in two.remove(ids=[1])] == [(1, first[0].to_json())]
+        assert one.add(observations(5, seed=4)) == 5
+        expected = replay([*first[1:], *second, *observations(5, seed=4)], one.settings)
+        assert same_memory(one.memory, expected)
+    with open_memory(path) as memory:
+        assert same_memory(memory.memory, expected)
+
+
+def test_concurrent_writers_a_second_writer_waits_for_the_lock(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    open_memory(path, create=True).close()
+    holder = sqlite3.connect(path, isolation_level=None)
+    holder.execute("BEGIN IMMEDIATE")  # another writer, mid-transaction
+    outcome: list[object] = []
+
+    def add() -> None:
+        try:
+            with open_memory(path) as memory:
+                outcome.append(memory.add(observations(10)))
+        except Exception as exc:  # reported to the test below
+            outcome.append(exc)
+
+    writer = threading.Thread(target=add)
+    writer.start()
+    writer.join(1.0)
+    assert outcome == []  # still waiting for its turn, not failed
+    holder.execute("COMMIT")
+    holder.close()
+    writer.join()
+    assert outcome == [10]
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 10
+
+
+class _EndlessLine(io.RawIOBase):
+    """A stream of one line that never ends (guarded: a reader of it all fails)."""
+
+    def __init__(self) -> None:
+        self.given = 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: Any) -> int:
+        if self.given > 64 << 20:
+            raise OSError(errno.EFBIG, "read the whole endless line")
+        head = b'{"label": "cup", "task": "' if self.given == 0 else b""
+        data = head + b"x" * (len(buffer) - len(head))
+        buffer[: len(data)] = data
+        self.given += len(data)
+        return len(data)
+
+
+def test_concurrent_writers_and_scale_a_line_is_capped_and_streamed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "o.jsonl"
+    good = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1}\n'
+    long = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1, "task": "' + "x" * MAX_LINE_BYTES
+    path.write_text(good + long + '"}\n')
+    with pytest.raises(RecordError) as error:
+        read_observations(path)
+    assert str(error.value) == (
+        f"{path}:2: the line is longer than 1048576 bytes (1 MiB): expected one observation, "
+        "a JSON object, a line; is this the right file?"
+    )
+    # A line of exactly the cap is read.
+    start = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1, "task": "'
+    task = "x" * (MAX_LINE_BYTES - len(start) - 2)
+    path.write_text(good + start + task + '"}\n')
+    assert [o.task for o in read_observations(path)] == [None, task]
+    # Standard input is read a line at a time: an endless line fails at the cap.
+    stream = _EndlessLine()
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BufferedReader(stream)))
+    with pytest.raises(RecordError, match=r"^<stdin>:1: the line is longer than 1048576 bytes"):
+        read_observations("-")
+    assert stream.given < 2 * MAX_LINE_BYTES
