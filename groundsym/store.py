@@ -238,17 +238,21 @@ class LongTermMemory:
     def add(
         self,
         observations: Iterable[Observation],
+        *,
+        before_commit: Callable[[], None] | None = None,
     ) -> int:
         """Add observations in one transaction (all or nothing); return how many were added.
 
         A writer that committed meanwhile is waited for (up to :data:`BUSY_TIMEOUT`) and
-        read first.
+        read first. ``before_commit`` runs inside the transaction, with ``self.memory``
+        already updated: a caller prints its report there, so that a report that cannot
+        be written (stdout on a full device) rolls the addition back.
         """
         batch = list(observations)
         for item in batch:
             if not isinstance(item, Observation):
                 raise ObservationError(f"expected an Observation, got {type(item).__name__}")
-        if not batch:
+        if not batch and before_commit is None:
             return 0
         self._check_writable("nothing was added")
         try:
@@ -285,6 +289,8 @@ class LongTermMemory:
                     "UPDATE meta SET value = ? WHERE key = 'observations'",
                     (str(memory.observation_count()),),
                 )
+                if before_commit is not None:
+                    before_commit()
         except BaseException as exc:
             self._write_failed(exc, "nothing was added")
             raise

@@ -182,7 +182,11 @@ def _query_options(parser: argparse.ArgumentParser, need_stop: bool = True) -> N
 
 
 def add_command(args: argparse.Namespace) -> int:
-    """Add the observations of the given files to the memory; return the exit code."""
+    """Add the observations of the given files to the memory; return the exit code.
+
+    The report is printed before the commit: a command whose output fails adds nothing.
+    """
+    import sys
     from pathlib import Path
 
     from groundsym.files import same_file
@@ -215,23 +219,31 @@ def add_command(args: argparse.Namespace) -> int:
     else:
         memory = open_memory(path, MemorySettings(**given), create=True)
         created = path
+    names = ", ".join(Path(name).name if name != "-" else "<stdin>" for name, _ in batches)
+
+    def report() -> None:
+        # Printed and flushed inside the transaction: when standard output cannot be
+        # written (a full device, a closed pipe) the addition is rolled back.
+        mixtures = memory.memory.buffers()
+        print(
+            f"added {total} observations from {names} to {args.memory} "
+            f"({memory.memory.observation_count()} in all; "
+            f"{len({label for _, label in mixtures})} classes, "
+            f"{sum(b.n for b in mixtures.values())} components)"
+        )
+        sys.stdout.flush()
+
+    total = sum(len(batch) for _, batch in batches)
     try:
         with memory:
-            total = memory.add(obs for _, batch in batches for obs in batch)
-            mixtures = memory.memory.buffers()
-            count = memory.memory.observation_count()
+            memory.add((obs for _, batch in batches for obs in batch), before_commit=report)
     except BaseException:
-        if created is not None:  # the add committed nothing: leave no empty memory behind
+        # The add committed nothing: leave no empty memory behind (unless another writer
+        # has meanwhile added to the memory this command created).
+        if created is not None and memory.memory.observation_count() == 0:
             for leftover in (created, *(Path(f"{created}{s}") for s in ("-wal", "-shm"))):
                 leftover.unlink(missing_ok=True)
         raise
-    components = sum(b.n for b in mixtures.values())
-    classes = {label for _, label in mixtures}
-    names = ", ".join(Path(name).name if name != "-" else "<stdin>" for name, _ in batches)
-    print(
-        f"added {total} observations from {names} to {args.memory} "
-        f"({count} in all; {len(classes)} classes, {components} components)"
-    )
     return 0
 
 

@@ -241,9 +241,10 @@ def test_poisoned_memory_export_is_read_back_by_add(
 
 
 def _groundsym(*argv: str, **options: Any) -> subprocess.CompletedProcess[str]:
+    options.setdefault("stdout", subprocess.PIPE)
+    options.setdefault("stderr", subprocess.PIPE)
     return subprocess.run(
         list(argv),
-        capture_output=True,
         text=True,
         check=False,
         cwd=Path(__file__).parent.parent.parent,
@@ -306,3 +307,48 @@ def test_concurrent_writers_show_in_a_read_only_folder(tmp_path: Path) -> None:
         folder.chmod(0o755)
     assert sorted(p.name for p in folder.iterdir()) == ["m.db"]
     assert db.read_bytes() == before
+
+
+# -- finding 3: a command that fails must have changed nothing ---------------------------
+
+
+def _closed_pipe() -> int:
+    """Return the writing end of a pipe whose reader is gone (writes fail with EPIPE)."""
+    reader, writer = os.pipe()
+    os.close(reader)
+    return writer
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("stdout", ["full", "closed-pipe"])
+def test_a_failing_command_changes_nothing_memory_add_and_remove(
+    tmp_path: Path, stdout: str
+) -> None:
+    db = tmp_path / "m.db"
+    groundsym = [sys.executable, "-m", "executive", "memory"]
+    expected = {
+        "full": (2, "groundsym memory: standard output: cannot write: No space left on device\n"),
+        "closed-pipe": (141, ""),
+    }[stdout]
+
+    def failing(*argv: str) -> None:
+        sink = os.open("/dev/full", os.O_WRONLY) if stdout == "full" else _closed_pipe()
+        try:
+            done = _groundsym(*groundsym, *argv, stdout=sink)
+        finally:
+            os.close(sink)
+        assert (done.returncode, done.stderr) == expected
+
+    failing("add", "--memory", str(db), str(KITCHEN))
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no memory created
+    with open_memory(db, create=True) as memory:
+        memory.add(read_observations(KITCHEN)[:30])
+    before = db.read_bytes()
+    failing("add", "--memory", str(db), str(KITCHEN))
+    failing("remove", "--memory", str(db), "--label", "milk")
+    assert db.read_bytes() == before
+    with open_memory(db) as memory:
+        assert memory.memory.observation_count() == 30
+        assert [o.to_json() for o in memory.observations()] == [
+            o.to_json() for o in read_observations(KITCHEN)[:30]
+        ]
