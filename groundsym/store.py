@@ -6,6 +6,12 @@ every mixture (exact float64 bytes, so reopening gives identical mixtures). Each
 :meth:`LongTermMemory.add` is one transaction: a crash or an error mid-write loses no
 committed observation and commits nothing of the failed batch. Replaying the stored
 observations rebuilds the mixtures (:meth:`LongTermMemory.replay`).
+:meth:`LongTermMemory.remove` takes observations out again, also in one transaction.
+
+Concurrent writers take turns: a writer waits up to :data:`BUSY_TIMEOUT` seconds for
+another's transaction to end (SQLite's busy timeout), then reads what the other
+committed before adding its own. In a folder that may not be written (where SQLite
+cannot create the ``-shm`` file WAL needs) the memory is opened read-only and immutable.
 
 A file that is not an SQLite database, is an SQLite database of something else, has a
 newer schema, or is corrupt raises :class:`~groundsym.errors.MemoryFileError` and is
@@ -16,7 +22,8 @@ file as a groundsym memory):
 
 * ``meta(key, value)``: ``format``, ``schema_version``, ``gamma``, ``prune_below``,
   ``merge_below``, ``observations`` (the count reflected in ``mixtures``).
-* ``observations(id, label, object, action, task, time, mean, cov)``: ids 1, 2, ...;
+* ``observations(id, label, object, action, task, time, mean, cov)``: ids 1, 2, ...
+  without gaps (an observation's id is its line number in ``groundsym memory export``);
   mean and cov as float64 bytes.
 * ``mixtures(kind, label, scale, count, raw, means, covs, source_counts, source_ids,
   source_weights)``: the components of each mixture (weights = raw · scale).
@@ -26,25 +33,42 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import sqlite3
 import sys
-from collections.abc import Iterable, Iterator
+import tempfile
+from collections.abc import Callable, Collection, Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any, Final
 
 import numpy as np
 
-from groundsym.errors import MemoryFileError, ObservationError, RecordError, SourceError
+from groundsym.errors import (
+    InputError,
+    MemoryFileError,
+    ObservationError,
+    RecordError,
+    SourceError,
+    UnknownNameError,
+)
 from groundsym.files import atomic_output, load_json
 from groundsym.memory import MemorySettings, SpatialMemory
 from groundsym.mixture import ComponentBuffer
 from groundsym.observation import Observation
+from groundsym.reduction import to_sym6
 
 #: The schema version this groundsym reads and writes.
 SCHEMA_VERSION: Final = 1
 #: ``PRAGMA application_id`` of a groundsym memory ("GSym").
 APPLICATION_ID: Final = int.from_bytes(b"GSym", "big")
+#: How long a writer waits for another writer's transaction to end (s) before giving up:
+#: SQLite's busy timeout. A ``memory add`` of tens of thousands of observations commits
+#: well within it, so a second concurrent one waits its turn instead of failing.
+BUSY_TIMEOUT: Final = 30.0
+#: The longest line of an observations file (bytes, the newline excluded): an observation
+#: takes a few hundred; a longer line is not an observation and is refused unread.
+MAX_LINE_BYTES: Final = 1 << 20
 _FORMAT: Final = "groundsym-memory"
 _HEADER: Final = b"SQLite format 3\x00"
 
@@ -84,46 +108,37 @@ def _way_out(path: Path) -> str:
 
 
 class LongTermMemory:
-    """A spatial memory persisted in an SQLite file; use :func:`open_memory` to get one."""
+    """A spatial memory persisted in an SQLite file; use :func:`open_memory` to get one.
 
-    def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
+    ``memory`` stays the same :class:`SpatialMemory` object for the life of the store:
+    :meth:`add`, :meth:`remove` and the refresh before a write update it in place, so
+    a caller holding ``store.memory`` always sees the stored state.
+    """
+
+    def __init__(
+        self, path: Path, connection: sqlite3.Connection, *, readonly: bool = False
+    ) -> None:
         self.path = path
+        self.readonly = readonly
         self._db = connection
+        self._version = -1
         self.settings, self.memory = self._load()
 
     # ---------------------------------------------------------------- reading
     def _load(self) -> tuple[MemorySettings, SpatialMemory]:
-        try:
+        """Return the stored settings and memory, read in one read transaction."""
+        with self._reading():
             self._db.execute("BEGIN")
             try:
-                meta = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
-                settings = _settings_of(meta, self.path)
-                count = int(meta.get("observations", "-1"))
-                objects = [
-                    row[0]
-                    for row in self._db.execute("SELECT object FROM observations ORDER BY id")
-                ]
-                last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
-                if count != len(objects) or last.fetchone()[0] != count:
-                    raise MemoryFileError(
-                        f"{self.path}: the memory is inconsistent (meta says {count} "
-                        f"observations, the table holds {len(objects)}); {_way_out(self.path)}"
-                    )
-                buffers = {}
-                for row in self._db.execute(
-                    "SELECT kind, label, scale, count, raw, means, covs, source_counts, "
-                    "source_ids, source_weights FROM mixtures ORDER BY kind, label"
-                ):
-                    buffers[(row[0], row[1])] = _buffer_of(row)
-                latest = {}
-                for row in self._db.execute(
-                    "SELECT label, object, action, task, time, mean, cov FROM observations "
-                    "WHERE id IN (SELECT MAX(id) FROM observations GROUP BY object) ORDER BY id"
-                ):
-                    obs = _observation_of(row)
-                    latest[obs.object] = obs
+                return self._read()
             finally:
                 self._db.execute("COMMIT")
+
+    @contextlib.contextmanager
+    def _reading(self) -> Iterator[None]:
+        """Turn what reading the stored state raises into MemoryFileError."""
+        try:
+            yield
         except sqlite3.DatabaseError as exc:
             raise MemoryFileError(
                 f"{self.path}: cannot read the memory ({exc}); {_way_out(self.path)}"
@@ -132,7 +147,57 @@ class LongTermMemory:
             raise MemoryFileError(
                 f"{self.path}: the memory holds a malformed record ({exc}); {_way_out(self.path)}"
             ) from None
+
+    def _read(self) -> tuple[MemorySettings, SpatialMemory]:
+        """Return the settings and memory as the current transaction sees them."""
+        meta = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
+        settings = _settings_of(meta, self.path)
+        count = int(meta.get("observations", "-1"))
+        objects = [
+            row[0] for row in self._db.execute("SELECT object FROM observations ORDER BY id")
+        ]
+        last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
+        if count != len(objects) or last.fetchone()[0] != count:
+            raise MemoryFileError(
+                f"{self.path}: the memory is inconsistent (meta says {count} "
+                f"observations, the table holds {len(objects)}); {_way_out(self.path)}"
+            )
+        buffers = {}
+        for row in self._db.execute(
+            "SELECT kind, label, scale, count, raw, means, covs, source_counts, "
+            "source_ids, source_weights FROM mixtures ORDER BY kind, label"
+        ):
+            buffers[(row[0], row[1])] = _buffer_of(row)
+        latest = {}
+        for row in self._db.execute(
+            "SELECT label, object, action, task, time, mean, cov FROM observations "
+            "WHERE id IN (SELECT MAX(id) FROM observations GROUP BY object) ORDER BY id"
+        ):
+            obs = _observation_of(row)
+            latest[obs.object] = obs
+        # Changes whenever another connection commits: tells a writer to read again.
+        self._version = self._db.execute("PRAGMA data_version").fetchone()[0]
         return settings, SpatialMemory.restore(settings, buffers, objects, latest)
+
+    def _reset(self, memory: SpatialMemory) -> None:
+        """Make self.memory hold memory's state, keeping the object (callers hold it)."""
+        if not hasattr(self, "memory"):
+            self.memory = memory
+            return
+        # SpatialMemory keeps its state in plain attributes; take them over wholesale.
+        vars(self.memory).update(vars(memory))
+
+    def _reload(self) -> None:
+        """Read the committed state again (after a failed write)."""
+        self.settings, memory = self._load()
+        self._reset(memory)
+
+    def _refresh(self) -> None:
+        """Inside a write transaction: read the state again if another writer committed."""
+        if self._db.execute("PRAGMA data_version").fetchone()[0] != self._version:
+            with self._reading():
+                self.settings, memory = self._read()
+            self._reset(memory)
 
     def observations(self) -> Iterator[Observation]:
         """Return an iterator over every stored observation, in the order they were added."""
@@ -149,24 +214,57 @@ class LongTermMemory:
         return memory
 
     # ---------------------------------------------------------------- writing
-    def add(self, observations: Iterable[Observation]) -> int:
-        """Add observations in one transaction (all or nothing); return how many were added."""
+    def _check_writable(self, nothing: str) -> None:
+        if self.readonly:
+            raise MemoryFileError(
+                f"{self.path}: the folder {self.path.resolve().parent} may not be written, so "
+                f"the memory was opened read-only; {nothing}"
+            )
+
+    def _write_failed(self, exc: BaseException, nothing: str) -> None:
+        """Put the committed state back after a failed write; raise MemoryFileError for SQLite's."""
+        # Nothing of the write was committed: put the in-memory mixtures back as well.
+        self._reload()
+        if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
+            raise MemoryFileError(
+                f"{self.path}: another writer held the memory for more than "
+                f"{BUSY_TIMEOUT:g} s; {nothing}, try again when it has finished"
+            ) from None
+        if isinstance(exc, sqlite3.DatabaseError):
+            raise MemoryFileError(
+                f"{self.path}: cannot write the memory ({exc}); {nothing}"
+            ) from None
+
+    def add(
+        self,
+        observations: Iterable[Observation],
+        *,
+        before_commit: Callable[[], None] | None = None,
+    ) -> int:
+        """Add observations in one transaction (all or nothing); return how many were added.
+
+        A writer that committed meanwhile is waited for (up to :data:`BUSY_TIMEOUT`) and
+        read first. ``before_commit`` runs inside the transaction, with ``self.memory``
+        already updated: a caller prints its report there, so that a report that cannot
+        be written (stdout on a full device) rolls the addition back.
+        """
         batch = list(observations)
         for item in batch:
             if not isinstance(item, Observation):
                 raise ObservationError(f"expected an Observation, got {type(item).__name__}")
-        if not batch:
+        if not batch and before_commit is None:
             return 0
-        memory = self.memory
-        first = memory.observation_count() + 1
-        touched: set[tuple[str, str]] = set()
-        rows = []
+        self._check_writable("nothing was added")
         try:
-            for obs in batch:
-                memory.add(obs)
-                touched.add(("support" if obs.is_support else "seen", obs.label))
-            for offset, obs in enumerate(batch):
-                rows.append(
+            with _transaction(self._db):
+                self._refresh()
+                memory = self.memory
+                first = memory.observation_count() + 1
+                touched: set[tuple[str, str]] = set()
+                for obs in batch:
+                    memory.add(obs)
+                    touched.add(("support" if obs.is_support else "seen", obs.label))
+                rows = [
                     (
                         first + offset,
                         obs.label,
@@ -177,9 +275,9 @@ class LongTermMemory:
                         obs.mean.tobytes(),
                         obs.cov.tobytes(),
                     )
-                )
-            buffers = memory.buffers()
-            with _transaction(self._db):
+                    for offset, obs in enumerate(batch)
+                ]
+                buffers = memory.buffers()
                 self._db.executemany(
                     "INSERT INTO observations VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows
                 )
@@ -191,23 +289,164 @@ class LongTermMemory:
                     "UPDATE meta SET value = ? WHERE key = 'observations'",
                     (str(memory.observation_count()),),
                 )
+                if before_commit is not None:
+                    before_commit()
         except BaseException as exc:
-            # Nothing of the batch was committed: put the in-memory mixtures back as well.
-            self.settings, self.memory = self._load()
-            if isinstance(exc, sqlite3.OperationalError) and "locked" in str(exc):
-                raise MemoryFileError(
-                    f"{self.path}: the memory is locked by another writer; nothing was added, "
-                    f"try again when it has finished"
-                ) from None
-            if isinstance(exc, sqlite3.DatabaseError):
-                raise MemoryFileError(
-                    f"{self.path}: cannot write the memory ({exc}); nothing was added"
-                ) from None
+            self._write_failed(exc, "nothing was added")
             raise
         return len(batch)
 
+    def remove(
+        self,
+        ids: Collection[int] = (),
+        objects: Collection[str] = (),
+        labels: Collection[str] = (),
+        *,
+        before_commit: Callable[[list[tuple[int, Observation]]], None] | None = None,
+    ) -> list[tuple[int, Observation]]:
+        """Remove the observations selected by id, object or label (a union), in one transaction.
+
+        Returns the removed observations with the ids they had, in id order. Each id,
+        object and label given must select at least one observation, and the selection
+        must not be empty; otherwise nothing is removed (InputError, UnknownNameError).
+        The remaining observations are renumbered 1, 2, ... in their order, as a memory
+        built by adding only them would number them.
+
+        The mixtures stay those of adding only the remaining observations. Aging,
+        pruning and merging have no inverse (a pruned or merged component cannot be
+        taken apart), so each mixture (class and kind) that held a removed observation
+        is rebuilt by replaying its remaining observations in order; a mixture's updates
+        depend on its own observations only, so every other mixture is kept as it is,
+        its source ids renumbered. Rebuilding costs the replay of the affected classes,
+        in the same transaction. ``before_commit`` gets the removed observations inside
+        the transaction: a caller prints its report there, so that a report that cannot
+        be written rolls the removal back.
+        """
+        if not (ids or objects or labels):
+            raise InputError(
+                "nothing to remove: select observations with --id, --object or --label"
+            )
+        self._check_writable("nothing was removed")
+        try:
+            with _transaction(self._db):
+                self._refresh()
+                removed = self._select(ids, objects, labels)
+                self._delete(removed)
+                with self._reading():
+                    self.settings, memory = self._read()
+                self._reset(memory)
+                result = [(obs_id, obs) for obs_id, obs in removed.items()]
+                if before_commit is not None:
+                    before_commit(result)
+        except BaseException as exc:
+            self._write_failed(exc, "nothing was removed")
+            raise
+        return result
+
+    def _select(
+        self, ids: Collection[int], objects: Collection[str], labels: Collection[str]
+    ) -> dict[int, Observation]:
+        """Return the observations selected (id → observation, in id order); raise if any given
+        id, object or label selects none."""
+        count = self.memory.observation_count()
+        for obs_id in ids:
+            if isinstance(obs_id, bool) or not isinstance(obs_id, int) or not 1 <= obs_id <= count:
+                raise InputError(
+                    f"no observation with id {obs_id!r}: the memory holds ids 1 to {count}"
+                    if count
+                    else f"no observation with id {obs_id!r}: the memory holds none"
+                )
+        selected: set[int] = {int(i) for i in ids}
+        for column, names in (("object", objects), ("label", labels)):
+            for name in names:
+                found = [
+                    row[0]
+                    for row in self._db.execute(
+                        f"SELECT id FROM observations WHERE {column} = ?", (name,)
+                    )
+                ]
+                if not found:
+                    known = {
+                        row[0]
+                        for row in self._db.execute(f"SELECT DISTINCT {column} FROM observations")
+                    }
+                    raise UnknownNameError("object" if column == "object" else "class", name, known)
+                selected.update(found)
+        removed = {}
+        for obs_id in sorted(selected):
+            row = self._db.execute(
+                "SELECT label, object, action, task, time, mean, cov FROM observations "
+                "WHERE id = ?",
+                (obs_id,),
+            ).fetchone()
+            removed[obs_id] = _observation_of(row)
+        return removed
+
+    def _delete(self, removed: dict[int, Observation]) -> None:
+        """Delete the observations, renumber the rest, rebuild the mixtures that held them."""
+        settings = self.settings
+        count = self.memory.observation_count()
+        affected = {
+            ("support" if obs.is_support else "seen", obs.label) for obs in removed.values()
+        }
+        gone = sorted(removed)
+        # new id of each remaining observation: its old id less the removed ids before it
+        renumber: dict[int, int] = {}
+        shift = 0
+        at = 0
+        for old in range(gone[0], count + 1):
+            if at < len(gone) and gone[at] == old:
+                at += 1
+                shift += 1
+            else:
+                renumber[old] = old - shift
+        self._db.executemany("DELETE FROM observations WHERE id = ?", [(i,) for i in gone])
+        # Ascending order: each row moves down into a slot that is already free.
+        self._db.executemany(
+            "UPDATE observations SET id = ? WHERE id = ?",
+            [(new, old) for old, new in renumber.items()],
+        )
+        self._db.execute(
+            "UPDATE meta SET value = ? WHERE key = 'observations'", (str(count - len(gone)),)
+        )
+        rows = []
+        for (kind, label), buffer in self.memory.buffers().items():
+            if (kind, label) in affected:
+                continue
+            if any(old in renumber for source in buffer.sources for old in source):
+                kept = buffer.copy()
+                kept.sources = [
+                    {renumber.get(old, old): w for old, w in source.items()}
+                    for source in kept.sources
+                ]
+                rows.append(_row_of(kind, label, kept))
+        for kind, label in sorted(affected):
+            actions = ("pickup", "putdown") if kind == "support" else ("seen",)
+            rebuilt = ComponentBuffer()
+            for row in self._db.execute(
+                "SELECT id, mean, cov FROM observations WHERE label = ? AND action IN "
+                f"({', '.join('?' * len(actions))}) ORDER BY id",
+                (label, *actions),
+            ):
+                rebuilt.add(
+                    row[0],
+                    np.frombuffer(row[1], dtype=np.float64),
+                    to_sym6(np.frombuffer(row[2], dtype=np.float64).reshape(3, 3)),
+                    settings.gamma,
+                    settings.prune_below,
+                    settings.merge_below,
+                )
+            if rebuilt.n:
+                rows.append(_row_of(kind, label, rebuilt))
+            else:
+                self._db.execute("DELETE FROM mixtures WHERE kind = ? AND label = ?", (kind, label))
+        self._db.executemany(
+            "INSERT OR REPLACE INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows
+        )
+
     def rebuild(self) -> None:
         """Replace the stored mixtures by those of replaying the stored observations."""
+        self._check_writable("nothing was changed")
         memory = self.replay()
         buffers = memory.buffers()
         with _transaction(self._db):
@@ -216,7 +455,7 @@ class LongTermMemory:
                 "INSERT INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 [_row_of(kind, label, b) for (kind, label), b in sorted(buffers.items())],
             )
-        self.memory = memory
+        self._reset(memory)
 
     def close(self) -> None:
         """Close the database connection."""
@@ -265,8 +504,12 @@ def open_memory(
             )
         _create(path, MemorySettings() if settings is None else settings)
     _check_header(path)
+    readonly = not _writable_folder(path)
     try:
-        db = sqlite3.connect(path, isolation_level=None, timeout=10.0)
+        if readonly:
+            db = _connect_readonly(path)
+        else:
+            db = sqlite3.connect(path, isolation_level=None, timeout=BUSY_TIMEOUT)
     except sqlite3.Error as exc:
         raise MemoryFileError(f"{path}: cannot open the memory ({exc})") from None
     try:
@@ -289,10 +532,11 @@ def open_memory(
                 f"{path}: expected a groundsym memory (tables meta, observations, mixtures), "
                 f"found tables {', '.join(sorted(tables)) or 'none'}; {_way_out(path)}"
             )
-        if db.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
-            db.execute("PRAGMA journal_mode = WAL")
-        db.execute("PRAGMA synchronous = FULL")
-        memory = LongTermMemory(path, db)
+        if not readonly:
+            if db.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
+                db.execute("PRAGMA journal_mode = WAL")
+            db.execute("PRAGMA synchronous = FULL")
+        memory = LongTermMemory(path, db, readonly=readonly)
     except sqlite3.OperationalError as exc:
         db.close()
         raise MemoryFileError(
@@ -316,6 +560,49 @@ def open_memory(
             f"leave them out, or create a new memory file"
         )
     return memory
+
+
+def _writable_folder(path: Path) -> bool:
+    """Return True when files can be created beside path (SQLite's -wal and -shm)."""
+    folder = Path(os.path.realpath(path)).parent
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:  # access() answers yes to root even on a read-only mount: try a nameless file
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError:
+        return False
+    return True
+
+
+def _connect_readonly(path: Path) -> sqlite3.Connection:
+    """Return a read-only connection to a memory in a folder that may not be written.
+
+    WAL readers need a ``-shm`` file beside the database, which cannot be created
+    there. Without a write-ahead log holding changes (the last writer closed cleanly),
+    the file is opened immutable: SQLite then reads it as it is, with no locks and no
+    ``-shm``; no one can be writing it, since no one can create the log. A log that is
+    there and not empty holds committed changes, which immutable would skip: then the
+    file is opened plainly read-only, which reads the log where its ``-shm`` exists.
+    """
+    real = Path(os.path.realpath(path))
+    wal = Path(f"{real}-wal")
+    pending = wal.exists() and wal.stat().st_size > 0
+    query = "mode=ro" if pending else "mode=ro&immutable=1"
+    uri = f"{real.as_uri()}?{query}"
+    try:
+        db = sqlite3.connect(uri, uri=True, isolation_level=None, timeout=BUSY_TIMEOUT)
+        db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
+    except sqlite3.Error as exc:
+        if not pending:
+            raise
+        raise MemoryFileError(
+            f"{path}: the folder {real.parent} may not be written and the memory's "
+            f"write-ahead log {wal.name} holds changes that cannot be read without it "
+            f"({exc}); open the memory once where its folder may be written, or copy "
+            f"{path.name} together with {wal.name} to such a folder"
+        ) from None
+    return db
 
 
 def _check_header(path: Path) -> None:
@@ -441,22 +728,52 @@ def _observation_of(row: tuple[Any, ...]) -> Observation:
 def read_observations(path: str | Path) -> list[Observation]:
     """Return the observations of a JSON Lines file ("-" = stdin); RecordError at file:line.
 
-    Blank lines are skipped. The first bad line raises, so a caller commits nothing of a
-    bad file.
+    The file is read a line at a time, so memory grows with the observations, not with
+    the file; a line longer than :data:`MAX_LINE_BYTES` is refused without reading it to
+    its end. Blank lines are skipped. The first bad line raises, so a caller commits
+    nothing of a bad file.
     """
     shown = "<stdin>" if str(path) == "-" else str(path)
-    try:
-        data = sys.stdin.buffer.read() if str(path) == "-" else Path(path).read_bytes()
-    except OSError as exc:
-        raise SourceError(f"cannot read the observations: {exc.strerror or exc}", shown) from None
-    result = []
-    for number, raw in enumerate(data.splitlines(), 1):
+    with contextlib.ExitStack() as stack:
+        if str(path) == "-":
+            handle = sys.stdin.buffer
+        else:
+            try:
+                handle = stack.enter_context(Path(path).open("rb"))
+            except OSError as exc:
+                raise SourceError(
+                    f"cannot read the observations: {exc.strerror or exc}", shown
+                ) from None
+        return list(_observations_in(handle, shown))
+
+
+def _observations_in(handle: Any, shown: str) -> Iterator[Observation]:
+    """Yield the observations of an open binary JSON Lines stream, named shown in errors."""
+    number = 0
+    while True:
+        try:
+            raw = handle.readline(MAX_LINE_BYTES + 1)
+        except OSError as exc:
+            raise SourceError(
+                f"cannot read the observations: {exc.strerror or exc}", shown, number + 1
+            ) from None
+        if not raw:
+            return
+        number += 1
+        if len(raw) > MAX_LINE_BYTES and not raw.endswith(b"\n"):
+            raise RecordError(
+                f"the line is longer than {MAX_LINE_BYTES} bytes (1 MiB): expected one "
+                "observation, a JSON object, a line; is this the right file?",
+                shown,
+                number,
+            )
         try:
             line = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
             raise RecordError(
                 f"the line is not UTF-8 text (byte {exc.start + 1})", shown, number
             ) from None
+        line = line.rstrip("\r\n")
         if not line.strip():
             continue
         nul = line.find("\x00")
@@ -476,10 +793,9 @@ def read_observations(path: str | Path) -> list[Observation]:
                 f"not a JSON object: {exc.msg}", shown, number, column, excerpt
             ) from None
         try:
-            result.append(Observation.from_json(record))
+            yield Observation.from_json(record)
         except ObservationError as exc:
             raise RecordError(str(exc), shown, number, None, excerpt) from None
-    return result
 
 
 def write_observations(path: str | Path, observations: Iterable[Observation]) -> int:

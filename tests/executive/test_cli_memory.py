@@ -1,9 +1,15 @@
 import json
+import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from executive.cli import main
+from groundsym.store import open_memory, read_observations
 
 DATA = Path(__file__).parent.parent / "data" / "memory"
 KITCHEN = DATA / "kitchen.jsonl"
@@ -146,3 +152,203 @@ def test_plot_writes_a_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert out == f"wrote {figure}\n"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+# -- finding 4: one accepted observation poisons the memory: remove and export repair it ----
+
+
+def test_poisoned_memory_is_repaired_by_remove(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    code, out, err = run(
+        capsys, "memory", "remove", "--memory", db, "--id", "1", "--object", "yoghurt-1",
+        "--label", "bread",
+    )  # fmt: skip
+    assert (code, err) == (0, "")
+    lines = out.splitlines()
+    assert lines[0].startswith(f"removed 13 observations from {db} (77 left; 5 classes, ")
+    assert lines[1] == "  1: milk-1 (milk) putdown at (0.234, 2.458, 1.130) m"
+    assert len(lines) == 14
+    records = [json.loads(line) for line in KITCHEN.read_text().splitlines()]
+    kept = [
+        r
+        for i, r in enumerate(records, 1)
+        if i != 1 and r["object"] != "yoghurt-1" and r["label"] != "bread"
+    ]
+    rest = tmp_path / "rest.jsonl"
+    rest.write_text("".join(json.dumps(r) + "\n" for r in kept))
+    fresh = str(tmp_path / "fresh.db")
+    run(capsys, "memory", "add", "--memory", fresh, str(rest))
+    _, shown, _ = run(capsys, "memory", "show", "--memory", db, "--json")
+    _, expected, _ = run(capsys, "memory", "show", "--memory", fresh, "--json")
+    assert json.loads(shown)["mixtures"] == json.loads(expected)["mixtures"]
+    assert json.loads(shown)["observations"] == 77
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        ((), "nothing to remove: select observations with --id, --object or --label"),
+        (("--id", "2", "--id", "91"), "no observation with id 91: the memory holds ids 1 to 90"),
+        (("--id", "2", "--object", "milk-3"), "unknown object 'milk-3' (known: bowl-1, "),
+        (("--object", "milk-1", "--label", "Milk"), "unknown class 'Milk' (known: bowl, bread, "),
+    ],
+    ids=["nothing", "id", "object", "label"],
+)
+def test_poisoned_memory_remove_refuses_an_empty_selection(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: tuple[str, ...], message: str
+) -> None:
+    db = tmp_path / "m.db"
+    run(capsys, "memory", "add", "--memory", str(db), str(KITCHEN))
+    before = db.read_bytes()
+    code, out, err = run(capsys, "memory", "remove", "--memory", str(db), *argv)
+    assert (code, out) == (2, "")
+    assert err.startswith(f"groundsym memory: {message}")
+    assert db.read_bytes() == before
+
+
+def test_poisoned_memory_export_is_read_back_by_add(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    db = str(tmp_path / "m.db")
+    run(capsys, "memory", "add", "--memory", db, str(KITCHEN))
+    code, exported, err = run(capsys, "memory", "export", "--memory", db)
+    assert (code, err) == (0, "")
+    assert len(exported.splitlines()) == 90
+    records = [json.loads(line) for line in KITCHEN.read_text().splitlines()]
+    assert [json.loads(line)["time"] for line in exported.splitlines()] == [
+        r["time"] for r in records
+    ]
+    again = tmp_path / "again.jsonl"
+    code, out, _ = run(capsys, "memory", "export", "--memory", db, "-o", str(again))
+    assert (code, out) == (0, f"exported 90 observations of {db} to {again}\n")
+    assert again.read_text() == exported
+    copy = str(tmp_path / "copy.db")
+    run(capsys, "memory", "add", "--memory", copy, str(again))
+    _, shown, _ = run(capsys, "memory", "show", "--memory", db, "--json")
+    _, copied, _ = run(capsys, "memory", "show", "--memory", copy, "--json")
+    assert json.loads(shown)["mixtures"] == json.loads(copied)["mixtures"]
+    _, round_trip, _ = run(capsys, "memory", "export", "--memory", copy)
+    assert round_trip == exported
+    code, _, err = run(capsys, "memory", "export", "--memory", db, "-o", db)
+    assert code == 2
+    assert "groundsym memory: " in err and db in err
+
+
+# -- finding 5: concurrent writers and scale ----------------------------------------------
+
+
+def _groundsym(*argv: str, **options: Any) -> subprocess.CompletedProcess[str]:
+    options.setdefault("stdout", subprocess.PIPE)
+    options.setdefault("stderr", subprocess.PIPE)
+    return subprocess.run(
+        list(argv),
+        text=True,
+        check=False,
+        cwd=Path(__file__).parent.parent.parent,
+        **options,
+    )
+
+
+def test_concurrent_writers_two_adds_both_add(tmp_path: Path) -> None:
+    db = tmp_path / "m.db"
+    command = [sys.executable, "-m", "executive", "memory", "add", "--memory", str(db)]
+    writers = [
+        subprocess.Popen([*command, str(KITCHEN)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        for _ in range(3)
+    ]
+    for writer in writers:
+        _, err = writer.communicate()
+        assert (writer.returncode, err) == (0, b""), err
+    with open_memory(db) as memory:
+        assert memory.memory.observation_count() == 270
+        assert [o.to_json() for o in memory.observations()] == [
+            o.to_json() for o in read_observations(KITCHEN)
+        ] * 3
+
+
+def _in_read_only(folder: Path, argv: list[str]) -> list[str]:
+    """Return a command running argv with folder read-only (root may write anywhere else)."""
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        return argv
+    if shutil.which("unshare") is None:
+        pytest.skip("needs unshare to make a folder read-only for root")
+    mount = f"mount --bind {folder} {folder} && mount -o remount,ro,bind {folder} {folder}"
+    probe = subprocess.run(["unshare", "-m", "sh", "-c", mount], capture_output=True, check=False)
+    if probe.returncode != 0:
+        pytest.skip("cannot mount a folder read-only here")
+    return ["unshare", "-m", "sh", "-c", f'{mount} && exec "$@"', "sh", *argv]
+
+
+def test_concurrent_writers_show_in_a_read_only_folder(tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    db = folder / "m.db"
+    with open_memory(db, create=True) as memory:
+        memory.add(read_observations(KITCHEN))
+    assert not Path(f"{db}-shm").exists()  # the last writer closed cleanly
+    before = db.read_bytes()
+    try:
+        groundsym = [sys.executable, "-m", "executive", "memory"]
+        shown = _groundsym(*_in_read_only(folder, [*groundsym, "show", "--memory", str(db)]))
+        assert (shown.returncode, shown.stderr) == (0, "")
+        assert shown.stdout.startswith(f"{db}: 90 observations of 12 objects;")
+        add = [*groundsym, "add", "--memory", str(db), str(KITCHEN)]
+        added = _groundsym(*_in_read_only(folder, add))
+        assert added.returncode == 2
+        assert added.stderr == (
+            f"groundsym memory: {db}: the folder {folder} may not be written, so the memory "
+            "was opened read-only; nothing was added\n"
+        )
+    finally:
+        folder.chmod(0o755)
+    assert sorted(p.name for p in folder.iterdir()) == ["m.db"]
+    assert db.read_bytes() == before
+
+
+# -- finding 3: a command that fails must have changed nothing ---------------------------
+
+
+def _closed_pipe() -> int:
+    """Return the writing end of a pipe whose reader is gone (writes fail with EPIPE)."""
+    reader, writer = os.pipe()
+    os.close(reader)
+    return writer
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("stdout", ["full", "closed-pipe"])
+def test_a_failing_command_changes_nothing_memory_add_and_remove(
+    tmp_path: Path, stdout: str
+) -> None:
+    db = tmp_path / "m.db"
+    groundsym = [sys.executable, "-m", "executive", "memory"]
+    expected = {
+        "full": (2, "groundsym memory: standard output: cannot write: No space left on device\n"),
+        "closed-pipe": (141, ""),
+    }[stdout]
+
+    def failing(*argv: str) -> None:
+        sink = os.open("/dev/full", os.O_WRONLY) if stdout == "full" else _closed_pipe()
+        try:
+            done = _groundsym(*groundsym, *argv, stdout=sink)
+        finally:
+            os.close(sink)
+        assert (done.returncode, done.stderr) == expected
+
+    failing("add", "--memory", str(db), str(KITCHEN))
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no memory created
+    with open_memory(db, create=True) as memory:
+        memory.add(read_observations(KITCHEN)[:30])
+    before = db.read_bytes()
+    failing("add", "--memory", str(db), str(KITCHEN))
+    failing("remove", "--memory", str(db), "--label", "milk")
+    assert db.read_bytes() == before
+    with open_memory(db) as memory:
+        assert memory.memory.observation_count() == 30
+        assert [o.to_json() for o in memory.observations()] == [
+            o.to_json() for o in read_observations(KITCHEN)[:30]
+        ]

@@ -1,16 +1,26 @@
+import errno
+import io
 import sqlite3
 import subprocess
 import sys
 import textwrap
+import threading
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
-from groundsym.errors import MemoryFileError, RecordError
+from groundsym.errors import InputError, MemoryFileError, RecordError, UnknownNameError
 from groundsym.memory import MemorySettings, replay
 from groundsym.observation import Observation
-from groundsym.store import open_memory, read_observations, write_observations
+from groundsym.store import (
+    BUSY_TIMEOUT,
+    MAX_LINE_BYTES,
+    open_memory,
+    read_observations,
+    write_observations,
+)
 
 DATA = Path(__file__).parent.parent / "data" / "memory"
 
@@ -243,3 +253,178 @@ def test_a_bad_observation_names_file_and_line(tmp_path: Path) -> None:
         f"{path}:2: cov must be positive-definite (m², all eigenvalues > 0), "
         f"got eigenvalues [-1.0, 1.0, 1.0]\n    {line}"
     )
+
+
+# -- finding 4: one accepted observation poisons the memory: remove and export repair it ----
+
+
+@pytest.mark.parametrize("settings", [MemorySettings(0.95, 0.05, 2.0), MemorySettings(1, 0, 0)])
+def test_poisoned_memory_remove_leaves_the_mixtures_of_the_remaining_observations(
+    tmp_path: Path, settings: MemorySettings
+) -> None:
+    path = tmp_path / "m.db"
+    batch = observations(300)
+    with open_memory(path, settings, create=True) as memory:
+        memory.add(batch)
+        held = memory.memory  # the object a caller holds stays the live state
+        removed = memory.remove(ids=[1, 7, 150], objects=["o-3"], labels=[])
+        ids = {1, 7, 150} | {i for i, o in enumerate(batch, 1) if o.object == "o-3"}
+        assert [i for i, _ in removed] == sorted(ids)
+        assert [o.to_json() for _, o in removed] == [batch[i - 1].to_json() for i in sorted(ids)]
+        rest = [o for i, o in enumerate(batch, 1) if i not in ids]
+        assert memory.memory is held
+        assert memory.memory.observation_count() == len(rest)
+        assert same_memory(memory.memory, replay(rest, settings))
+        # Continuing after a removal equals continuing a memory that never had them.
+        memory.add(observations(40, seed=5))
+        expected = replay([*rest, *observations(40, seed=5)], settings)
+        assert same_memory(memory.memory, expected)
+    with open_memory(path) as memory:
+        assert same_memory(memory.memory, expected)
+        assert [o.to_json() for o in memory.observations()] == [
+            o.to_json() for o in [*rest, *observations(40, seed=5)]
+        ]
+        assert memory.memory.latest_observations().keys() == expected.latest_observations().keys()
+        assert [memory.memory.object_of(i) for i in range(1, len(rest) + 41)] == [
+            expected.object_of(i) for i in range(1, len(rest) + 41)
+        ]
+        # Removing a whole class leaves no mixture of it, as if it had never been added.
+        memory.remove(labels=["milk"])
+        assert "milk" not in memory.memory.classes("support") + memory.memory.classes("seen")
+        assert same_memory(memory.memory, memory.replay())
+
+
+def test_poisoned_memory_remove_refuses_an_empty_selection(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(observations(20))
+        with pytest.raises(InputError) as error:
+            memory.remove()
+        assert str(error.value) == (
+            "nothing to remove: select observations with --id, --object or --label"
+        )
+        with pytest.raises(InputError) as error:
+            memory.remove(ids=[3, 21])
+        assert str(error.value) == "no observation with id 21: the memory holds ids 1 to 20"
+        with pytest.raises(UnknownNameError) as error:
+            memory.remove(objects=["o-9"], labels=["cup"])
+        assert str(error.value).startswith("unknown object 'o-9' (known: o-0, ")
+        assert memory.memory.observation_count() == 20
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 20
+
+
+def test_poisoned_memory_remove_is_all_or_nothing(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(observations(30))
+        before = memory.memory.copy()
+        db = sqlite3.connect(path)
+        db.execute(
+            "CREATE TRIGGER refuse BEFORE INSERT ON mixtures WHEN NEW.label = 'plate' "
+            "BEGIN SELECT RAISE(ABORT, 'refused'); END"
+        )
+        db.commit()
+        db.close()
+        with pytest.raises(MemoryFileError) as error:
+            memory.remove(labels=["cup"], ids=[2])
+        assert str(error.value) == f"{path}: cannot write the memory (refused); nothing was removed"
+        assert same_memory(memory.memory, before)
+        assert memory.memory.observation_count() == 30
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 30
+        assert same_memory(memory.memory, before)
+
+
+# -- finding 5: concurrent writers and scale ----------------------------------------------
+
+
+def test_concurrent_writers_a_second_writer_adds_after_the_first(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    first, second = observations(40), observations(30, seed=3)
+    open_memory(path, create=True).close()
+    with open_memory(path) as one, open_memory(path) as two:
+        assert one._db.execute("PRAGMA busy_timeout").fetchone()[0] == BUSY_TIMEOUT * 1000
+        held = two.memory
+        assert one.add(first) == 40
+        assert two.add(second) == 30  # it had read the memory before the first committed
+        assert two.memory is held
+        expected = replay([*first, *second], two.settings)
+        assert same_memory(two.memory, expected)
+        assert [(i, o.to_json()) for i, o in two.remove(ids=[1])] == [(1, first[0].to_json())]
+        assert one.add(observations(5, seed=4)) == 5
+        expected = replay([*first[1:], *second, *observations(5, seed=4)], one.settings)
+        assert same_memory(one.memory, expected)
+    with open_memory(path) as memory:
+        assert same_memory(memory.memory, expected)
+
+
+def test_concurrent_writers_a_second_writer_waits_for_the_lock(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    open_memory(path, create=True).close()
+    holder = sqlite3.connect(path, isolation_level=None)
+    holder.execute("BEGIN IMMEDIATE")  # another writer, mid-transaction
+    outcome: list[object] = []
+
+    def add() -> None:
+        try:
+            with open_memory(path) as memory:
+                outcome.append(memory.add(observations(10)))
+        except Exception as exc:  # reported to the test below
+            outcome.append(exc)
+
+    writer = threading.Thread(target=add)
+    writer.start()
+    writer.join(1.0)
+    assert outcome == []  # still waiting for its turn, not failed
+    holder.execute("COMMIT")
+    holder.close()
+    writer.join()
+    assert outcome == [10]
+    with open_memory(path) as memory:
+        assert memory.memory.observation_count() == 10
+
+
+class _EndlessLine(io.RawIOBase):
+    """A stream of one line that never ends (guarded: a reader of it all fails)."""
+
+    def __init__(self) -> None:
+        self.given = 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: Any) -> int:
+        if self.given > 64 << 20:
+            raise OSError(errno.EFBIG, "read the whole endless line")
+        head = b'{"label": "cup", "task": "' if self.given == 0 else b""
+        data = head + b"x" * (len(buffer) - len(head))
+        buffer[: len(data)] = data
+        self.given += len(data)
+        return len(data)
+
+
+def test_concurrent_writers_and_scale_a_line_is_capped_and_streamed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "o.jsonl"
+    good = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1}\n'
+    long = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1, "task": "' + "x" * MAX_LINE_BYTES
+    path.write_text(good + long + '"}\n')
+    with pytest.raises(RecordError) as error:
+        read_observations(path)
+    assert str(error.value) == (
+        f"{path}:2: the line is longer than 1048576 bytes (1 MiB): expected one observation, "
+        "a JSON object, a line; is this the right file?"
+    )
+    # A line of exactly the cap is read.
+    start = '{"label": "cup", "mean": [0, 0, 0], "sigma": 0.1, "task": "'
+    task = "x" * (MAX_LINE_BYTES - len(start) - 2)
+    path.write_text(good + start + task + '"}\n')
+    assert [o.task for o in read_observations(path)] == [None, task]
+    # Standard input is read a line at a time: an endless line fails at the cap.
+    stream = _EndlessLine()
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BufferedReader(stream)))
+    with pytest.raises(RecordError, match=r"^<stdin>:1: the line is longer than 1048576 bytes"):
+        read_observations("-")
+    assert stream.given < 2 * MAX_LINE_BYTES
