@@ -6,12 +6,24 @@ whatever the number of workers. :func:`local_cluster` starts a cluster of worker
 processes on this machine; :func:`connect` joins a running ``dask.distributed`` scheduler
 (every worker must be able to read the files under the same paths).
 
+:func:`connect` bounds the whole join by its timeout: before Dask is given the address, a
+plain socket reads the scheduler's greeting (a Dask scheduler speaks first) under the
+deadline, so a peer that is silent, speaks HTTP or sends junk is refused with a
+:class:`ClusterError` instead of hanging or announcing an exabyte frame.
+:func:`count_on_cluster` waits at most ``worker_timeout`` seconds for a worker to run its
+tasks on.
+
 Dask is imported only inside these functions.
 """
 
 from __future__ import annotations
 
 import logging
+import math
+import os
+import socket
+import struct
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -21,7 +33,23 @@ from typing import Any
 from groundsym.corpus.counting import CountSpec, Tally, count_file
 from groundsym.errors import CorpusError, GroundsymError, InputError
 
-__all__ = ["ClusterError", "connect", "count_on_cluster", "local_cluster"]
+__all__ = [
+    "MAX_LOCAL_WORKERS",
+    "WORKER_TIMEOUT",
+    "ClusterError",
+    "connect",
+    "count_on_cluster",
+    "local_cluster",
+]
+
+#: The most worker processes :func:`local_cluster` starts: four per CPU, at most 64.
+MAX_LOCAL_WORKERS = min(64, 4 * (os.cpu_count() or 1))
+
+#: Seconds :func:`count_on_cluster` waits for a worker to join the scheduler.
+WORKER_TIMEOUT = 60.0
+
+#: The largest greeting accepted from a scheduler (a Dask handshake is about 60 bytes).
+_GREETING_LIMIT = 64 * 1024
 
 
 class ClusterError(InputError):
@@ -65,6 +93,11 @@ def local_cluster(workers: int) -> Iterator[Any]:
     """
     if workers < 1:
         raise ClusterError(f"expected at least 1 worker, got {workers}")
+    if workers > MAX_LOCAL_WORKERS:
+        raise ClusterError(
+            f"expected at most {MAX_LOCAL_WORKERS} local workers (four per CPU, at most 64), "
+            f"got {workers}"
+        )
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError as exc:  # pragma: no cover - dask is a dependency
@@ -86,18 +119,28 @@ def local_cluster(workers: int) -> Iterator[Any]:
 
 @contextmanager
 def connect(address: str, timeout: float = 10.0) -> Iterator[Any]:
-    """Yield a Client connected to the Dask scheduler at address (``tcp://HOST:PORT``)."""
+    """Yield a Client connected to the Dask scheduler at address (``tcp://HOST:PORT``).
+
+    Raise ClusterError when no Dask scheduler answers there within timeout seconds.
+    """
     try:
         from dask.distributed import Client
     except ImportError as exc:  # pragma: no cover - dask is a dependency
         raise ClusterError(f"dask.distributed is not installed ({exc})") from None
+    hint = (
+        f"start one with `dask scheduler` and workers with `dask worker {address}`, or "
+        f"ask for local workers instead"
+    )
+    deadline = time.monotonic() + timeout
     try:
-        client = Client(address, timeout=timeout)
-    except (OSError, TimeoutError, ValueError) as exc:
+        _check_greeting(address, deadline)
+        left = max(deadline - time.monotonic(), 0.1)
+        client = Client(address, timeout=left)
+    except _NotDaskError as exc:
+        raise ClusterError(f"{address!r} is not a Dask scheduler ({exc}); {hint}") from None
+    except (OSError, TimeoutError, ValueError, MemoryError) as exc:
         raise ClusterError(
-            f"cannot reach the Dask scheduler at {address!r} within {timeout:g} s ({exc}); "
-            f"start one with `dask scheduler` and workers with `dask worker {address}`, or "
-            f"ask for local workers instead"
+            f"cannot reach the Dask scheduler at {address!r} within {timeout:g} s ({exc}); {hint}"
         ) from None
     try:
         yield client
@@ -105,19 +148,90 @@ def connect(address: str, timeout: float = 10.0) -> Iterator[Any]:
         client.close()
 
 
+class _NotDaskError(Exception):
+    """The peer answered, but not as a Dask scheduler does."""
+
+
+def _check_greeting(address: str, deadline: float) -> None:
+    """Read the handshake a Dask scheduler sends on connection, before the deadline.
+
+    Raise _NotDaskError when the peer's first bytes are not a small Dask handshake, TimeoutError
+    when it says nothing in time, OSError when it cannot be reached, ValueError for a
+    malformed address. Addresses of schemes other than tcp are left to Dask.
+    """
+    from distributed.comm import parse_address, parse_host_port
+    from distributed.protocol.core import loads
+    from distributed.protocol.utils import unpack_frames
+
+    scheme, location = parse_address(address)
+    if scheme != "tcp":
+        return
+    host, port = parse_host_port(location)
+    with socket.create_connection((host, port), timeout=_left(deadline)) as sock:
+        (size,) = struct.unpack("Q", _receive(sock, 8, deadline))
+        if size > _GREETING_LIMIT:
+            raise _NotDaskError(f"its first message announces {size:,} bytes")
+        body = _receive(sock, size, deadline)
+    try:
+        frames, rest = unpack_frames(body, partial=True)
+        greeting = loads(frames)
+    except Exception as exc:  # any decoding failure means "not Dask"
+        raise _NotDaskError(f"its first message does not decode: {type(exc).__name__}") from None
+    if rest or not isinstance(greeting, dict) or "pickle-protocol" not in greeting:
+        raise _NotDaskError("its first message is not a Dask handshake")
+
+
+def _left(deadline: float) -> float:
+    """Return the seconds left before deadline; raise TimeoutError when none are."""
+    left = deadline - time.monotonic()
+    if left <= 0:
+        raise TimeoutError("no Dask handshake came in time")
+    return left
+
+
+def _receive(sock: socket.socket, size: int, deadline: float) -> bytes:
+    """Return exactly size bytes from sock, all received before the deadline."""
+    chunks: list[bytes] = []
+    needed = size
+    while needed:
+        sock.settimeout(_left(deadline))
+        try:
+            chunk = sock.recv(min(needed, 65536))
+        except TimeoutError:
+            raise TimeoutError("no Dask handshake came in time") from None
+        if not chunk:
+            raise _NotDaskError("it closed the connection before a Dask handshake")
+        chunks.append(chunk)
+        needed -= len(chunk)
+    return b"".join(chunks)
+
+
 def count_on_cluster(
     client: Any,
     paths: Sequence[str | Path],
     spec: CountSpec,
     on_file_done: Callable[[str], None] | None = None,
+    worker_timeout: float = WORKER_TIMEOUT,
 ) -> Tally:
     """Return the merged Tally of the files, one task per file on the client's cluster.
 
     on_file_done(path) is called as each file finishes (in completion order); the tallies
     are merged in the order of paths. The first failure (a truncated gzip, ...) is raised
-    as a CorpusError once every task has ended.
+    as a CorpusError once every task has ended. A ClusterError is raised when no worker
+    has joined the scheduler within worker_timeout seconds (the tasks would wait forever).
     """
     from dask.distributed import as_completed
+
+    if not math.isfinite(worker_timeout) or worker_timeout <= 0:
+        raise ClusterError(f"expected a positive worker timeout, got {worker_timeout}")
+    try:
+        client.wait_for_workers(1, timeout=worker_timeout)
+    except TimeoutError:
+        raise ClusterError(
+            f"no worker joined the Dask scheduler at {client.scheduler.address!r} within "
+            f"{worker_timeout:g} s, so no file can be counted; start workers with "
+            f"`dask worker {client.scheduler.address}`"
+        ) from None
 
     names = [str(p) for p in paths]
     futures = [
