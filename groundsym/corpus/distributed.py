@@ -25,7 +25,7 @@ import socket
 import struct
 import time
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -70,6 +70,49 @@ def _count_task(path: str, spec: CountSpec) -> Tally | _Failure:
         return count_file(path, spec)
     except GroundsymError as exc:
         return _Failure(str(exc), type(exc).__name__)
+
+
+def _ready() -> bool:
+    """Return True: a first task, run on each worker, showing that it can load groundsym."""
+    return True
+
+
+def _check_workers(client: Any, timeout: float) -> None:
+    """Raise ClusterError unless a worker joins and every worker runs a task within timeout."""
+    from dask.distributed import wait
+
+    if not math.isfinite(timeout) or timeout <= 0:
+        raise ClusterError(f"expected a positive worker timeout, got {timeout}")
+    deadline = time.monotonic() + timeout
+    address = client.scheduler.address
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        raise ClusterError(
+            f"no worker joined the Dask scheduler at {address!r} within {timeout:g} s, so no "
+            f"file can be counted; start workers with `dask worker {address}`"
+        ) from None
+    workers = sorted(client.nthreads())
+    probes = [
+        client.submit(
+            _ready, key=f"groundsym-ready-{i}", workers=[w], allow_other_workers=False, pure=False
+        )
+        for i, w in enumerate(workers)
+    ]
+    with suppress(TimeoutError):  # the late ones are named below
+        wait(probes, timeout=max(deadline - time.monotonic(), 0.1))
+    late = [w for w, f in zip(workers, probes, strict=True) if f.status == "pending"]
+    failed = {w: f.exception() for w, f in zip(workers, probes, strict=True) if f.status == "error"}
+    client.cancel(probes)
+    if late or failed:
+        named = ", ".join(
+            [f"{w} (nothing within {timeout:g} s)" for w in late]
+            + [f"{w} ({type(e).__name__}: {e})" for w, e in failed.items()]
+        )
+        raise ClusterError(
+            f"Dask workers of {address!r} could not run a groundsym task: {named}; every "
+            "worker must import groundsym and read the files under the same paths"
+        )
 
 
 def _same_groundsym_preload() -> str:
@@ -217,22 +260,14 @@ def count_on_cluster(
 
     on_file_done(path) is called as each file finishes (in completion order); the tallies
     are merged in the order of paths. The first failure (a truncated gzip, ...) is raised
-    as a CorpusError once every task has ended. A ClusterError is raised when no worker
-    has joined the scheduler within worker_timeout seconds (the tasks would wait forever).
+    as a CorpusError once every task has ended. Before the files are given out, every
+    worker must run a first groundsym task within worker_timeout seconds, a worker having
+    joined the scheduler first: a worker that cannot load the task (groundsym missing
+    there, say) would otherwise keep it waiting forever. Either failure is a ClusterError.
     """
     from dask.distributed import as_completed
 
-    if not math.isfinite(worker_timeout) or worker_timeout <= 0:
-        raise ClusterError(f"expected a positive worker timeout, got {worker_timeout}")
-    try:
-        client.wait_for_workers(1, timeout=worker_timeout)
-    except TimeoutError:
-        raise ClusterError(
-            f"no worker joined the Dask scheduler at {client.scheduler.address!r} within "
-            f"{worker_timeout:g} s, so no file can be counted; start workers with "
-            f"`dask worker {client.scheduler.address}`"
-        ) from None
-
+    _check_workers(client, worker_timeout)
     names = [str(p) for p in paths]
     futures = [
         client.submit(_count_task, name, spec, key=f"groundsym-count-{i}-{name}", pure=False)
@@ -242,7 +277,13 @@ def count_on_cluster(
     results: list[Tally | _Failure | None] = [None] * len(futures)
     for future in as_completed(futures):
         i = index[future.key]
-        results[i] = future.result()
+        try:
+            results[i] = future.result()
+        except Exception as exc:  # the task could not run there (a worker died, ...)
+            raise ClusterError(
+                f"a Dask worker could not count {names[i]} ({type(exc).__name__}: {exc}); "
+                "every worker must import groundsym and read the files under the same paths"
+            ) from None
         if on_file_done is not None:
             on_file_done(names[i])
     total = Tally()

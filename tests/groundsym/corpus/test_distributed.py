@@ -155,3 +155,33 @@ def test_finding_7_local_workers_are_bounded() -> None:
     with pytest.raises(ClusterError, match=expected), local_cluster(too_many):
         pass
     assert MAX_LOCAL_WORKERS <= 64
+
+
+@pytest.mark.slow
+def test_finding_7_a_worker_that_cannot_load_the_task_is_named_not_waited_for() -> None:
+    import logging
+
+    from dask.distributed import Client, LocalCluster
+
+    # a worker without groundsym: it fails to unpickle the task and the task waits forever
+    broken = "import sys; sys.modules['groundsym'] = None"
+    spec = CountSpec.build(["milk"], ["fridge"])
+    with (
+        LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.CRITICAL,
+            preload=[broken],
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        (worker,) = client.nthreads()
+        with pytest.raises(ClusterError) as err:
+            count_on_cluster(client, [DATA / NAMES[0]], spec, worker_timeout=3)
+    assert str(err.value) == (
+        f"Dask workers of {cluster.scheduler_address!r} could not run a groundsym task: "
+        f"{worker} (nothing within 3 s); every worker must import groundsym and read the "
+        "files under the same paths"
+    )
