@@ -64,8 +64,21 @@ def register(subparsers: Any) -> None:
     )
     count.add_argument("-o", "--output", type=Path, required=True, help="knowledge base to write")
     where = count.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, help="count on a local Dask cluster of N workers")
-    where.add_argument("--scheduler", help="count on a running Dask cluster (tcp://HOST:PORT)")
+    where.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="count on a local Dask cluster of N worker processes (1 to four per CPU, at "
+        "most 64; more is refused); the count fails unless every worker runs a first "
+        "groundsym task within 60 s",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="count on a running Dask cluster (tcp://HOST:PORT); a peer that does not answer "
+        "as a Dask scheduler within 10 s is refused, and the count fails unless a worker "
+        "joins and every worker runs a first groundsym task within 60 s",
+    )
     count.add_argument(
         "--no-progress", action="store_true", help="no progress bar even on a terminal"
     )
@@ -96,6 +109,14 @@ def run_count(args: argparse.Namespace) -> int:
     """Count the corpus files into the knowledge base file; return the exit code."""
     from groundsym.corpus.counting import CountSpec, count_files, parse_synonyms, parse_years
 
+    if args.workers is not None:
+        from groundsym.corpus.distributed import MAX_LOCAL_WORKERS, ClusterError
+
+        if not 1 <= args.workers <= MAX_LOCAL_WORKERS:
+            raise ClusterError(
+                f"--workers: expected 1 to {MAX_LOCAL_WORKERS} local workers (four per CPU, "
+                f"at most 64), got {args.workers}"
+            )
     default = KnowledgeBase.default()
     objects = _names(args.objects)
     names = _names(args.locations)

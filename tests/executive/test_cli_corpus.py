@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import gzip
 import json
+import socket
 import sys
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -290,3 +294,73 @@ def test_two_workers_write_the_same_file_as_one(
         outs["two workers"] = out.read_bytes()
     assert outs["two workers"] == outs["one worker"] == outs["in-process"]
     assert json.loads(outs["two workers"])["counts"]["milk"]["fridge"] == 65
+
+
+@contextlib.contextmanager
+def _not_dask(greeting: bytes) -> Iterator[str]:
+    """Yield the tcp:// address of a local listener that sends greeting, then stays silent."""
+    server = socket.create_server(("127.0.0.1", 0))
+    held: list[socket.socket] = []
+
+    def serve() -> None:
+        with contextlib.suppress(OSError):
+            while True:
+                conn, _ = server.accept()
+                held.append(conn)  # kept open, never read from
+                conn.sendall(greeting)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    finally:
+        server.close()
+        for conn in held:
+            conn.close()
+
+
+@pytest.mark.parametrize(
+    "greeting",
+    [b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\nok", b"\x00\x01junk" * 100],
+    ids=["http", "junk"],
+)
+def test_finding_7_a_scheduler_that_is_not_dask_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], greeting: bytes
+) -> None:
+    with _not_dask(greeting) as address:
+        code, out = count(tmp_path, "--scheduler", address)
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"groundsym corpus: {address!r} is not a Dask scheduler (")
+    assert err.count("\n") == 1 and "Traceback" not in err and "MemoryError" not in err
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_finding_7_a_silent_listener_fails_within_10_s_with_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with _not_dask(b"") as address:
+        code, out = count(tmp_path, "--scheduler", address)
+    assert code == 2
+    assert capsys.readouterr().err.startswith(
+        f"groundsym corpus: cannot reach the Dask scheduler at {address!r} within 10 s "
+        "(no Dask handshake came in time)"
+    )
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("workers", ["100000", "0", "-3"])
+def test_finding_7_too_many_workers_are_refused_before_anything_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], workers: str
+) -> None:
+    from groundsym.corpus.distributed import MAX_LOCAL_WORKERS
+
+    out = tmp_path / "kb.json"
+    # the corpus file does not even exist: the bound is checked first
+    argv = ["corpus", "count", str(tmp_path / "missing.txt"), "-o", str(out)]
+    assert main([*argv, "--workers", workers]) == 2
+    assert capsys.readouterr().err == (
+        f"groundsym corpus: --workers: expected 1 to {MAX_LOCAL_WORKERS} local workers "
+        f"(four per CPU, at most 64), got {workers}\n"
+    )
+    assert not out.exists()
