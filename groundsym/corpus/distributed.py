@@ -6,12 +6,13 @@ whatever the number of workers. :func:`local_cluster` starts a cluster of worker
 processes on this machine; :func:`connect` joins a running ``dask.distributed`` scheduler
 (every worker must be able to read the files under the same paths).
 
-:func:`connect` bounds the whole join by its timeout: before Dask is given the address, a
-plain socket reads the scheduler's greeting (a Dask scheduler speaks first) under the
-deadline, so a peer that is silent, speaks HTTP or sends junk is refused with a
-:class:`ClusterError` instead of hanging or announcing an exabyte frame.
-:func:`count_on_cluster` waits at most ``worker_timeout`` seconds for a worker to run its
-tasks on.
+Before Dask is given the address, :func:`connect` reads the scheduler's greeting (a Dask
+scheduler speaks first) on a plain socket under its timeout, so a peer that is silent,
+speaks HTTP or sends junk is refused with a :class:`ClusterError` instead of hanging in
+Dask's handshake (which has no deadline) or making it allocate the exabyte frame the junk
+announces; the Dask client then gets the time left. :func:`count_on_cluster` first runs a
+small task on every worker and waits at most ``worker_timeout`` seconds for them: a worker
+that cannot load a groundsym task would otherwise keep the count waiting forever.
 
 Dask is imported only inside these functions.
 """
