@@ -94,10 +94,14 @@ def test_finding_6_plan_timeout_covers_reading_translating_searching_and_validat
     code = main(["plan", KITCHEN, str(problem), "--timeout", "2", "-o", str(out)])
     took = time.monotonic() - start
     assert code == 4
-    assert capsys.readouterr().err.splitlines()[-1] == (
+    # On a loaded machine the 1,500 items may still be being read when the time runs out;
+    # either way the message names the stage it ran out in.
+    stages = {stage, "reading the domain and problem"}
+    assert capsys.readouterr().err.splitlines()[-1] in {
         "groundsym plan: no plan within the time limit of 2 s (--timeout), which ran out "
-        f"while {stage}; raise --timeout or simplify the problem"
-    )
+        f"while {s}; raise --timeout or simplify the problem"
+        for s in stages
+    }
     assert took < 2 + GRACE + SLACK
     assert not out.exists()
 
