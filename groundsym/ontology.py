@@ -23,6 +23,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from groundsym.errors import SourceError, UnknownNameError
+from groundsym.files import decode_text
 from groundsym.nesting import MAX_TOML_DEPTH, line_and_column, toml_too_deep
 
 #: A class name: lower-case letters, digits, '-' and '_', starting with a letter.
@@ -87,18 +88,7 @@ class Ontology:
             raise OntologyError(
                 f"cannot read the ontology file: {exc.strerror or exc}", path
             ) from None
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            before = data[: exc.start]
-            raise OntologyError(
-                f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected a TOML "
-                "ontology",
-                path,
-                before.count(b"\n") + 1,
-                exc.start - (before.rfind(b"\n") + 1) + 1,
-            ) from None
-        return cls.parse(text, path)
+        return cls.parse(decode_text(data, path, OntologyError, "a TOML ontology"), path)
 
     @classmethod
     def parse(cls, text: str, path: str | Path | None = None) -> Ontology:

@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from groundsym.errors import InputError, SourceError
+from groundsym.files import decode_text
 from groundsym.nesting import MAX_TOML_DEPTH, line_and_column, toml_too_deep
 from sim.objects import OBJECT_CLASSES
 
@@ -229,17 +230,7 @@ def load_scene(path: str | Path | None = None) -> Scene:
             f"cannot read scene file {str(file)!r}: {exc.strerror}; "
             f"give an existing TOML file (the default is {DEFAULT_SCENE})"
         ) from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        before = data[: exc.start]
-        raise SceneError(
-            f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; expected a TOML scene",
-            file,
-            before.count(b"\n") + 1,
-            exc.start - (before.rfind(b"\n") + 1) + 1,
-        ) from None
-    return parse_scene(text, file)
+    return parse_scene(decode_text(data, file, SceneError, "a TOML scene"), file)
 
 
 def parse_scene(text: str, path: str | Path | None = None) -> Scene:

@@ -30,7 +30,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from groundsym.errors import InputError, ParseError
-from groundsym.files import source_line
+from groundsym.files import decode_text, source_line
 from groundsym.nesting import MAX_PDDL_DEPTH, line_and_column, pddl_too_deep
 
 from .ast import (
@@ -631,19 +631,7 @@ def read_text(path: str | Path) -> str:
         raise InputError(f"{p}: is a directory: expected a PDDL file") from None
     except OSError as exc:
         raise InputError(f"{p}: cannot read: {exc.strerror}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        before = data[: exc.start]
-        line = before.count(b"\n") + 1
-        column = exc.start - (before.rfind(b"\n") + 1) + 1
-        raise ParseError(
-            f"not a text file: byte 0x{data[exc.start]:02x} is not UTF-8; "
-            "expected a PDDL domain or problem",
-            str(p),
-            line,
-            column,
-        ) from None
+    return decode_text(data, str(p), ParseError, "a PDDL domain or problem")
 
 
 def load_domain(path: str | Path) -> Domain:
