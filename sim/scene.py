@@ -88,8 +88,10 @@ class Drawer:
     travel: float = 0.34
 
     def __post_init__(self) -> None:
-        if min(self.width, self.depth, self.height, self.bottom, self.travel) <= 0:
-            raise ValueError("drawer width, depth, height, bottom and travel must be positive")
+        for key in ("width", "depth", "height", "bottom", "travel"):
+            value = getattr(self, key)
+            if value <= 0:
+                raise ValueError(f"drawer {key} must be positive, got {value}")
         if self.travel >= self.depth:
             raise ValueError(
                 f"drawer travel must be less than its depth {self.depth}, got {self.travel}"
@@ -302,11 +304,18 @@ class _Builder:
         following = re.compile(r"^\s*\[", re.MULTILINE).search(self.text, headers[index].end())
         end = len(self.text) if following is None else following.start()
         at = begin
-        if key is not None:
-            hit = re.compile(rf"^\s*{re.escape(key)}\s*=|[{{,]\s*{re.escape(key)}\s*=", re.M)
+        outer, _, inner = (key or "").partition(".")  # "drawer.travel": a key of an inline table
+        if outer:
+            hit = re.compile(rf"^\s*{re.escape(outer)}\s*=|[{{,]\s*{re.escape(outer)}\s*=", re.M)
             found = hit.search(self.text, begin, end)
             if found is not None:
                 at = found.start() + len(found.group(0)) - len(found.group(0).lstrip(" \t{,"))
+                if inner:
+                    brace = self.text.find("}", at, end)
+                    within = re.compile(rf"[{{,]\s*{re.escape(inner)}\s*=")
+                    sub = within.search(self.text, at, end if brace < 0 else brace)
+                    if sub is not None:
+                        at = sub.start() + len(sub.group(0)) - len(sub.group(0).lstrip(" \t{,"))
         line = self.text.count("\n", 0, at) + 1
         column = at - (self.text.rfind("\n", 0, at) + 1) + 1
         return SceneError(message, self.path, line, column, _line(self.text, line))
@@ -390,7 +399,7 @@ class _Builder:
                     hinge=str(door.get("hinge", "left")),
                     angle=math.radians(_number(door.get("angle", 100.0), "angle")),
                 ),
-                drawer=None if drawer is None else Drawer(**_drawer_args(drawer)),
+                drawer=None if drawer is None else _drawer(drawer),
                 stand_distance=_number(raw.get("stand_distance", 0.5), "stand_distance"),
             )
         except KeyError as exc:
@@ -463,11 +472,26 @@ def _key_of(exc: BaseException, keys: set[str]) -> str | None:
     return min(named)[1] if named else None
 
 
-def _drawer_args(raw: Any) -> dict[str, Any]:
+_DRAWER_KEYS = {"name", "width", "depth", "height", "bottom", "travel"}
+
+
+def _drawer(raw: Any) -> Drawer:
+    """Return the Drawer of a ``drawer = { ... }`` table; an error names its key as drawer.KEY."""
     if not isinstance(raw, dict) or "name" not in raw:
         raise ValueError("drawer must be a table with a name")
-    known = {"name", "width", "depth", "height", "bottom", "travel"}
-    unknown = set(raw) - known
+    unknown = set(raw) - _DRAWER_KEYS
     if unknown:
-        raise ValueError(f"unknown drawer key {sorted(unknown)[0]!r} (known: {sorted(known)})")
-    return {k: (str(v) if k == "name" else _number(v, k)) for k, v in raw.items()}
+        key = sorted(unknown)[0]
+        raise _ValueAtKeyError(
+            f"drawer.{key}", f"unknown drawer key {key!r} (known: {sorted(_DRAWER_KEYS)})"
+        )
+    try:
+        args: dict[str, Any] = {
+            k: (str(v) if k == "name" else _number(v, k)) for k, v in raw.items()
+        }
+        return Drawer(**args)
+    except _ValueAtKeyError as exc:
+        raise _ValueAtKeyError(f"drawer.{exc.key}", str(exc)) from None
+    except ValueError as exc:
+        key = _key_of(exc, _DRAWER_KEYS - {"name"})
+        raise _ValueAtKeyError("drawer" if key is None else f"drawer.{key}", str(exc)) from None

@@ -116,6 +116,26 @@ def test_an_unknown_key_is_located() -> None:
     )
 
 
+def test_a_bad_drawer_value_is_located_at_its_key_inside_the_inline_table() -> None:
+    counter = (
+        '[kitchen]\nstart = "counter"\n\n[[furniture]]\nname = "counter"\nkind = "counter"\n'
+        "position = [0.0, 0.0]\nsize = [1.2, 0.6, 0.9]\n"
+        'drawer = { name = "drawer", bottom = 0.68, depth = 0.45, travel = TRAVEL }\n'
+    )
+    cases = {
+        "0.5": ("k.toml:9:58: furniture #1: drawer travel must be less than its depth 0.45,", 57),
+        "-1": ("k.toml:9:58: furniture #1: drawer travel must be positive, got -1.0", 57),
+        '"far"': ("k.toml:9:58: furniture #1: travel must be a number, got 'far'", 57),
+        "0.2, colour = 3": ("k.toml:9:72: furniture #1: unknown drawer key 'colour'", 71),
+    }
+    for travel, (start, column) in cases.items():
+        with pytest.raises(SceneError) as err:
+            parse_scene(counter.replace("TRAVEL", travel), "k.toml")
+        message = str(err.value)
+        assert message.startswith(start), message
+        assert message.endswith("\n    " + " " * column + "^"), message
+
+
 def test_an_unknown_object_class_says_which_are_known() -> None:
     with pytest.raises(SceneError) as err:
         parse_scene(MINIMAL + '[[objects]]\nclass = "spoon"\nplace = "table"\n', "k.toml")
