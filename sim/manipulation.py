@@ -89,10 +89,15 @@ class Manipulation:
                 FailureReason.GRASP_FAILED,
                 f"no {label} to grasp at {at}: the fingers closed on {other.name}",
             )
-        return self.pick(min(same)[2], stand)
+        return self.pick(min(same)[2], stand, carry_out=True)
 
-    def pick(self, thing: Thing, stand: str | None) -> Outcome:
-        """Pick thing from where it is, from stand (the operator may name what it picks)."""
+    def pick(self, thing: Thing, stand: str | None, carry_out: bool = False) -> Outcome:
+        """Pick thing from where it is, from stand (the operator may name what it picks).
+
+        carry_out (the robot's picks at a pose) plans the way home with the object in
+        the hand, so that it is not swept through a neighbour; the operator's
+        teleoperated picks are the person's own.
+        """
         bodies = self._parts.bodies
         robot = bodies.robot
         name = thing.name
@@ -111,7 +116,9 @@ class Manipulation:
             return Outcome.fail(
                 FailureReason.CLOSED, f"cannot pick {name}: {place} is closed ({articulation})"
             )
-        reach, _ = self._parts.reacher.plan(thing.cls, centre, quat, stand, thing.body)
+        reach, _ = self._parts.reacher.plan(
+            thing.cls, centre, quat, stand, thing.body, carry_out=carry_out
+        )
         if not reach.ok:
             assert reach.reason is not None
             blocker = next(

@@ -19,7 +19,7 @@ from sim.bullet import p
 from sim.objects import ObjectClass
 from sim.orientation import hand_orientation
 from sim.orientation import yaw_quaternion as yaw_quat
-from sim.robot import Reach
+from sim.robot import Lifted, Reach
 
 #: An object's pose relative to the hand: position (3,) and quaternion.
 Carry = tuple[tuple[float, ...], tuple[float, ...]]
@@ -91,12 +91,16 @@ class Reacher:
         lift: bool = True,
         extra: Sequence[int] = (),
         load: int | None = None,
+        carry_out: bool = False,
     ) -> tuple[Reach, Carry | None]:
         """Return the best reach plan for an object at (centre, quat) from stand, and its carry.
 
-        lift plans the lift of a grasped object (a pick); a put-down needs none. load is
-        the body carried along the path when the hand holds nothing at planning time (a
-        put-down planned again after the re-grip): it is checked for collisions, too.
+        lift plans the lift of a grasped object (a pick); a put-down needs none. With
+        carry_out (the robot's own picks), lift, an empty hand and the object's body as
+        ignore, the way back home is checked with the object in the hand against the
+        other objects (it is put back where it lay afterwards). load is the body carried
+        along the path when the hand holds nothing at planning time (a put-down planned
+        again after the re-grip): it is checked for collisions, too.
         """
         piece = self._bodies.pieces[stand]
         robot = self._bodies.robot
@@ -106,6 +110,19 @@ class Reacher:
         moved = saved_stand is None or saved_stand.name != stand
         if moved:
             robot.place_base(piece.stand)
+        lifting = carry_out and lift and held is None and ignore is not None
+        client = self._bodies.client
+        rest = (
+            (
+                p.getBasePositionAndOrientation(ignore, physicsClientId=client),
+                p.getBaseVelocity(ignore, physicsClientId=client),
+            )
+            if lifting and ignore is not None
+            else None
+        )
+        neighbours = tuple(
+            t.body for t in self._bodies.things.values() if t.body not in (ignore, held)
+        ) + tuple(extra)
         obstacles = self._bodies.obstacles(*(b for b in (ignore, held) if b is not None)) + list(
             extra
         )
@@ -132,6 +149,7 @@ class Reacher:
                     held,
                     carry_t if held is not None else None,
                     lift,
+                    Lifted(ignore, carry_t, neighbours) if lifting and ignore is not None else None,
                 )
                 if reach.ok:
                     return reach, carry_t
@@ -146,6 +164,10 @@ class Reacher:
             robot.set_arm(saved_joints)
             if held is not None and robot.grasp is not None:
                 robot.carry(held, robot.grasp)
+            if rest is not None and ignore is not None:
+                (at, orn), (linear, angular) = rest
+                p.resetBasePositionAndOrientation(ignore, at, orn, physicsClientId=client)
+                p.resetBaseVelocity(ignore, linear, angular, physicsClientId=client)
         if failure is None:
             failure = Reach(
                 False,

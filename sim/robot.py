@@ -97,6 +97,19 @@ class Waypoint:
     orientation: tuple[float, float, float, float]
 
 
+#: How deep (m) an object carried out of a place may graze a neighbour at a waypoint.
+KNOCK_DEPTH = 0.01
+
+
+@dataclass(frozen=True, slots=True)
+class Lifted:
+    """The object a pick lifts: its body, its pose in the hand frame, the objects near it."""
+
+    body: int
+    grasp: tuple[tuple[float, ...], tuple[float, ...]]
+    neighbours: tuple[int, ...]
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Reach:
     """The plan of a grasp or a put-down: paths to the hand pose and back, or why not.
@@ -354,6 +367,7 @@ class Robot:
         held: int | None = None,
         carry: tuple[tuple[float, ...], tuple[float, ...]] | None = None,
         lift: bool = True,
+        lifted: Lifted | None = None,
     ) -> Reach:
         """Return the plan to bring the hand to grasp (3,) in mode, checked for collisions.
 
@@ -362,9 +376,11 @@ class Robot:
         object's pose in the hand frame) are given, the held body is moved with the hand
         and checked too. The path is: home → pre-grasp (joint space) → grasp (a straight
         line); the way back lifts the object a little (unless lift is False, as after a
-        put-down) and retraces the approach. The
+        put-down) and retraces the approach. lifted is the object a pick lifts: its way back
+        home is checked with it in the hand against the other objects, so the
+        robot does not sweep a wide load such as a plate through its neighbours. The
         most telling poses (pre-grasp, grasp) are checked first, so a refusal is cheap.
-        The robot's joints are left at home.
+        The robot's joints are left at home; the caller puts a lifted body back.
         """
         stand = self.stand
         if stand is None:
@@ -389,7 +405,9 @@ class Robot:
             pre = grasp - max(s.approach, depth + 0.08) * heading
         raised = grasp + np.array([0.0, 0.0, 0.025]) if lift else None
         try:
-            return self._plan(pre, grasp, raised, orientation, obstacles, held, carry, mode, flip)
+            return self._plan(
+                pre, grasp, raised, orientation, obstacles, held, carry, mode, flip, lifted
+            )
         finally:
             self.set_arm(HOME)
 
@@ -404,6 +422,7 @@ class Robot:
         carry: tuple[tuple[float, ...], tuple[float, ...]] | None,
         mode: str,
         flip: bool,
+        lifted: Lifted | None = None,
     ) -> Reach:
         s = self.settings
 
@@ -434,10 +453,13 @@ class Robot:
                 return hit
             line.append(way)
             last = way
-        swing: list[Waypoint] = []
+        raised: Waypoint | None = None
+        refusal: Reach | None = None
         for ready in (READY, READY_HIGH):
+            # The arm swings out by a low or a high ready pose: the first whose way out
+            # (and, carrying a lifted object home, whose way back) is clear.
             hit = None
-            swing = []
+            swing: list[Waypoint] = []
             for a, b, n in ((HOME, ready, 2), (ready, first.joints, s.joint_waypoints)):
                 for i in range(1, n + 2):
                     joints = tuple(u + i / (n + 1) * (v - u) for u, v in zip(a, b, strict=True))
@@ -448,29 +470,43 @@ class Robot:
                     swing.append(way)
                 if hit is not None:
                     break
-            if hit is None:
-                break
-        if hit is not None:
-            return hit
-        approach = (*swing, first, *line, end)
-        back = (*reversed(line), first, *reversed(swing))
-        if lift is None:
-            return Reach(True, approach, back, mode, flip)
-        raised, error, angle = self.solve(lift, orientation, end.joints)
-        if raised is None:
-            return _unreachable(lift, error, angle, "lift")
-        retreat = (raised, *back)
-        if held is not None:
-            # Carrying something out is checked again, pose by pose, with the load.
-            for way in retreat:
-                hit = check(way)
-                if hit is not None:
-                    return hit
-        else:
-            hit = check(raised)
             if hit is not None:
-                return hit
-        return Reach(True, approach, retreat, mode, flip)
+                if refusal is None or lifted is None:
+                    refusal = hit  # a knock found on the low swing home is the better reason
+                continue
+            approach = (*swing, first, *line, end)
+            back = (*reversed(line), first, *reversed(swing))
+            if lift is None:
+                return Reach(True, approach, back, mode, flip)
+            if raised is None:
+                raised, error, angle = self.solve(lift, orientation, end.joints)
+                if raised is None:
+                    return _unreachable(lift, error, angle, "lift")
+                if held is None:
+                    hit = check(raised)
+                    if hit is not None:
+                        return hit
+            retreat = (raised, *back)
+            if held is not None:
+                # Carrying something out is checked again, pose by pose, with the load.
+                for way in retreat:
+                    hit = check(way)
+                    if hit is not None:
+                        return hit
+            elif lifted is not None:
+                # The object just grasped comes out with the hand, home: checked pose by
+                # pose against the other objects (the furniture it slides off is none);
+                # a knock on the low swing home is tried again by the high one.
+                for way in retreat:
+                    hit = self._check_load(way, lifted)
+                    if hit is not None:
+                        break
+                if hit is not None:
+                    refusal = hit
+                    continue
+            return Reach(True, approach, retreat, mode, flip)
+        assert refusal is not None
+        return refusal
 
     def _check(
         self,
@@ -492,6 +528,31 @@ class Robot:
             message=f"the arm would collide with {self.names.get(hit, f'body {hit}')} near "
             f"({way.position[0]:.2f}, {way.position[1]:.2f}, {way.position[2]:.2f})",
         )
+
+    def _check_load(self, way: Waypoint, lifted: Lifted) -> Reach | None:
+        """Return a refusal when the lifted object, in the hand at way, cuts into another.
+
+        A graze shallower than KNOCK_DEPTH is let through (the physics nudges the
+        neighbour a millimetre); deeper, the neighbour would be shoved across the place.
+        """
+        self.set_arm(way.joints)
+        self.carry(lifted.body, lifted.grasp)
+        c = self.client
+        limit = -KNOCK_DEPTH
+        for other in lifted.neighbours:
+            if any(
+                pt[8] < limit
+                for pt in p.getClosestPoints(lifted.body, other, 0.0, physicsClientId=c)
+            ):
+                name = self.names.get(other, f"body {other}")
+                return Reach(
+                    False,
+                    reason=FailureReason.COLLISION,
+                    obstacle=other,
+                    message=f"the object in the hand would knock {name} near "
+                    f"({way.position[0]:.2f}, {way.position[1]:.2f}, {way.position[2]:.2f})",
+                )
+        return None
 
     # ------------------------------------------------------------------ holding
     def carry(self, body: int, grasp: tuple[tuple[float, ...], tuple[float, ...]]) -> None:
