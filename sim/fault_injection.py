@@ -116,12 +116,27 @@ class FaultInjector:
                 articulations.set(name, 0.0, steps=1)
                 self.log.append(f"door: {name} closed at {self._clock.time():.1f} s")
 
+    def _shut_in(self, point: np.ndarray) -> bool:
+        """Return True when point lies in a place behind a closed door or drawer."""
+        place = self._places.at(point)
+        articulation = None if place is None else self._places.articulation_of(place)
+        return articulation is not None and not self._articulations.is_open(articulation)
+
     def _displace(self) -> None:
-        """Move one object the robot does not hold to a free spot on another open place."""
+        """Move one object the robot does not hold to a free spot on another open place.
+
+        The person takes it from where it can be seen: never from behind a closed door
+        or drawer (nobody opens the fridge to move the milk to the shelf and shuts it
+        again; no robot could notice that before opening the fridge itself).
+        """
         rng = self._rng
         bodies = self._bodies
         places = self._places
-        movable = [t for t in bodies.things.values() if t.body != bodies.robot.held]
+        movable = [
+            t
+            for t in bodies.things.values()
+            if t.body != bodies.robot.held and not self._shut_in(bodies.pose(t)[0])
+        ]
         if not movable:
             return
         thing = movable[int(rng.integers(len(movable)))]

@@ -8,7 +8,8 @@ slip=P
     which then fails with ``SLIPPED``; it falls back onto the place it was taken from.
 displace=P
     displacement: with probability P per action, a person moves one object the robot
-    does not hold to another free, supported spot on an accessible place.
+    does not hold, and that is not behind a closed door or drawer, to another free,
+    supported spot on an accessible place.
 door=P
     a door closed behind the robot: with probability P per action, one open door or drawer
     other than the one at the robot's stand is closed.

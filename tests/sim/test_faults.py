@@ -112,3 +112,20 @@ def test_a_person_displaces_an_object_reproducibly() -> None:
     name, rest = log[0].removeprefix("displace: ").split(" moved to ")
     assert places[name] == rest.split(" at ")[0]
     assert run() == (log, places)
+
+
+@pytest.mark.physics
+def test_a_person_never_takes_an_object_from_behind_a_closed_door() -> None:
+    with Kitchen(seed=2, faults=FaultSettings(displace=1.0)) as kitchen:
+        truth = kitchen.truth
+        shut_in = {
+            n for n in truth.objects if truth.place_of(n) in ("fridge", "cupboard", "drawer")
+        }
+        assert shut_in and not any(truth.open.values())
+        for stand in ("shelf", "table", "counter", "shelf2", "table", "shelf"):
+            kitchen.move_to(stand)
+        moved = [
+            line.removeprefix("displace: ").split(" moved to ")[0] for line in kitchen.fault_log
+        ]
+        assert len(moved) == 6
+        assert not shut_in & set(moved)
