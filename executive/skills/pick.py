@@ -106,7 +106,10 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             )
             break
         outcome = _reach(ctx, item, cls, location, stand, target, perceptions, extra)
-        if outcome.success or outcome.reason not in RETRY_ELSEWHERE:
+        # Out of reach, or the arm would meet the furniture (no object to move aside):
+        # another stand may still do.
+        furniture = outcome.reason is FailureReason.COLLISION and outcome.obstacle is None
+        if outcome.success or not (outcome.reason in RETRY_ELSEWHERE or furniture):
             break
     grasped = _grasped(ctx, outcome)
     if outcome.success and grasped == item:

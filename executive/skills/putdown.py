@@ -53,20 +53,30 @@ GAP = 0.01
 SIGMAS = 2.0
 
 
-def _in_unmodelled_compartment(ctx: SkillContext, rest: NDArray[np.float64]) -> str | None:
-    """Return the drawer or door (tied to no symbol) believed open whose inside rest is in.
+def _closed_off_compartment(
+    ctx: SkillContext, rest: NDArray[np.float64], location: str
+) -> str | None:
+    """Return why rest lies inside a drawer or door the robot may not fill, or None.
 
-    The robot opens such a compartment only to take something out of it (the domain
-    has no symbol for it); nothing is put into it, or it would be lost to the plan.
-    The handle is the map's (the door closed); the state is the robot's belief.
+    The map holds every door and drawer open, so its support below may be the bottom of
+    a drawer. A rest inside another place's compartment believed closed is refused
+    ("drawer, believed closed": nothing can be put there); the location's own door is
+    the plan's to open. A compartment tied to no symbol is refused even
+    when believed open: the robot opens it only to take something out (the domain has
+    no symbol for it), and an object put into it would be lost to the plan. The handle
+    is the map's (the door closed); the state is the robot's belief.
     """
     memory = ctx.memory
     tied = set(memory.doors.values())
     for name, handle in sorted(memory.door_handles.items()):
-        if not memory.door_open.get(name, False) or name in tied:
-            continue
         near = float(np.linalg.norm(rest[:2] - handle[:2])) < 0.35
-        if near and float(rest[2]) < float(handle[2]) + 0.1:
+        if not near or float(rest[2]) >= float(handle[2]) + 0.1:
+            continue
+        if name == memory.doors.get(location):
+            continue
+        if not memory.door_open.get(name, False):
+            return f"{name}, believed closed"
+        if name not in tied:
             return name
     return None
 
@@ -193,7 +203,7 @@ def sample_rest(
                 Candidate(raised, rest, False, "occupied", f"{believed} is believed there")
             )
             return None
-        compartment = _in_unmodelled_compartment(ctx, rest)
+        compartment = _closed_off_compartment(ctx, rest, name)
         if compartment is not None:
             candidates.append(
                 Candidate(raised, rest, False, "compartment", f"inside {compartment}")

@@ -268,3 +268,42 @@ def test_a_pick_in_a_container_found_closed_at_its_stand_opens_it() -> None:
     assert result.success and w.hand == "milk-1"
     assert w.trace.index("open fridge-door") < w.trace.index("pick milk-1")
     assert ctx.memory.open["fridge"] is True
+
+
+@dataclass
+class DrawerBelow:
+    """A map whose support below the shelf is a drawer's bottom (the map holds it open)."""
+
+    def stands(self) -> tuple[StandPose, ...]:
+        return (StandPose("shelf", np.array([1.0, 1.3, 0.0]), 0.0),)
+
+    def articulations(self) -> tuple[Articulation, ...]:
+        return (Articulation("drawer", "drawer", np.array([1.0, 1.85, 0.55]), "shelf"),)
+
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        return PlacementCheck(True, True, True, np.array([position[0], position[1], 0.4]))
+
+    def model_size(self, label: str) -> NDArray[np.float64]:
+        return np.array([0.08, 0.08, 0.1])
+
+
+def test_nothing_is_put_into_a_drawer_believed_closed_that_the_map_holds_open() -> None:
+    ctx = context(DrawerBelow(), attempts=20, grid=0)  # type: ignore[arg-type]
+    memory = ctx.memory
+    memory.tie_doors(ctx.world.articulations(), reach=0.0)  # the drawer stands for no symbol
+    symbol = memory.symbols.get("shelf")
+    rest, candidates = sample_rest(ctx, "shelf", "cup", symbol, "cup-1")
+    assert rest is None
+    assert {c.detail for c in candidates if c.why == "compartment"} == {
+        "inside drawer, believed closed"
+    }
+    # Believed open, a drawer that stands for no symbol still takes nothing in.
+    memory.door_open["drawer"] = True
+    rest, candidates = sample_rest(ctx, "shelf", "cup", symbol, "cup-1")
+    assert rest is None
+    assert {c.detail for c in candidates if c.why == "compartment"} == {"inside drawer"}
+    # The location's own drawer, believed closed, is the plan's to open: not refused here.
+    memory.door_open["drawer"] = False
+    memory.doors["shelf"] = "drawer"
+    rest, _ = sample_rest(ctx, "shelf", "cup", symbol, "cup-1")
+    assert rest is not None and rest[2] == 0.4
