@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scripted_world import ScriptedWorld, at, box_symbols, world
+from scripted_world import Failure, ScriptedWorld, at, box_symbols, world
 
 from executive.skills import SkillContext, pick, place, room_for
 from executive.skills.putdown import believed_in_the_way, sample_rest
@@ -307,3 +307,21 @@ def test_nothing_is_put_into_a_drawer_believed_closed_that_the_map_holds_open() 
     memory.doors["shelf"] = "drawer"
     rest, _ = sample_rest(ctx, "shelf", "cup", symbol, "cup-1")
     assert rest is not None and rest[2] == 0.4
+
+
+def test_a_pick_the_furniture_blocks_from_one_stand_is_tried_from_the_next() -> None:
+    # The arm meets the furniture (no object named): another stand may still do.
+    w = world({"cup-1": "table"}, failures=[Failure("pick", FailureReason.COLLISION)])
+    ctx = scripted(w)
+    ctx.memory.add_object("cup-1", "cup", position=w.positions["cup-1"])
+    result = pick(ctx, "cup-1", "table", "hand")
+    assert [label for label, _ in w.picked_at] == ["cup", "cup"]
+    assert result.stand != "table-stand" and not result.success
+    # A neighbour named in the way is moved aside instead, from the same stand.
+    w = world({"cup-1": "table", "pot-1": "table"}, blocked_by={"cup-1": "pot-1"})
+    w.perceived.add("pot-1")
+    ctx = scripted(w)
+    ctx.memory.add_object("cup-1", "cup", position=w.positions["cup-1"])
+    ctx.memory.add_object("pot-1", "pot", position=w.positions["pot-1"])
+    result = pick(ctx, "cup-1", "table", "hand")
+    assert result.success and result.stand == "table-stand" and w.hand == "cup-1"
