@@ -426,7 +426,7 @@ def test_tracebacks_stdout_on_a_full_device() -> None:
     ("old", "new", "where"),
     [
         ("size = [0.7, 0.5, 1.5]", "size = [0.7, -0.5, 1.5]", "33:1: furniture #3: furniture size"),
-        ("travel = 0.26", "travel = 0.5", "26:1: furniture #2: drawer travel must be less"),
+        ("travel = 0.26", "travel = 0.5", "26:86: furniture #2: drawer travel must be less"),
         ('class = "milk"', 'class = "mlk"', 'class = "mlk"'),
     ],
     ids=["size", "drawer-travel", "object-class"],
