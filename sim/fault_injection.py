@@ -10,6 +10,7 @@ other fault as it was). Every fault that fires is written to :attr:`FaultInjecto
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from groundsym.errors import WorldError
 from sim.articulation import Articulations
@@ -116,7 +117,7 @@ class FaultInjector:
                 articulations.set(name, 0.0, steps=1)
                 self.log.append(f"door: {name} closed at {self._clock.time():.1f} s")
 
-    def _shut_in(self, point: np.ndarray) -> bool:
+    def _shut_in(self, point: NDArray[np.float64]) -> bool:
         """Return True when point lies in a place behind a closed door or drawer."""
         place = self._places.at(point)
         articulation = None if place is None else self._places.articulation_of(place)

@@ -110,19 +110,19 @@ class Reacher:
         moved = saved_stand is None or saved_stand.name != stand
         if moved:
             robot.place_base(piece.stand)
-        lifting = carry_out and lift and held is None and ignore is not None
         client = self._bodies.client
-        rest = (
-            (
-                p.getBasePositionAndOrientation(ignore, physicsClientId=client),
-                p.getBaseVelocity(ignore, physicsClientId=client),
+        # A pick by the robot carries the object home: its rest is restored afterwards.
+        lifting = ignore if carry_out and lift and held is None else None
+        rest = None
+        neighbours: tuple[int, ...] = ()
+        if lifting is not None:
+            rest = (
+                p.getBasePositionAndOrientation(lifting, physicsClientId=client),
+                p.getBaseVelocity(lifting, physicsClientId=client),
             )
-            if lifting and ignore is not None
-            else None
-        )
-        neighbours = tuple(
-            t.body for t in self._bodies.things.values() if t.body not in (ignore, held)
-        ) + tuple(extra)
+            neighbours = tuple(
+                t.body for t in self._bodies.things.values() if t.body != lifting
+            ) + tuple(extra)
         obstacles = self._bodies.obstacles(*(b for b in (ignore, held) if b is not None)) + list(
             extra
         )
@@ -149,7 +149,7 @@ class Reacher:
                     held,
                     carry_t if held is not None else None,
                     lift,
-                    Lifted(ignore, carry_t, neighbours) if lifting and ignore is not None else None,
+                    None if lifting is None else Lifted(lifting, carry_t, neighbours),
                 )
                 if reach.ok:
                     return reach, carry_t
@@ -164,10 +164,10 @@ class Reacher:
             robot.set_arm(saved_joints)
             if held is not None and robot.grasp is not None:
                 robot.carry(held, robot.grasp)
-            if rest is not None and ignore is not None:
+            if lifting is not None and rest is not None:
                 (at, orn), (linear, angular) = rest
-                p.resetBasePositionAndOrientation(ignore, at, orn, physicsClientId=client)
-                p.resetBaseVelocity(ignore, linear, angular, physicsClientId=client)
+                p.resetBasePositionAndOrientation(lifting, at, orn, physicsClientId=client)
+                p.resetBaseVelocity(lifting, linear, angular, physicsClientId=client)
         if failure is None:
             failure = Reach(
                 False,

@@ -338,22 +338,24 @@ class Robot:
         held: int | None = None,
     ) -> int | None:
         """Return the first obstacle body the arm (or the held body) penetrates now, or None."""
-        c = self.client
         limit = -self.settings.clearance
         bodies = [self.arm] if held is None else [self.arm, held]
         for body in bodies:
-            lo, hi = _body_aabb(body, c)
-            near = {
-                hit[0]
-                for hit in p.getOverlappingObjects(lo, hi, physicsClientId=c) or ()
-                if hit[0] in obstacles
-            }
-            for other in sorted(near):
-                if other == body:
-                    continue
-                for point in p.getClosestPoints(body, other, 0.0, physicsClientId=c):
-                    if point[8] < limit:
-                        return other
+            hit = self._cut_into(body, sorted(set(obstacles)), limit)
+            if hit is not None:
+                return hit
+        return None
+
+    def _cut_into(self, body: int, others: Sequence[int], limit: float) -> int | None:
+        """Return the first of others (in their order) body penetrates deeper than -limit."""
+        c = self.client
+        lo, hi = _body_aabb(body, c)
+        near = {hit[0] for hit in p.getOverlappingObjects(lo, hi, physicsClientId=c) or ()}
+        for other in others:
+            if other == body or other not in near:
+                continue
+            if any(pt[8] < limit for pt in p.getClosestPoints(body, other, 0.0, physicsClientId=c)):
+                return other
         return None
 
     def plan(
@@ -537,22 +539,16 @@ class Robot:
         """
         self.set_arm(way.joints)
         self.carry(lifted.body, lifted.grasp)
-        c = self.client
-        limit = -KNOCK_DEPTH
-        for other in lifted.neighbours:
-            if any(
-                pt[8] < limit
-                for pt in p.getClosestPoints(lifted.body, other, 0.0, physicsClientId=c)
-            ):
-                name = self.names.get(other, f"body {other}")
-                return Reach(
-                    False,
-                    reason=FailureReason.COLLISION,
-                    obstacle=other,
-                    message=f"the object in the hand would knock {name} near "
-                    f"({way.position[0]:.2f}, {way.position[1]:.2f}, {way.position[2]:.2f})",
-                )
-        return None
+        other = self._cut_into(lifted.body, lifted.neighbours, -KNOCK_DEPTH)
+        if other is None:
+            return None
+        return Reach(
+            False,
+            reason=FailureReason.COLLISION,
+            obstacle=other,
+            message=f"the object in the hand would knock {self.names.get(other, f'body {other}')} "
+            f"near ({way.position[0]:.2f}, {way.position[1]:.2f}, {way.position[2]:.2f})",
+        )
 
     # ------------------------------------------------------------------ holding
     def carry(self, body: int, grasp: tuple[tuple[float, ...], tuple[float, ...]]) -> None:

@@ -309,13 +309,13 @@ class _Builder:
             hit = re.compile(rf"^\s*{re.escape(outer)}\s*=|[{{,]\s*{re.escape(outer)}\s*=", re.M)
             found = hit.search(self.text, begin, end)
             if found is not None:
-                at = found.start() + len(found.group(0)) - len(found.group(0).lstrip(" \t{,"))
+                at = _key_start(found)
                 if inner:
                     brace = self.text.find("}", at, end)
                     within = re.compile(rf"[{{,]\s*{re.escape(inner)}\s*=")
                     sub = within.search(self.text, at, end if brace < 0 else brace)
                     if sub is not None:
-                        at = sub.start() + len(sub.group(0)) - len(sub.group(0).lstrip(" \t{,"))
+                        at = _key_start(sub)
         line = self.text.count("\n", 0, at) + 1
         column = at - (self.text.rfind("\n", 0, at) + 1) + 1
         return SceneError(message, self.path, line, column, _line(self.text, line))
@@ -461,6 +461,11 @@ def _floats(values: Any, n: int | None, what: str) -> tuple[float, ...]:
         count = "numbers" if n is None else f"{n} numbers"
         raise _ValueAtKeyError(what, f"{what} must be a list of {count}, got {values!r}")
     return tuple(_number(v, what) for v in values)
+
+
+def _key_start(match: re.Match[str]) -> int:
+    """Return where the key of a ``key =`` match starts (after the spaces, ``{`` or ``,``)."""
+    return match.start() + len(match.group(0)) - len(match.group(0).lstrip(" \t{,"))
 
 
 def _key_of(exc: BaseException, keys: set[str]) -> str | None:
