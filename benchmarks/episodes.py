@@ -1,17 +1,27 @@
-"""Success of the central executive in the PyBullet kitchen, judged by the ground truth.
+"""Success of the central executive in the PyBullet kitchen, judged by the household.
 
-Prepares the robot once: demonstrations in the nominal kitchen (seed 0), grounding with
-the scripted teacher, the extended domain. Then, for every seed, a fresh kitchen laid
-out from that seed (objects at other spots of their places), optionally with faults,
-runs set-table and then stow-away with the prepared memory and symbols. An episode
-succeeds when the simulator's ground truth has every goal object inside the true volume
-of its goal place (and the containers closed, for stow-away) — never by the executive's
-own belief. A symbol's place is the one whose volume holds its region mean; when the
-region spans two places (the counter's, which also took in the knife's drawer below it,
-has its mean inside the drawer), the one holding most of the region's weight
-(executive.episode.symbol_place). Printed per task and condition: success rate with its
-Wilson 95 % interval, mean replans, mean wall time per episode, and the episodes where
-the executive believed it had succeeded while the truth disagreed (a defect; should be 0).
+Prepares ``--robots`` robots, each from its own demonstrations in the shipped kitchen
+(demonstration seeds 0, 1, ...), grounded with the scripted teacher. Then each robot
+runs its own ``--seeds`` layout seeds: a fresh kitchen laid out from the seed (objects at
+other spots of their places), optionally with faults, in which it runs set-table and
+then stow-away with its prepared memory and symbols.
+
+The household judges every episode from the simulator's ground truth, against goals it
+fixes when the task starts, whatever the executive chose (executive.evaluation):
+set-table wants one object of each of cup, plate, knife, milk and cereal in the true
+table; stow-away every object truly in the table at its start in its household home (the
+scene's [homes]) and every door and drawer closed. An episode is a ``success``, ``placed
+elsewhere`` (an object the executive re-homed because its home had no room rests in
+another place: not a success) or a ``failure``. A *false success* is an episode the
+executive reported as reaching its goal while the household calls it a failure (a
+defect; should be 0).
+
+Printed per task and condition: episodes, success with its pooled Wilson 95 % interval,
+placed elsewhere, failures, the spread of the success rate over the robots (lowest,
+highest), mean replans and wall time, false successes; and per robot its symbols and
+teacher answers. Episodes run serially, on local Dask workers (``--workers N``) or on a
+running Dask scheduler (``--scheduler tcp://HOST:PORT``); each episode is one Dask task,
+and the results are the same as a serial run of the same seeds.
 
 Fault rates (per sim/faults.py), documented here as the benchmark's conditions::
 
@@ -22,8 +32,9 @@ Fault rates (per sim/faults.py), documented here as the benchmark's conditions::
     missing=0.2     each object is elsewhere than believed with probability 0.2
     miss=0.1        each visible object goes undetected in a view with probability 0.1
 
-    python benchmarks/episodes.py                      # 200 nominal seeds, 50 per fault
-    python benchmarks/episodes.py --seeds 10 --fault-seeds 5   # a quick check
+    python benchmarks/episodes.py                   # 5 robots x 40 nominal seeds, x 10 per fault
+    python benchmarks/episodes.py --robots 1 --seeds 5 --faults ''   # a quick check
+    python benchmarks/episodes.py --workers 2       # the same, on two Dask workers
 """
 
 from __future__ import annotations
@@ -32,7 +43,7 @@ import argparse
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -61,9 +72,8 @@ FAULTS = {
     "miss": "miss=0.1",
 }
 TASKS = ("set-table", "stow-away")
-#: The set-table items (cup, plate, knife, milk, cereal by default; the knife and the
-#: cereal live behind a drawer and a door that the demonstrations may not have grounded).
-ITEMS = ("cup", "plate", "milk")
+#: The set-table items: None asks for the task's default, cup, plate, knife, milk, cereal.
+ITEMS: tuple[str, ...] | None = None
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -85,10 +95,15 @@ class Prepared:
     domain: Domain
     kb: KnowledgeBase
     questions: int
+    seed: int = 0
+    scene: str | None = None
 
 
-def prepare(seed: int = 0, episodes: int = 6) -> Prepared:
-    """Return the robot prepared by demonstrations and grounding in the nominal kitchen."""
+def prepare(seed: int = 0, episodes: int = 6, scene: str | None = None) -> Prepared:
+    """Return the robot prepared by demonstrations (seed) and grounding in a kitchen.
+
+    ``scene`` is a scene file (default: the shipped kitchen).
+    """
     from executive.cli.demo import DEMO_LOCATIONS
     from executive.task import shipped_domain
     from groundsym.grounding import ground
@@ -100,29 +115,107 @@ def prepare(seed: int = 0, episodes: int = 6) -> Prepared:
     from sim.operator import explore
 
     kb = KnowledgeBase.default()
-    with Kitchen(seed=seed) as kitchen:
+    with Kitchen(scene, seed=seed) as kitchen:
         observations = explore(kitchen, episodes, np.random.default_rng([seed, 11]))
         places = dict(kitchen.truth.places)
     memory = SpatialMemory()
     memory.add_many(observations)
     oracle = OracleTeacher(places)
-    table = confirm(ground(memory, kb, DEMO_LOCATIONS), oracle, everything=True)
+    locations = [name for name in DEMO_LOCATIONS if name in places]
+    table = confirm(ground(memory, kb, locations), oracle, everything=True)
     domain = extend_domain(load_domain(shipped_domain()), table.symbols)
-    return Prepared(memory, table, domain, kb, oracle.questions)
+    return Prepared(memory, table, domain, kb, oracle.questions, seed, scene)
 
 
 @dataclass(frozen=True, slots=True)
 class Outcome:
-    """One episode: task, condition, seed, truth's verdict, belief, replans, wall time (s)."""
+    """One episode: task, condition, robot, layout seed, the household's outcome and cause.
+
+    ``believed`` is whether the executive reported reaching its goal.
+    """
 
     task: str
     condition: str
+    robot: int
     seed: int
-    success: bool
+    outcome: str
     believed: bool
     replans: int
     wall: float
-    failure: str
+    cause: str
+
+    @property
+    def success(self) -> bool:
+        """Return True when the household calls the episode a success."""
+        return self.outcome == "success"
+
+    @property
+    def false_success(self) -> bool:
+        """Return True when the executive reported success and the household a failure."""
+        return self.believed and self.outcome == "failure"
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    """One layout seed for one robot under one condition (one Dask task)."""
+
+    robot: int
+    condition: str
+    seed: int
+    scene: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Robot:
+    """What a prepared robot learned: its symbols, teacher answers, grounding check."""
+
+    robot: int
+    symbols: tuple[str, ...]
+    questions: int
+    misgrounded: dict[str, str | None]
+    seconds: float
+
+
+_PREPARED: dict[tuple[int, str | None], Prepared] = {}
+_PLANNERS: list[Planner] = []
+
+
+def prepared_robot(seed: int, scene: str | None = None) -> Prepared:
+    """Return the robot of a demonstration seed, prepared once per process."""
+    key = (seed, scene)
+    if key not in _PREPARED:
+        _PREPARED[key] = prepare(seed, scene=scene)
+    return _PREPARED[key]
+
+
+def _planner() -> Planner:
+    """Return this process's planner (started once, closed when the process exits)."""
+    if not _PLANNERS:
+        import atexit
+
+        from executive.planning import Planner
+
+        _PLANNERS.append(Planner(backend="direct"))
+        atexit.register(_PLANNERS[0].close)
+    return _PLANNERS[0]
+
+
+def describe_robot(seed: int, scene: str | None = None) -> Robot:
+    """Return what the robot of a seed learned, with the grounding check by the truth."""
+    from executive.evaluation import grounding_check
+    from sim.kitchen import Kitchen
+
+    started = time.monotonic()
+    prepared = prepared_robot(seed, scene)
+    with Kitchen(scene, seed=0) as kitchen:
+        misgrounded = grounding_check(kitchen.truth, prepared.symbols)
+    return Robot(
+        seed,
+        tuple(prepared.symbols.names()),
+        prepared.questions,
+        misgrounded,
+        time.monotonic() - started,
+    )
 
 
 def run_prepared(
@@ -160,11 +253,15 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
 
     faults = FaultSettings.parse(FAULTS[condition]) if condition in FAULTS else None
     memory = prepared.memory.copy()
+    robot = prepared.seed
     out = []
     try:
-        kitchen = Kitchen(seed=seed, faults=faults)
+        kitchen = Kitchen(prepared.scene, seed=seed, faults=faults)
     except Exception as exc:  # a layout the scene cannot hold counts as a failure
-        return [Outcome(t, condition, seed, False, False, 0, 0.0, f"kitchen: {exc}") for t in TASKS]
+        return [
+            Outcome(t, condition, robot, seed, "failure", False, 0, 0.0, f"kitchen: {exc}")
+            for t in TASKS
+        ]
     with kitchen:
         for task in TASKS:
             started = time.monotonic()
@@ -175,8 +272,9 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
                     Outcome(
                         task,
                         condition,
+                        robot,
                         seed,
-                        False,
+                        "failure",
                         False,
                         0,
                         time.monotonic() - started,
@@ -184,122 +282,219 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
                     )
                 )
                 continue
+            cause = result.cause
+            if not result.success and result.report.message:
+                cause += " | " + result.report.message
             out.append(
                 Outcome(
                     task,
                     condition,
+                    robot,
                     seed,
-                    result.success,
+                    result.outcome,
                     result.report.success,
                     result.report.replans,
                     time.monotonic() - started,
-                    "; ".join(result.verdict.failures) + " | " + result.report.message,
+                    cause,
                 )
             )
     return out
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark and print its table; return 0."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument(
-        "--seeds",
-        type=int,
-        default=200,
-        help="nominal seeds (default 200; 0 runs no nominal episode)",
-    )
-    parser.add_argument("--fault-seeds", type=int, default=50, help="seeds per fault (default 50)")
-    parser.add_argument(
-        "--faults",
-        default=",".join(FAULTS),
-        help=f"fault conditions to run, of {', '.join(FAULTS)} (default: all; '' for none)",
-    )
-    parser.add_argument("--first-seed", type=int, default=1, help="first seed (default 1)")
-    parser.add_argument("--verbose", action="store_true", help="print every failed episode")
-    args = parser.parse_args(argv)
+def run_job(job: Job) -> list[Outcome]:
+    """Return the outcomes of one job, with this process's prepared robot and planner."""
+    return run_seed(prepared_robot(job.robot, job.scene), job.seed, job.condition, _planner())
 
-    from executive.planning import Planner
 
-    started = time.monotonic()
-    prepared = prepare()
-    print(
-        f"prepared in {time.monotonic() - started:.1f} s: {len(prepared.symbols.symbols)} symbols "
-        f"({', '.join(prepared.symbols.names())}), {prepared.questions} teacher answers",
-        flush=True,
-    )
-    conditions = [("nominal", args.seeds)] if args.seeds > 0 else []
-    conditions += [(c, args.fault_seeds) for c in args.faults.split(",") if c]
-    for condition, _ in conditions:
-        if condition != "nominal" and condition not in FAULTS:
-            parser.error(f"unknown fault {condition!r} (known: {', '.join(FAULTS)})")
-    outcomes: list[Outcome] = []
-    with Planner(backend="direct") as planner:
-        for condition, count in conditions:
-            t0 = time.monotonic()
-            for n, seed in enumerate(range(args.first_seed, args.first_seed + count), 1):
-                outcomes.extend(run_seed(prepared, seed, condition, planner))
-                if n % 25 == 0 and n < count:
-                    ok = sum(o.success for o in outcomes if o.condition == condition)
-                    print(
-                        f"    {condition}: {n}/{count} seeds, {ok}/{2 * n} episodes succeeded "
-                        f"({time.monotonic() - t0:.0f} s)",
-                        flush=True,
-                    )
-            done = [o for o in outcomes if o.condition == condition]
-            counts = ", ".join(
-                f"{task} {sum(o.success for o in done if o.task == task)}/"
-                f"{sum(1 for o in done if o.task == task)}"
-                for task in TASKS
-            )
-            print(
-                f"  {condition}: {count} seeds in {time.monotonic() - t0:.0f} s: {counts}",
-                flush=True,
-            )
-    rows = []
-    for condition, _ in conditions:
+def run_jobs(
+    jobs: Sequence[Job],
+    robots: Sequence[tuple[int, str | None]],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, list[Outcome]], None] | None = None,
+) -> tuple[list[Robot], list[Outcome]]:
+    """Return the robots' descriptions and the jobs' outcomes, in the order given.
+
+    Serially in this process, or as Dask tasks (one per robot, then one per job) on
+    ``workers`` local worker processes or the cluster of ``scheduler``.
+    """
+    if workers is None and scheduler is None:
+        described = [describe_robot(seed, scene) for seed, scene in robots]
+        outcomes: list[Outcome] = []
+        for n, job in enumerate(jobs, 1):
+            outcomes.extend(run_job(job))
+            if progress is not None:
+                progress(n, outcomes)
+        return described, outcomes
+    from dask.distributed import as_completed
+
+    from groundsym.corpus.distributed import connect, local_cluster
+
+    context = connect(scheduler) if scheduler is not None else local_cluster(workers or 1)
+    with context as client:
+        robot_futures = [
+            client.submit(describe_robot, seed, scene, pure=False) for seed, scene in robots
+        ]
+        described = client.gather(robot_futures)
+        futures = [client.submit(run_job, job, pure=False) for job in jobs]
+        done: list[Outcome] = []
+        for n, future in enumerate(as_completed(futures), 1):
+            done.extend(future.result())
+            if progress is not None:
+                progress(n, done)
+        results = client.gather(futures)
+    return described, [o for outcome in results for o in outcome]
+
+
+def table_rows(
+    conditions: Sequence[str], outcomes: Sequence[Outcome], robots: int
+) -> list[tuple[object, ...]]:
+    """Return one row per condition and task: rates, the robots' spread, false successes."""
+    rows: list[tuple[object, ...]] = []
+    for condition in conditions:
         spec = FAULTS.get(condition, "-")
         for task in TASKS:
             done = [o for o in outcomes if o.condition == condition and o.task == task]
             n = len(done)
+            if not n:
+                continue
             k = sum(o.success for o in done)
             low, high = wilson(k, n)
-            false_success = sum(o.believed and not o.success for o in done)
+            elsewhere = sum(o.outcome == "placed elsewhere" for o in done)
+            rates = []
+            for robot in sorted({o.robot for o in done}):
+                own = [o for o in done if o.robot == robot]
+                rates.append(sum(o.success for o in own) / len(own))
             target = 0.95 if condition == "nominal" else 0.90
-            meets = (low if condition == "nominal" else k / max(n, 1)) >= target
+            meets = (low if condition == "nominal" else k / n) >= target
             rows.append(
                 (
                     task,
                     condition,
                     spec,
                     n,
-                    f"{k / max(n, 1):.1%}",
+                    f"{k / n:.1%}",
                     f"[{low:.1%}, {high:.1%}]",
+                    elsewhere,
+                    n - k - elsewhere,
+                    f"{min(rates):.0%}–{max(rates):.0%} ({len(rates)})",
                     f"{'≥' if meets else '<'} {target:.0%}",
-                    sum(o.replans for o in done) / max(n, 1),
-                    sum(o.wall for o in done) / max(n, 1),
-                    false_success,
+                    sum(o.replans for o in done) / n,
+                    sum(o.wall for o in done) / n,
+                    sum(o.false_success for o in done),
                 )
             )
+    return rows
+
+
+HEADERS = (
+    "task",
+    "condition",
+    "faults",
+    "episodes",
+    "success",
+    "Wilson 95%",
+    "placed elsewhere",
+    "failure",
+    "robots' spread",
+    "target",
+    "replans",
+    "wall s/episode",
+    "false success",
+)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark and print its tables; return 0."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--robots", type=int, default=5, help="robots, demonstration seeds 0.. (default 5)"
+    )
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=40,
+        help="nominal layout seeds per robot (default 40; 0 runs no nominal episode)",
+    )
+    parser.add_argument(
+        "--fault-seeds", type=int, default=10, help="layout seeds per robot and fault (default 10)"
+    )
+    parser.add_argument(
+        "--faults",
+        default=",".join(FAULTS),
+        help=f"fault conditions to run, of {', '.join(FAULTS)} (default: all; '' for none)",
+    )
+    parser.add_argument("--first-seed", type=int, default=1, help="first layout seed (default 1)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, help="run the episodes on N local Dask workers")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run them on this Dask scheduler")
+    parser.add_argument("--verbose", action="store_true", help="print every episode not a success")
+    args = parser.parse_args(argv)
+    if args.robots < 1 or args.seeds < 0 or args.fault_seeds < 0:
+        parser.error("--robots must be ≥ 1, --seeds and --fault-seeds ≥ 0")
+    conditions = [("nominal", args.seeds)] if args.seeds > 0 else []
+    conditions += [(c, args.fault_seeds) for c in args.faults.split(",") if c]
+    for condition, _ in conditions:
+        if condition != "nominal" and condition not in FAULTS:
+            parser.error(f"unknown fault {condition!r} (known: {', '.join(FAULTS)})")
+    # Robot r runs layout seeds of its own: first + r * count + i.
+    jobs = [
+        Job(robot, condition, args.first_seed + robot * count + i)
+        for condition, count in conditions
+        for robot in range(args.robots)
+        for i in range(count)
+    ]
+    started = time.monotonic()
+
+    def progress(n: int, done: list[Outcome]) -> None:
+        if n % 25 == 0 or n == len(jobs):
+            ok = sum(o.success for o in done)
+            print(
+                f"    {n}/{len(jobs)} seeds, {ok}/{len(done)} episodes succeeded "
+                f"({time.monotonic() - started:.0f} s)",
+                flush=True,
+            )
+
+    where_text = (
+        f"{args.workers} Dask worker(s)"
+        if args.workers
+        else (f"the Dask scheduler {args.scheduler}" if args.scheduler else "this process")
+    )
+    print(f"{len(jobs)} seeds × {len(TASKS)} tasks, {args.robots} robot(s), on {where_text}")
+    robots, outcomes = run_jobs(
+        jobs,
+        [(robot, None) for robot in range(args.robots)],
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=progress,
+    )
     print()
     print_table(
-        (
-            "task",
-            "condition",
-            "faults",
-            "episodes",
-            "success",
-            "Wilson 95%",
-            "target",
-            "replans",
-            "wall s/episode",
-            "false success",
-        ),
-        rows,
+        ("robot", "symbols", "teacher answers", "grounding check", "prepared in s"),
+        [
+            (
+                r.robot,
+                " ".join(r.symbols),
+                r.questions,
+                "ok"
+                if not r.misgrounded
+                else "; ".join(f"{s} lies in {p}" for s, p in r.misgrounded.items()),
+                r.seconds,
+            )
+            for r in robots
+        ],
     )
+    print()
+    print_table(HEADERS, table_rows([c for c, _ in conditions], outcomes, args.robots))
     if args.verbose:
         for o in outcomes:
             if not o.success:
-                print(f"{o.task} {o.condition} seed {o.seed}: {o.failure}")
+                print(
+                    f"{o.task} {o.condition} robot {o.robot} seed {o.seed}: {o.outcome}: {o.cause}"
+                )
     print(f"\ntotal {time.monotonic() - started:.0f} s")
     return 0
 

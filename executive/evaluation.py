@@ -1,15 +1,37 @@
-"""The ground truth's verdict on an episode: which true place a symbol stands for, goals met.
+"""The household's verdict on an episode, from the ground truth; the grounding check.
 
-The executive judges its goals by its belief; an evaluator with the simulator's ground
-truth (``place_at``, ``place_of``, ``open``, ``held``, ``places``) judges them by where
-things really are (:func:`judge`).
+The executive judges its goals by its belief. The household judges by where things
+really are, against goals it fixes from the ground truth when a task starts
+(:func:`household_goals`), whatever goals the executive chose:
+
+``set-table``
+    one object of each item (default: cup, plate, knife, milk, cereal) in the true table;
+``stow-away``
+    every object truly in the table when the task starts in its household home (the
+    scene's ``[homes]``: the heaviest home other than the table), and every door and
+    drawer closed.
+
+:func:`judge_household` gives one of three outcomes:
+
+``success``
+    every goal holds;
+``placed elsewhere``
+    every goal holds but for stowed objects that rest in another place, each one the
+    executive re-homed because its own home had no room (it said so in its log);
+``failure``
+    anything else, with its cause (the first unmet goal, and the executive's message).
+
+:func:`judge` judges the executive's own goals by the truth — a symbol stands for the
+place its confirmed name names — and :func:`grounding_check` reports the symbols whose
+region lies in another true place than their name (:func:`symbol_place`, the
+region-volume rule).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
-from typing import Any, Protocol
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Final, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -17,9 +39,16 @@ from numpy.typing import ArrayLike
 from groundsym.pddl.plan import Goal
 from groundsym.region import Box, Symbol, Symbols
 
+from .problems import SET_TABLE_ITEMS
+
 
 class Truth(Protocol):
     """What the judge reads of a world's ground truth (the simulator's ``GroundTruth``)."""
+
+    @property
+    def objects(self) -> Mapping[str, Any]:
+        """Each object's truth (with its class ``label``), by instance name."""
+        ...
 
     @property
     def places(self) -> Mapping[str, Box]:
@@ -100,18 +129,43 @@ def symbol_place(truth: Truth, symbol: Symbol) -> str | None:
     return max(sorted(share), key=lambda p: (share[p], p == at_mean))
 
 
+def named_place(truth: Truth, symbols: Symbols, symbol: str) -> str | None:
+    """Return the true place a symbol stands for: the place its name names, else its region's.
+
+    The teacher confirms names that are the kitchen's place names; a symbol named
+    otherwise (one a user added) stands for the place of its region (:func:`symbol_place`).
+    """
+    if symbol in truth.places:
+        return symbol
+    return symbol_place(truth, symbols.get(symbol))
+
+
+def grounding_check(truth: Truth, symbols: Symbols) -> dict[str, str | None]:
+    """Return {symbol: the true place of its region} for symbols whose region lies elsewhere.
+
+    Empty when every symbol named after a true place has its region there
+    (:func:`symbol_place`, the region-volume rule).
+    """
+    out: dict[str, str | None] = {}
+    for name in symbols.names():
+        if name in truth.places:
+            place = symbol_place(truth, symbols.get(name))
+            if place != name:
+                out[name] = place
+    return out
+
+
 def judge(
     truth: Truth,
     symbols: Symbols,
     goals: Iterable[Goal],
     doors: Mapping[str, str] | None = None,
 ) -> Verdict:
-    """Return the verdict of the ground truth on an episode's goals.
+    """Return the verdict of the ground truth on the executive's own goals.
 
     ``truth`` is the simulator's ground truth (``place_at``, ``place_of``, ``open``):
     a goal ``(at x y)`` holds when x rests inside the true volume of the place symbol y
-    stands for (:func:`symbol_place`: the place holding its region mean, or most of its
-    region when that spans two places); ``(not (open c))`` when
+    stands for (:func:`named_place`: the place of its name); ``(not (open c))`` when
     the door tied to c is closed (``doors``: symbol -> articulation). The executive's
     belief plays no part.
     """
@@ -120,7 +174,7 @@ def judge(
         fact, positive = goal.fact, goal.positive
         if fact[0] == "at" and len(fact) == 3 and positive:
             item, symbol = fact[1], fact[2]
-            place = symbol_place(truth, symbols.get(symbol))
+            place = named_place(truth, symbols, symbol)
             if place is None:
                 failures.append(f"no true place holds the region of {symbol}")
                 continue
@@ -135,3 +189,128 @@ def judge(
             if door is not None and truth.open.get(door, False):
                 failures.append(f"{door} is open")
     return Verdict(not failures, tuple(failures))
+
+
+#: The outcomes of an episode, by the household's judge.
+SUCCESS: Final = "success"
+PLACED_ELSEWHERE: Final = "placed elsewhere"
+FAILURE: Final = "failure"
+#: The items of the household's set-table: the set-table task's (cup, plate, knife, milk,
+#: cereal).
+TABLE_ITEMS: Final = SET_TABLE_ITEMS
+
+
+@dataclass(frozen=True, slots=True)
+class HouseholdGoals:
+    """What the household wants of a task, fixed from the ground truth when it starts.
+
+    ``items``: classes of which one object must be in ``table`` (set-table);
+    ``homes``: object -> its home, None for a class with no home in this kitchen (it must
+    only leave the table) (stow-away); ``closed``: articulations to be closed at the end.
+    """
+
+    task: str
+    table: str
+    items: tuple[str, ...] = ()
+    homes: Mapping[str, str | None] = field(default_factory=dict)
+    closed: tuple[str, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the goals as a JSON object (the ``household`` record of an episode log)."""
+        return {
+            "task": self.task,
+            "table": self.table,
+            "items": list(self.items),
+            "homes": dict(self.homes),
+            "closed": list(self.closed),
+        }
+
+
+def household_goals(
+    truth: Truth,
+    home: Callable[[str], str | None],
+    task: str,
+    items: Sequence[str] | None = None,
+    table: str = "table",
+) -> HouseholdGoals:
+    """Return the household's goals of a task from the truth at its start.
+
+    ``home`` gives a class's household home (the scene's, :meth:`sim.scene.Scene.home`);
+    ``items`` the set-table classes (default :data:`TABLE_ITEMS`). Raises ValueError for a
+    task other than set-table and stow-away.
+    """
+    if task == "set-table":
+        return HouseholdGoals(task, table, items=tuple(items or TABLE_ITEMS))
+    if task == "stow-away":
+        there = [n for n in sorted(truth.objects) if truth.place_of(n) == table]
+        homes = {n: home(str(truth.objects[n].label)) for n in there}
+        return HouseholdGoals(task, table, homes=homes, closed=tuple(sorted(truth.open)))
+    raise ValueError(f"the household judges set-table and stow-away, not {task!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class HouseholdVerdict:
+    """The household's verdict: outcome, the unmet goals, the objects placed elsewhere."""
+
+    outcome: str
+    failures: tuple[str, ...] = ()
+    elsewhere: tuple[str, ...] = ()
+
+    @property
+    def success(self) -> bool:
+        """Return True when every household goal holds."""
+        return self.outcome == SUCCESS
+
+    @property
+    def cause(self) -> str:
+        """Return why the episode is not a success ("" when it is)."""
+        return "; ".join(self.failures + self.elsewhere)
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the verdict as a JSON object."""
+        return {
+            "outcome": self.outcome,
+            "success": self.success,
+            "failures": list(self.failures),
+            "elsewhere": list(self.elsewhere),
+        }
+
+
+def judge_household(
+    truth: Truth, goals: HouseholdGoals, rehomed: Mapping[str, str] | None = None
+) -> HouseholdVerdict:
+    """Return the household's verdict on the truth at a task's end.
+
+    ``rehomed`` maps each object the executive re-homed (its home had no room) to the
+    place it chose instead; such an object resting in another place (not the table, not
+    the hand) is *placed elsewhere*, not a failure and not a success.
+    """
+    rehomed = rehomed or {}
+    failures: list[str] = []
+    elsewhere: list[str] = []
+    for cls in goals.items:
+        if not any(
+            truth.objects[n].label == cls and truth.place_of(n) == goals.table
+            for n in truth.objects
+        ):
+            failures.append(f"no {cls} is in the {goals.table}")
+    for name, home in goals.homes.items():
+        found = None if truth.held == name else truth.place_of(name)
+        where = "held" if truth.held == name else f"in {found}"
+        if home is not None and found == home:
+            continue
+        if home is None and found not in (None, goals.table):
+            continue
+        wanted = f"its home {home}" if home is not None else f"off the {goals.table}"
+        if name in rehomed and found not in (None, goals.table):
+            elsewhere.append(f"{name} is {where} (re-homed), not at {wanted}")
+        else:
+            failures.append(f"{name} is {where}, not at {wanted}")
+    for articulation in goals.closed:
+        if truth.open.get(articulation, False):
+            failures.append(f"{articulation} is open")
+    if failures:
+        return HouseholdVerdict(FAILURE, tuple(failures), tuple(elsewhere))
+    if elsewhere:
+        return HouseholdVerdict(PLACED_ELSEWHERE, (), tuple(elsewhere))
+    return HouseholdVerdict(SUCCESS)

@@ -240,14 +240,16 @@ class SpatialMemory:
         max_deviation: float | None = None,
         kind: str = "support",
         ontology: Ontology | None = None,
+        level_gap: float | None = None,
     ) -> list[Cluster]:
         """Return the clusters of a spatial + ontological generalization query.
 
         ``classes`` None reads every class of the kind; a class that is a node of the
         ontology (default: the shipped kitchen ontology) reads itself and all its
         descendants. The components of those mixtures are reduced together by ``method``
-        down to ``clusters`` or with deviation ≤ ``max_deviation`` metres. Returns [] when
-        the classes have no components.
+        down to ``clusters`` or with deviation ≤ ``max_deviation`` metres, and cut into
+        support levels ``level_gap`` metres apart (see :mod:`groundsym.reduction`).
+        Returns [] when the classes have no components.
         """
         check_stop(method, clusters, max_deviation)
         labels = self.resolve(classes, kind, ontology)
@@ -267,6 +269,7 @@ class SpatialMemory:
             clusters=clusters,
             max_deviation=max_deviation,
             members=members,
+            level_gap=level_gap,
         )
 
 

@@ -24,6 +24,12 @@ it); the reduction ends when no admissible merge remains. So every cluster has
 deviation ≤ M and merging any two final clusters would exceed M. Both may be given:
 the reduction then stops at whichever comes first.
 
+Support levels: with ``level_gap=G`` (metres) a cluster is finally cut wherever the
+heights of its components' means, sorted, jump by more than G. Places stacked within one
+footprint — a drawer under a counter top, the boards of a cabinet — are then separate
+clusters, while objects of different heights on one support (their centres differ by
+less than the tallest object's half height) stay together.
+
 The fast implementations are vectorised and do O(n) work per merge where they can:
 Runnalls computes the pair costs once and then only the merged row and column, with
 row minima cached; West needs only the KL row of the lightest cluster, one vectorised
@@ -38,6 +44,7 @@ and ``benchmarks/reduction.py`` times them.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Final, Literal
@@ -213,14 +220,26 @@ def reduce_mixture(
     clusters: int | None = None,
     max_deviation: float | None = None,
     members: Sequence[Mapping[str, float]] | None = None,
+    level_gap: float | None = None,
 ) -> list[Cluster]:
     """Return the clusters of a greedy reduction of the mixture, ordered by lowest component.
 
     weights (n,) > 0, means (n, 3) in metres, covs (n, 3, 3) in m²; ``members`` gives
     each component's class labels with their weights (default: none). Each cluster holds
     its components with the weights given here (not normalised) and the summed members.
+    ``level_gap`` (m) cuts a cluster where its components' heights jump by more than it.
     """
-    return _run(weights, means, covs, method, clusters, max_deviation, members, fast=True)
+    return _run(
+        weights,
+        means,
+        covs,
+        method,
+        clusters,
+        max_deviation,
+        members,
+        fast=True,
+        level_gap=level_gap,
+    )
 
 
 def reference_reduction(
@@ -347,6 +366,7 @@ def _run(
     fast: bool,
     bound: bool | None = None,
     checks: list[int] | None = None,
+    level_gap: float | None = None,
 ) -> list[Cluster]:
     """Return the clusters; bound (default: fast) uses radius bounds, checks gets the count."""
     check_stop(method, clusters, max_deviation)
@@ -364,18 +384,33 @@ def _run(
         algorithms[method](state, target)
     if checks is not None:
         checks.append(state.checks)
+    if level_gap is not None and not (math.isfinite(level_gap) and level_gap > 0):
+        raise ValueError(f"level_gap must be a positive number of metres, got {level_gap}")
     result = []
     for slot in range(n):
         if not state.active[slot]:
             continue
-        idx = sorted(state.groups[slot])
-        merged: dict[str, float] = {}
-        if members is not None:
-            for k in idx:
-                for label, weight in members[k].items():
-                    merged[label] = merged.get(label, 0.0) + float(weight)
-        result.append(Cluster.from_components(w[idx], mu[idx], cov[idx], merged))
+        for idx in _levels(sorted(state.groups[slot]), mu, level_gap):
+            merged: dict[str, float] = {}
+            if members is not None:
+                for k in idx:
+                    for label, weight in members[k].items():
+                        merged[label] = merged.get(label, 0.0) + float(weight)
+            result.append(Cluster.from_components(w[idx], mu[idx], cov[idx], merged))
     return result
+
+
+def _levels(idx: list[int], mu: Array, gap: float | None) -> list[list[int]]:
+    """Return the components idx cut where their heights, sorted, jump by more than gap."""
+    if gap is None or len(idx) < 2:
+        return [idx]
+    order = sorted(idx, key=lambda k: (float(mu[k, 2]), k))
+    levels: list[list[int]] = [[order[0]]]
+    for before, k in itertools.pairwise(order):
+        if float(mu[k, 2]) - float(mu[before, 2]) > gap:
+            levels.append([])
+        levels[-1].append(k)
+    return [sorted(level) for level in levels]
 
 
 def check_stop(method: str, clusters: int | None, max_deviation: float | None) -> None:

@@ -125,7 +125,11 @@ def layout(f: Furniture) -> Layout:
                 box((-dw / 2, 0.0, 0.0), (-dw / 2 + t, dd, dh), c),
                 box((dw / 2 - t, 0.0, 0.0), (dw / 2, dd, dh), c),
                 box((-dw / 2, dd - t, 0.0), (dw / 2, dd, dh), c),
-                box((-dw / 2 - 0.02, -0.02, -0.01), (dw / 2 + 0.02, 0.0, dh + 0.02), c),
+                # the front covers the opening up to the worktop: a closed drawer hides
+                # what is in it
+                box(
+                    (-dw / 2 - 0.02, -0.02, -0.01), (dw / 2 + 0.02, 0.0, cz1 - dr.bottom - 0.003), c
+                ),
                 box((-0.1, -0.05, dh / 2 - 0.01), (0.1, -0.02, dh / 2 + 0.01), HANDLE),
             )
             joint = Joint(

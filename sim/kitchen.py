@@ -40,7 +40,7 @@ Not part of the protocol (the executive gets ``WorldOnly(kitchen)``): the ground
 from __future__ import annotations
 
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from types import TracebackType
 
@@ -376,6 +376,15 @@ class Kitchen:
     def perceived_names(self) -> frozenset[str]:
         """Return the name of every object ever detected or grasped (for contract checks)."""
         return frozenset(self._sight.perceived)
+
+    @property
+    def homes(self) -> Mapping[str, Mapping[str, float]]:
+        """Return where the household keeps each class (the scene's ``[homes]``)."""
+        return self.scene.homes
+
+    def home(self, label: str) -> str | None:
+        """Return the household home of a class (:meth:`sim.scene.Scene.home`), or None."""
+        return self.scene.home(label)
 
     @property
     def truth(self) -> GroundTruth:

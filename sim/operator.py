@@ -9,14 +9,17 @@ platform's constraints: only places the robot could reach and see appear in the 
 The operator is the person. It knows the kitchen (it reads the ground truth to tell
 where things are, which places exist and which doors are open, and has the robot pick
 an object by its name: :meth:`DemonstrationKitchen.pick_named`) and keeps things where
-it likes them — its placement policy, :data:`HOMES`:
+it likes them — its placement policy, the scene's ``[homes]`` (the household's homes,
+which the judge of an episode also reads; the shipped kitchen's are :data:`HOMES`):
 
 =================================  ========================================
-class                              home
+class                              home (weight)
 =================================  ========================================
 milk, juice, beer, meat, dough     fridge
-cereal, coffee, bread, wine        cupboard
-cup, plate, bowl                   shelf or table (the shelf twice as often)
+cereal, bread                      cupboard
+coffee, wine                       shelf (2), cupboard (1)
+cup                                shelf (2), table (1)
+plate, bowl                        counter (2), shelf (1), table (1)
 knife                              drawer
 pot                                counter
 =================================  ========================================
@@ -51,7 +54,6 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Protocol
 
 import numpy as np
@@ -61,27 +63,12 @@ from groundsym.errors import SettingsError
 from groundsym.observation import Observation
 from groundsym.region import Box
 from groundsym.world import Articulation, Outcome, PlacementCheck, World
+from sim.scene import default_homes
 from sim.truth import GroundTruth
 
-#: The operator's placement policy: class → homes with their weights (see the module doc).
-HOMES: Mapping[str, Mapping[str, float]] = MappingProxyType(
-    {
-        "milk": {"fridge": 1.0},
-        "juice": {"fridge": 1.0},
-        "beer": {"fridge": 1.0},
-        "meat": {"fridge": 1.0},
-        "dough": {"fridge": 1.0},
-        "cereal": {"cupboard": 1.0},
-        "coffee": {"cupboard": 1.0},
-        "bread": {"cupboard": 1.0},
-        "wine": {"cupboard": 1.0},
-        "cup": {"shelf": 2.0, "table": 1.0},
-        "plate": {"shelf": 2.0, "table": 1.0},
-        "bowl": {"shelf": 2.0, "table": 1.0},
-        "knife": {"drawer": 1.0},
-        "pot": {"counter": 1.0},
-    }
-)
+#: The shipped kitchen's homes (its scene's ``[homes]`` table; see the module doc): the
+#: operator of a kitchen uses that kitchen's own homes (:attr:`Kitchen.homes`).
+HOMES: Mapping[str, Mapping[str, float]] = default_homes()
 #: Classes the operator has brought to the table for breakfast.
 BREAKFAST = ("cereal", "milk", "juice", "bread", "coffee", "cup", "plate", "bowl", "knife")
 #: The tasks of an episode, in order.
@@ -109,6 +96,11 @@ class DemonstrationKitchen(World, Protocol):
         """Return whether an object of class label can rest at position among the objects."""
         ...
 
+    @property
+    def homes(self) -> Mapping[str, Mapping[str, float]]:
+        """Return where the household keeps each class: class -> {place: weight}."""
+        ...
+
 
 @dataclass(frozen=True, slots=True)
 class OperatorSettings:
@@ -124,7 +116,8 @@ class OperatorSettings:
     candidates: int = 4
     unpack_place: str = "counter"
     look: bool = True
-    homes: Mapping[str, Mapping[str, float]] = field(default_factory=lambda: HOMES)
+    #: class -> {place: weight}; None: the kitchen's own homes (its scene's ``[homes]``)
+    homes: Mapping[str, Mapping[str, float]] | None = None
 
     def __post_init__(self) -> None:
         for what, (lo, hi) in (
@@ -175,19 +168,24 @@ def choose_home(label: str, rng: np.random.Generator, homes: Mapping[str, Mappin
 
 
 def plan_tasks(
-    truth: GroundTruth, rng: np.random.Generator, settings: OperatorSettings | None = None
+    truth: GroundTruth,
+    rng: np.random.Generator,
+    settings: OperatorSettings | None = None,
+    homes: Mapping[str, Mapping[str, float]] | None = None,
 ) -> list[tuple[str, list[str]]]:
-    """Return the episode's tasks with the objects each one concerns (commands come later)."""
+    """Return the episode's tasks with the objects each one concerns (commands come later).
+
+    ``homes`` (default: the settings', else the shipped kitchen's) decides the groceries.
+    """
     settings = settings or OperatorSettings()
+    homes = homes if homes is not None else settings.homes or HOMES
     names = sorted(truth.objects)
     labels = {n: truth.objects[n].label for n in names}
     breakfast = [n for n in names if labels[n] in BREAKFAST and truth.place_of(n) != "table"]
     lo, hi = settings.breakfast_items
     count = min(len(breakfast), int(rng.integers(lo, hi + 1)))
     chosen = [str(n) for n in rng.choice(breakfast, size=count, replace=False)] if count else []
-    groceries = [
-        n for n in names if set(settings.homes.get(labels[n], {})) & {"fridge", "cupboard"}
-    ]
+    groceries = [n for n in names if set(homes.get(labels[n], {})) & {"fridge", "cupboard"}]
     lo, hi = settings.shopping_items
     count = min(len(groceries), int(rng.integers(lo, hi + 1)))
     bought = [str(n) for n in rng.choice(groceries, size=count, replace=False)] if count else []
@@ -206,6 +204,7 @@ class Operator:
         self.kitchen = kitchen
         self.rng = rng
         self.settings = settings or OperatorSettings()
+        self.homes = self.settings.homes if self.settings.homes is not None else kitchen.homes
         self.record = Recorder()
         self.looked: set[str] = set()  # places looked at in this command, unchanged since
 
@@ -213,7 +212,7 @@ class Operator:
 
     def episode(self) -> Recorder:
         """Run one episode (breakfast, tidying, shopping) and return the recorder."""
-        for task, names in plan_tasks(self.kitchen.truth, self.rng, self.settings):
+        for task, names in plan_tasks(self.kitchen.truth, self.rng, self.settings, self.homes):
             for command in self.commands(task, names):
                 self.carry_out(command)
         return self.record
@@ -228,15 +227,15 @@ class Operator:
             out = []
             for n in sorted(truth.objects):
                 label = truth.objects[n].label
-                if truth.place_of(n) in self.settings.homes.get(label, {}):
+                if truth.place_of(n) in self.homes.get(label, {}):
                     continue
-                home = choose_home(label, self.rng, self.settings.homes, places)
+                home = choose_home(label, self.rng, self.homes, places)
                 if home is not None:
                     out.append(Command(task, n, home))
             return out
         out = []
         for n in self.front_first(names):
-            home = choose_home(truth.objects[n].label, self.rng, self.settings.homes, places)
+            home = choose_home(truth.objects[n].label, self.rng, self.homes, places)
             if home is None:
                 continue
             if self.settings.unpack_place in places:

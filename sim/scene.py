@@ -28,6 +28,15 @@ A scene file has a ``[kitchen]`` table (name, room size, the robot's start stand
     # name = "milk-1"                # default: class-N, numbered per class
     # position = [x, y, z]           # optional exact centre instead of a random spot
 
+    [homes]                          # the household's homes: class = place, or
+    milk = "fridge"                  #   class = { place = weight, ... }
+    cup = { shelf = 2, table = 1 }
+
+The ``[homes]`` table is where the household keeps each class: the scripted operator
+puts things away there (drawing among several homes by their weights), and the judge of
+an episode expects a stowed object at its *home*, the heaviest of its homes other than
+the table (:meth:`Scene.home`). A scene without ``[homes]`` has the shipped kitchen's.
+
 Kinds: a ``table`` (top on four legs), a ``counter`` (a block with a worktop, perhaps a
 drawer), a ``cabinet`` (walls, boards, perhaps a hinged door: fridge, cupboard) and a
 ``shelf`` (a cabinet without a door). Every piece of furniture is a place (the drawer is
@@ -38,12 +47,14 @@ one too) and has a stand pose in front of it; the default kitchen ships in
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from groundsym.errors import InputError, SourceError
@@ -55,6 +66,8 @@ from sim.objects import OBJECT_CLASSES
 DEFAULT_SCENE = Path(__file__).parent / "scenes" / "default" / "kitchen.toml"
 
 KINDS = ("table", "counter", "cabinet", "shelf")
+#: The place the set-table task fills and the stow-away task clears.
+TABLE = "table"
 
 
 class SceneError(SourceError):
@@ -163,6 +176,14 @@ class ObjectPlacement:
             raise ValueError(f"object {self.name!r} needs exactly one of place or position")
 
 
+@functools.cache
+def default_homes() -> Mapping[str, Mapping[str, float]]:
+    """Return the shipped kitchen's [homes] (class -> {place: weight}), read once."""
+    data = tomllib.loads(DEFAULT_SCENE.read_text(encoding="utf-8"))
+    homes = _Builder("", DEFAULT_SCENE).homes(data["homes"])
+    return MappingProxyType({c: MappingProxyType(h) for c, h in homes.items()})
+
+
 @dataclass(frozen=True, slots=True)
 class Scene:
     """A kitchen: name, room walls (x_min, y_min, x_max, y_max), furniture, objects, start stand."""
@@ -173,8 +194,14 @@ class Scene:
     objects: tuple[ObjectPlacement, ...]
     start: str
     path: str | None = None
+    homes: Mapping[str, Mapping[str, float]] = field(default_factory=lambda: default_homes())
 
     def __post_init__(self) -> None:
+        object.__setattr__(
+            self,
+            "homes",
+            MappingProxyType({c: MappingProxyType(dict(h)) for c, h in self.homes.items()}),
+        )
         names = [f.name for f in self.furniture]
         if len(set(names)) != len(names):
             raise ValueError(f"furniture names must be unique, got {names}")
@@ -197,6 +224,22 @@ class Scene:
             raise ValueError(
                 f"start stand must be a piece of furniture ({', '.join(names)}), got {self.start!r}"
             )
+
+    def home(self, cls: str) -> str | None:
+        """Return the home of a class: the heaviest of its homes in this kitchen but the table.
+
+        Ties go to the home listed first; None when the class has no such home here.
+        """
+        places = set(self.places())
+        options = [
+            (place, weight)
+            for place, weight in self.homes.get(cls, {}).items()
+            if place in places and place != TABLE
+        ]
+        if not options:
+            return None
+        best = max(weight for _, weight in options)
+        return next(place for place, weight in options if weight == best)
 
     def places(self) -> tuple[str, ...]:
         """Return the names of the places objects can be at (furniture and drawers)."""
@@ -330,15 +373,26 @@ class _Builder:
         return value
 
     def scene(self, data: Mapping[str, Any]) -> Scene:
-        unknown = set(data) - {"kitchen", "furniture", "objects"}
+        unknown = set(data) - {"kitchen", "furniture", "objects", "homes"}
         if unknown:
             raise self.error(
-                f"unknown section {sorted(unknown)[0]!r} (known: kitchen, furniture, objects)"
+                f"unknown section {sorted(unknown)[0]!r} (known: kitchen, furniture, objects, "
+                "homes)"
             )
+        homes = None if "homes" not in data else self.homes(data["homes"])
         kitchen = self.section(data, "kitchen", dict)
         furniture = tuple(
             self.furniture(f, i) for i, f in enumerate(self.section(data, "furniture", list))
         )
+        named = [p for f in furniture for p in (f.name, f.drawer and f.drawer.name) if p]
+        for cls, weights in (homes or {}).items():
+            strays = sorted(set(weights) - set(named))
+            if strays:
+                raise self.error(
+                    f"[homes]: {cls} has a home at unknown place {strays[0]!r} "
+                    f"(known: {', '.join(named)})",
+                    cls,
+                )
         counts: dict[str, int] = {}
         objects = []
         for i, o in enumerate(data.get("objects", [])):
@@ -354,9 +408,46 @@ class _Builder:
                 objects=tuple(objects),
                 start=str(kitchen.get("start", furniture[0].name if furniture else "")),
                 path=None if self.path is None else str(self.path),
+                **({} if homes is None else {"homes": homes}),
             )
         except (ValueError, TypeError) as exc:
             raise self.error(str(exc), "room" if "room" in str(exc) else None) from None
+
+    def homes(self, raw: Any) -> dict[str, dict[str, float]]:
+        """Return the [homes] table: class -> {place: weight} (a bare place has weight 1)."""
+        if not isinstance(raw, dict):
+            raise self.error("expected a [homes] table of class = place", "homes")
+        out: dict[str, dict[str, float]] = {}
+        for cls, value in raw.items():
+            if cls not in OBJECT_CLASSES:
+                raise self.error(
+                    f"[homes]: unknown object class {cls!r} "
+                    f"(known: {', '.join(sorted(OBJECT_CLASSES))})",
+                    cls,
+                )
+            if isinstance(value, str):
+                out[cls] = {value: 1.0}
+                continue
+            if not isinstance(value, dict) or not value:
+                raise self.error(
+                    f"[homes]: {cls} must be a place or a table {{ place = weight, ... }}, "
+                    f"got {value!r}",
+                    cls,
+                )
+            weights = {}
+            for place, weight in value.items():
+                try:
+                    number = _number(weight, f"the weight of {cls} at {place}")
+                except _ValueAtKeyError as exc:
+                    raise self.error(f"[homes]: {exc}", cls) from None
+                if number <= 0:
+                    raise self.error(
+                        f"[homes]: the weight of {cls} at {place} must be positive, got {number}",
+                        cls,
+                    )
+                weights[str(place)] = number
+            out[cls] = weights
+        return out
 
     def furniture(self, raw: Any, index: int) -> Furniture:
         allowed = {

@@ -12,12 +12,13 @@ from groundsym.grounding.binding import GroundingError, bind, bind_matrix, uncer
 from groundsym.grounding.describe import describe_table
 from groundsym.grounding.edits import add_location, rebind, suggest_names
 from groundsym.grounding.pool import DEFAULT_FUNCTION, kb_functions, kb_rows
-from groundsym.grounding.query import MAX_DEVIATION, ground, query_clusters
+from groundsym.grounding.query import LEVEL_GAP, MAX_DEVIATION, ground, query_clusters
 
 __all__ = [
     "BIND_THRESHOLD",
     "CONFIRM_MARGIN",
     "DEFAULT_FUNCTION",
+    "LEVEL_GAP",
     "MAX_DEVIATION",
     "GroundingError",
     "add_location",

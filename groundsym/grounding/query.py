@@ -21,6 +21,12 @@ if TYPE_CHECKING:
 
 #: Default maximum deviation (m) of the spatial generalization (the paper's M = 400 mm).
 MAX_DEVIATION: Final = 0.4
+#: Default height gap (m) between support levels that are different places: a cluster is
+#: cut where its heights jump by more than this. Objects on one support differ in centre
+#: height by at most half the tallest object (0.145 m, a wine bottle); a drawer's
+#: contents lie at least 0.2 m below the counter top above it, and boards are further
+#: apart still. None keeps the paper's clusters (spatial deviation only).
+LEVEL_GAP: Final = 0.15
 
 
 def query_clusters(
@@ -30,10 +36,13 @@ def query_clusters(
     clusters: int | None = None,
     include_seen: bool = False,
     ontology: Ontology | None = None,
+    level_gap: float | None = LEVEL_GAP,
 ) -> list[Cluster]:
     """Return the memory's clusters of support locations (and seen ones), heaviest first.
 
     Without ``clusters`` and ``max_deviation`` the reduction stops at :data:`MAX_DEVIATION`.
+    Clusters are cut into support levels more than ``level_gap`` m apart (default
+    :data:`LEVEL_GAP`; None for the paper's clusters).
     """
     from groundsym.reduction import reduce_mixture
 
@@ -48,6 +57,7 @@ def query_clusters(
                 max_deviation=max_deviation,
                 kind="support",
                 ontology=ontology,
+                level_gap=level_gap,
             )
         )
     else:
@@ -67,6 +77,7 @@ def query_clusters(
             clusters=clusters,
             max_deviation=max_deviation,
             members=[member for m in mixtures for member in m.members()],
+            level_gap=level_gap,
         )
     found.sort(key=lambda c: -c.weight)
     return found
@@ -87,6 +98,7 @@ def ground(
     answers: Sequence[Answer] = (),
     functions: Mapping[str, str] | None = None,
     previous: SymbolTable | None = None,
+    level_gap: float | None = LEVEL_GAP,
 ) -> SymbolTable:
     """Return the symbol table grounding locations (default: all of kb's) in memory.
 
@@ -95,10 +107,13 @@ def ground(
     at most ``max_deviation`` M (m; default :data:`MAX_DEVIATION` unless K is given); they
     are ordered by weight, heaviest first, and numbered c0, c1, ... The teacher's answers
     of a ``previous`` table are kept for the clusters that cover the same places
-    (:func:`carry_answers`).
+    (:func:`carry_answers`). Clusters are cut into support levels ``level_gap`` m apart
+    (:data:`LEVEL_GAP`), so a drawer is not one cluster with the counter top above it.
     """
     names = check_locations(tuple(locations) if locations is not None else kb.location_names())
-    found = query_clusters(memory, method, max_deviation, clusters, include_seen, ontology)
+    found = query_clusters(
+        memory, method, max_deviation, clusters, include_seen, ontology, level_gap
+    )
     if not found:
         raise GroundingError(
             "expected support locations in memory, found none; add pickup or putdown "

@@ -41,9 +41,16 @@ def test_the_demo_runs_the_whole_pipeline(
     assert {"fridge", "table"} <= {s["name"] for s in symbols["symbols"]}
     assert "question(s)" in printed
     report = (out / "report.txt").read_text()
-    assert report.count("truth agrees") == 2
+    # Both tasks are judged by the household: goals fixed from the truth at the start.
+    assert report.count("[household: success]") == 2, report
     log = EpisodeLog.load(out / "set-table.jsonl")
-    assert log.records[-1] == {"event": "verdict", "success": True, "failures": []}
+    household = log.events("household")[0]
+    assert household["items"] == ["cup", "plate", "knife", "milk", "cereal"]
+    verdict = log.records[-1]
+    assert verdict["event"] == "verdict" and verdict["outcome"] == "success"
+    assert verdict["failures"] == [] and verdict["grounding"] == {}
+    stow = EpisodeLog.load(out / "stow-away.jsonl").events("household")[0]
+    assert stow["homes"]["knife-1"] == "drawer" and "drawer" in stow["closed"]
     # The extended domain declares the symbols once, as constants of their kind.
     domain = load_domain(out / "kitchen-extended.pddl")
     kinds = {c.name: c.type for c in domain.constants}
@@ -57,6 +64,6 @@ def test_the_demo_runs_the_whole_pipeline(
     printed = capsys.readouterr().out
     assert code == 0, printed
     assert "set-table: reached its goal" in printed and "stow-away: reached its goal" in printed
-    assert printed.count("[truth agrees]") == 2
+    assert printed.count("[household: success]") == 2
     records = EpisodeLog.load(log).records
     assert [r["task"] for r in records if r["event"] == "start"] == ["set-table", "stow-away"]

@@ -1,13 +1,24 @@
-"""The truth's verdict on an episode: which true place a symbol stands for, goals met or not."""
+"""The truth's verdict: the household's goals, the executive's own, the symbols' places."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
+import pytest
 from numpy.typing import NDArray
 
-from executive.evaluation import judge, symbol_place, true_place
+from executive.evaluation import (
+    FAILURE,
+    PLACED_ELSEWHERE,
+    SUCCESS,
+    TABLE_ITEMS,
+    household_goals,
+    judge,
+    judge_household,
+    symbol_place,
+    true_place,
+)
 from groundsym.pddl.plan import Goal
 
 
@@ -100,3 +111,75 @@ def test_the_verdict_follows_the_truth_not_the_belief() -> None:
     verdict = judge(truth, symbols, goals, {"counter": "door"})
     assert not verdict.success
     assert verdict.failures == ("knife-1 is in drawer, not in counter (counter)", "door is open")
+
+
+@dataclass(frozen=True)
+class Thing:
+    label: str
+
+
+@dataclass
+class Household:
+    """A truth for the household's judge: each object's class and place, the open doors."""
+
+    where: dict[str, str | None]
+    open: dict[str, bool] = field(default_factory=dict)
+    held: str | None = None
+    places: dict[str, Box] = field(default_factory=dict)
+
+    @property
+    def objects(self) -> dict[str, Thing]:
+        return {name: Thing(name.split("-")[0]) for name in self.where}
+
+    def place_of(self, name: str) -> str | None:
+        return None if name == self.held else self.where[name]
+
+    def place_at(self, point: NDArray[np.float64]) -> str | None:
+        return None
+
+
+HOMES = {"cup": "shelf", "knife": "drawer", "milk": "fridge"}
+
+
+def test_the_household_fixes_the_stow_away_goals_from_the_truth_at_the_start() -> None:
+    truth = Household(
+        {"cup-1": "table", "knife-1": "table", "milk-1": "fridge", "pot-1": "table"},
+        open={"fridge-door": False, "drawer": True},
+    )
+    goals = household_goals(truth, HOMES.get, "stow-away")
+    # every object in the table, whichever the executive saw; the pot has no home here
+    assert dict(goals.homes) == {"cup-1": "shelf", "knife-1": "drawer", "pot-1": None}
+    assert goals.closed == ("drawer", "fridge-door")
+    assert household_goals(truth, HOMES.get, "set-table").items == TABLE_ITEMS
+    with pytest.raises(ValueError, match="not 'dance'"):
+        household_goals(truth, HOMES.get, "dance")
+
+
+def test_the_household_tells_success_placed_elsewhere_and_failure_apart() -> None:
+    start = Household({"cup-1": "table", "knife-1": "table", "pot-1": "table"}, {"drawer": True})
+    goals = household_goals(start, HOMES.get, "stow-away")
+    done = Household({"cup-1": "shelf", "knife-1": "drawer", "pot-1": "counter"}, {"drawer": False})
+    assert judge_household(done, goals).outcome == SUCCESS
+    # the shelf was full: the executive re-homed the cup to the cupboard, and said so
+    done.where["cup-1"] = "cupboard"
+    verdict = judge_household(done, goals, {"cup-1": "cupboard"})
+    assert verdict.outcome == PLACED_ELSEWHERE and not verdict.success
+    assert verdict.elsewhere == ("cup-1 is in cupboard (re-homed), not at its home shelf",)
+    # the same place without a re-homing is a plain failure, and so is an open drawer
+    assert judge_household(done, goals).outcome == FAILURE
+    done.where["cup-1"], done.open["drawer"] = "shelf", True
+    assert judge_household(done, goals).failures == ("drawer is open",)
+    # a re-homed object left on the table, or in the hand, is not placed elsewhere
+    done.open["drawer"], done.held = False, "knife-1"
+    verdict = judge_household(done, goals, {"knife-1": "counter"})
+    assert verdict.outcome == FAILURE
+    assert verdict.failures == ("knife-1 is held, not at its home drawer",)
+
+
+def test_set_table_needs_one_object_of_every_item_in_the_true_table() -> None:
+    goals = household_goals(Household({}), HOMES.get, "set-table", ("cup", "knife"))
+    truth = Household({"cup-1": "table", "cup-2": "shelf", "knife-1": "drawer"})
+    verdict = judge_household(truth, goals)
+    assert verdict.outcome == FAILURE and verdict.failures == ("no knife is in the table",)
+    truth.where["knife-1"] = "table"
+    assert judge_household(truth, goals).success

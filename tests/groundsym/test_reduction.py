@@ -247,3 +247,30 @@ def test_radius_bounds_at_the_limit_and_with_equal_means(method: str) -> None:
         fast = reduce_mixture(weights, means, covs, method, max_deviation=limit)
         slow = reference_reduction(weights, means, covs, method, max_deviation=limit)
         assert groups(fast) == groups(slow)
+
+
+def test_a_level_gap_cuts_stacked_supports_apart_and_keeps_one_support_whole() -> None:
+    # a counter top (z 0.91-1.0: objects of different heights) over its drawer (z 0.70):
+    # within 0.4 m of one another, one cluster by deviation alone
+    means = np.array(
+        [
+            [-0.6, 1.5, 0.91],
+            [-0.5, 1.55, 1.0],
+            [-0.7, 1.5, 0.95],
+            [-0.6, 1.3, 0.70],
+            [-0.65, 1.3, 0.71],
+        ]
+    )
+    weights = np.ones(len(means))
+    covs = np.repeat(np.eye(3)[None] * 1e-4, len(means), axis=0)
+    members = [{"plate": 1.0}, {"wine": 1.0}, {"cup": 1.0}, {"knife": 1.0}, {"knife": 1.0}]
+    whole = reduce_mixture(weights, means, covs, max_deviation=0.4, members=members)
+    assert len(whole) == 1
+    cut = reduce_mixture(weights, means, covs, max_deviation=0.4, members=members, level_gap=0.15)
+    assert sorted((dict(c.members) for c in cut), key=len) == [
+        {"knife": 2.0},
+        {"cup": 1.0, "plate": 1.0, "wine": 1.0},
+    ]
+    assert sum(c.weight for c in cut) == pytest.approx(5.0)
+    with pytest.raises(ValueError, match="level_gap must be a positive"):
+        reduce_mixture(weights, means, covs, max_deviation=0.4, level_gap=-1.0)

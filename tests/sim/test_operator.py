@@ -47,6 +47,8 @@ DOORS = {"fridge-door": "fridge", "cupboard-door": "cupboard", "drawer": "counte
 class ScriptedKitchen:
     """A kitchen without physics: objects move exactly where they are put, from any stand."""
 
+    homes = HOMES
+
     def __init__(self, objects: dict[str, tuple[str, str]], unreachable: str | None = None) -> None:
         rng = np.random.default_rng(0)
         self.positions: dict[str, np.ndarray] = {}

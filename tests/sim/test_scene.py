@@ -189,3 +189,35 @@ def test_nesting_depth_of_100000_in_a_scene_is_a_located_error() -> None:
         parse_scene("[kitchen]\nroom = " + "[" * deep + "]" * deep + "\n", "deep.toml")
     assert (err.value.line, err.value.column) == (2, 8 + MAX_TOML_DEPTH)
     assert f"nested deeper than {MAX_TOML_DEPTH} levels" in err.value.message
+
+
+def test_the_household_homes_are_read_from_the_scene_and_shared_with_the_operator() -> None:
+    from sim.operator import HOMES
+
+    scene = load_scene()
+    assert scene.homes == HOMES  # one source: the shipped kitchen's [homes]
+    assert dict(scene.homes["cup"]) == {"shelf": 2.0, "table": 1.0}
+    assert scene.home("cup") == "shelf"  # the heaviest home other than the table
+    assert scene.home("knife") == "drawer" and scene.home("milk") == "fridge"
+    own = parse_scene(MINIMAL + '\n[homes]\ncup = "table"\nplate = { table = 1 }\n')
+    assert own.home("cup") is None and dict(own.homes) == {
+        "cup": {"table": 1.0},
+        "plate": {"table": 1.0},
+    }
+    assert parse_scene(MINIMAL).homes == HOMES  # no [homes]: the shipped kitchen's
+
+
+@pytest.mark.parametrize(
+    ("homes", "message", "where"),
+    [
+        ('cup = "sofa"', "cup has a home at unknown place 'sofa'", "13:1"),
+        ("cup = { table = 0 }", "the weight of cup at table must be positive", "13:1"),
+        ('cup = { table = "x" }', "must be a number", "13:1"),
+        ('spoon = "table"', "unknown object class 'spoon'", "13:1"),
+        ("cup = 3", "cup must be a place or a table", "13:1"),
+    ],
+)
+def test_a_bad_home_is_located_at_its_class(homes: str, message: str, where: str) -> None:
+    with pytest.raises(SceneError, match=message) as info:
+        parse_scene(MINIMAL + "\n[homes]\n" + homes + "\n", "k.toml")
+    assert str(info.value).startswith(f"k.toml:{where}:")
