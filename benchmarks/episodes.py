@@ -6,6 +6,10 @@ runs its own ``--seeds`` layout seeds: a fresh kitchen laid out from the seed (o
 other spots of their places), optionally with faults, in which it runs set-table and
 then stow-away with its prepared memory and symbols.
 
+Then ``--kitchens`` generated kitchens (``groundsym sim generate --seed K``, K = 1, 2,
+...), each with a robot of its own (demonstrations with seed K there, grounded with the
+scripted teacher), run ``--kitchen-seeds`` layout seeds each, without faults.
+
 The household judges every episode from the simulator's ground truth, against goals it
 fixes when the task starts, whatever the executive chose (executive.evaluation):
 set-table wants one object of each of cup, plate, knife, milk and cereal in the true
@@ -16,7 +20,9 @@ another place: not a success) or a ``failure``. A *false success* is an episode 
 executive reported as reaching its goal while the household calls it a failure (a
 defect; should be 0).
 
-Printed per task and condition: episodes, success with its pooled Wilson 95 % interval,
+Targets: a Wilson lower bound of 95 % nominally, a success rate of 90 % under each fault
+and in the generated kitchens. Printed per task and condition: episodes, success with
+its pooled Wilson 95 % interval,
 placed elsewhere, failures, the spread of the success rate over the robots (lowest,
 highest), mean replans and wall time, false successes; and per robot its symbols and
 teacher answers. Episodes run serially, on local Dask workers (``--workers N``) or on a
@@ -32,8 +38,8 @@ Fault rates (per sim/faults.py), documented here as the benchmark's conditions::
     missing=0.2     each object is elsewhere than believed with probability 0.2
     miss=0.1        each visible object goes undetected in a view with probability 0.1
 
-    python benchmarks/episodes.py                   # 5 robots x 40 nominal seeds, x 10 per fault
-    python benchmarks/episodes.py --robots 1 --seeds 5 --faults ''   # a quick check
+    python benchmarks/episodes.py      # 5 robots x 40 seeds, x 10 per fault; 30 kitchens x 3
+    python benchmarks/episodes.py --robots 1 --seeds 5 --faults '' --kitchens 0  # quick
     python benchmarks/episodes.py --workers 2       # the same, on two Dask workers
 """
 
@@ -62,6 +68,7 @@ if TYPE_CHECKING:
     from groundsym.pddl import Domain
     from groundsym.symbols import SymbolTable
     from sim.kitchen import Kitchen
+    from sim.scene import Scene
 
 FAULTS = {
     "slip": "slip=0.2",
@@ -72,6 +79,8 @@ FAULTS = {
     "miss": "miss=0.1",
 }
 TASKS = ("set-table", "stow-away")
+#: The condition of the generated kitchens (nominal, no faults).
+GENERATED = "generated"
 #: The set-table items: None asks for the task's default, cup, plate, knife, milk, cereal.
 ITEMS: tuple[str, ...] | None = None
 
@@ -96,13 +105,13 @@ class Prepared:
     kb: KnowledgeBase
     questions: int
     seed: int = 0
-    scene: str | None = None
+    kitchen: int | None = None
 
 
-def prepare(seed: int = 0, episodes: int = 6, scene: str | None = None) -> Prepared:
+def prepare(seed: int = 0, episodes: int = 6, kitchen: int | None = None) -> Prepared:
     """Return the robot prepared by demonstrations (seed) and grounding in a kitchen.
 
-    ``scene`` is a scene file (default: the shipped kitchen).
+    ``kitchen`` is the seed of a generated kitchen (default: the shipped kitchen).
     """
     from executive.cli.demo import DEMO_LOCATIONS
     from executive.task import shipped_domain
@@ -115,16 +124,16 @@ def prepare(seed: int = 0, episodes: int = 6, scene: str | None = None) -> Prepa
     from sim.operator import explore
 
     kb = KnowledgeBase.default()
-    with Kitchen(scene, seed=seed) as kitchen:
-        observations = explore(kitchen, episodes, np.random.default_rng([seed, 11]))
-        places = dict(kitchen.truth.places)
+    with Kitchen(scene_of(kitchen), seed=seed) as world:
+        observations = explore(world, episodes, np.random.default_rng([seed, 11]))
+        places = dict(world.truth.places)
     memory = SpatialMemory()
     memory.add_many(observations)
     oracle = OracleTeacher(places)
     locations = [name for name in DEMO_LOCATIONS if name in places]
     table = confirm(ground(memory, kb, locations), oracle, everything=True)
     domain = extend_domain(load_domain(shipped_domain()), table.symbols)
-    return Prepared(memory, table, domain, kb, oracle.questions, seed, scene)
+    return Prepared(memory, table, domain, kb, oracle.questions, seed, kitchen)
 
 
 @dataclass(frozen=True, slots=True)
@@ -162,7 +171,7 @@ class Job:
     robot: int
     condition: str
     seed: int
-    scene: str | None = None
+    kitchen: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,17 +183,31 @@ class Robot:
     questions: int
     misgrounded: dict[str, str | None]
     seconds: float
+    kitchen: int | None = None
 
 
-_PREPARED: dict[tuple[int, str | None], Prepared] = {}
+_PREPARED: dict[tuple[int, int | None], Prepared] = {}
+_SCENES: dict[int, Scene] = {}
 _PLANNERS: list[Planner] = []
 
 
-def prepared_robot(seed: int, scene: str | None = None) -> Prepared:
-    """Return the robot of a demonstration seed, prepared once per process."""
-    key = (seed, scene)
+def scene_of(kitchen: int | None) -> Scene | None:
+    """Return the generated kitchen of a seed (made once per process), None: the shipped one."""
+    if kitchen is None:
+        return None
+    if kitchen not in _SCENES:
+        from sim.generate import generate_scene
+        from sim.scene import parse_scene
+
+        _SCENES[kitchen] = parse_scene(generate_scene(kitchen), f"generated kitchen {kitchen}")
+    return _SCENES[kitchen]
+
+
+def prepared_robot(seed: int, kitchen: int | None = None) -> Prepared:
+    """Return the robot of a demonstration seed in a kitchen, prepared once per process."""
+    key = (seed, kitchen)
     if key not in _PREPARED:
-        _PREPARED[key] = prepare(seed, scene=scene)
+        _PREPARED[key] = prepare(seed, kitchen=kitchen)
     return _PREPARED[key]
 
 
@@ -200,21 +223,22 @@ def _planner() -> Planner:
     return _PLANNERS[0]
 
 
-def describe_robot(seed: int, scene: str | None = None) -> Robot:
+def describe_robot(seed: int, kitchen: int | None = None) -> Robot:
     """Return what the robot of a seed learned, with the grounding check by the truth."""
     from executive.evaluation import grounding_check
     from sim.kitchen import Kitchen
 
     started = time.monotonic()
-    prepared = prepared_robot(seed, scene)
-    with Kitchen(scene, seed=0) as kitchen:
-        misgrounded = grounding_check(kitchen.truth, prepared.symbols)
+    prepared = prepared_robot(seed, kitchen)
+    with Kitchen(scene_of(kitchen), seed=0) as world:
+        misgrounded = grounding_check(world.truth, prepared.symbols)
     return Robot(
         seed,
         tuple(prepared.symbols.names()),
         prepared.questions,
         misgrounded,
         time.monotonic() - started,
+        kitchen,
     )
 
 
@@ -256,7 +280,7 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
     robot = prepared.seed
     out = []
     try:
-        kitchen = Kitchen(prepared.scene, seed=seed, faults=faults)
+        kitchen = Kitchen(scene_of(prepared.kitchen), seed=seed, faults=faults)
     except Exception as exc:  # a layout the scene cannot hold counts as a failure
         return [
             Outcome(t, condition, robot, seed, "failure", False, 0, 0.0, f"kitchen: {exc}")
@@ -303,12 +327,12 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
 
 def run_job(job: Job) -> list[Outcome]:
     """Return the outcomes of one job, with this process's prepared robot and planner."""
-    return run_seed(prepared_robot(job.robot, job.scene), job.seed, job.condition, _planner())
+    return run_seed(prepared_robot(job.robot, job.kitchen), job.seed, job.condition, _planner())
 
 
 def run_jobs(
     jobs: Sequence[Job],
-    robots: Sequence[tuple[int, str | None]],
+    robots: Sequence[tuple[int, int | None]],
     *,
     workers: int | None = None,
     scheduler: str | None = None,
@@ -320,7 +344,7 @@ def run_jobs(
     ``workers`` local worker processes or the cluster of ``scheduler``.
     """
     if workers is None and scheduler is None:
-        described = [describe_robot(seed, scene) for seed, scene in robots]
+        described = [describe_robot(seed, kitchen) for seed, kitchen in robots]
         outcomes: list[Outcome] = []
         for n, job in enumerate(jobs, 1):
             outcomes.extend(run_job(job))
@@ -334,7 +358,7 @@ def run_jobs(
     context = connect(scheduler) if scheduler is not None else local_cluster(workers or 1)
     with context as client:
         robot_futures = [
-            client.submit(describe_robot, seed, scene, pure=False) for seed, scene in robots
+            client.submit(describe_robot, seed, kitchen, pure=False) for seed, kitchen in robots
         ]
         described = client.gather(robot_futures)
         futures = [client.submit(run_job, job, pure=False) for job in jobs]
@@ -347,13 +371,11 @@ def run_jobs(
     return described, [o for outcome in results for o in outcome]
 
 
-def table_rows(
-    conditions: Sequence[str], outcomes: Sequence[Outcome], robots: int
-) -> list[tuple[object, ...]]:
+def table_rows(conditions: Sequence[str], outcomes: Sequence[Outcome]) -> list[tuple[object, ...]]:
     """Return one row per condition and task: rates, the robots' spread, false successes."""
     rows: list[tuple[object, ...]] = []
     for condition in conditions:
-        spec = FAULTS.get(condition, "-")
+        spec = FAULTS.get(condition, "-" if condition != GENERATED else "own kitchens")
         for task in TASKS:
             done = [o for o in outcomes if o.condition == condition and o.task == task]
             n = len(done)
@@ -366,7 +388,7 @@ def table_rows(
             for robot in sorted({o.robot for o in done}):
                 own = [o for o in done if o.robot == robot]
                 rates.append(sum(o.success for o in own) / len(own))
-            target = 0.95 if condition == "nominal" else 0.90
+            target = 0.95 if condition == "nominal" else 0.90  # faults and generated kitchens
             meets = (low if condition == "nominal" else k / n) >= target
             rows.append(
                 (
@@ -427,14 +449,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=",".join(FAULTS),
         help=f"fault conditions to run, of {', '.join(FAULTS)} (default: all; '' for none)",
     )
+    parser.add_argument(
+        "--kitchens",
+        type=int,
+        default=30,
+        help="generated kitchens, seeds 1.. (sim/generate.py), each with a robot of its own "
+        "(default 30; 0 for none)",
+    )
+    parser.add_argument(
+        "--kitchen-seeds",
+        type=int,
+        default=3,
+        help="layout seeds per generated kitchen (default 3)",
+    )
     parser.add_argument("--first-seed", type=int, default=1, help="first layout seed (default 1)")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="run the episodes on N local Dask workers")
     where.add_argument("--scheduler", metavar="ADDRESS", help="run them on this Dask scheduler")
     parser.add_argument("--verbose", action="store_true", help="print every episode not a success")
     args = parser.parse_args(argv)
-    if args.robots < 1 or args.seeds < 0 or args.fault_seeds < 0:
-        parser.error("--robots must be ≥ 1, --seeds and --fault-seeds ≥ 0")
+    if args.robots < 1 or min(args.seeds, args.fault_seeds, args.kitchens, args.kitchen_seeds) < 0:
+        parser.error("--robots must be ≥ 1, the other counts ≥ 0")
     conditions = [("nominal", args.seeds)] if args.seeds > 0 else []
     conditions += [(c, args.fault_seeds) for c in args.faults.split(",") if c]
     for condition, _ in conditions:
@@ -447,6 +482,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         for robot in range(args.robots)
         for i in range(count)
     ]
+    # Generated kitchen k: its own robot (demonstration seed k) and layout seeds of its own.
+    kitchens = range(1, args.kitchens + 1) if args.kitchen_seeds > 0 else range(0)
+    jobs += [
+        Job(k, GENERATED, args.first_seed + (k - 1) * args.kitchen_seeds + i, kitchen=k)
+        for k in kitchens
+        for i in range(args.kitchen_seeds)
+    ]
+    names = [c for c, _ in conditions] + ([GENERATED] if kitchens else [])
     started = time.monotonic()
 
     def progress(n: int, done: list[Outcome]) -> None:
@@ -463,20 +506,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.workers
         else (f"the Dask scheduler {args.scheduler}" if args.scheduler else "this process")
     )
-    print(f"{len(jobs)} seeds × {len(TASKS)} tasks, {args.robots} robot(s), on {where_text}")
+    print(
+        f"{len(jobs)} seeds × {len(TASKS)} tasks: {args.robots} robot(s) in the shipped kitchen, "
+        f"{len(kitchens)} generated kitchen(s); on {where_text}",
+        flush=True,
+    )
     robots, outcomes = run_jobs(
         jobs,
-        [(robot, None) for robot in range(args.robots)],
+        sorted({(job.robot, job.kitchen) for job in jobs}, key=lambda r: (r[1] is not None, r)),
         workers=args.workers,
         scheduler=args.scheduler,
         progress=progress,
     )
     print()
     print_table(
-        ("robot", "symbols", "teacher answers", "grounding check", "prepared in s"),
+        ("robot", "kitchen", "symbols", "teacher answers", "grounding check", "prepared in s"),
         [
             (
                 r.robot,
+                "shipped" if r.kitchen is None else f"generated {r.kitchen}",
                 " ".join(r.symbols),
                 r.questions,
                 "ok"
@@ -488,7 +536,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ],
     )
     print()
-    print_table(HEADERS, table_rows([c for c, _ in conditions], outcomes, args.robots))
+    print_table(HEADERS, table_rows(names, outcomes))
     if args.verbose:
         for o in outcomes:
             if not o.success:

@@ -1,7 +1,8 @@
-"""Subcommands of the simulation stage: ``groundsym sim render|places`` and ``groundsym explore``.
+"""Subcommands of the simulation stage: ``groundsym sim render|places|generate``, ``explore``.
 
 ``sim render`` draws the kitchen (the shipped one or ``--scene FILE``) as a PNG picture;
 ``sim places`` writes each place's true volume (the answers of a scripted teacher);
+``sim generate`` writes a kitchen drawn from a seed (:mod:`sim.generate`);
 ``explore`` (in :mod:`executive.cli.explore`) fills the spatial memory by demonstrations.
 PyBullet is imported only inside the handlers.
 """
@@ -60,6 +61,21 @@ def register(subparsers: Any) -> None:
         "-o", "--output", default="places.json", metavar="JSON", help="file to write"
     )
     places.set_defaults(handler=places_command)
+    generate = commands.add_parser(
+        "generate",
+        help="write a kitchen drawn from a seed as a scene file",
+        description=(
+            "Draw a kitchen from --seed (room, units along the walls turned to face the room, "
+            "real sizes, a drawer and a second shelf where the seed wants them, the shipped "
+            "kitchen's objects and homes), check that the simulator lays every place out "
+            "within reach, and write it as a scene file (see sim/generate.py)."
+        ),
+    )
+    generate.add_argument("--seed", type=seed, required=True, metavar="N", help="kitchen seed")
+    generate.add_argument(
+        "-o", "--output", default="scene.toml", metavar="TOML", help="scene file to write"
+    )
+    generate.set_defaults(handler=generate_command)
 
     # Demonstrations: `groundsym explore` lives in its own module.
     register_explore(subparsers)
@@ -112,4 +128,26 @@ def places_command(args: argparse.Namespace) -> int:
     }
     write_text_atomic(output, json.dumps(data, indent=2) + "\n")
     print(f"wrote {output}: {len(data)} places ({', '.join(data)})")
+    return 0
+
+
+def generate_command(args: argparse.Namespace) -> int:
+    """Write the kitchen of a seed as a scene file."""
+    from groundsym.files import write_text_atomic
+
+    output = Path(args.output)
+    if output.is_dir():
+        raise InputError(f"-o {args.output}: is a folder; give the scene file to write")
+    if not output.parent.is_dir() and str(output.parent):
+        raise InputError(
+            f"-o {args.output}: the folder {output.parent} does not exist; create it first"
+        )
+    from sim.generate import generate_scene
+    from sim.scene import parse_scene
+
+    text = generate_scene(args.seed)
+    scene = parse_scene(text, output)
+    write_text_atomic(output, text)
+    places = ", ".join(scene.places())
+    print(f"wrote {output}: kitchen {scene.name}, {len(scene.furniture)} pieces ({places})")
     return 0
