@@ -361,6 +361,7 @@ def run_jobs(
             client.submit(describe_robot, seed, kitchen, pure=False) for seed, kitchen in robots
         ]
         described = client.gather(robot_futures)
+        print(f"    {len(described)} robot(s) prepared", flush=True)
         futures = [client.submit(run_job, job, pure=False) for job in jobs]
         done: list[Outcome] = []
         for n, future in enumerate(as_completed(futures), 1):
@@ -425,6 +426,12 @@ HEADERS = (
     "wall s/episode",
     "false success",
 )
+
+
+def _line(o: Outcome) -> str:
+    """Return one episode as a line: task, condition, robot, seed, outcome and cause."""
+    text = f"{o.task} {o.condition} robot {o.robot} seed {o.seed}: {o.outcome}"
+    return text + (f": {o.cause}" if o.cause else f" ({o.wall:.0f} s)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -493,6 +500,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     started = time.monotonic()
 
     def progress(n: int, done: list[Outcome]) -> None:
+        if args.verbose:
+            for o in done[-len(TASKS) :]:
+                print(f"    {_line(o)}", flush=True)
         if n % 25 == 0 or n == len(jobs):
             ok = sum(o.success for o in done)
             print(
@@ -540,9 +550,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.verbose:
         for o in outcomes:
             if not o.success:
-                print(
-                    f"{o.task} {o.condition} robot {o.robot} seed {o.seed}: {o.outcome}: {o.cause}"
-                )
+                print(_line(o))
     print(f"\ntotal {time.monotonic() - started:.0f} s")
     return 0
 
