@@ -315,7 +315,9 @@ def test_a_pick_the_furniture_blocks_from_one_stand_is_tried_from_the_next() -> 
     ctx = scripted(w)
     ctx.memory.add_object("cup-1", "cup", position=w.positions["cup-1"])
     result = pick(ctx, "cup-1", "table", "hand")
-    assert [label for label, _ in w.picked_at] == ["cup", "cup"]
+    # tried from each of the nearest stands in turn (three)
+    assert ctx.stands_tried == 3
+    assert [label for label, _ in w.picked_at] == ["cup"] * ctx.stands_tried
     assert result.stand != "table-stand" and not result.success
     # A neighbour named in the way is moved aside instead, from the same stand.
     w = world({"cup-1": "table", "pot-1": "table"}, blocked_by={"cup-1": "pot-1"})
