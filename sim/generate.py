@@ -95,7 +95,10 @@ def _colour(rng: np.random.Generator, name: str) -> str:
 def _units(rng: np.random.Generator) -> tuple[list[Unit], bool]:
     """Return the units of a kitchen (a second shelf where the seed wants it), and a drawer."""
     units = []
-    board = lambda h: round(h + float(rng.uniform(-0.02, 0.02)), 2)  # noqa: E731
+
+    def board(height: float) -> float:
+        return round(height + float(rng.uniform(-0.02, 0.02)), 2)
+
     w, d, h = _r(rng, 0.6, 0.7), _r(rng, 0.6, 0.7), _r(rng, 1.7, 1.85)
     hinge = "left" if rng.random() < 0.5 else "right"
     units.append(

@@ -176,6 +176,16 @@ class ObjectPlacement:
             raise ValueError(f"object {self.name!r} needs exactly one of place or position")
 
 
+def place_names(furniture: tuple[Furniture, ...]) -> tuple[str, ...]:
+    """Return the names of the places of some furniture: each piece, then its drawer."""
+    out: list[str] = []
+    for f in furniture:
+        out.append(f.name)
+        if f.drawer is not None:
+            out.append(f.drawer.name)
+    return tuple(out)
+
+
 @functools.cache
 def default_homes() -> Mapping[str, Mapping[str, float]]:
     """Return the shipped kitchen's [homes] (class -> {place: weight}), read once."""
@@ -243,12 +253,7 @@ class Scene:
 
     def places(self) -> tuple[str, ...]:
         """Return the names of the places objects can be at (furniture and drawers)."""
-        out: list[str] = []
-        for f in self.furniture:
-            out.append(f.name)
-            if f.drawer is not None:
-                out.append(f.drawer.name)
-        return tuple(out)
+        return place_names(self.furniture)
 
     def get(self, name: str) -> Furniture:
         """Return the piece of furniture called name."""
@@ -384,7 +389,7 @@ class _Builder:
         furniture = tuple(
             self.furniture(f, i) for i, f in enumerate(self.section(data, "furniture", list))
         )
-        named = [p for f in furniture for p in (f.name, f.drawer and f.drawer.name) if p]
+        named = place_names(furniture)
         for cls, weights in (homes or {}).items():
             strays = sorted(set(weights) - set(named))
             if strays:
