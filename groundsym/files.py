@@ -26,17 +26,18 @@ from __future__ import annotations
 
 import contextlib
 import errno
-import json
 import os
 import stat
 import sys
-import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, Final
 
 from groundsym.errors import InputError, SourceError
 from groundsym.nesting import MAX_JSON_DEPTH, json_too_deep
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any, Final
 
 __all__ = [
     "WRITE_ERRORS",
@@ -83,6 +84,8 @@ def check_writable(path: str | Path) -> None:
         raise InputError(f"{path}: the folder {folder} does not exist; create it first")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"{path}: the folder {folder} may not be written")
+    import tempfile  # here, not at the top: a command that writes nothing never loads it
+
     try:  # access() answers yes to root everywhere: try a nameless file (Linux) or a named one
         with tempfile.TemporaryFile(dir=folder):
             pass
@@ -153,6 +156,8 @@ def atomic_output(
     permission bits, and a new file gets those the umask allows (``0o666 & ~umask``).
     A folder or any other kind of file at path is refused with an InputError.
     """
+    import tempfile
+
     target = Path(path)
     kind = _output_kind(target)
     if kind == "stream":
@@ -225,6 +230,8 @@ def write_json_atomic(path: str | Path, data: Any, *, indent: int = 1) -> Path:
 
     Nothing is written when data cannot be turned into JSON.
     """
+    import json
+
     return write_text_atomic(path, json.dumps(data, indent=indent) + "\n")
 
 
@@ -258,6 +265,8 @@ def load_json(text: str) -> Any:
     The nesting is measured before decoding (:mod:`groundsym.nesting`), so that no
     depth of arrays or objects ends in a RecursionError.
     """
+    import json  # here, not at the top: reading PDDL never needs it
+
     deep = json_too_deep(text)
     if deep is not None:
         raise json.JSONDecodeError(
@@ -277,6 +286,8 @@ def parse_json(
     ``message`` turns the decoder's reason (``"Expecting value"``) into the error's
     message; the default reads ``expected JSON: Expecting value``.
     """
+    import json
+
     try:
         return load_json(text)
     except json.JSONDecodeError as exc:

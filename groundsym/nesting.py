@@ -10,7 +10,11 @@ error. Comments (PDDL, TOML) and strings (JSON, TOML) are blanked out first, kee
 from __future__ import annotations
 
 import re
-from typing import Final
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Final
+
 
 __all__ = [
     "MAX_JSON_DEPTH",

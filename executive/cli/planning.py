@@ -12,6 +12,10 @@ from typing import Any
 
 from groundsym.errors import InputError, PlannerTimeoutError
 
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from executive.planning.fast_downward import Translator
+
 
 def register(subparsers: Any) -> None:
     """Add this stage's subcommands to the groundsym parser."""
@@ -141,11 +145,26 @@ def plan_command(args: argparse.Namespace) -> int:
     """
     if not math.isfinite(args.timeout) or args.timeout <= 0:
         raise InputError(f"--timeout must be a positive number of seconds, got {args.timeout:g}")
+    from executive.planning.fast_downward import Translator
+
+    start = time.monotonic()
+    # The translator process imports Fast Downward while this one reads the files; it dies
+    # with this process, and every way out below closes it.
+    translator = Translator()
+    if args.backend == "direct":
+        translator.launch()
+    try:
+        return _plan(args, translator, start)
+    finally:
+        translator.close()
+
+
+def _plan(args: argparse.Namespace, translator: Translator, start: float) -> int:
+    """Read, plan and report within the time limit that began at start (monotonic s)."""
     from executive.planning.deadline import Guard, Stopped
     from executive.planning.planner import MAX_SECONDS
 
     seconds = min(args.timeout, MAX_SECONDS)
-    start = time.monotonic()
     stage = "reading the domain and problem"
     guard = Guard(seconds)
     try:
@@ -161,6 +180,7 @@ def plan_command(args: argparse.Namespace) -> int:
                 timeout=seconds,
                 backend=args.backend,
                 validator=args.validator,
+                translator=translator,
             ) as planner:
                 left = max(seconds - (time.monotonic() - start), 1e-3)
                 result = planner.solve(domain, problem, timeout=left)

@@ -56,15 +56,22 @@ class Translator:
         self._process: subprocess.Popen[bytes] | None = None
         self._buffer = b""
         self._pending = False  # a task was sent and its answer not read yet
+        self._ready = False  # the process said it is ready
 
     @property
     def running(self) -> bool:
         """Return True when a translator process was started and not stopped."""
         return self._process is not None
 
-    def start(self, deadline: float) -> subprocess.Popen[bytes]:
-        """Start the translator process and wait for it to be ready; TimeoutError if late."""
-        process = subprocess.Popen(
+    def launch(self) -> None:
+        """Start the translator process without waiting for it (it imports its code meanwhile).
+
+        The first :meth:`send` waits for it to be ready, so a caller can launch it, then
+        read and prepare its task while the process starts.
+        """
+        if self._process is not None and self._process.poll() is None:
+            return
+        self._process = subprocess.Popen(
             list(_WORKER),
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
@@ -72,8 +79,16 @@ class Translator:
             start_new_session=True,
             preexec_fn=die_with_parent(),
         )
-        self._process, self._buffer = process, b""
-        self._read_line(deadline)  # the ready line
+        self._buffer, self._ready = b"", False
+
+    def start(self, deadline: float) -> subprocess.Popen[bytes]:
+        """Start the translator process and wait for it to be ready; TimeoutError if late."""
+        self.launch()
+        process = self._process
+        assert process is not None
+        if not self._ready:
+            self._read_line(deadline)  # the ready line
+            self._ready = True
         return process
 
     def _read_line(self, deadline: float) -> dict[str, Any]:
@@ -107,7 +122,7 @@ class Translator:
         if self._pending:  # an earlier call was interrupted: its answer would come first
             self.close()
         process = self._process
-        if process is None or process.poll() is not None:
+        if process is None or process.poll() is not None or not self._ready:
             process = self.start(deadline)
         assert process.stdin is not None
         request = json.dumps({"domain": domain_text, "problem": problem_text}) + "\n"
@@ -132,7 +147,7 @@ class Translator:
     def close(self) -> None:
         """Stop the translator process, if one runs."""
         process, self._process = self._process, None
-        self._pending = False
+        self._pending = self._ready = False
         if process is None:
             return
         with contextlib.suppress(OSError):

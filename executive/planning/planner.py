@@ -153,7 +153,9 @@ class Planner:
     together; ``backend`` is ``"direct"`` (default) or ``"unified-planning"``;
     ``validate`` checks every plan (on by default), with ``validator`` ``"groundsym"``
     (default: unified-planning's semantics on the trees, where the task is STRIPS/ADL)
-    or ``"unified-planning"`` (its PlanValidator on every plan).
+    or ``"unified-planning"`` (its PlanValidator on every plan). ``translator`` is the
+    direct backend's translator process when the caller launched it already
+    (:meth:`executive.planning.fast_downward.Translator.launch`); the planner closes it.
     """
 
     def __init__(
@@ -164,6 +166,7 @@ class Planner:
         backend: Backend = "direct",
         validate: bool = True,
         validator: Validator = "groundsym",
+        translator: fd.Translator | None = None,
     ) -> None:
         if backend not in BACKENDS:
             raise InputError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
@@ -177,7 +180,7 @@ class Planner:
         self._semantics: Semantics | None = None
         self._tasks = Tasks()
         self._trees: tuple[Domain, Problem] | None = None
-        self._translator: fd.Translator | None = None
+        self._translator: fd.Translator | None = translator
 
     @property
     def engine(self) -> str:
@@ -215,6 +218,16 @@ class Planner:
         finally:
             self._trees = None
         return up_problem, task.names
+
+    def launch(self) -> None:
+        """Start the translator process (direct backend) and return at once.
+
+        The first :meth:`solve` waits for it to be ready: a one-shot caller launches it,
+        then reads its files while the process starts (``groundsym plan`` does).
+        """
+        if self.backend == "direct":
+            self._translator = self._translator or fd.Translator()
+            self._translator.launch()
 
     def warm_up(self) -> None:
         """Start what the backend keeps between calls (the translator process, the reader)."""

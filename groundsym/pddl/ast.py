@@ -1,4 +1,4 @@
-"""The PDDL abstract syntax tree: frozen dataclasses, frozen all the way down.
+"""The PDDL abstract syntax tree: frozen records (:mod:`groundsym.records`) all the way down.
 
 Every node carries the :class:`Position` (line, column, 1-based) where it starts in
 its file; positions, paths, source text and warnings are left out of equality and
@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TypeAlias
 
 from groundsym.errors import InputError
+from groundsym.records import field, record
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import TypeAlias
 
 #: A legal PDDL name (after lower-casing); variables are the same with a leading ``?``.
 NAME_PATTERN = re.compile(r"[a-z_][a-z0-9_\-]*")
@@ -31,7 +34,7 @@ class PddlValueError(InputError, ValueError):
     """A PDDL node was built with an illegal name, arity or value."""
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Position:
     """A place in a source file: 1-based line and column (0, 0 for nodes made in code)."""
 
@@ -72,7 +75,7 @@ def is_variable(term: str) -> bool:
     return term.startswith("?")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class TypedName:
     """A name with its type: a type declaration, constant, object or parameter."""
 
@@ -103,7 +106,7 @@ class TypedName:
 # ---- formulas ---------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Atom:
     """``(predicate arg ...)``; equality is the predicate ``=``."""
 
@@ -128,7 +131,7 @@ class Atom:
         return self.pos
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Not:
     """``(not formula)``."""
 
@@ -136,7 +139,7 @@ class Not:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class And:
     """``(and formula ...)``; the empty conjunction is true."""
 
@@ -147,7 +150,7 @@ class And:
         _freeze_tuples(self, "parts")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Or:
     """``(or formula ...)``; the empty disjunction is false."""
 
@@ -158,7 +161,7 @@ class Or:
         _freeze_tuples(self, "parts")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Imply:
     """``(imply condition consequence)``."""
 
@@ -167,7 +170,7 @@ class Imply:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Exists:
     """``(exists (?v - type ...) body)``."""
 
@@ -176,7 +179,7 @@ class Exists:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Forall:
     """``(forall (?v - type ...) body)``, in a goal, precondition or effect."""
 
@@ -185,7 +188,7 @@ class Forall:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class When:
     """``(when condition effect)``: a conditional effect."""
 
@@ -194,7 +197,7 @@ class When:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class FunctionTerm:
     """``(function arg ...)``, a numeric fluent such as ``(total-cost)``."""
 
@@ -209,7 +212,7 @@ class FunctionTerm:
             _check_term(a)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Number:
     """A numeric literal, kept as written (``1``, ``2.5``)."""
 
@@ -224,7 +227,7 @@ class Number:
             )
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Operation:
     """``(op a b ...)`` with op one of ``+ - * /``."""
 
@@ -240,7 +243,7 @@ class Operation:
 NumericExpression: TypeAlias = "FunctionTerm | Number | Operation"
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Increase:
     """``(increase (total-cost) value)``: an action-cost effect."""
 
@@ -290,7 +293,7 @@ def effect_literals(effect: Formula | None) -> Iterator[tuple[bool, Atom]]:
 # ---- domains ------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Predicate:
     """A predicate declaration ``(name ?p - type ...)``."""
 
@@ -308,7 +311,7 @@ class Predicate:
         return len(self.parameters)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Function:
     """A function declaration ``(name ?p - type ...) - number`` (type None when not written)."""
 
@@ -322,7 +325,7 @@ class Function:
         _check_name(self.name, "function")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Action:
     """An action schema; precondition and effect are None when the file leaves them out."""
 
@@ -337,7 +340,7 @@ class Action:
         _check_name(self.name, "action")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Derived:
     """A derived predicate ``(:derived (name ?p - type ...) body)``."""
 
@@ -346,7 +349,7 @@ class Derived:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Diagnostic:
     """A warning about a place in a file, rendered like an error: ``file:line:col: message``."""
 
@@ -370,7 +373,7 @@ class Diagnostic:
         return text
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Domain:
     """A PDDL domain; ``path``, ``source`` and ``warnings`` do not take part in equality."""
 
@@ -477,7 +480,7 @@ class Domain:
         return None
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class NumericInit:
     """``(= (function arg ...) number)`` in a problem's :init."""
 
@@ -486,7 +489,7 @@ class NumericInit:
     pos: Position = field(default=NOWHERE, compare=False, repr=False, kw_only=True)
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Metric:
     """``(:metric minimize expression)``."""
 
@@ -502,7 +505,7 @@ class Metric:
 InitElement: TypeAlias = "Atom | Not | NumericInit"
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Problem:
     """A PDDL problem; ``path``, ``source`` and ``warnings`` do not take part in equality."""
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 import difflib
 import re
 from collections.abc import Iterable, Mapping
-from dataclasses import replace
 
 from groundsym.errors import SemanticError, unknown_message
+from groundsym.records import replace
 
 from .ast import (
     OBJECT,

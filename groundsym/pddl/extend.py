@@ -11,10 +11,10 @@ declares as constants.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from groundsym.errors import InputError
+from groundsym.records import replace
 
 from .ast import NAME_PATTERN, Atom, Domain, Problem, TypedName
 from .signature import SpatialSignature, spatial_signature

@@ -1,37 +1,31 @@
 """Parse PDDL text into the AST of :mod:`groundsym.pddl.ast`.
 
-One LALR(1) parser with the contextual lexer is built from ``grammar.lark`` on first
-use and kept; a transformer embedded in the parser builds the frozen tree while parsing
-(no intermediate parse tree, no backtracking). The built parser is cached on disk
-(:func:`parser_cache_file`: ``$XDG_CACHE_HOME/groundsym``, else ``~/.cache/groundsym``),
-so a new process loads it in milliseconds instead of building it; the file's name holds a
-hash of the grammar, lark's version, Python's version and the parser's options, so a
-change of any of them makes a new one, and a folder that cannot be written means building
-every time, nothing worse. Syntax errors become
-:class:`groundsym.errors.ParseError` with ``file:line:col``, the offending line and a
-caret; :func:`parse_domain` and :func:`parse_problem` then run the semantic checks of
-:mod:`groundsym.pddl.checks`.
+``grammar.lark`` is compiled by lark into LALR(1) tables once; the tables are cached on
+disk (:func:`parser_cache_file`: ``$XDG_CACHE_HOME/groundsym``, else
+``~/.cache/groundsym``) and run by :mod:`groundsym.pddl.lalr`, which parses as lark's
+LALR parser with its contextual lexer does (a keyword is a keyword only where the grammar
+expects one), so a new process reads a file without importing lark. A builder called at
+each reduction makes the frozen tree while parsing (no intermediate parse tree, no
+backtracking). The cache file's name holds a checksum of the grammar, Python's version
+and the tables' layout, and the file holds the grammar it was built from, so a change of
+any of them builds new tables; a folder that cannot be written means building every
+time, nothing worse. Syntax errors become :class:`groundsym.errors.ParseError` with
+``file:line:col``, the offending line and a caret; :func:`parse_domain` and
+:func:`parse_problem` then run the semantic checks of :mod:`groundsym.pddl.checks`.
 """
 
 from __future__ import annotations
 
 import difflib
 import functools
-import hashlib
 import os
-import sys
 from collections.abc import Sequence
-from dataclasses import replace
 from pathlib import Path
-from typing import Any
-
-import lark
-from lark import Lark, Token, Transformer
-from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from groundsym.errors import InputError, ParseError
 from groundsym.files import decode_text, source_line
 from groundsym.nesting import MAX_PDDL_DEPTH, line_and_column, pddl_too_deep
+from groundsym.records import replace
 
 from .ast import (
     Action,
@@ -61,6 +55,19 @@ from .ast import (
 )
 from .checks import check_domain, check_problem
 from .fragment import check_requirements, construct_before, refusal
+from .lalr import (
+    Parser,
+    Token,
+    UnexpectedCharactersError,
+    UnexpectedInputError,
+    UnexpectedTokenError,
+    load_tables,
+    tables_file,
+)
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any
 
 _GRAMMAR = Path(__file__).with_name("grammar.lark")
 
@@ -151,7 +158,7 @@ def _terms(tokens: Sequence[Token]) -> tuple[tuple[str, ...], tuple[Position, ..
     return tuple(t.value.lower() for t in tokens), tuple(_p(t) for t in tokens)
 
 
-class _Build(Transformer[Token, Any]):
+class _Build:
     """Builds AST nodes bottom-up while the LALR parser reduces."""
 
     # ---- shared -----------------------------------------------------------------------
@@ -390,13 +397,8 @@ class _Build(Transformer[Token, Any]):
         return ("metric", Metric(c[1].value.lower(), c[2], pos=_p(c[0])), _p(c[0]))
 
 
-#: How the parser is built (part of the cache file's key).
-_OPTIONS: dict[str, Any] = {
-    "parser": "lalr",
-    "start": ["start", "formula"],
-    "lexer": "contextual",
-    "maybe_placeholders": False,
-}
+#: The grammar's start rules: a whole file, or a formula on its own.
+START = ("start", "formula")
 
 
 def cache_folder() -> Path | None:
@@ -416,36 +418,28 @@ def cache_folder() -> Path | None:
 
 
 def parser_cache_file(grammar: str, folder: Path | None = None) -> Path | None:
-    """Return the cache file of the parser built from grammar (None: no writable folder).
+    """Return the cache file of grammar's parse tables (None: no writable folder).
 
-    Its name holds a hash of the grammar text, lark's version, Python's version and the
-    parser's options: a change of any of them names another file, so a stale parser is
-    never loaded. folder defaults to :func:`cache_folder`.
+    Its name holds a checksum of the grammar, Python's version and the tables' layout
+    (:data:`groundsym.pddl.lalr.FORMAT`), and the file holds the grammar it was built
+    from, so a stale parser is never used. folder defaults to :func:`cache_folder`.
     """
     folder = cache_folder() if folder is None else folder
-    if folder is None:
-        return None
-    python = f"{sys.version_info[0]}.{sys.version_info[1]}"
-    key = "\n".join((grammar, lark.__version__, python, repr(sorted(_OPTIONS.items()))))
-    digest = hashlib.sha256(key.encode("utf-8")).hexdigest()[:24]
-    return folder / f"pddl-parser-{digest}.lark"
+    return None if folder is None else tables_file(grammar, folder)
 
 
-def make_parser(grammar: str, cache: Path | None) -> Lark:
-    """Return the LALR parser of grammar, loaded from the cache file when it holds it.
+def make_parser(grammar: str, cache: Path | None) -> Parser:
+    """Return the LALR parser of grammar, its tables loaded from the cache file when it holds them.
 
-    lark reads and writes the cache file (``Lark(cache=FILE)``): it checks the hash it
-    stored at the file's head and builds the parser anew, writing the file again, when
-    the file is missing, damaged or half written by another process, and it writes
-    nothing where it cannot. With cache None the parser is built and nothing is written.
+    The tables are built by lark and written (atomically) when the file is missing,
+    damaged or stale; with cache None, or a file that cannot be written, they are built
+    and nothing is written.
     """
-    return Lark(
-        grammar, transformer=_Build(), cache=False if cache is None else str(cache), **_OPTIONS
-    )
+    return Parser(load_tables(grammar, START, cache), _Build())
 
 
 @functools.cache
-def _parser() -> Lark:
+def _parser() -> Parser:
     """Return the one LALR parser, loaded from the cache or built on first use."""
     grammar = _GRAMMAR.read_text(encoding="utf-8")
     return make_parser(grammar, parser_cache_file(grammar))
@@ -467,10 +461,10 @@ def _keyword_spellings(expected: set[str] | frozenset[str]) -> list[str]:
     ]
 
 
-def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseError:
+def _syntax_error(exc: UnexpectedInputError, text: str, path: str | None) -> ParseError:
     line = getattr(exc, "line", None)
     column = getattr(exc, "column", None)
-    if isinstance(exc, UnexpectedToken):
+    if isinstance(exc, UnexpectedTokenError):
         tok = exc.token
         # accepts: what the parser takes here after any reductions (expected omits some)
         expected = set(exc.accepts or exc.expected)
@@ -492,14 +486,14 @@ def _syntax_error(exc: UnexpectedInput, text: str, path: str | None) -> ParseErr
             message += " (one ')' too many, or something missing before it)"
         elif tok.value.startswith(":"):
             message += " (check the parentheses before it: one is missing or one too many)"
-    elif isinstance(exc, UnexpectedCharacters):
+    elif isinstance(exc, UnexpectedCharactersError):
         at = exc.pos_in_stream or 0
         char = text[at] if at < len(text) else ""
         allowed = set(exc.allowed or ())
         message = f"unexpected character {char!r}"
         if allowed:
             message += f": expected {_describe(allowed)}"
-    else:  # pragma: no cover - lark raises only the two above with LALR
+    else:  # pragma: no cover - the parser raises only the two above
         message = str(exc)
     return ParseError(
         message, path, line, column, None if line is None else source_line(text, line)
@@ -552,7 +546,7 @@ def _run_parser(text: str, start: str, where: str | None) -> Any:
         )
     try:
         return _parser().parse(text, start=start)
-    except UnexpectedInput as exc:
+    except UnexpectedInputError as exc:
         error = _syntax_error(exc, text, where)
         found = construct_before(text, error.line or 0, error.column or 0)
         if found is not None:

@@ -8,9 +8,8 @@ fact and whether it must hold or must not.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from groundsym.errors import PlanningError
+from groundsym.records import record
 
 #: A ground fact: the predicate's name, then its arguments.
 Fact = tuple[str, ...]
@@ -22,7 +21,7 @@ def fact_text(fact: Fact, positive: bool = True) -> str:
     return text if positive else f"(not {text})"
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Goal:
     """A goal literal: a ground fact that must hold (``positive``) or must not hold."""
 
@@ -45,7 +44,7 @@ class Goal:
         return (self.fact in state) == self.positive
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class PlanStep:
     """One ground action of a plan: the action's name and its arguments."""
 

@@ -10,10 +10,9 @@ ranges over, or by a static marker predicate (``openable``), the signature says 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from groundsym.errors import SemanticError, unknown_message
 from groundsym.files import source_line
+from groundsym.records import record
 
 from .ast import (
     OBJECT,
@@ -39,7 +38,7 @@ class SignatureError(SemanticError):
     """A domain has no spatial predicate or location type in the shape expected."""
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class SpatialSignature:
     """What a domain says about space (names as in the domain)."""
 

@@ -8,7 +8,8 @@ with them; the direct backend gives them to Fast Downward as they are.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import replace
+
+from groundsym.records import replace
 
 from ..ast import (
     And,

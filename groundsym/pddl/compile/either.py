@@ -10,9 +10,10 @@ say which atoms can hold. Either constants and objects are refused.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, replace
 from itertools import product
 from types import MappingProxyType
+
+from groundsym.records import field, record, replace
 
 from ..ast import (
     OBJECT,
@@ -40,7 +41,7 @@ from .unsupported import refuse
 MAX_COPIES = 16
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class EitherCompiled:
     """A task without either types, what each either became, and each action copy's original."""
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+
+from groundsym.records import record
 
 from ..ast import OBJECT, Domain
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class TypeTree:
     """Each type's declared parents (as ``Domain.type_parents``); the first one is its parent."""
 

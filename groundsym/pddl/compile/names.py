@@ -11,8 +11,9 @@ args)`` for a plan step).
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
 from types import MappingProxyType
+
+from groundsym.records import field, record, replace
 
 from ..ast import (
     OBJECT,
@@ -34,7 +35,7 @@ def frozen_names(mapping: Mapping[str, str]) -> Mapping[str, str]:
     return MappingProxyType(dict(mapping))
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class NameMap:
     """Planner-side names -> original names, per kind; a name not listed is unchanged."""
 
@@ -83,7 +84,7 @@ def fresh_name(base: str, suffix: str, taken: set[str]) -> str:
     return name
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Renaming:
     """Original -> planner-side names, per kind, and every name the planner's task takes."""
 

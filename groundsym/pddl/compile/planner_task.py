@@ -13,7 +13,7 @@ repeats and requirements it does not know dropped, in its own names.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from groundsym.records import field, record
 
 from ..ast import Diagnostic, Domain, Problem
 from ..writer import write_domain, write_problem
@@ -25,7 +25,7 @@ from .tidy import tidy
 from .widen import widen_predicates
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class PlannerTask:
     """The texts to give the planner, the trees they were written from, and the name map."""
 

@@ -10,12 +10,16 @@ but its arity and types.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import replace
-from typing import TypeVar
+
+from groundsym.records import replace
 
 from ..ast import Action, Domain, Predicate, Problem, TypedName
 
-_Named = TypeVar("_Named", TypedName, Predicate, Action)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import TypeVar
+
+    _Named = TypeVar("_Named", TypedName, Predicate, Action)
 
 
 def first_of_each(nodes: Iterable[_Named]) -> tuple[_Named, ...]:

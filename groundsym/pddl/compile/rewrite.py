@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
+
+from groundsym.records import replace
 
 from ..ast import (
     And,

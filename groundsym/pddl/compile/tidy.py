@@ -7,7 +7,7 @@ facts (the closed world assumption says so already) and the parser's warnings.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from groundsym.records import replace
 
 from ..ast import Atom, Domain, Not, NumericInit, Problem, TypedName
 from ..checks import PLANNER_REQUIREMENTS

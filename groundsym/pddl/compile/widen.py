@@ -7,9 +7,9 @@ with terms of a wider type than declared gets the wider type (the same atoms hol
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
 
 from groundsym.files import source_line
+from groundsym.records import record, replace
 
 from ..ast import (
     OBJECT,
@@ -31,7 +31,7 @@ from ..ast import (
 from .hierarchy import TypeTree
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class Widened:
     """A domain whose predicates take every term they are used with, and what was widened."""
 
