@@ -36,12 +36,10 @@ for the last three. Steps come back in the original names of the domain and prob
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import math
 import tempfile
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final, Literal
 
@@ -54,6 +52,7 @@ from groundsym.errors import (
 from groundsym.pddl import Domain, NameMap, Problem, for_planner, parse_domain, parse_problem
 from groundsym.pddl.plan import PlanStep, read_plan
 from groundsym.pddl.semantics import Semantics
+from groundsym.records import field, record, replace
 
 from . import fast_downward as fd
 from .unified import SOLVED_STATUSES, NoEngineError, ReadError, Tasks
@@ -77,7 +76,7 @@ BACKENDS: Final = ("unified-planning", "direct")
 VALIDATORS: Final = ("groundsym", "unified-planning")
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class PlanResult:
     """What the planner did: status, steps (original names), message, wall time (s), optimality.
 
@@ -248,7 +247,7 @@ class Planner:
         said = tuple(str(w) for w in task.warnings)
         trees = None if task.domain is None or task.problem is None else (task.domain, task.problem)
         result = self._run(task.domain_text, task.problem_text, start, limit, trees)
-        return dataclasses.replace(
+        return replace(
             result,
             steps=tuple(PlanStep(*names.step(s.action, s.args)) for s in result.steps),
             warnings=said + result.warnings,
@@ -283,7 +282,7 @@ class Planner:
                 result = self._solve_up(domain_text, problem_text, left, limit)
         except TimeoutError:
             result = self._result(Status.TIMEOUT, _timeout_message(limit))
-        return dataclasses.replace(result, seconds=time.monotonic() - start)
+        return replace(result, seconds=time.monotonic() - start)
 
     def _result(self, status: Status, message: str) -> PlanResult:
         return PlanResult(status, message=message, engine=self.engine)

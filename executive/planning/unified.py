@@ -15,12 +15,12 @@ import os
 import signal
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 from groundsym.errors import InputError, PlanningError
 from groundsym.pddl import Domain, Problem, parse_domain, parse_problem
 from groundsym.pddl.plan import PlanStep, read_plan
+from groundsym.records import record
 
 from .unified_compiler import Compiler, quiet_environment
 
@@ -91,7 +91,7 @@ def _new_reader() -> Any:
     return PDDLReader()
 
 
-@dataclass(frozen=True, slots=True)
+@record
 class OneshotAnswer:
     """What unified-planning's OneshotPlanner said: its status's name, plan, log and warnings."""
 

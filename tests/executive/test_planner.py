@@ -449,3 +449,33 @@ def test_recursive_derived_predicates_are_planned_directly_and_checked(tmp_path:
         result = planner.solve(domain, problem)
     assert result.solved and [str(s) for s in result.steps] == ["(go hall pantry)"]
     assert result.warnings == ()
+
+
+def test_a_translator_launched_early_is_the_one_the_planner_uses_and_closes(
+    domain: Domain, set_table: Problem
+) -> None:
+    from executive.planning.fast_downward import Translator
+
+    translator = Translator()
+    translator.launch()  # returns before the process is ready
+    process = translator._process
+    assert process is not None and process.poll() is None
+    translator.launch()  # a second launch keeps the process that runs
+    assert translator._process is process
+    with Planner(translator=translator) as planner:
+        first = planner.solve(domain, set_table)
+        again = planner.solve(domain, set_table)
+        assert translator._process is process  # no second process was started
+    assert first.solved and again.solved and first.steps == again.steps
+    assert not translator.running and process.poll() is not None  # closed with the planner
+
+
+def test_a_launched_translator_that_is_never_used_is_stopped_by_close() -> None:
+    from executive.planning.fast_downward import Translator
+
+    translator = Translator()
+    translator.launch()
+    process = translator._process
+    assert process is not None
+    translator.close()
+    assert process.poll() is not None and not translator.running
