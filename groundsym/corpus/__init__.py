@@ -10,6 +10,7 @@
 
 from groundsym.corpus.counting import (
     MAX_EXAMPLES,
+    WHOLE_SHARE,
     CountSpec,
     CountSpecError,
     Tally,
@@ -22,6 +23,7 @@ from groundsym.corpus.counting import (
 
 __all__ = [
     "MAX_EXAMPLES",
+    "WHOLE_SHARE",
     "CountSpec",
     "CountSpecError",
     "Tally",

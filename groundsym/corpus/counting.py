@@ -9,13 +9,29 @@ For every line matching pattern (7) (see :mod:`groundsym.corpus.ngrams`) with we
   location's surface word is tallied for that location (whatever the first word), and for
   the object-location pair when the first word is an object.
 
-Speed comes from scanning each decompressed buffer once with a regular expression that
-finds every surface word of interest right before ``/NN/``; of the lines it finds, those
-holding a ``/prep/`` label are the candidates (a superset of the matching lines), and only
-they are split and parsed. Any other line cannot match the pattern, so it is counted in
-``lines`` but never parsed: malformed lines are detected (and counted, the first few
-reported as ``file:line``) among the candidate lines; with ``CountSpec(every_line=True)``
-(``--check-every-line``) every line is a candidate and every malformed line is counted.
+Candidates: a scanner (a regular expression with the literal prefix ``NN/`` and
+look-behinds) finds every surface word of interest right before ``/NN/`` (``/NNS/`` for a
+plural, when plurals are admitted); of the lines it finds, those holding a ``/prep/`` label
+are the candidates (a superset of the matching lines). Any other line cannot match the
+pattern, so it is counted in ``lines`` but never parsed: malformed lines are detected (and
+counted, the first few reported as ``file:line``) among the candidate lines; with
+``CountSpec(every_line=True)`` (``--check-every-line``) every line is a candidate and every
+malformed line is counted.
+
+The fast path: the candidate lines of a block are joined and one full-line expression
+(compiled once per file) takes, with ``findall``, every well-formed line of the exact
+pattern-(7) shape (markers interleaved anywhere, words without '/', a total count of at
+most MAX_COUNT_DIGITS digits, trailing ``\r`` allowed), giving (the first word when it
+is an object word, its POS, the preposition, the third word when it is a location word,
+its POS, the total count, the year fields). Weights are summed per distinct such key over
+the whole file, and only then are words lower-cased and mapped to symbols. With years,
+the year fields of a line that names an object or a location are checked by one
+expression and the entries inside the span summed by another. A candidate line the
+expression does not take (malformed, another shape, a word holding '/', ...) gets the
+exact check, a split-and-parse of the line as :func:`count_file_reference` does it. A line
+the expression takes counts the same whether or not it is a candidate, so when more than
+``WHOLE_SHARE`` of a block's lines were taken, the next block goes through the expression
+whole, without the scanner; its other lines get the exact check only when candidates.
 :func:`count_file_reference` parses every line, the slow and plain version of the same
 count, and the tests hold them equal.
 """
@@ -26,6 +42,8 @@ import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from groundsym.corpus.ngrams import (
     MARKER_LABELS,
@@ -49,6 +67,7 @@ from groundsym.knowledge import (
 
 __all__ = [
     "MAX_EXAMPLES",
+    "WHOLE_SHARE",
     "CountSpec",
     "CountSpecError",
     "Tally",
@@ -61,6 +80,10 @@ __all__ = [
 
 #: How many malformed lines are kept as ``file:line: reason`` examples.
 MAX_EXAMPLES = 5
+
+#: Above this share of a block's lines taken by the fast expression, the next block goes
+#: through it whole (the candidates are so many that finding them costs more than it saves).
+WHOLE_SHARE = 0.5
 
 Progress = Callable[[int], None]
 
@@ -213,26 +236,31 @@ class CountSpec:
         """Return the regular expression that finds candidate lines in a whole buffer.
 
         It matches ``NN/`` (or ``NNS/``) right after any surface word of interest (ASCII
-        case-insensitive): the literal prefix makes the scan fast, a one-letter look-behind
-        on the words' last letters rejects most nouns, and look-behinds grouped by word
-        length (a look-behind must have a fixed width) check the word.
+        case-insensitive), then the rest of the field (the n-gram's other words): the
+        literal prefix makes the scan fast, a look-behind on the words' last three letters
+        rejects most nouns, and look-behinds grouped by word length (a look-behind must
+        have a fixed width) check the word.
         """
         if self.every_line:
-            return re.compile(b"(?m)^")  # the start of every line
+            return re.compile(b"(?m)^[^\n]*")  # every line
         words = set(self.object_words) | set(self.location_words)
         plural = set(self.plural_objects) | set(self.plural_locations)
-        singular = _last_letter(words, b"/NN/") + _lookbehinds(words, b"/NN/")
+        singular = _last_letters(words, b"/NN/") + _lookbehinds(words, b"/NN/")
         if not plural:
-            return re.compile(b"NN/" + singular)
-        plural_part = _last_letter(plural, b"/NNS/") + _lookbehinds(plural, b"/NNS/")
-        return re.compile(b"NN(?:/" + singular + b"|S/" + plural_part + b")")
+            return re.compile(b"NN/" + singular + b"[^\t\n]*")
+        plural_part = _last_letters(plural, b"/NNS/") + _lookbehinds(plural, b"/NNS/")
+        return re.compile(b"NN(?:/" + singular + b"|S/" + plural_part + b")[^\t\n]*")
 
 
-def _last_letter(words: Iterable[bytes], suffix: bytes) -> bytes:
-    # A one-byte look-behind on the words' last letters rejects most nouns at once.
-    letters = sorted({w[-1:] for w in words})
-    charset = b"".join(re.escape(c) for c in letters)
-    return b"(?<=(?i:[" + charset + b"])" + re.escape(suffix) + b")"
+def _last_letters(words: Iterable[bytes], suffix: bytes) -> bytes:
+    # A look-behind on the words' last three letters (fewer when a word is shorter), each
+    # a set of bytes, rejects most nouns at once.
+    width = min(3, *(len(w) for w in words))
+    sets = b""
+    for k in range(width, 0, -1):
+        letters = sorted({w[-k : len(w) - k + 1] for w in words})
+        sets += b"[" + b"".join(re.escape(c) for c in letters) + b"]"
+    return b"(?<=(?i:" + sets + b")" + re.escape(suffix) + b")"
 
 
 def _lookbehinds(words: Iterable[bytes], suffix: bytes) -> bytes:
@@ -348,18 +376,26 @@ def count_file(
     spec: CountSpec,
     on_progress: Progress | None = None,
     read_size: int = READ_SIZE,
+    whole_share: float = WHOLE_SHARE,
 ) -> Tally:
     """Return the Tally of one corpus file (gzip or plain), scanning whole buffers.
 
+    When the fast expression took more than whole_share of a block's lines, the next
+    block goes through it whole, without the scanner (0: every block; above 1: none).
     Raises CorpusError on an unreadable file or a truncated or corrupt gzip stream.
     """
     scanner = spec.scanner()
+    fast = _FastLines(spec)
     tally = Tally()
     name = str(path)
     lines = 0
+    whole = whole_share <= 0
     for block in iter_blocks(path, on_progress, read_size):
         _refuse_binary(block, name, lines)
-        lines = _scan_block(block, scanner, spec, tally, name, lines)
+        before = lines
+        lines, taken = _scan_block(block, scanner, fast, spec, tally, name, lines, whole)
+        whole = whole_share <= 0 or taken > whole_share * (lines - before)
+    fast.flush(spec, tally)
     tally.lines = lines
     tally.sources.append(Source(name, lines))
     return tally
@@ -377,86 +413,264 @@ def _refuse_binary(block: Block, name: str, base: int) -> None:
 
 
 def _scan_block(
-    block: Block, scanner: re.Pattern[bytes], spec: CountSpec, tally: Tally, name: str, base: int
-) -> int:
-    """Count the candidate lines of one block; return the line count after it."""
+    block: Block,
+    scanner: re.Pattern[bytes],
+    fast: _FastLines,
+    spec: CountSpec,
+    tally: Tally,
+    name: str,
+    base: int,
+    whole: bool,
+) -> tuple[int, int]:
+    """Count the candidate lines of one block; return (line count after it, lines taken).
+
+    With ``whole`` (or every_line) every line of the block goes through the fast
+    expression, else only the candidate lines the scanner finds. Lines taken are those the
+    fast expression took.
+    """
     data, start, end = block.data, block.start, block.end
-    find, rfind, count = data.find, data.rfind, data.count
-    next_line = start
-    obj_words, loc_words = spec.object_words, spec.location_words
-    plurals = spec.admits_plurals
-    years = spec.years
-    every_line = spec.every_line
+    lines = base + _count_newlines(data, start, end)
+    if end > start and data[end - 1] != 0x0A:
+        lines += 1  # the last line of the file, without its newline
+    if end == start:
+        return lines, 0
+    if whole or spec.every_line:
+        stop = end - 1 if data[end - 1] == 0x0A else end
+
+        def where(i: int) -> str:
+            return f"{name}:{base + i + 1}"
+
+        results = fast.pattern.findall(b"\n" + data[start:stop])
+        check = None if spec.every_line else scanner
+        return lines, fast.count(results, spec, tally, where, check)
     # Line numbers are needed only for malformed lines; the newlines are counted from the
     # last one reported, not from the block's start, so many bad lines stay linear.
     counted_to, counted = start, base
+    starts: list[int] = []
 
-    def line_number(line_start: int) -> int:
+    def where_found(i: int) -> str:
         nonlocal counted_to, counted
-        counted += count(b"\n", counted_to, line_start)
-        counted_to = line_start
-        return counted + 1
+        counted += data.count(b"\n", counted_to, starts[i])
+        counted_to = starts[i]
+        return f"{name}:{counted + 1}"
 
+    find, rfind = data.find, data.rfind
+    found = [b""]  # joined, each candidate line follows a newline
+    next_line = start
     for m in scanner.finditer(data, start, end):
         hit = m.start()
-        if hit >= end:
-            break  # the every-line scanner also matches just after the last newline
         if hit < next_line:
-            continue  # another word of a line already counted
+            continue  # another word of a line already found
         line_start = rfind(b"\n", start, hit) + 1 or start
-        line_end = find(b"\n", hit, end)
-        if line_end < 0:
-            line_end = end
-        next_line = line_end + 1
-        if not every_line and find(b"/prep/", line_start, line_end) < 0:
-            continue  # no preposition: the line cannot match pattern (7)
-        line = data[line_start:line_end]
-        # -- the exact check of one line (kept inline: this is the hot path) --------------
-        if line.endswith(b"\r"):
-            line = line[:-1]
-        fields = line.split(b"\t", 3)
-        content = []
-        well_formed = (
-            len(fields) >= 3 and fields[2].isdigit() and len(fields[2]) <= MAX_COUNT_DIGITS
-        )
-        if well_formed:
-            for tok in fields[1].split(b" "):
-                parts = tok.rsplit(b"/", 3)
-                if len(parts) != 4 or not parts[0] or not parts[3].isdigit():
-                    well_formed = False
-                    break
-                if parts[2] not in MARKER_LABELS:
-                    content.append(parts)
-        if not well_formed:
-            try:
-                parse_line(line)
-            except LineFormatError as exc:
-                # line numbers are only needed here, so they are counted only here
-                number = line_number(line_start)
-                tally.add_malformed(f"{name}:{number}", str(exc))
-            continue
-        if len(content) != 3:
-            continue
-        first, middle, third = content
-        if middle[2] != PREP:
-            continue
-        obj, loc = _roles(first, third, obj_words, loc_words, spec, plurals)
-        if obj is None and loc is None:
-            continue
-        if years is None:
-            weight = int(fields[2])
-        else:
-            try:
-                weight = line_weight(0, fields[3].split(b"\t") if len(fields) > 3 else [], years)
-            except LineFormatError as exc:
-                number = line_number(line_start)
-                tally.add_malformed(f"{name}:{number}", str(exc))
+        next_line = find(b"\n", m.end(), end) + 1 or end
+        if find(b"/prep/", line_start, next_line) >= 0:
+            starts.append(line_start)
+            found.append(data[line_start : next_line - (data[next_line - 1] == 0x0A)])
+    if len(found) == 1:
+        return lines, 0
+    return lines, fast.count(fast.pattern.findall(b"\n".join(found)), spec, tally, where_found)
+
+
+# -- the fast path: one expression for whole candidate lines ----------------------------
+
+_MARKERS = b"(?:" + b"|".join(re.escape(m) for m in sorted(MARKER_LABELS)) + b")"
+#: A token's word, POS and label as the fast expression takes them: without '/' (a word
+#: holding '/' is left to the exact check), so each token splits one way only, the way of
+#: ``rsplit(b"/", 3)``, without backtracking.
+_WORD = rb"[^/ \t\n]+"
+_FIELD = rb"[^/ \t\n]*"
+_MARKER_TOKEN = _WORD + b"/" + _FIELD + b"/" + _MARKERS + rb"/[0-9]+"
+_CONTENT_LABEL = rb"(?!" + _MARKERS + rb"/)" + _FIELD
+_MARKERS_AFTER = rb"(?: " + _MARKER_TOKEN + rb")*+"
+
+
+def _content_token(words: Iterable[bytes], nouns: bytes) -> bytes:
+    # The word is captured only when it is one of the words (ASCII case-insensitive), so
+    # that the results hold few distinct keys; any other word leaves the group empty.
+    usable = sorted((w for w in words if b"/" not in w), key=lambda w: (-len(w), w))
+    captured = b"(?i:(" + b"|".join(re.escape(w) for w in usable) + b"))|" if usable else b"()"
+    return rb"(?:" + captured + _WORD + rb")/(" + nouns + rb")/" + _CONTENT_LABEL + rb"/[0-9]+"
+
+
+def _number_range(low: int, high: int) -> bytes:
+    """Return an expression for the decimal numbers from low to high, leading zeros allowed."""
+    parts: list[str] = []
+    for digits in range(len(str(low)), len(str(high)) + 1):
+        a = max(low, 10 ** (digits - 1) if digits > 1 else 0)
+        b = min(high, 10**digits - 1)
+        if a <= b:
+            parts.extend(_same_length_range(str(a), str(b)))
+    return ("0*(?:" + "|".join(parts) + ")").encode("ascii")
+
+
+def _same_length_range(a: str, b: str) -> list[str]:
+    # Alternatives matching exactly the strings s of len(a) digits with a <= s <= b.
+    if a == b:
+        return [a]
+    if len(a) == 1:
+        return [f"[{a}-{b}]"]
+    if a[0] == b[0]:
+        return [a[0] + "(?:" + "|".join(_same_length_range(a[1:], b[1:])) + ")"]
+    rest = len(a) - 1
+    out = [a[0] + "(?:" + "|".join(_same_length_range(a[1:], "9" * rest)) + ")"]
+    if int(a[0]) + 1 <= int(b[0]) - 1:
+        out.append(f"[{int(a[0]) + 1}-{int(b[0]) - 1}][0-9]{{{rest}}}")
+    out.append(b[0] + "(?:" + "|".join(_same_length_range("0" * rest, b[1:])) + ")")
+    return out
+
+
+class _FastLines:
+    """The full-line expression of a spec, and the counting of what it finds.
+
+    ``pattern`` matches every line (``findall`` gives one tuple per line): a well-formed
+    line of the exact pattern-(7) shape gives (first word if an object word else b"",
+    first POS, preposition, third word if a location word else b"", third POS, total
+    count, the year fields); any other line gives empty groups and its text in the last
+    group, for the exact check.
+    """
+
+    __slots__ = ("in_span", "pattern", "roles", "weights", "years_ok")
+
+    def __init__(self, spec: CountSpec) -> None:
+        nouns = b"NNS?" if spec.admits_plurals else b"NN"
+        first = _content_token({*spec.object_words, *spec.plural_objects}, nouns)
+        third = _content_token({*spec.location_words, *spec.plural_locations}, nouns)
+        middle = b"(" + _WORD + b")/" + _FIELD + b"/" + re.escape(PREP) + rb"/[0-9]+"
+        # The total count ends its field; the year fields are taken only with years.
+        end = rb"(\t[^\n]*|\r*)$" if spec.years else rb"(?=\t|\r*$)()"
+        line = (
+            rb"[^\t\n]*\t(?:" + _MARKER_TOKEN + rb" )*+" + first + _MARKERS_AFTER + b" "
+            + middle + _MARKERS_AFTER + b" " + third + _MARKERS_AFTER
+            + rb"\t([0-9]{1,%d})" % MAX_COUNT_DIGITS + end
+        )  # fmt: skip
+        # Each line is searched from the newline before it (a literal, found fast).
+        self.pattern = re.compile(rb"(?m)\n(?:" + line + rb"|([^\n]*))")
+        self.years_ok = re.compile(rb"(?:\t[0-9]+,[0-9]{1,%d})*" % MAX_COUNT_DIGITS)
+        span = spec.years or (0, 0)
+        self.in_span = re.compile(rb"\t" + _number_range(*span) + rb",([0-9]+)")
+        self.roles: dict[tuple[bytes, bytes, bytes, bytes], tuple[str | None, str | None]] = {}
+        #: (first word, first POS, preposition, third word, third POS) -> summed weight
+        self.weights: dict[tuple[bytes, bytes, bytes, bytes, bytes], int] = {}
+
+    def role(
+        self, spec: CountSpec, w1: bytes, p1: bytes, w3: bytes, p3: bytes
+    ) -> tuple[str | None, str | None]:
+        """Return (object, location) of the first and third words and POS tags (cached)."""
+        key = (w1, p1, w3, p3)
+        found = self.roles.get(key)
+        if found is None:
+            found = self.roles[key] = _roles(
+                [w1, p1], [w3, p3], spec.object_words, spec.location_words, spec,
+                spec.admits_plurals,
+            )  # fmt: skip
+        return found
+
+    def year_weight(self, rest: bytes, span: tuple[int, int]) -> int:
+        """Return the sum of the year entries inside span (raises LineFormatError)."""
+        fields = rest.rstrip(b"\r")
+        if self.years_ok.fullmatch(fields):
+            return sum(map(int, self.in_span.findall(fields)))
+        return line_weight(0, fields[1:].split(b"\t") if fields else [], span)
+
+    def count(
+        self,
+        results: list[tuple[bytes, ...]],
+        spec: CountSpec,
+        tally: Tally,
+        where: Callable[[int], str],
+        scanner: re.Pattern[bytes] | None = None,
+    ) -> int:
+        """Count the results of ``pattern.findall`` on lines; return how many it took.
+
+        where(i) names line i. A line the expression does not take gets the exact check,
+        when it is a candidate: always without a scanner (the lines are candidates), else
+        when it holds ``/prep/`` and the scanner finds a word of interest in it.
+        """
+        weights = self.weights
+        years = spec.years
+        taken = len(results)
+        for i, (w1, p1, w2, w3, p3, total, rest, other) in enumerate(results):
+            if not total:
+                taken -= 1
+                if scanner is None or (b"/prep/" in other and scanner.search(other)):
+                    _check_line(other, spec, tally, where, i)
                 continue
-        tally.add_match(obj, loc, middle[0].lower(), weight)
-    lines = base + count(b"\n", start, end)
-    if end > start and data[end - 1] != 0x0A:
-        lines += 1  # the last line of the file, without its newline
-    return lines
+            if not (w1 or w3):
+                continue  # neither an object word first nor a location word third
+            key = (w1, p1, w2, w3, p3)
+            if years is None:
+                weights[key] = weights.get(key, 0) + int(total)
+                continue
+            if self.role(spec, w1, p1, w3, p3) == (None, None):
+                continue
+            try:
+                weight = self.year_weight(rest, years)
+            except LineFormatError as exc:
+                tally.add_malformed(where(i), str(exc))
+                continue
+            weights[key] = weights.get(key, 0) + weight
+        return taken
+
+    def flush(self, spec: CountSpec, tally: Tally) -> None:
+        """Add the weights summed so far to the tally, and start again from none."""
+        for (w1, p1, w2, w3, p3), weight in self.weights.items():
+            obj, loc = self.role(spec, w1, p1, w3, p3)
+            if obj is not None or loc is not None:
+                tally.add_match(obj, loc, w2.lower(), weight)
+        self.weights = {}
+
+
+def _check_line(
+    line: bytes, spec: CountSpec, tally: Tally, where: Callable[[int], str], i: int
+) -> None:
+    """Count one candidate line by splitting and parsing it: the exact check.
+
+    It is what :func:`count_file_reference` does to a line, for the lines the fast
+    expression does not take: malformed lines, lines of other shapes, odd cases.
+    """
+    line = line.rstrip(b"\r")
+    fields = line.split(b"\t", 3)
+    content = []
+    well_formed = len(fields) >= 3 and fields[2].isdigit() and len(fields[2]) <= MAX_COUNT_DIGITS
+    if well_formed:
+        for tok in fields[1].split(b" "):
+            parts = tok.rsplit(b"/", 3)
+            if len(parts) != 4 or not parts[0] or not parts[3].isdigit():
+                well_formed = False
+                break
+            if parts[2] not in MARKER_LABELS:
+                content.append(parts)
+    if not well_formed:
+        try:
+            parse_line(line)
+        except LineFormatError as exc:
+            tally.add_malformed(where(i), str(exc))
+        return
+    if len(content) != 3:
+        return
+    first, middle, third = content
+    if middle[2] != PREP:
+        return
+    obj, loc = _roles(
+        first, third, spec.object_words, spec.location_words, spec, spec.admits_plurals
+    )
+    if obj is None and loc is None:
+        return
+    weight = int(fields[2])
+    if spec.years is not None:
+        try:
+            weight = line_weight(0, fields[3].split(b"\t") if len(fields) > 3 else [], spec.years)
+        except LineFormatError as exc:
+            tally.add_malformed(where(i), str(exc))
+            return
+    tally.add_match(obj, loc, middle[0].lower(), weight)
+
+
+def _count_newlines(data: bytes, start: int, end: int) -> int:
+    # numpy counts a big block several times faster than bytes.count
+    if end - start < 1 << 14:
+        return data.count(b"\n", start, end)
+    return int(np.count_nonzero(np.frombuffer(data, np.uint8, end - start, start) == 0x0A))
 
 
 def _roles(

@@ -48,6 +48,7 @@ fridge: in 6+6+25+20 = 57, from 2; table: on 9+2+10+0+0+11 = 32, at 7.
 from __future__ import annotations
 
 import gzip
+import re
 import tempfile
 from pathlib import Path
 
@@ -57,6 +58,7 @@ from hypothesis import strategies as st
 
 from groundsym.corpus import (
     MAX_EXAMPLES,
+    WHOLE_SHARE,
     CountSpec,
     CountSpecError,
     Tally,
@@ -408,3 +410,243 @@ def test_quadratic_corpus_path_many_malformed_lines_in_gzip_keep_their_numbers(
     tally = count_file(path, spec(), read_size=read_size)
     assert tally.examples[0].startswith(f"{path}:{50_000 + bad_numbers[0]}: ")
     assert tally.examples[-1].startswith(f"{path}:{50_000 + bad_numbers[MAX_EXAMPLES - 1]}: ")
+
+
+# -- the fast expression against the exact check ---------------------------------------
+#
+# count_file takes well-formed lines of the pattern-(7) shape with one regular expression
+# and hands every other candidate line to the exact check. The oracle below is the
+# reference run on the candidate lines only (a candidate: a word of interest right before
+# /NN/, or /NNS/ for a plural when plurals are admitted, and /prep/ in the line), with its
+# line numbers mapped back: it must give the same Tally, malformed lines and examples too.
+
+WHOLE_SHARES = [0.0, WHOLE_SHARE, 2.0]  # every block whole, the default, never whole
+
+
+def _is_candidate(line: bytes, s: CountSpec) -> bool:
+    singular = {*s.object_words, *s.location_words}
+    plural = {*s.plural_objects, *s.plural_locations}
+    hit = any(re.search(b"(?i:" + re.escape(w) + b")/NN/", line) for w in singular) or any(
+        re.search(b"(?i:" + re.escape(w) + b")/NNS/", line) for w in plural
+    )
+    return hit and b"/prep/" in line
+
+
+def _oracle(path: Path, s: CountSpec) -> Tally:
+    raw = path.read_bytes().split(b"\n")
+    if raw and raw[-1] == b"":
+        raw.pop()
+    kept = [(n, line) for n, line in enumerate(raw, 1) if _is_candidate(line, s)]
+    sub = path.with_name("candidates-" + path.name)
+    sub.write_bytes(b"".join(line + b"\n" for _, line in kept))
+    t = count_file_reference(sub, s)
+    examples = []
+    for example in t.examples:
+        number, reason = example.removeprefix(f"{sub}:").split(":", 1)
+        examples.append(f"{path}:{kept[int(number) - 1][0]}:{reason}")
+    t.examples = examples
+    t.lines = len(raw)
+    return t
+
+
+def _same(a: Tally, b: Tally) -> None:
+    assert (a.pairs, a.totals) == (b.pairs, b.totals)
+    assert (a.prepositions, a.pair_prepositions) == (b.prepositions, b.pair_prepositions)
+    assert (a.lines, a.malformed, a.examples) == (b.lines, b.malformed, b.examples)
+
+
+FAST_WORDS = ["milk", "MiLk", "Juice", "knife", "knives", "fridge", "FRIDGE", "refrigerator"]
+FAST_WORDS += ["table", "drawer", "sugar", "buttermilk", "milky", "a/c", "juice/box", "x", "in"]
+marker = st.builds(
+    lambda w, p, lab, h: f"{w}/{p}/{lab}/{h}",
+    st.sampled_from(["the", "a", "his", "john", "'s", "a/b"]),
+    st.sampled_from(["DT", "PRP$", "NNP", "POS", ""]),
+    st.sampled_from(["det", "predet", "poss", "possessive"]),
+    st.sampled_from(["0", "3", "12"]),
+)
+noun = st.builds(
+    lambda w, p, lab, h: f"{w}/{p}/{lab}/{h}",
+    st.sampled_from(FAST_WORDS),
+    st.sampled_from(["NN", "NN", "NN", "NNS", "NNS", "NNP", ""]),
+    st.sampled_from(["dobj", "pobj", "pobj", "nsubj", "dets", "prep", ""]),
+    st.sampled_from(["0", "2", "2", "10", "x"]),
+)
+prep = st.builds(
+    lambda w, p, lab: f"{w}/{p}/{lab}/1",
+    st.sampled_from(["in", "On", "FROM", "a/b", "at"]),
+    st.sampled_from(["IN", "", "TO"]),
+    st.sampled_from(["prep", "prep", "prep", "advmod", "det"]),
+)
+markers = st.lists(marker, max_size=2)
+ngram = st.builds(
+    lambda m0, a, m1, p, m2, b, m3, extra: " ".join([*m0, a, *m1, p, *m2, b, *m3, *extra]),
+    markers, noun, markers, prep, markers, noun, markers,
+    st.lists(noun, max_size=1),
+)  # fmt: skip
+year_entry = st.one_of(
+    st.builds(lambda y, c: f"{y},{c}", st.integers(1850, 2010), st.integers(0, 60)),
+    st.sampled_from(["01950,3", "1950,0003", "nineteen,4", "1950", "1950,3,4", "", "1999,x"]),
+)
+count_field = st.one_of(
+    st.integers(0, 10**6).map(str),
+    st.integers(0, 10**6).map(str),
+    st.sampled_from(["007", "9" * 18, "1" * 19, "ten", ""]),
+)
+fast_line = st.builds(
+    lambda head, ng, count, years, cr: "\t".join([head, ng, count, *years]) + cr,
+    st.sampled_from(["milk", "x", "", "a b"]),
+    ngram,
+    count_field,
+    st.lists(year_entry, max_size=4),
+    st.sampled_from(["", "", "", "\r", "\r\r"]),
+)
+good_noun = st.builds(
+    lambda w, p, h: f"{w}/{p}/pobj/{h}",
+    st.sampled_from(FAST_WORDS),
+    st.sampled_from(["NN", "NN", "NNS"]),
+    st.sampled_from(["0", "2", "13"]),
+)
+good_line = st.builds(
+    lambda head, m0, a, m1, p, m2, b, count, years, cr: (
+        "\t".join([head, " ".join([*m0, a, *m1, f"{p}/IN/prep/1", *m2, b]), count, *years]) + cr
+    ),
+    st.sampled_from(["milk", "x"]),
+    markers, good_noun, markers, st.sampled_from(["in", "On", "FROM", "at"]), markers, good_noun,
+    st.integers(0, 10**6).map(str),
+    st.lists(year_entry, max_size=3),
+    st.sampled_from(["", "", "\r", "\r\r"]),
+)  # fmt: skip
+other_line = st.sampled_from(
+    [
+        "milk\tmilk/NN/dobj/0  in/IN/prep/1 fridge/NN/pobj/2\t3",
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2",
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\r\t3",
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2 \t3",
+        "milk\tmilk/NN/dobj/0 in/IN/prep/1 table/NN/pobj/2\t3\r\r\t1950,3",
+        "fridge\tfridge/NN/ROOT/0 milk/NN/nn/1\t5",
+        "just words",
+        "",
+        "\r",
+    ]
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    lines=st.lists(st.one_of(good_line, good_line, fast_line, other_line), min_size=5, max_size=30),
+    years=st.sampled_from([None, (1900, 2000), (1950, 1950)]),
+    plurals=st.booleans(),
+    read_size=st.sampled_from([16, 1 << 18]),
+    whole_share=st.sampled_from(WHOLE_SHARES),
+    cut=st.booleans(),
+)
+def test_fast_expression_counts_what_the_exact_check_counts(
+    lines: list[str],
+    years: tuple[int, int] | None,
+    plurals: bool,
+    read_size: int,
+    whole_share: float,
+    cut: bool,
+) -> None:
+    s = CountSpec.build(
+        ["milk", "juice", "knife"],
+        ["fridge", "table", "drawer", "a/c"],
+        synonyms={"refrigerator": "fridge"},
+        plurals={"knives": "knife", "tables": "table"} if plurals else None,
+        years=years,
+    )
+    strict = CountSpec.build(
+        ["milk", "juice", "knife"],
+        ["fridge", "table", "drawer", "a/c"],
+        synonyms={"refrigerator": "fridge"},
+        plurals={"knives": "knife", "tables": "table"} if plurals else None,
+        years=years,
+        every_line=True,
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "lines.txt"
+        path.write_bytes(("\n".join(lines) + ("" if cut else "\n")).encode())
+        fast = count_file(path, s, read_size=read_size, whole_share=whole_share)
+        _same(fast, _oracle(path, s))
+        every = count_file(path, strict, read_size=read_size, whole_share=whole_share)
+        _same(every, count_file_reference(path, s))
+
+
+HANDED_OVER = [
+    # each line goes to the exact check (or is taken): count_file must agree with the oracle
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 a/c/NN/pobj/2\t5",  # a location word with '/'
+    "milk\tjuice/box/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t5",  # a first word with '/'
+    "milk\tmilk/NN/dobj/0 in/x/IN/prep/1 fridge/NN/pobj/2\t5",  # a preposition with '/'
+    "milk\tthe/DT/det/2 milk/NN/nsubj/0 in/IN/prep/2 fridge/NN/pobj/3\t6",  # marker first
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 john/NNP/poss/4 's/POS/possessive/4 fridge/NN/pobj/2\t7",
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t8\r\r",  # \r twice: stripped
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t9\r\t1950,3\r",  # \r in the count
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t" + "1" * 19,  # count too long
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t" + "9" * 18,  # longest count
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/x\t3",  # head index not a number
+    "milk\tmilk/NN/dobj/0  in/IN/prep/1 fridge/NN/pobj/2\t3",  # two spaces: empty token
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fresh/JJ/amod/3 fridge/NN/pobj/2\t3",  # 4 content
+    "milk\tmilk/NN/det/0 in/IN/prep/1 fridge/NN/pobj/2\t3",  # the object is a marker
+    "milk\tmilk/NNS/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3",  # NNS: plurals only
+    "milk\tknives/NNS/dobj/0 in/IN/prep/1 tables/NNS/pobj/2\t4",  # plurals both sides
+    "milk\tMILK/NN/dobj/0 ON/IN/prep/1 Refrigerator/NN/pobj/2\t3",  # upper case
+    "milk\tbuttermilk/NN/dobj/0 in/IN/prep/1 fridges/NN/pobj/2\t3",  # no word of interest
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3\t01950,4\t1950,0005\t2001,6",
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3\t1950,4\tnineteen,4",
+    "x\tsugar/NN/dobj/0 in/IN/prep/1 jar/NN/pobj/2\t3\tnineteen,4",  # bad years, no match
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3\t1950,4\t",  # empty entry
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2",  # two fields
+    "milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3",  # last line, no newline
+]
+
+
+@pytest.mark.parametrize("whole_share", WHOLE_SHARES)
+@pytest.mark.parametrize("years", [None, (1900, 2000)])
+@pytest.mark.parametrize("plurals", [False, True])
+def test_lines_the_fast_expression_hands_over_are_counted_exactly(
+    tmp_path: Path, whole_share: float, years: tuple[int, int] | None, plurals: bool
+) -> None:
+    s = CountSpec.build(
+        ["milk", "juice", "knife"],
+        ["fridge", "table", "drawer", "a/c"],
+        synonyms={"refrigerator": "fridge"},
+        plurals={"knives": "knife", "tables": "table"} if plurals else None,
+        years=years,
+    )
+    path = tmp_path / "handed.txt"
+    path.write_bytes("\n".join(HANDED_OVER).encode())
+    fast = count_file(path, s, whole_share=whole_share)
+    _same(fast, _oracle(path, s))
+    assert fast.lines == len(HANDED_OVER)
+    # the cases that count are counted: the '/' words, the markers, \r\r, upper case
+    assert fast.pairs[("milk", "a/c")] == (5 if years is None else 0)
+    assert fast.prepositions["fridge"][b"in"] >= (6 + 7 + 8 if years is None else 0)
+    assert fast.prepositions["fridge"][b"on"] == (3 if years is None else 0)
+    assert fast.malformed >= 4
+    each_alone = Tally()
+    for i, line in enumerate(HANDED_OVER):
+        one = tmp_path / f"line{i}.txt"
+        one.write_bytes(line.encode() + b"\n")
+        t = count_file(one, s, whole_share=whole_share)
+        _same(t, _oracle(one, s))
+        each_alone.merge(t)
+    assert (each_alone.pairs, each_alone.totals) == (fast.pairs, fast.totals)
+
+
+def test_the_span_expression_takes_exactly_the_years_inside() -> None:
+    from groundsym.corpus.counting import _number_range
+
+    for low, high in [(0, 0), (0, 9), (7, 1234), (1900, 2008), (1950, 1950), (99, 1000)]:
+        rx = re.compile(_number_range(low, high) + b"$")
+        for n in range(0, 2100):
+            for text in (str(n), "0" + str(n), "00" + str(n)):
+                assert bool(rx.match(text.encode())) == (low <= n <= high), (low, high, text)
+
+
+@settings(max_examples=200, deadline=None)
+@given(low=st.integers(0, 10**7), width=st.integers(0, 10**7), n=st.integers(0, 3 * 10**7))
+def test_the_span_expression_on_big_numbers(low: int, width: int, n: int) -> None:
+    from groundsym.corpus.counting import _number_range
+
+    rx = re.compile(_number_range(low, low + width) + b"$")
+    assert bool(rx.match(str(n).encode())) == (low <= n <= low + width)
