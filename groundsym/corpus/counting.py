@@ -18,6 +18,9 @@ counted, the first few reported as ``file:line``) among the candidate lines; wit
 ``CountSpec(every_line=True)`` (``--check-every-line``) every line is a candidate and every
 malformed line is counted.
 
+The file is inflated in a second thread while the blocks before it are scanned (ISA-L
+lets go of the GIL), so on two cores a count takes about the time of its scanning.
+
 The fast path: the candidate lines of a block are joined and one full-line expression
 (compiled once per file) takes, with ``findall``, every well-formed line of the exact
 pattern-(7) shape (markers interleaved anywhere, words without '/', a total count of at
@@ -55,7 +58,7 @@ from groundsym.corpus.ngrams import (
     match_pattern,
     parse_line,
 )
-from groundsym.corpus.reader import READ_SIZE, Block, iter_blocks
+from groundsym.corpus.reader import READ_SIZE, Block, iter_blocks, iter_blocks_ahead
 from groundsym.errors import CorpusError, InputError
 from groundsym.knowledge import (
     CHECKED_CANDIDATES,
@@ -380,8 +383,10 @@ def count_file(
 ) -> Tally:
     """Return the Tally of one corpus file (gzip or plain), scanning whole buffers.
 
-    When the fast expression took more than whole_share of a block's lines, the next
-    block goes through it whole, without the scanner (0: every block; above 1: none).
+    The file is read and inflated in a thread of its own, ahead of the scanning
+    (:func:`groundsym.corpus.reader.iter_blocks_ahead`). When the fast expression took
+    more than whole_share of a block's lines, the next block goes through it whole,
+    without the scanner (0: every block; above 1: none).
     Raises CorpusError on an unreadable file or a truncated or corrupt gzip stream.
     """
     scanner = spec.scanner()
@@ -390,7 +395,7 @@ def count_file(
     name = str(path)
     lines = 0
     whole = whole_share <= 0
-    for block in iter_blocks(path, on_progress, read_size):
+    for block in iter_blocks_ahead(path, on_progress, read_size):
         _refuse_binary(block, name, lines)
         before = lines
         lines, taken = _scan_block(block, scanner, fast, spec, tally, name, lines, whole)

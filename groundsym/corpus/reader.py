@@ -8,6 +8,10 @@ and each block holds whole lines only, so a caller can scan it as one buffer.
 
 from __future__ import annotations
 
+import contextlib
+import queue
+import sys
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +27,7 @@ __all__ = [
     "Block",
     "is_gzip",
     "iter_blocks",
+    "iter_blocks_ahead",
     "iter_chunks",
 ]
 
@@ -175,3 +180,84 @@ def iter_blocks(
         tail = chunk[last:]
     if tail:
         yield Block(tail, 0, len(tail))
+
+
+#: How many blocks the reading thread of :func:`iter_blocks_ahead` keeps ready.
+AHEAD = 8
+#: The interpreter's thread switch interval (s) while a file is read ahead: a short one
+#: hands the GIL to the reading thread soon after its inflate returns, so it keeps ahead.
+SWITCH_INTERVAL = 0.0005
+
+_switch_lock = threading.Lock()
+_switch_users = 0
+_switch_saved = 0.0
+
+
+def _shorten_switch_interval() -> None:
+    global _switch_users, _switch_saved
+    with _switch_lock:
+        if _switch_users == 0:
+            _switch_saved = sys.getswitchinterval()
+            sys.setswitchinterval(min(_switch_saved, SWITCH_INTERVAL))
+        _switch_users += 1
+
+
+def _restore_switch_interval() -> None:
+    global _switch_users
+    with _switch_lock:
+        _switch_users -= 1
+        if _switch_users == 0:
+            sys.setswitchinterval(_switch_saved)
+
+
+def iter_blocks_ahead(
+    path: str | Path, on_progress: Progress | None = None, read_size: int = READ_SIZE
+) -> Iterator[Block]:
+    """Yield the Blocks of :func:`iter_blocks`, read and inflated in a thread of its own.
+
+    The inflater releases the GIL, so inflating the next blocks overlaps with whatever
+    the caller does with this one (on two cores the count takes about the time of its
+    own scanning). Up to :data:`AHEAD` blocks wait; on_progress and every error (a
+    CorpusError) reach the caller in its own thread, in order. While it runs the thread
+    switch interval is :data:`SWITCH_INTERVAL` (restored when the last reader ends).
+    """
+    items: queue.Queue[tuple[Block | BaseException | None, int]] = queue.Queue(AHEAD)
+    stop = threading.Event()
+
+    def produce() -> None:
+        read = 0
+
+        def progress(n: int) -> None:
+            nonlocal read
+            read += n
+
+        try:
+            for block in iter_blocks(path, progress, read_size):
+                items.put((block, read))
+                read = 0
+                if stop.is_set():
+                    return
+            items.put((None, read))
+        except BaseException as exc:  # handed to the caller's thread
+            items.put((exc, read))
+
+    thread = threading.Thread(target=produce, name="groundsym-inflate", daemon=True)
+    _shorten_switch_interval()
+    thread.start()
+    try:
+        while True:
+            item, read = items.get()
+            if read and on_progress is not None:
+                on_progress(read)
+            if item is None:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+    finally:
+        stop.set()
+        while thread.is_alive():  # let a producer blocked on a full queue finish
+            with contextlib.suppress(queue.Empty):
+                items.get(timeout=0.05)
+        thread.join()
+        _restore_switch_interval()

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import gzip
 import shutil
+import sys
+import threading
 from pathlib import Path
 
 import pytest
 
-from groundsym.corpus.reader import is_gzip, iter_blocks, iter_chunks
+from groundsym.corpus.reader import is_gzip, iter_blocks, iter_blocks_ahead, iter_chunks
 from groundsym.errors import CorpusError
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "corpus"
@@ -128,3 +130,48 @@ def test_empty_file_has_no_blocks(tmp_path: Path) -> None:
     path = tmp_path / "empty.txt"
     path.write_bytes(b"")
     assert list(iter_blocks(path)) == []
+
+
+def _blocks(blocks: object) -> list[bytes]:
+    return [b.data[b.start : b.end] for b in blocks]  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("read_size", [7, 100, 1 << 18])
+def test_reading_ahead_gives_the_blocks_progress_and_order_of_reading_in_turn(
+    read_size: int,
+) -> None:
+    for name in ("arcs-a.txt", "arcs-b.txt.gz"):
+        here: list[int] = []
+        ahead: list[int] = []
+        plain = _blocks(iter_blocks(DATA / name, here.append, read_size))
+        assert _blocks(iter_blocks_ahead(DATA / name, ahead.append, read_size)) == plain
+        assert sum(ahead) == sum(here) == (DATA / name).stat().st_size
+
+
+def test_an_error_while_reading_ahead_reaches_the_caller_after_the_blocks_before_it(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "cut.gz"
+    text = "".join(f"milk\tmilk/NN/dobj/0\t{i * 7919 % 10007}\n" for i in range(2000))
+    path.write_bytes(gzip.compress(text.encode(), mtime=0)[:600])
+    got: list[bytes] = []
+    with pytest.raises(CorpusError, match="ends inside member 1"):
+        for block in iter_blocks_ahead(path, read_size=64):
+            got.append(block.data[block.start : block.end])
+    assert got and b"".join(got) == text.encode()[: len(b"".join(got))]
+
+
+def test_a_caller_that_stops_early_stops_the_reading_thread_and_the_switch_interval(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "many.txt"
+    path.write_bytes(b"milk\tmilk/NN/dobj/0\t1\n" * 20000)
+    interval = sys.getswitchinterval()
+    before = threading.active_count()
+    for _block in iter_blocks_ahead(path, read_size=64):
+        assert sys.getswitchinterval() <= interval
+        break
+    else:
+        raise AssertionError("no block")
+    assert threading.active_count() == before
+    assert sys.getswitchinterval() == interval
