@@ -40,6 +40,10 @@ MAX_TOML_DEPTH: Final = 50
 #: Characters measured at a time (a chunk costs 12 bytes a character while measured).
 _CHUNK: Final = 1 << 20
 
+#: Below this many brackets the depth is measured by a loop over them, not with numpy,
+#: whose import alone costs more than the loop (a PDDL domain has a few thousand).
+_LOOP_BELOW: Final = 200_000
+
 _PDDL_COMMENT = re.compile(r";[^\n]*")
 _JSON_STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)
 # TOML strings (multi-line first) and comments, leftmost first: a '#' in a string is text
@@ -53,16 +57,26 @@ def _blank(match: re.Match[str]) -> str:
 
 
 def first_too_deep(
-    text: str, opening: str, closing: str, limit: int, *, chunk: int = _CHUNK
+    text: str,
+    opening: str,
+    closing: str,
+    limit: int,
+    *,
+    chunk: int = _CHUNK,
+    loop_below: int = _LOOP_BELOW,
 ) -> int | None:
     """Return the offset of the first opening bracket nested deeper than limit, or None.
 
-    A closing bracket without its opening one does not lower the depth below zero; chunk
-    is how many characters are measured at a time.
+    A closing bracket without its opening one does not lower the depth below zero. Texts
+    with fewer than loop_below opening brackets are measured by a loop over the brackets;
+    longer ones with numpy, chunk characters at a time.
     """
-    if sum(text.count(c) for c in opening) <= limit:
+    openings = sum(text.count(c) for c in opening)
+    if openings <= limit:
         return None  # cannot be that deep: the common case costs one count a bracket
-    import numpy as np  # here: most texts never get this far, and start-up stays quick
+    if openings < loop_below:
+        return _first_too_deep_loop(text, opening, closing, limit)
+    import numpy as np  # here: only very long texts get this far, and start-up stays quick
 
     opens = [ord(c) for c in opening]
     closes = [ord(c) for c in closing]
@@ -81,6 +95,18 @@ def first_too_deep(
         if over.size:
             return begin + int(over[0])
         depth = int(levels[-1])
+    return None
+
+
+def _first_too_deep_loop(text: str, opening: str, closing: str, limit: int) -> int | None:
+    depth = 0
+    for match in re.finditer(f"[{re.escape(opening + closing)}]", text):
+        if match.group() in opening:
+            depth += 1
+            if depth > limit:
+                return match.start()
+        elif depth:
+            depth -= 1
     return None
 
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -42,7 +44,19 @@ def _reference(text: str, limit: int) -> int | None:
 
 @given(st.text(alphabet="()x", max_size=300), st.integers(0, 12), st.integers(1, 40))
 def test_nesting_depth_measure_agrees_with_a_plain_loop(text: str, limit: int, chunk: int) -> None:
-    assert first_too_deep(text, "(", ")", limit, chunk=chunk) == _reference(text, limit)
+    expected = _reference(text, limit)
+    assert first_too_deep(text, "(", ")", limit, chunk=chunk) == expected  # the bracket loop
+    assert first_too_deep(text, "(", ")", limit, chunk=chunk, loop_below=0) == expected  # numpy
+
+
+def test_nesting_depth_of_a_domain_of_many_brackets_needs_no_numpy() -> None:
+    code = (
+        "import sys; from groundsym.nesting import pddl_too_deep; "
+        "text = '(and ' + '(at a b) ' * 5000 + ')'; "
+        "print(pddl_too_deep(text), pddl_too_deep('(' * 300 + ')' * 300), 'numpy' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["None", "200", "False"]
 
 
 def test_nesting_depth_an_unmatched_closer_does_not_hide_a_deep_nesting() -> None:
