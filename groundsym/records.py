@@ -39,6 +39,8 @@ __all__ = ["FrozenRecordError", "field", "record", "replace"]
 
 _MISSING: Any = object()
 _set = object.__setattr__
+#: The methods compiled on first use.
+_LAZY = ("__init__", "__eq__", "__hash__", "__repr__")
 
 
 class FrozenRecordError(AttributeError):
@@ -162,7 +164,7 @@ def _write_methods(cls: Any) -> None:
         ]
     )
     exec(source, scope)
-    for name in ("__init__", "__eq__", "__hash__", "__repr__"):
+    for name in _LAZY:
         method = scope[name]
         method.__qualname__ = f"{cls.__qualname__}.{name}"
         setattr(cls, name, method)
@@ -198,7 +200,7 @@ def record(cls: type[T]) -> type[T]:
     namespace["__setstate__"] = _setstate
     metaclass: Any = type(cls)
     made: Any = metaclass(cls.__name__, cls.__bases__, namespace)
-    for name in ("__init__", "__eq__", "__hash__", "__repr__"):
+    for name in _LAZY:
         setattr(made, name, _first_use(made, name))
     return made
 

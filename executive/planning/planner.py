@@ -218,16 +218,6 @@ class Planner:
             self._trees = None
         return up_problem, task.names
 
-    def launch(self) -> None:
-        """Start the translator process (direct backend) and return at once.
-
-        The first :meth:`solve` waits for it to be ready: a one-shot caller launches it,
-        then reads its files while the process starts (``groundsym plan`` does).
-        """
-        if self.backend == "direct":
-            self._translator = self._translator or fd.Translator()
-            self._translator.launch()
-
     def warm_up(self) -> None:
         """Start what the backend keeps between calls (the translator process, the reader)."""
         self._tasks.warm_up()

@@ -41,6 +41,7 @@ count, and the tests hold them equal.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -598,7 +599,7 @@ class _FastLines:
             if not total:
                 taken -= 1
                 if scanner is None or (b"/prep/" in other and scanner.search(other)):
-                    _check_line(other, spec, tally, where, i)
+                    _count_line(other, spec, tally, functools.partial(where, i))
                 continue
             if not (w1 or w3):
                 continue  # neither an object word first nor a location word third
@@ -623,52 +624,6 @@ class _FastLines:
             if obj is not None or loc is not None:
                 tally.add_match(obj, loc, w2.lower(), weight)
         self.weights = {}
-
-
-def _check_line(
-    line: bytes, spec: CountSpec, tally: Tally, where: Callable[[int], str], i: int
-) -> None:
-    """Count one candidate line by splitting and parsing it: the exact check.
-
-    It is what :func:`count_file_reference` does to a line, for the lines the fast
-    expression does not take: malformed lines, lines of other shapes, odd cases.
-    """
-    line = line.rstrip(b"\r")
-    fields = line.split(b"\t", 3)
-    content = []
-    well_formed = len(fields) >= 3 and fields[2].isdigit() and len(fields[2]) <= MAX_COUNT_DIGITS
-    if well_formed:
-        for tok in fields[1].split(b" "):
-            parts = tok.rsplit(b"/", 3)
-            if len(parts) != 4 or not parts[0] or not parts[3].isdigit():
-                well_formed = False
-                break
-            if parts[2] not in MARKER_LABELS:
-                content.append(parts)
-    if not well_formed:
-        try:
-            parse_line(line)
-        except LineFormatError as exc:
-            tally.add_malformed(where(i), str(exc))
-        return
-    if len(content) != 3:
-        return
-    first, middle, third = content
-    if middle[2] != PREP:
-        return
-    obj, loc = _roles(
-        first, third, spec.object_words, spec.location_words, spec, spec.admits_plurals
-    )
-    if obj is None and loc is None:
-        return
-    weight = int(fields[2])
-    if spec.years is not None:
-        try:
-            weight = line_weight(0, fields[3].split(b"\t") if len(fields) > 3 else [], spec.years)
-        except LineFormatError as exc:
-            tally.add_malformed(where(i), str(exc))
-            return
-    tally.add_match(obj, loc, middle[0].lower(), weight)
 
 
 def _count_newlines(data: bytes, start: int, end: int) -> int:
@@ -708,6 +663,35 @@ def _roles(
     return obj, loc
 
 
+def _count_line(line: bytes, spec: CountSpec, tally: Tally, where: Callable[[], str]) -> None:
+    """Count one line by parsing it, the reference's rule; where() names it when malformed.
+
+    :func:`count_file_reference` counts every line so, and :func:`count_file` the
+    candidate lines its fast expression does not take (malformed lines, other shapes,
+    words holding '/').
+    """
+    try:
+        tokens, total, years = parse_line(line)
+    except LineFormatError as exc:
+        tally.add_malformed(where(), str(exc))
+        return
+    plurals = spec.admits_plurals
+    found = match_pattern(tokens, plurals=plurals)
+    if found is None:
+        return
+    first = [found.first, found.first_pos]
+    third = [found.third, found.third_pos]
+    obj, loc = _roles(first, third, spec.object_words, spec.location_words, spec, plurals)
+    if obj is None and loc is None:
+        return
+    try:
+        weight = line_weight(total, years, spec.years)
+    except LineFormatError as exc:
+        tally.add_malformed(where(), str(exc))
+        return
+    tally.add_match(obj, loc, found.preposition, weight)
+
+
 def count_file_reference(path: str | Path, spec: CountSpec) -> Tally:
     """Return the Tally of one file by parsing every line: slow, plain, the reference.
 
@@ -725,27 +709,8 @@ def count_file_reference(path: str | Path, spec: CountSpec) -> Tally:
     lines = text.split(b"\n")
     if lines and lines[-1] == b"":
         lines.pop()
-    plurals = spec.admits_plurals
     for number, line in enumerate(lines, start=1):
-        try:
-            tokens, total, years = parse_line(line)
-        except LineFormatError as exc:
-            tally.add_malformed(f"{name}:{number}", str(exc))
-            continue
-        found = match_pattern(tokens, plurals=plurals)
-        if found is None:
-            continue
-        first = [found.first, found.first_pos]
-        third = [found.third, found.third_pos]
-        obj, loc = _roles(first, third, spec.object_words, spec.location_words, spec, plurals)
-        if obj is None and loc is None:
-            continue
-        try:
-            weight = line_weight(total, years, spec.years)
-        except LineFormatError as exc:
-            tally.add_malformed(f"{name}:{number}", str(exc))
-            continue
-        tally.add_match(obj, loc, found.preposition, weight)
+        _count_line(line, spec, tally, functools.partial("{}:{}".format, name, number))
     tally.lines = len(lines)
     tally.sources.append(Source(name, len(lines)))
     return tally

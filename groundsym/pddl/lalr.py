@@ -59,13 +59,15 @@ _REGEX_TERMINALS = {
     "OPTIMIZE": r"minimize|maximize",
 }
 _IGNORED = "[ \t\f\r\n]+"  # as lark writes it, the characters themselves
+#: The one-character terminals the lexer takes (their names come from the grammar).
+_CHARS = "()-=+*/"
 _RAW = re.compile(
-    r"(?P<skip>(?:[ \t\f\r\n]+|;[^\n]*)+)"
-    r"|(?P<variable>\?[a-z_][a-z0-9_\-]*)"
-    r"|(?P<colon>:[a-z][a-z0-9_\-]*)"
-    r"|(?P<word>[a-z_][a-z0-9_\-]*)"
-    r"|(?P<number>[0-9]+(?:\.[0-9]+)?)"
-    r"|(?P<char>[()\-=+*/])",
+    f"(?P<skip>(?:{_IGNORED}|{_REGEX_TERMINALS['COMMENT']})+)"
+    f"|(?P<variable>{_REGEX_TERMINALS['VARIABLE']})"
+    f"|(?P<colon>{_REGEX_TERMINALS['REQUIREMENT']})"
+    f"|(?P<word>{_REGEX_TERMINALS['NAME']})"
+    f"|(?P<number>{_REGEX_TERMINALS['NUMBER']})"
+    f"|(?P<char>[{re.escape(_CHARS)}])",
     re.IGNORECASE,
 )
 _OPTIMIZE = re.compile(_REGEX_TERMINALS["OPTIMIZE"], re.IGNORECASE)
@@ -172,6 +174,11 @@ def build_tables(grammar: str, start: Sequence[str]) -> Tables:
         pattern = term.pattern
         if type(pattern).__name__ == "PatternStr":
             if len(pattern.value) == 1 and not pattern.value.isalnum():
+                if pattern.value not in _CHARS:
+                    raise ValueError(
+                        f"the grammar's terminal {term.name} {pattern.value!r} is not a "
+                        "character the PDDL lexer of groundsym.pddl.lalr knows; teach it"
+                    )
                 chars[str(pattern.value)] = str(term.name)
             else:
                 keywords[str(pattern.value).lower()] = str(term.name)
@@ -446,11 +453,7 @@ class _Lexer:
         optimize = _OPTIMIZE.match(word) if "OPTIMIZE" in row else None
         if optimize is not None:
             found.append(("OPTIMIZE", optimize.group()))
-        return _longest(found)
-
-
-def _longest(candidates: list[tuple[str, str]]) -> tuple[str, str] | None:
-    return max(candidates, key=lambda c: len(c[1]), default=None)
+        return max(found, key=lambda c: len(c[1]), default=None)
 
 
 def _allowed(row: dict[str, int], tables: Tables) -> set[str]:

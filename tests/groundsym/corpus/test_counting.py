@@ -531,6 +531,20 @@ other_line = st.sampled_from(
 )
 
 
+def _mixed_spec(
+    plurals: bool, years: tuple[int, int] | None, every_line: bool = False
+) -> CountSpec:
+    """Return the spec of the fast-path tests: a synonym, a word with '/', plurals or not."""
+    return CountSpec.build(
+        ["milk", "juice", "knife"],
+        ["fridge", "table", "drawer", "a/c"],
+        synonyms={"refrigerator": "fridge"},
+        plurals={"knives": "knife", "tables": "table"} if plurals else None,
+        years=years,
+        every_line=every_line,
+    )
+
+
 @settings(max_examples=300, deadline=None)
 @given(
     lines=st.lists(st.one_of(good_line, good_line, fast_line, other_line), min_size=5, max_size=30),
@@ -548,21 +562,8 @@ def test_fast_expression_counts_what_the_exact_check_counts(
     whole_share: float,
     cut: bool,
 ) -> None:
-    s = CountSpec.build(
-        ["milk", "juice", "knife"],
-        ["fridge", "table", "drawer", "a/c"],
-        synonyms={"refrigerator": "fridge"},
-        plurals={"knives": "knife", "tables": "table"} if plurals else None,
-        years=years,
-    )
-    strict = CountSpec.build(
-        ["milk", "juice", "knife"],
-        ["fridge", "table", "drawer", "a/c"],
-        synonyms={"refrigerator": "fridge"},
-        plurals={"knives": "knife", "tables": "table"} if plurals else None,
-        years=years,
-        every_line=True,
-    )
+    s = _mixed_spec(plurals, years)
+    strict = _mixed_spec(plurals, years, every_line=True)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "lines.txt"
         path.write_bytes(("\n".join(lines) + ("" if cut else "\n")).encode())
@@ -606,13 +607,7 @@ HANDED_OVER = [
 def test_lines_the_fast_expression_hands_over_are_counted_exactly(
     tmp_path: Path, whole_share: float, years: tuple[int, int] | None, plurals: bool
 ) -> None:
-    s = CountSpec.build(
-        ["milk", "juice", "knife"],
-        ["fridge", "table", "drawer", "a/c"],
-        synonyms={"refrigerator": "fridge"},
-        plurals={"knives": "knife", "tables": "table"} if plurals else None,
-        years=years,
-    )
+    s = _mixed_spec(plurals, years)
     path = tmp_path / "handed.txt"
     path.write_bytes("\n".join(HANDED_OVER).encode())
     fast = count_file(path, s, whole_share=whole_share)

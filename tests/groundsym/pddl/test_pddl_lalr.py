@@ -143,6 +143,14 @@ def test_a_grammar_terminal_the_lexer_does_not_know_is_refused_when_the_tables_a
         build_tables(changed, START)
 
 
+def test_a_one_character_terminal_the_lexer_does_not_know_is_refused_too() -> None:
+    op = '!f_op: "+" | MINUS | "*" | "/"'
+    changed = GRAMMAR.replace(op, op + ' | "<"')
+    assert changed != GRAMMAR
+    with pytest.raises(ValueError, match="'<' is not a character"):
+        build_tables(changed, START)
+
+
 def test_a_keyword_is_a_name_where_the_state_takes_no_keyword() -> None:
     tree = our_parser().parse("(and (at and or) (not (open either)))", "formula")
     assert [part.args for part in tree.parts[:1]] == [("and", "or")]
