@@ -32,7 +32,7 @@ import sys
 import threading
 from collections.abc import Callable
 from types import FrameType, TracebackType
-from typing import Final
+from typing import Any, Final
 
 #: prctl's option that sets the signal a process gets when its parent thread ends.
 _PR_SET_PDEATHSIG: Final = 1
@@ -134,6 +134,11 @@ class Guard:
     from entering; :meth:`disarm` ends the deadline early (the signals stay handled
     until the block is left). Outside the main thread a guard does nothing, since only
     the main thread may handle signals.
+
+    A signal handled while a finalizer runs (an object's ``__del__`` during garbage
+    collection) raises Stopped where Python can only print it and go on; the guard
+    watches for that (``sys.unraisablehook``) and delivers the signal again, so the
+    stop is never lost.
     """
 
     def __init__(self, seconds: float) -> None:
@@ -141,6 +146,8 @@ class Guard:
         self.first: int | None = None  # the signal that raised, if any
         self._saved: dict[int, object] = {}
         self._active = False
+        self._hook: Callable[[Any], object] | None = None
+        self._again: int | None = None  # a swallowed signal, delivered again by the timer
 
     def __enter__(self) -> Guard:
         if threading.current_thread() is not threading.main_thread():
@@ -148,12 +155,25 @@ class Guard:
         self._active = True
         for signum in (signal.SIGALRM, *STOPPING):
             self._saved[signum] = signal.signal(signum, self._handle)
+        self._hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
         signal.setitimer(signal.ITIMER_REAL, self.seconds)
         return self
+
+    def _unraisable(self, unraisable: Any) -> None:
+        stop = unraisable.exc_value
+        if isinstance(stop, Stopped) and stop.signum == self.first:
+            # swallowed by a finalizer: deliver it again once the finalizer (and this hook,
+            # where a raise would be swallowed too) is done
+            self.first, self._again = None, stop.signum
+            signal.setitimer(signal.ITIMER_REAL, 0.01)
+        elif self._hook is not None:
+            self._hook(unraisable)
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if self.first is not None:  # a clean-up is under way: let it finish
             return
+        if self._again is not None:
+            signum, self._again = self._again, None
         self.first = signum
         raise Stopped(signum)
 
@@ -174,4 +194,6 @@ class Guard:
         for signum, handler in self._saved.items():
             signal.signal(signum, handler)  # type: ignore[arg-type]
         self._saved.clear()
+        if self._hook is not None:
+            sys.unraisablehook, self._hook = self._hook, None
         self._active = False

@@ -273,3 +273,24 @@ def test_finding_6_the_children_die_with_the_planner_even_on_sigkill(
     for child in left:  # do not leave them running if the test fails
         os.kill(child, signal.SIGKILL)
     assert left == []
+
+
+def test_a_deadline_that_strikes_inside_a_finalizer_is_delivered_again() -> None:
+    from executive.planning.deadline import Guard, Stopped
+
+    class Slow:
+        def __del__(self) -> None:
+            end = time.monotonic() + 0.3
+            while time.monotonic() < end:  # the alarm strikes here, in the finalizer
+                pass
+
+    stopped_in = ""
+    with pytest.raises(Stopped), Guard(0.05):
+        item = Slow()
+        del item  # Stopped raised inside __del__ is swallowed by Python
+        stopped_in = "after the finalizer"
+        end = time.monotonic() + 5
+        while time.monotonic() < end:
+            pass
+        stopped_in = "never"
+    assert stopped_in == "after the finalizer"
