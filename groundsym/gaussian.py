@@ -55,7 +55,10 @@ class Cluster:
     ``weight``, ``mean`` (3,) and ``cov`` (3, 3) are the moment-preserving merge of the
     components (``weights`` (n,), ``means`` (n, 3), ``covs`` (n, 3, 3)) it holds.
     Weights are the memory's own, aged weights (not normalised). ``members`` maps each
-    class label to the total weight of its observations in this cluster.
+    class label to the total weight of its observations in this cluster. ``known`` is
+    the weight of those whose containment is known (see
+    :attr:`groundsym.observation.Observation.enclosed`), ``enclosed`` the weight of those
+    the robot had to open a door or a drawer for.
     """
 
     weight: float
@@ -65,6 +68,8 @@ class Cluster:
     means: NDArray[np.float64]
     covs: NDArray[np.float64]
     members: Mapping[str, float]
+    enclosed: float = 0.0
+    known: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mean", frozen_array(self.mean, (3,), "mean"))
@@ -78,6 +83,16 @@ class Cluster:
             raise ValueError("a cluster holds at least one component")
         if self.weight <= 0:
             raise ValueError(f"cluster weight must be positive, got {self.weight}")
+        if not 0.0 <= self.enclosed <= self.known * (1 + 1e-9) + 1e-12:
+            raise ValueError(
+                f"enclosed weight {self.enclosed} must lie between 0 and the known weight "
+                f"{self.known}"
+            )
+
+    @property
+    def enclosed_share(self) -> float | None:
+        """Return the share of the known weight the robot opened a door or drawer for."""
+        return min(1.0, self.enclosed / self.known) if self.known > 0 else None
 
     @classmethod
     def from_components(
@@ -86,13 +101,15 @@ class Cluster:
         means: ArrayLike,
         covs: ArrayLike,
         members: Mapping[str, float],
+        enclosed: float = 0.0,
+        known: float = 0.0,
     ) -> Cluster:
         """Return the cluster of these components, its Gaussian their moment-preserving merge."""
         w = np.asarray(weights, dtype=np.float64)
         m = np.asarray(means, dtype=np.float64).reshape(-1, 3)
         c = np.asarray(covs, dtype=np.float64).reshape(-1, 3, 3)
         total, mean, cov = moment_merge(w, m, c)
-        return cls(total, mean, cov, w, m, c, members)
+        return cls(total, mean, cov, w, m, c, members, enclosed, known)
 
     @property
     def deviation(self) -> float:
@@ -111,4 +128,5 @@ class Cluster:
                 "covs": self.covs.tolist(),
             },
             "members": dict(self.members),
+            **({"enclosed": self.enclosed, "known": self.known} if self.known > 0 else {}),
         }

@@ -20,7 +20,7 @@ with ontological generalization (:class:`groundsym.ontology.Ontology`).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Final
 
@@ -109,6 +109,7 @@ class SpatialMemory:
         self.settings = MemorySettings() if settings is None else settings
         self._buffers: dict[tuple[str, str], ComponentBuffer] = {}
         self._objects: list[str] = []
+        self._enclosed: list[bool | None] = []
         self._latest: dict[str, Observation] = {}
 
     @classmethod
@@ -118,11 +119,21 @@ class SpatialMemory:
         buffers: dict[tuple[str, str], ComponentBuffer],
         objects: list[str],
         latest: dict[str, Observation],
+        enclosed: list[bool | None] | None = None,
     ) -> SpatialMemory:
-        """Return a memory holding exactly this state ((kind, label) → buffer; ids 1..n)."""
+        """Return a memory holding exactly this state ((kind, label) → buffer; ids 1..n).
+
+        ``enclosed`` holds each observation's containment (default: none known).
+        """
         memory = cls(settings)
         memory._buffers = dict(buffers)
         memory._objects = list(objects)
+        memory._enclosed = list(enclosed) if enclosed is not None else [None] * len(objects)
+        if len(memory._enclosed) != len(memory._objects):
+            raise ValueError(
+                f"expected the containment of {len(objects)} observations, "
+                f"got {len(memory._enclosed)}"
+            )
         memory._latest = dict(latest)
         return memory
 
@@ -133,6 +144,7 @@ class SpatialMemory:
             {key: b.copy() for key, b in self._buffers.items()},
             self._objects,
             self._latest,
+            self._enclosed,
         )
 
     def add(self, observation: Observation) -> int:
@@ -145,6 +157,7 @@ class SpatialMemory:
         if buffer is None:
             buffer = self._buffers[key] = ComponentBuffer()
         self._objects.append(observation.object)
+        self._enclosed.append(observation.enclosed)
         obs_id = len(self._objects)
         s = self.settings
         buffer.add(
@@ -175,6 +188,17 @@ class SpatialMemory:
         if not 1 <= observation_id <= len(self._objects):
             raise UnknownNameError("observation id", str(observation_id), ())
         return self._objects[observation_id - 1]
+
+    def containment(self, sources: Mapping[int, float]) -> tuple[float, float]:
+        """Return (enclosed weight, known weight) of a component's sources {id: weight}."""
+        enclosed = known = 0.0
+        for obs_id, weight in sources.items():
+            flag = self._enclosed[obs_id - 1]
+            if flag is not None:
+                known += weight
+                if flag:
+                    enclosed += weight
+        return enclosed, known
 
     def classes(self, kind: str = "support") -> tuple[str, ...]:
         """Return the sorted labels that have a mixture of this kind ("support" or "seen")."""
@@ -261,6 +285,7 @@ class SpatialMemory:
         means = np.concatenate([m.means for m in mixtures])
         covs = np.concatenate([m.covs for m in mixtures])
         members = [member for m in mixtures for member in m.members()]
+        containment = [self.containment(source) for m in mixtures for source in m.sources]
         return reduce_mixture(
             weights,
             means,
@@ -270,6 +295,7 @@ class SpatialMemory:
             max_deviation=max_deviation,
             members=members,
             level_gap=level_gap,
+            containment=containment,
         )
 
 

@@ -92,7 +92,10 @@ class Observation:
 
     ``mean`` is a read-only (3,) array in the world frame (z up, metres); ``cov`` a
     read-only (3, 3) symmetric positive-definite covariance in m². ``object`` names the
-    instance (``milk-1``) and defaults to the label.
+    instance (``milk-1``) and defaults to the label. ``enclosed`` says whether the robot
+    had to open a door or a drawer to reach the spot (a pickup from, or a putdown into, a
+    container): True, False, or None when not known (a seen object, an old record).
+    Grounding uses it as evidence of containment (:mod:`groundsym.grounding.evidence`).
     """
 
     label: str
@@ -102,6 +105,7 @@ class Observation:
     task: str | None = None
     time: float | None = None
     object: str = field(default="")
+    enclosed: bool | None = None
 
     def __post_init__(self) -> None:
         for what, name in (("label", self.label), ("object", self.object or self.label)):
@@ -123,6 +127,10 @@ class Observation:
             )
         if not self.object:
             object.__setattr__(self, "object", self.label)
+        if self.enclosed is not None and not isinstance(self.enclosed, bool):
+            raise ObservationError(
+                f"enclosed must be true, false or null, got {_short(self.enclosed)}"
+            )
 
     @property
     def is_support(self) -> bool:
@@ -139,6 +147,7 @@ class Observation:
         task: str | None = None,
         time: float | None = None,
         object: str = "",
+        enclosed: bool | None = None,
     ) -> Observation:
         """Return an observation whose covariance is sigma² · I (sigma in metres)."""
         if not _finite_number(sigma) or sigma <= 0:
@@ -153,6 +162,7 @@ class Observation:
             task,
             time,
             object,
+            enclosed,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -168,6 +178,8 @@ class Observation:
             record["task"] = self.task
         if self.time is not None:
             record["time"] = self.time
+        if self.enclosed is not None:
+            record["enclosed"] = self.enclosed
         return record
 
     @classmethod
@@ -175,7 +187,7 @@ class Observation:
         """Return the observation of a JSON Lines record; raise ObservationError if it is bad."""
         if not isinstance(record, dict):
             raise ObservationError(f"expected a JSON object, got {type(record).__name__}")
-        known = {"label", "object", "mean", "cov", "sigma", "action", "task", "time"}
+        known = {"label", "object", "mean", "cov", "sigma", "action", "task", "time", "enclosed"}
         extra = sorted(set(record) - known)
         if extra:
             raise ObservationError(
@@ -195,8 +207,20 @@ class Observation:
         time = record.get("time")
         if isinstance(time, bool):
             raise ObservationError(f"time must be a number, got {time!r}")
+        enclosed = record.get("enclosed")
+        if enclosed is not None and not isinstance(enclosed, bool):
+            raise ObservationError(f"enclosed must be true, false or null, got {enclosed!r}")
         if "sigma" in record:
             return cls.isotropic(
-                record["label"], record["mean"], record["sigma"], action, task, time, name
+                record["label"],
+                record["mean"],
+                record["sigma"],
+                action,
+                task,
+                time,
+                name,
+                enclosed,
             )
-        return cls(record["label"], record["mean"], record["cov"], action, task, time, name)
+        return cls(
+            record["label"], record["mean"], record["cov"], action, task, time, name, enclosed
+        )

@@ -221,6 +221,7 @@ def reduce_mixture(
     max_deviation: float | None = None,
     members: Sequence[Mapping[str, float]] | None = None,
     level_gap: float | None = None,
+    containment: Sequence[tuple[float, float]] | None = None,
 ) -> list[Cluster]:
     """Return the clusters of a greedy reduction of the mixture, ordered by lowest component.
 
@@ -228,6 +229,8 @@ def reduce_mixture(
     each component's class labels with their weights (default: none). Each cluster holds
     its components with the weights given here (not normalised) and the summed members.
     ``level_gap`` (m) cuts a cluster where its components' heights jump by more than it.
+    ``containment`` gives each component's (enclosed weight, known weight), summed into
+    the cluster's ``enclosed`` and ``known`` (default: nothing known).
     """
     return _run(
         weights,
@@ -239,6 +242,7 @@ def reduce_mixture(
         members,
         fast=True,
         level_gap=level_gap,
+        containment=containment,
     )
 
 
@@ -367,11 +371,14 @@ def _run(
     bound: bool | None = None,
     checks: list[int] | None = None,
     level_gap: float | None = None,
+    containment: Sequence[tuple[float, float]] | None = None,
 ) -> list[Cluster]:
     """Return the clusters; bound (default: fast) uses radius bounds, checks gets the count."""
     check_stop(method, clusters, max_deviation)
     w, mu, cov = _check(weights, means, covs, members)
     n = len(w)
+    if containment is not None and len(containment) != n:
+        raise ReductionError(f"expected containment for {n} components, got {len(containment)}")
     target = 1 if clusters is None else int(clusters)
     limit = None if max_deviation is None else float(max_deviation)
     state = _State(w, mu, to_sym6(cov), limit, bound=fast if bound is None else bound)
@@ -396,7 +403,13 @@ def _run(
                 for k in idx:
                     for label, weight in members[k].items():
                         merged[label] = merged.get(label, 0.0) + float(weight)
-            result.append(Cluster.from_components(w[idx], mu[idx], cov[idx], merged))
+            enclosed = known = 0.0
+            if containment is not None:
+                enclosed = float(sum(containment[k][0] for k in idx))
+                known = float(sum(containment[k][1] for k in idx))
+            result.append(
+                Cluster.from_components(w[idx], mu[idx], cov[idx], merged, enclosed, known)
+            )
     return result
 
 

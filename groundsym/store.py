@@ -15,16 +15,18 @@ cannot create the ``-shm`` file WAL needs) the memory is opened read-only and im
 
 A file that is not an SQLite database, is an SQLite database of something else, has a
 newer schema, or is corrupt raises :class:`~groundsym.errors.MemoryFileError` and is
-never written to.
+never written to. A memory of schema version 1 (before ``enclosed``) is read as it is,
+its observations' containment not known; the first write to it adds the column, in the
+same transaction as the write.
 
-Schema (version 1, also in ``PRAGMA user_version``; ``PRAGMA application_id`` marks the
+Schema (version 2, also in ``PRAGMA user_version``; ``PRAGMA application_id`` marks the
 file as a groundsym memory):
 
 * ``meta(key, value)``: ``format``, ``schema_version``, ``gamma``, ``prune_below``,
   ``merge_below``, ``observations`` (the count reflected in ``mixtures``).
-* ``observations(id, label, object, action, task, time, mean, cov)``: ids 1, 2, ...
-  without gaps (an observation's id is its line number in ``groundsym memory export``);
-  mean and cov as float64 bytes.
+* ``observations(id, label, object, action, task, time, mean, cov, enclosed)``: ids 1,
+  2, ... without gaps (an observation's id is its line number in ``groundsym memory
+  export``); mean and cov as float64 bytes; enclosed 1, 0 or NULL (not known).
 * ``mixtures(kind, label, scale, count, raw, means, covs, source_counts, source_ids,
   source_weights)``: the components of each mixture (weights = raw · scale).
 """
@@ -59,7 +61,9 @@ from groundsym.observation import Observation
 from groundsym.reduction import to_sym6
 
 #: The schema version this groundsym reads and writes.
-SCHEMA_VERSION: Final = 1
+SCHEMA_VERSION: Final = 2
+#: The oldest schema version this groundsym reads (and upgrades on its first write).
+OLDEST_SCHEMA: Final = 1
 #: ``PRAGMA application_id`` of a groundsym memory ("GSym").
 APPLICATION_ID: Final = int.from_bytes(b"GSym", "big")
 #: How long a writer waits for another writer's transaction to end (s) before giving up:
@@ -82,7 +86,8 @@ CREATE TABLE observations (
     task TEXT,
     time REAL,
     mean BLOB NOT NULL,
-    cov BLOB NOT NULL
+    cov BLOB NOT NULL,
+    enclosed INTEGER
 );
 CREATE TABLE mixtures (
     kind TEXT NOT NULL,
@@ -122,7 +127,29 @@ class LongTermMemory:
         self.readonly = readonly
         self._db = connection
         self._version = -1
+        self._schema = int(connection.execute("PRAGMA user_version").fetchone()[0])
         self.settings, self.memory = self._load()
+
+    @property
+    def _enclosed(self) -> str:
+        """Return the column of containment to select (NULL before schema version 2)."""
+        return "enclosed" if self._schema >= 2 else "NULL"
+
+    @property
+    def _columns(self) -> str:
+        """Return the observation columns to select, in :func:`_observation_of`'s order."""
+        return f"label, object, action, task, time, mean, cov, {self._enclosed}"
+
+    def _upgrade(self) -> None:
+        """Inside a write transaction: bring a version-1 memory to the current schema."""
+        if self._schema >= SCHEMA_VERSION:
+            return
+        self._db.execute("ALTER TABLE observations ADD COLUMN enclosed INTEGER")
+        self._db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+        self._db.execute(
+            "UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),)
+        )
+        self._schema = SCHEMA_VERSION
 
     # ---------------------------------------------------------------- reading
     def _load(self) -> tuple[MemorySettings, SpatialMemory]:
@@ -153,9 +180,12 @@ class LongTermMemory:
         meta = dict(self._db.execute("SELECT key, value FROM meta").fetchall())
         settings = _settings_of(meta, self.path)
         count = int(meta.get("observations", "-1"))
-        objects = [
-            row[0] for row in self._db.execute("SELECT object FROM observations ORDER BY id")
-        ]
+        self._schema = int(self._db.execute("PRAGMA user_version").fetchone()[0])
+        rows = self._db.execute(
+            f"SELECT object, {self._enclosed} FROM observations ORDER BY id"
+        ).fetchall()
+        objects = [row[0] for row in rows]
+        enclosed = [None if row[1] is None else bool(row[1]) for row in rows]
         last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
         if count != len(objects) or last.fetchone()[0] != count:
             raise MemoryFileError(
@@ -170,14 +200,14 @@ class LongTermMemory:
             buffers[(row[0], row[1])] = _buffer_of(row)
         latest = {}
         for row in self._db.execute(
-            "SELECT label, object, action, task, time, mean, cov FROM observations "
+            f"SELECT {self._columns} FROM observations "
             "WHERE id IN (SELECT MAX(id) FROM observations GROUP BY object) ORDER BY id"
         ):
             obs = _observation_of(row)
             latest[obs.object] = obs
         # Changes whenever another connection commits: tells a writer to read again.
         self._version = self._db.execute("PRAGMA data_version").fetchone()[0]
-        return settings, SpatialMemory.restore(settings, buffers, objects, latest)
+        return settings, SpatialMemory.restore(settings, buffers, objects, latest, enclosed)
 
     def _reset(self, memory: SpatialMemory) -> None:
         """Make self.memory hold memory's state, keeping the object (callers hold it)."""
@@ -201,9 +231,7 @@ class LongTermMemory:
 
     def observations(self) -> Iterator[Observation]:
         """Return an iterator over every stored observation, in the order they were added."""
-        rows = self._db.execute(
-            "SELECT label, object, action, task, time, mean, cov FROM observations ORDER BY id"
-        ).fetchall()
+        rows = self._db.execute(f"SELECT {self._columns} FROM observations ORDER BY id").fetchall()
         for row in rows:
             yield _observation_of(row)
 
@@ -258,6 +286,7 @@ class LongTermMemory:
         try:
             with _transaction(self._db):
                 self._refresh()
+                self._upgrade()
                 memory = self.memory
                 first = memory.observation_count() + 1
                 touched: set[tuple[str, str]] = set()
@@ -274,12 +303,13 @@ class LongTermMemory:
                         obs.time,
                         obs.mean.tobytes(),
                         obs.cov.tobytes(),
+                        None if obs.enclosed is None else int(obs.enclosed),
                     )
                     for offset, obs in enumerate(batch)
                 ]
                 buffers = memory.buffers()
                 self._db.executemany(
-                    "INSERT INTO observations VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows
+                    "INSERT INTO observations VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", rows
                 )
                 self._db.executemany(
                     "INSERT OR REPLACE INTO mixtures VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -375,9 +405,7 @@ class LongTermMemory:
         removed = {}
         for obs_id in sorted(selected):
             row = self._db.execute(
-                "SELECT label, object, action, task, time, mean, cov FROM observations "
-                "WHERE id = ?",
-                (obs_id,),
+                f"SELECT {self._columns} FROM observations WHERE id = ?", (obs_id,)
             ).fetchone()
             removed[obs_id] = _observation_of(row)
         return removed
@@ -519,10 +547,10 @@ def open_memory(
                 f"{path}: the memory has schema version {version}, this groundsym reads "
                 f"version {SCHEMA_VERSION}; upgrade groundsym to read it"
             )
-        if version < SCHEMA_VERSION:
+        if version < OLDEST_SCHEMA:
             raise MemoryFileError(
-                f"{path}: expected a groundsym memory of schema version {SCHEMA_VERSION}, "
-                f"found version {version}; {_way_out(path)}"
+                f"{path}: expected a groundsym memory of schema version {OLDEST_SCHEMA} to "
+                f"{SCHEMA_VERSION}, found version {version}; {_way_out(path)}"
             )
         tables = {
             row[0] for row in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
@@ -710,7 +738,7 @@ def _buffer_of(row: tuple[Any, ...]) -> ComponentBuffer:
 
 
 def _observation_of(row: tuple[Any, ...]) -> Observation:
-    label, name, action, task, time, mean, cov = row
+    label, name, action, task, time, mean, cov, enclosed = row
     return Observation(
         label,
         np.frombuffer(mean, dtype=np.float64),
@@ -719,6 +747,7 @@ def _observation_of(row: tuple[Any, ...]) -> Observation:
         task,
         time,
         name,
+        None if enclosed is None else bool(enclosed),
     )
 
 

@@ -51,8 +51,15 @@ class Manipulation:
         )
 
     def observation(self, thing: Thing, where: NDArray[np.float64], action: str) -> Observation:
-        """Return the robot's own observation of thing truly at where (3,): a noisy mean."""
+        """Return the robot's own observation of thing truly at where (3,): a noisy mean.
+
+        ``enclosed`` is what the robot knows from its own action: the spot is behind a
+        door or in a drawer, which must have been open for the pick or put-down to work.
+        """
         sigma = self._parts.settings.action_sigma
+        places = self._parts.places
+        place = places.at(np.asarray(where, dtype=np.float64))
+        enclosed = place is not None and places.articulation_of(place) is not None
         return Observation.isotropic(
             thing.cls.label,
             np.asarray(where, dtype=np.float64) + self._rng.normal(0.0, sigma, 3),
@@ -61,6 +68,7 @@ class Manipulation:
             None,
             self._parts.clock.time(),
             thing.name,
+            enclosed,
         )
 
     def pick_at(self, label: str, position: NDArray[np.float64], stand: str | None) -> Outcome:

@@ -78,6 +78,7 @@ def query_clusters(
             max_deviation=max_deviation,
             members=[member for m in mixtures for member in m.members()],
             level_gap=level_gap,
+            containment=[memory.containment(source) for m in mixtures for source in m.sources],
         )
     found.sort(key=lambda c: -c.weight)
     return found

@@ -235,3 +235,23 @@ def test_bad_settings(values: tuple[Any, ...], message: str) -> None:
     with pytest.raises(MemorySettingsError) as error:
         MemorySettings(*values)
     assert str(error.value) == message
+
+
+def test_clusters_carry_the_weight_of_their_enclosed_observations() -> None:
+    memory = SpatialMemory()
+    # four putdowns into a fridge board (the door opened), two onto a table, one unknown
+    for k in range(4):
+        memory.add(
+            Observation.isotropic("milk", [0.0, 0.01 * k, 1.0], 0.02, "putdown", enclosed=True)
+        )
+    for k in range(2):
+        memory.add(
+            Observation.isotropic("cup", [3.0, 0.01 * k, 0.8], 0.02, "putdown", enclosed=False)
+        )
+    memory.add(Observation.isotropic("cup", [3.0, 0.02, 0.8], 0.02, "pickup"))
+    fridge, table = sorted(memory.query(max_deviation=0.4), key=lambda c: c.mean[0])
+    assert fridge.enclosed_share == pytest.approx(1.0)
+    assert fridge.known == pytest.approx(fridge.weight)
+    assert table.enclosed_share == pytest.approx(0.0)
+    assert table.known < table.weight  # the pickup's containment is not known
+    assert SpatialMemory().copy().observation_count() == 0

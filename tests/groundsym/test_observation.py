@@ -87,3 +87,16 @@ def test_names_and_numbers_are_checked_at_the_door(record: dict, message: str) -
     with pytest.raises(ObservationError) as error:
         Observation.from_json(record)
     assert str(error.value) == message
+
+
+def test_enclosed_round_trips_and_is_checked() -> None:
+    inside = Observation.isotropic("milk", [1.0, 0.0, 1.0], 0.02, "putdown", enclosed=True)
+    assert inside.to_json()["enclosed"] is True
+    assert Observation.from_json(inside.to_json()).enclosed is True
+    unknown = Observation.isotropic("milk", [1.0, 0.0, 1.0], 0.02, "putdown")
+    assert "enclosed" not in unknown.to_json()
+    assert (
+        Observation.from_json({"label": "milk", "mean": [0, 0, 0], "sigma": 0.1}).enclosed is None
+    )
+    with pytest.raises(ObservationError, match="enclosed must be true, false or null, got 1"):
+        Observation.from_json({"label": "milk", "mean": [0, 0, 0], "sigma": 0.1, "enclosed": 1})

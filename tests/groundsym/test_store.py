@@ -1,3 +1,4 @@
+import dataclasses
 import errno
 import io
 import sqlite3
@@ -17,6 +18,7 @@ from groundsym.observation import Observation
 from groundsym.store import (
     BUSY_TIMEOUT,
     MAX_LINE_BYTES,
+    SCHEMA_VERSION,
     open_memory,
     read_observations,
     write_observations,
@@ -35,6 +37,7 @@ def observations(n: int, seed: int = 0) -> list[Observation]:
             str(rng.choice(["seen", "pickup", "putdown"])),
             object=f"o-{rng.integers(0, 5)}",
             time=float(k),
+            enclosed=[None, True, False][int(rng.integers(3))],
         )
         for k in range(n)
     ]
@@ -78,9 +81,9 @@ def test_the_file_is_sqlite_in_wal_mode_with_a_schema_version(tmp_path: Path) ->
     open_memory(path, create=True).close()
     db = sqlite3.connect(path)
     assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
-    assert db.execute("PRAGMA user_version").fetchone()[0] == 1
+    assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 2
     meta = dict(db.execute("SELECT key, value FROM meta"))
-    assert meta["schema_version"] == "1"
+    assert meta["schema_version"] == "2"
     assert meta["format"] == "groundsym-memory"
     db.close()
 
@@ -146,7 +149,7 @@ def test_a_newer_schema_is_refused(tmp_path: Path) -> None:
     with pytest.raises(MemoryFileError) as error:
         open_memory(path)
     assert str(error.value) == (
-        f"{path}: the memory has schema version 7, this groundsym reads version 1; "
+        f"{path}: the memory has schema version 7, this groundsym reads version 2; "
         "upgrade groundsym to read it"
     )
 
@@ -428,3 +431,58 @@ def test_concurrent_writers_and_scale_a_line_is_capped_and_streamed(
     with pytest.raises(RecordError, match=r"^<stdin>:1: the line is longer than 1048576 bytes"):
         read_observations("-")
     assert stream.given < 2 * MAX_LINE_BYTES
+
+
+def _as_version_1(path: Path) -> None:
+    """Turn a memory into one written before containment (schema version 1)."""
+    db = sqlite3.connect(path)
+    db.execute("ALTER TABLE observations DROP COLUMN enclosed")
+    db.execute("PRAGMA user_version = 1")
+    db.execute("UPDATE meta SET value = '1' WHERE key = 'schema_version'")
+    db.commit()
+    db.close()
+
+
+def test_containment_is_stored_and_read_back(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    batch = observations(40)
+    assert {o.enclosed for o in batch} == {None, True, False}
+    with open_memory(path, create=True) as memory:
+        memory.add(batch)
+    with open_memory(path) as memory:
+        assert [o.enclosed for o in memory.observations()] == [o.enclosed for o in batch]
+        live = replay(batch, memory.settings)
+        for kind, label in live.buffers():
+            stored = memory.memory.mixture(label, kind)
+            for source in stored.sources:
+                assert memory.memory.containment(source) == live.containment(source)
+
+
+def test_a_version_1_memory_is_read_and_upgraded_by_its_first_write(tmp_path: Path) -> None:
+    path = tmp_path / "m.db"
+    old = [dataclasses.replace(o, enclosed=None) for o in observations(20)]
+    with open_memory(path, create=True) as memory:
+        memory.add(old)
+    _as_version_1(path)
+    with open_memory(path) as memory:  # read as it is: nothing known about containment
+        assert [o.to_json() for o in memory.observations()] == [o.to_json() for o in old]
+        assert all(memory.memory.containment(s) == (0.0, 0.0) for s in _sources(memory))
+    assert sqlite3.connect(path).execute("PRAGMA user_version").fetchone()[0] == 1
+    new = observations(5, seed=3)
+    with open_memory(path) as memory:
+        memory.add(new)
+    db = sqlite3.connect(path)
+    assert db.execute("PRAGMA user_version").fetchone()[0] == 2
+    assert db.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone() == ("2",)
+    db.close()
+    with open_memory(path) as memory:
+        got = [o.enclosed for o in memory.observations()]
+    assert got == [None] * 20 + [o.enclosed for o in new]
+
+
+def _sources(memory: Any) -> list[Any]:
+    return [
+        s
+        for kind, label in memory.memory.buffers()
+        for s in memory.memory.mixture(label, kind).sources
+    ]
