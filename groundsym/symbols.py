@@ -39,6 +39,8 @@ from groundsym.region import (
 
 #: The functions a location can have: put things ``in`` it (a container) or ``on`` it.
 FUNCTIONS: Final = ("in", "on")
+#: The grounding models a table's matrix can come from (see :mod:`groundsym.grounding`).
+MODELS: Final = ("evidence", "pool")
 
 
 class SymbolFileError(SourceError):
@@ -75,7 +77,10 @@ class LocationSymbol(GaussianRegion):
     ``weights`` (n,), ``means`` (n, 3) and ``covs`` (n, 3, 3) are the Gaussian components
     of the bound cluster (world frame, metres, m²); ``mean`` and ``cov`` their
     moment-preserving merge. ``members`` maps each object class to its weight in the
-    cluster. ``cluster`` is the cluster's id in the table's matrix.
+    cluster. ``cluster`` is the cluster's id in the table's matrix; the ids of clusters
+    merged into it are in the table's ``merged``. ``enclosed`` and ``known`` are the
+    weights of its observations behind a door or in a drawer, and of those whose
+    containment is known (see :class:`groundsym.gaussian.Cluster`).
     """
 
     name: str
@@ -86,6 +91,8 @@ class LocationSymbol(GaussianRegion):
     covs: NDArray[np.float64]
     members: Mapping[str, float] = field(default_factory=dict)
     cluster: str = ""
+    enclosed: float = 0.0
+    known: float = 0.0
     mean: NDArray[np.float64] = field(init=False)
     cov: NDArray[np.float64] = field(init=False)
 
@@ -114,6 +121,8 @@ class LocationSymbol(GaussianRegion):
             cluster.covs,
             cluster.members,
             cid,
+            cluster.enclosed,
+            cluster.known,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -125,7 +134,12 @@ class LocationSymbol(GaussianRegion):
             "function": self.function,
             "region": _region_json(self.weights, self.means, self.covs),
             "members": dict(self.members),
+            **_containment_json(self),
         }
+
+    def to_cluster(self, members: Mapping[str, float]) -> Cluster:
+        """Return the region as a Cluster with these members and its containment."""
+        return _cluster_of(self, members)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -138,6 +152,8 @@ class UnnamedCluster(GaussianRegion):
     covs: NDArray[np.float64]
     members: Mapping[str, float] = field(default_factory=dict)
     cluster: str = ""
+    enclosed: float = 0.0
+    known: float = 0.0
     mean: NDArray[np.float64] = field(init=False)
     cov: NDArray[np.float64] = field(init=False)
 
@@ -146,8 +162,17 @@ class UnnamedCluster(GaussianRegion):
 
     @classmethod
     def from_cluster(cls, cluster: Cluster, probability: float, cid: str = "") -> UnnamedCluster:
-        """Return the unnamed cluster with its best pooled probability."""
-        return cls(probability, cluster.weights, cluster.means, cluster.covs, cluster.members, cid)
+        """Return the unnamed cluster with its best probability."""
+        return cls(
+            probability,
+            cluster.weights,
+            cluster.means,
+            cluster.covs,
+            cluster.members,
+            cid,
+            cluster.enclosed,
+            cluster.known,
+        )
 
     def to_json(self) -> dict[str, Any]:
         """Return the cluster as its entry of the ``unnamed`` list of symbols.json."""
@@ -156,10 +181,25 @@ class UnnamedCluster(GaussianRegion):
             "probability": self.probability,
             "region": _region_json(self.weights, self.means, self.covs),
             "members": dict(self.members),
+            **_containment_json(self),
         }
+
+    def to_cluster(self, members: Mapping[str, float]) -> Cluster:
+        """Return the region as a Cluster with these members and its containment."""
+        return _cluster_of(self, members)
 
 
 Region = LocationSymbol | UnnamedCluster
+
+
+def _containment_json(region: Region) -> dict[str, float]:
+    return {"enclosed": region.enclosed, "known": region.known} if region.known > 0 else {}
+
+
+def _cluster_of(region: Region, members: Mapping[str, float]) -> Cluster:
+    return Cluster.from_components(
+        region.weights, region.means, region.covs, members, region.enclosed, region.known
+    )
 
 
 def _init_region(region: LocationSymbol | UnnamedCluster) -> None:
@@ -184,6 +224,15 @@ def _init_region(region: LocationSymbol | UnnamedCluster) -> None:
     object.__setattr__(region, "members", _frozen_members(region.members))
     if not isinstance(region.cluster, str):
         raise ValueError(f"cluster id must be a string, got {region.cluster!r}")
+    for what in ("enclosed", "known"):
+        value = getattr(region, what)
+        if not _is_number(value) or not math.isfinite(value) or value < 0:
+            raise ValueError(f"{what} weight must be a number >= 0, got {value!r}")
+        object.__setattr__(region, what, float(value))
+    if region.enclosed > region.known * (1 + 1e-9) + 1e-12:
+        raise ValueError(
+            f"enclosed weight {region.enclosed} exceeds the known weight {region.known}"
+        )
     _, mean, cov = moment_merge(weights, means, covs)
     mean.setflags(write=False)
     cov.setflags(write=False)
@@ -231,8 +280,11 @@ class SymbolTable:
     ``functions`` gives the function of every location of L (default: the symbols' own).
     ``like`` maps a name the knowledge base has no column for to the symbol whose column it
     borrows. ``answers`` are the teacher's answers, in the order they were given;
-    ``threshold`` the binding threshold. ``merged`` maps the id of a cluster the teacher
-    confirmed as part of an already bound place to the id of the cluster it was merged into.
+    ``threshold`` the binding threshold. ``merged`` maps the id of a cluster that is part
+    of a place made of several clusters (grouped by the evidence, or confirmed by the
+    teacher) to the id of the cluster it was merged into. ``model`` is the grounding model
+    the matrix comes from: "evidence" (P(s | c) of the evidence model, bound by the claim
+    rule) or "pool" (the paper's opinion pool, bound by an optimal assignment).
     """
 
     symbols: tuple[LocationSymbol, ...]
@@ -244,8 +296,11 @@ class SymbolTable:
     threshold: float = 0.1
     functions: Mapping[str, str] = field(default_factory=dict)
     merged: Mapping[str, str] = field(default_factory=dict)
+    model: str = "pool"
 
     def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model must be one of {', '.join(MODELS)}, got {self.model!r}")
         object.__setattr__(self, "symbols", tuple(self.symbols))
         object.__setattr__(self, "unnamed", tuple(self.unnamed))
         object.__setattr__(self, "locations", tuple(self.locations))
@@ -343,6 +398,7 @@ class SymbolTable:
             "functions": dict(self.functions),
             "like": dict(self.like),
             "merged": dict(self.merged),
+            "model": self.model,
             "threshold": self.threshold,
             "teacher": {
                 "questions": len(self.answers),
@@ -398,6 +454,8 @@ def _region_from_json(entry: Any, what: str, path: str | Path | None) -> dict[st
         "covs": region["covs"],
         "members": members,
         "cluster": str(entry.get("cluster", "")),
+        "enclosed": entry.get("enclosed", 0.0),
+        "known": entry.get("known", 0.0),
     }
 
 
@@ -438,6 +496,15 @@ def _answer_from_json(entry: Any, index: int, path: str | Path | None) -> Answer
         path,
     )
     return Answer(entry["cluster"], entry["symbol"], entry["answer"])
+
+
+def _model_of(value: Any, path: str | Path | None) -> str:
+    _expect(
+        value in MODELS,
+        f'expected "model" to be one of {", ".join(MODELS)}, got {_shown(value)}',
+        path,
+    )
+    return str(value)
 
 
 def _table_from_json(data: Any, path: str | Path | None) -> SymbolTable:
@@ -506,6 +573,7 @@ def _table_from_json(data: Any, path: str | Path | None) -> SymbolTable:
             float(threshold),
             _names_map(data.get("functions", {}), '"functions"', '{"fridge": "in", ...}', path),
             _names_map(data.get("merged", {}), '"merged"', '{"c3": "c0", ...}', path),
+            _model_of(data.get("model", "pool"), path),
         )
     except SymbolFileError:
         raise

@@ -16,17 +16,29 @@ DEFAULT_SYMBOLS = "symbols.json"
 
 def register(subparsers: Any) -> None:
     """Add this stage's subcommands to the groundsym parser."""
-    from groundsym.grounding import BIND_THRESHOLD, CONFIRM_MARGIN, MAX_DEVIATION
+    from groundsym.grounding import (
+        BIND_THRESHOLD,
+        CLAIM_PROBABILITY,
+        CONFIRM_MARGIN,
+        DEFAULT_MODEL,
+        MAX_DEVIATION,
+        MODELS,
+    )
 
     p = subparsers.add_parser(
         "ground",
         help="name the clusters of support locations in memory with location symbols",
         description=(
             "Cluster the support locations (pickup and putdown observations) of a memory by "
-            "spatial generalization, name each cluster by a linear opinion pool over its "
-            "members' P_L(location | class), and bind symbols to clusters by an optimal "
-            "assignment, keeping pairs with P >= the threshold. Writes symbols.json and "
-            "prints the binding and the full matrix."
+            "spatial generalization and name the clusters. The default model, evidence, "
+            "scores each cluster by what it holds (the knowledge base's P_L(location | "
+            "class) turned by Bayes' rule), whether the robot had to open a door or drawer "
+            "to reach it, its height and what stands over it; joins the clusters that make "
+            "one place (stacked in one footprint, or side by side on one height); and "
+            "binds a symbol to a place only when P >= the threshold and no other place "
+            "claims it more strongly, leaving the rest unnamed for the teacher. --model "
+            "pool is the paper's linear opinion pool with an optimal one-to-one assignment. "
+            "Writes symbols.json and prints the binding and the full matrix."
         ),
     )
     p.add_argument("--memory", required=True, metavar="M.db", help="long-term memory file")
@@ -60,11 +72,20 @@ def register(subparsers: Any) -> None:
         "--include-seen", action="store_true", help="also let 'seen' observations ground symbols"
     )
     p.add_argument(
+        "--model",
+        choices=MODELS,
+        default=DEFAULT_MODEL,
+        help=f"grounding model (default: {DEFAULT_MODEL}; pool: the paper's opinion pool)",
+    )
+    p.add_argument(
         "--threshold",
         type=float,
-        default=BIND_THRESHOLD,
+        default=None,
         metavar="P",
-        help=f"smallest P(symbol | cluster) of a binding (default: {BIND_THRESHOLD})",
+        help=(
+            "smallest P(symbol | cluster) of a binding (default: "
+            f"{CLAIM_PROBABILITY} under evidence, {BIND_THRESHOLD} under pool)"
+        ),
     )
     p.add_argument(
         "--like",
@@ -286,7 +307,7 @@ def ground_command(args: argparse.Namespace) -> int:
 
     _check_positive(args.max_deviation, "--max-deviation")
     _check_positive(args.clusters, "--clusters")
-    if not 0.0 <= args.threshold <= 1.0:
+    if args.threshold is not None and not 0.0 <= args.threshold <= 1.0:
         raise InputError(f"expected --threshold in [0, 1], got {args.threshold}")
     kb = _kb(args.kb)
     locations = _names(args.locations, "--locations")
@@ -311,6 +332,7 @@ def ground_command(args: argparse.Namespace) -> int:
             threshold=args.threshold,
             like=like,
             previous=previous,
+            model=args.model,
         )
     table.save(args.output)
     labels = {label for region in table.regions() for label in region.members}

@@ -1,9 +1,19 @@
-"""The optimal assignment of symbols to clusters on P(symbol | cluster), and its margins.
+"""Binding symbols to clusters on P(symbol | cluster): the claim rule, the assignment, margins.
 
-The binding is an optimal assignment on the matrix (one symbol per cluster, one cluster
-per symbol) maximising the summed probability (``scipy.optimize.linear_sum_assignment``),
-keeping only pairs whose probability is at least :data:`BIND_THRESHOLD`; other clusters
-stay unnamed. The binding is a prior: a bound symbol whose :func:`margins` value is below
+Two rules, one per grounding model (:func:`decide`):
+
+* ``"evidence"`` (:func:`claim`): a cluster takes its most probable symbol when that
+  probability is at least :data:`CLAIM_PROBABILITY` and no other cluster claims the symbol
+  with a higher one; a cluster below it stays unnamed (the binding abstains rather than
+  guess). A symbol nobody claimed then goes to the unnamed cluster for which it is the
+  most probable of the symbols still free, if that probability is at least
+  :data:`FILL_PROBABILITY` (every location of L is assumed to be somewhere).
+* ``"pool"`` (:func:`assign`, the paper's): an optimal assignment on the matrix (one
+  symbol per cluster, one cluster per symbol) maximising the summed probability
+  (``scipy.optimize.linear_sum_assignment``), keeping only pairs whose probability is at
+  least :data:`BIND_THRESHOLD`.
+
+The binding is a prior: a bound symbol whose :func:`margins` value is below
 :data:`CONFIRM_MARGIN` is worth a teacher's answer (``groundsym symbols confirm``).
 """
 
@@ -19,6 +29,10 @@ from numpy.typing import NDArray
 #: likely than this stays unnamed; 0.1 is about chance level over Table I's eleven locations
 #: (1/11 ≈ 0.09), so a binding below it carries no evidence.
 BIND_THRESHOLD: Final = 0.1
+#: The evidence model's claim rule: the probability a cluster's best symbol needs.
+CLAIM_PROBABILITY: Final = 0.8
+#: ... and the probability with which a symbol nobody claimed may still be given.
+FILL_PROBABILITY: Final = 0.3
 #: A bound symbol whose margin (see :func:`margins`) is below this value is uncertain, and
 #: ``symbols confirm`` asks the teacher about it.
 CONFIRM_MARGIN: Final = 0.15
@@ -85,3 +99,76 @@ def margins(matrix: NDArray[np.float64], binding: Mapping[int, int]) -> dict[int
         runner_up = max(others) if others else 0.0
         result[c] = float(probs[c, s] - runner_up)
     return result
+
+
+def claim(
+    matrix: NDArray[np.float64],
+    threshold: float = CLAIM_PROBABILITY,
+    yes: Iterable[tuple[int, int]] = (),
+    no: Iterable[tuple[int, int]] = (),
+    fill: float = FILL_PROBABILITY,
+) -> dict[int, int]:
+    """Return the binding {cluster index: symbol index} of the claim rule on matrix.
+
+    ``yes`` pairs (a teacher's confirmations) are always bound and their symbols taken;
+    ``no`` pairs are never bound: their probability is taken out of the row, and the rest
+    of the row is renormalised before the rule is applied.
+    """
+    probs = np.array(matrix, dtype=np.float64)
+    if probs.ndim != 2:
+        raise ValueError(f"matrix must be 2-D, got shape {probs.shape}")
+    n_clusters, n_symbols = probs.shape
+    binding: dict[int, int] = {}
+    if n_clusters == 0 or n_symbols == 0:
+        return binding
+    for c, s in no:
+        probs[int(c), int(s)] = 0.0
+    total = probs.sum(axis=1, keepdims=True)
+    probs = np.divide(probs, total, out=np.zeros_like(probs), where=total > 0)
+    taken: set[int] = set()
+    for c, s in yes:
+        if int(c) not in binding:
+            binding[int(c)] = int(s)
+            taken.add(int(s))
+    best: dict[int, tuple[float, int]] = {}
+    for c in range(n_clusters):
+        if c in binding:
+            continue
+        s = int(np.argmax(probs[c]))
+        p = float(probs[c, s])
+        if p >= threshold and s not in taken and (s not in best or p > best[s][0]):
+            best[s] = (p, c)
+    for s, (_, c) in best.items():
+        binding[c] = s
+        taken.add(s)
+    for s in range(n_symbols):
+        if s in taken:
+            continue
+        free = [j for j in range(n_symbols) if j not in taken]
+        candidates = [
+            c
+            for c in range(n_clusters)
+            if c not in binding
+            and probs[c, s] >= fill
+            and probs[c, s] >= max(float(probs[c, j]) for j in free)
+        ]
+        if candidates:
+            c = max(candidates, key=lambda k: (float(probs[k, s]), -k))
+            binding[c] = s
+            taken.add(s)
+    return binding
+
+
+def decide(
+    model: str,
+    matrix: NDArray[np.float64],
+    threshold: float,
+    yes: Iterable[tuple[int, int]] = (),
+    no: Iterable[tuple[int, int]] = (),
+) -> dict[int, int]:
+    """Return the binding of a model's rule: :func:`claim` ("evidence") or :func:`assign`."""
+    if model == "evidence":
+        return claim(matrix, threshold, yes, no)
+    if model == "pool":
+        return assign(matrix, threshold, yes, no)
+    raise ValueError(f"model must be 'evidence' or 'pool', got {model!r}")

@@ -14,7 +14,14 @@ from numpy.typing import NDArray
 
 from groundsym.errors import InputError
 from groundsym.gaussian import Cluster
-from groundsym.grounding.assignment import BIND_THRESHOLD, CONFIRM_MARGIN, assign, margins
+from groundsym.grounding.assignment import (
+    BIND_THRESHOLD,
+    CLAIM_PROBABILITY,
+    CONFIRM_MARGIN,
+    decide,
+    margins,
+)
+from groundsym.grounding.evidence import EvidenceSettings, log_evidence, normalise
 from groundsym.grounding.pool import DEFAULT_FUNCTION, Rows, probability_matrix
 from groundsym.symbols import (
     NAME,
@@ -58,25 +65,34 @@ def bind(
     rows: Rows,
     functions: Mapping[str, str] | None = None,
     *,
-    threshold: float = BIND_THRESHOLD,
+    threshold: float | None = None,
     ids: Sequence[str] | None = None,
     answers: Sequence[Answer] = (),
     like: Mapping[str, str] | None = None,
     merged: Mapping[str, str] | None = None,
+    model: str = "pool",
+    containment: Mapping[str, float] | None = None,
+    settings: EvidenceSettings | None = None,
 ) -> SymbolTable:
-    """Return the symbol table binding locations to clusters by opinion pool and assignment.
+    """Return the symbol table binding locations to clusters by a grounding model.
 
     ``rows`` holds P_L(s | class) for the member classes over ``locations``; ``functions``
     the function of each location ("in" | "on", default :data:`DEFAULT_FUNCTION`);
     ``answers`` earlier teacher answers the binding must respect (clusters confirmed as
-    the same place are merged first, see :func:`merge_confirmed`).
+    the same place are merged first, see :func:`merge_confirmed`). ``model`` "pool" (the
+    default here: the paper's pool and assignment) or "evidence" (the evidence model with
+    ``containment`` f_s, see :mod:`~groundsym.grounding.evidence`, and the claim rule);
+    ``threshold`` defaults to the model's (:func:`default_threshold`).
     """
     names = check_locations(locations)
     ids = list(ids) if ids is not None else cluster_ids(len(clusters))
     if len(ids) != len(clusters):
         raise ValueError(f"expected {len(clusters)} cluster ids, got {len(ids)}")
     joined, ids, alias, _ = merge_confirmed(clusters, ids, answers, merged)
-    matrix = probability_matrix(joined, rows, names)
+    if model == "evidence":
+        matrix = normalise(log_evidence(joined, rows, names, containment or {}, settings))
+    else:
+        matrix = probability_matrix(joined, rows, names)
     return bind_matrix(
         joined,
         matrix,
@@ -87,6 +103,30 @@ def bind(
         answers=answers,
         like=like,
         merged=alias,
+        model=model,
+    )
+
+
+def default_threshold(model: str) -> float:
+    """Return a model's binding threshold: CLAIM_PROBABILITY or the pool's BIND_THRESHOLD."""
+    return CLAIM_PROBABILITY if model == "evidence" else BIND_THRESHOLD
+
+
+def merge_clusters(parts: Sequence[Cluster]) -> Cluster:
+    """Return one cluster holding every component, member and observation of parts."""
+    if len(parts) == 1:
+        return parts[0]
+    members: dict[str, float] = {}
+    for part in parts:
+        for label, weight in part.members.items():
+            members[label] = members.get(label, 0.0) + weight
+    return Cluster.from_components(
+        np.concatenate([p.weights for p in parts]),
+        np.concatenate([p.means for p in parts]),
+        np.concatenate([p.covs for p in parts]),
+        members,
+        sum(p.enclosed for p in parts),
+        sum(p.known for p in parts),
     )
 
 
@@ -130,19 +170,7 @@ def merge_confirmed(
         if root_of(alias, cid) != cid:
             continue
         if cid in groups:
-            parts = [by_id[k] for k in groups[cid]]
-            members: dict[str, float] = {}
-            for part in parts:
-                for label, weight in part.members.items():
-                    members[label] = members.get(label, 0.0) + weight
-            result.append(
-                Cluster.from_components(
-                    np.concatenate([p.weights for p in parts]),
-                    np.concatenate([p.means for p in parts]),
-                    np.concatenate([p.covs for p in parts]),
-                    members,
-                )
-            )
+            result.append(merge_clusters([by_id[k] for k in groups[cid]]))
         else:
             result.append(by_id[cid])
         kept.append(cid)
@@ -155,18 +183,22 @@ def bind_matrix(
     locations: Sequence[str],
     functions: Mapping[str, str] | None = None,
     *,
-    threshold: float = BIND_THRESHOLD,
+    threshold: float | None = None,
     ids: Sequence[str] | None = None,
     answers: Sequence[Answer] = (),
     like: Mapping[str, str] | None = None,
     merged: Mapping[str, str] | None = None,
+    model: str = "pool",
 ) -> SymbolTable:
-    """Return the symbol table of the optimal assignment on a given probability matrix.
+    """Return the symbol table of a model's binding rule on a given probability matrix.
 
-    Clusters the answers confirm as one place are merged first (:func:`merge_confirmed`);
-    the row of a merged cluster is the weight-weighted mean of its parts' rows (the pool
-    is linear in the members).
+    Clusters the answers confirm as one place are merged first (:func:`merge_confirmed`).
+    The row of a merged cluster is, under the pool, the weight-weighted mean of its parts'
+    rows (the pool is linear in the members); under the evidence model the normalised
+    product of its parts' rows (their evidence adds up).
     """
+    if threshold is None:
+        threshold = default_threshold(model)
     names = tuple(locations)
     ids = list(ids) if ids is not None else cluster_ids(len(clusters))
     functions = dict(functions or {})
@@ -176,6 +208,10 @@ def bind_matrix(
     rows_now = []
     for cid in ids:
         parts = groups.get(cid, [cid])
+        if model == "evidence" and len(parts) > 1:
+            logs = sum(np.log(np.clip(row_of[k], 1e-300, None)) for k in parts)
+            rows_now.append(normalise(np.atleast_2d(logs))[0])
+            continue
         total = sum(weight_of[k] for k in parts)
         rows_now.append(sum(weight_of[k] * row_of[k] for k in parts) / total)
     matrix = np.array(rows_now).reshape(len(ids), len(names))
@@ -192,7 +228,7 @@ def bind_matrix(
         if answer.answer and any(c == ci for c, _ in yes):
             continue  # a cluster is one place: its first yes counts
         (yes if answer.answer else no).append((ci, si))
-    binding = assign(matrix, threshold, yes, no)
+    binding = decide(model, matrix, threshold, yes, no)
     symbols = []
     unnamed = []
     for i, cluster in enumerate(clusters):
@@ -223,6 +259,7 @@ def bind_matrix(
         threshold,
         {s: functions.get(s, DEFAULT_FUNCTION) for s in names},
         alias,
+        model,
     )
 
 

@@ -6,8 +6,9 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 from groundsym.errors import UnknownNameError
-from groundsym.grounding.assignment import assign
+from groundsym.grounding.assignment import BIND_THRESHOLD, assign
 from groundsym.grounding.binding import GroundingError, bind, check_locations, table_clusters
+from groundsym.grounding.evidence import kb_containment
 from groundsym.grounding.pool import kb_functions, kb_rows, probability_matrix
 from groundsym.ontology import Ontology
 from groundsym.symbols import SymbolTable
@@ -28,7 +29,9 @@ def rebind(
 ) -> SymbolTable:
     """Return the table's clusters bound anew over locations (default: the table's L).
 
-    Keeps the cluster ids and every teacher answer that still applies.
+    Keeps the cluster ids, the table's grounding model and every teacher answer that
+    still applies. Under the evidence model each of the table's places is scored as one
+    cluster (its parts were joined when it was grounded).
     """
     names = check_locations(tuple(locations) if locations is not None else table.locations)
     like = dict(table.like) | dict(like or {})
@@ -50,6 +53,8 @@ def rebind(
         answers=table.answers,
         like=like,
         merged=table.merged,
+        model=table.model,
+        containment=kb_containment(kb, names, like),
     )
 
 
@@ -104,8 +109,8 @@ def suggest_names(
     """Return (cluster id, name, P) offering each unnamed cluster a name not yet in L.
 
     The pool runs over the knowledge base's whole vocabulary; the names are assigned to the
-    unnamed clusters optimally (one name each), and pairs below the table's threshold are
-    left out.
+    unnamed clusters optimally (one name each), and pairs below the pool's threshold
+    (:data:`~groundsym.grounding.assignment.BIND_THRESHOLD`) are left out.
     """
     vocabulary = [s for s in kb.location_names() if s not in table.locations]
     if not table.unnamed or not vocabulary:
@@ -117,7 +122,7 @@ def suggest_names(
     full = probability_matrix(clusters, rows, everything)
     columns = [everything.index(s) for s in vocabulary]
     matrix = full[:, columns]
-    binding = assign(matrix, table.threshold)
+    binding = assign(matrix, BIND_THRESHOLD)
     return [
         (table.unnamed[c].cluster, vocabulary[s], float(matrix[c, s]))
         for c, s in sorted(binding.items())

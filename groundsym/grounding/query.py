@@ -9,8 +9,23 @@ import numpy as np
 
 from groundsym.gaussian import Cluster
 from groundsym.grounding.answers import carry_answers
-from groundsym.grounding.assignment import BIND_THRESHOLD
-from groundsym.grounding.binding import GroundingError, bind, check_locations
+from groundsym.grounding.binding import (
+    GroundingError,
+    bind,
+    bind_matrix,
+    check_locations,
+    cluster_ids,
+    merge_clusters,
+)
+from groundsym.grounding.evidence import (
+    DEFAULT_MODEL,
+    MODELS,
+    EvidenceSettings,
+    group_clusters,
+    kb_containment,
+    log_evidence,
+    normalise,
+)
 from groundsym.grounding.pool import kb_functions, kb_rows
 from groundsym.ontology import Ontology
 from groundsym.symbols import Answer, SymbolTable
@@ -93,13 +108,15 @@ def ground(
     clusters: int | None = None,
     include_seen: bool = False,
     *,
-    threshold: float = BIND_THRESHOLD,
+    threshold: float | None = None,
     like: Mapping[str, str] | None = None,
     ontology: Ontology | None = None,
     answers: Sequence[Answer] = (),
     functions: Mapping[str, str] | None = None,
     previous: SymbolTable | None = None,
     level_gap: float | None = LEVEL_GAP,
+    model: str = DEFAULT_MODEL,
+    settings: EvidenceSettings | None = None,
 ) -> SymbolTable:
     """Return the symbol table grounding locations (default: all of kb's) in memory.
 
@@ -110,7 +127,16 @@ def ground(
     of a ``previous`` table are kept for the clusters that cover the same places
     (:func:`carry_answers`). Clusters are cut into support levels ``level_gap`` m apart
     (:data:`LEVEL_GAP`), so a drawer is not one cluster with the counter top above it.
+
+    ``model`` is the grounding model (:mod:`~groundsym.grounding.evidence`): "evidence"
+    (the default) scores every cluster by the evidence model, joins the clusters that
+    make one place (:func:`~groundsym.grounding.evidence.group_clusters`; the ids of the
+    parts go to the table's ``merged``, the place keeps its first part's id) and binds by
+    the claim rule; "pool" is the paper's opinion pool and one-to-one assignment.
+    ``threshold`` defaults to the model's (0.8 for the claim rule, 0.1 for the pool).
     """
+    if model not in MODELS:
+        raise GroundingError(f"unknown grounding model {model!r} (known: {', '.join(MODELS)})")
     names = check_locations(tuple(locations) if locations is not None else kb.location_names())
     found = query_clusters(
         memory, method, max_deviation, clusters, include_seen, ontology, level_gap
@@ -126,4 +152,21 @@ def ground(
     rows = kb_rows(kb, labels, names, like, ontology)
     given = dict(kb_functions(kb, names, like))
     given.update(functions or {})
-    return bind(found, names, rows, given, threshold=threshold, answers=answers, like=like)
+    if model == "pool":
+        return bind(found, names, rows, given, threshold=threshold, answers=answers, like=like)
+    scores = log_evidence(found, rows, names, kb_containment(kb, names, like), settings)
+    groups = group_clusters(found, scores)
+    ids = cluster_ids(len(found))
+    merged = {ids[k]: ids[g[0]] for g in groups for k in g[1:]}
+    return bind_matrix(
+        [merge_clusters([found[k] for k in g]) for g in groups],
+        normalise(np.array([scores[g].sum(axis=0) for g in groups]).reshape(len(groups), -1)),
+        names,
+        given,
+        threshold=threshold,
+        ids=[ids[g[0]] for g in groups],
+        answers=answers,
+        like=like,
+        merged=merged,
+        model="evidence",
+    )

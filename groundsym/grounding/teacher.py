@@ -31,7 +31,8 @@ import numpy as np
 
 from groundsym.errors import InputError, SourceError
 from groundsym.files import decode_text, parse_json
-from groundsym.grounding.assignment import CONFIRM_MARGIN, assign, margins
+from groundsym.gaussian import Cluster
+from groundsym.grounding.assignment import CONFIRM_MARGIN, decide, margins
 from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
 from groundsym.grounding.describe import members_text
 from groundsym.region import Box
@@ -120,8 +121,8 @@ class OracleTeacher:
     slack: float = ORACLE_SLACK
     questions: int = field(default=0)
 
-    def truth(self, region: Region) -> str | None:
-        """Return the place holding most of the region's weight, or None."""
+    def truth(self, region: Region | Cluster) -> str | None:
+        """Return the place holding most of the region's (or cluster's) weight, or None."""
         best, share = None, 0.5
         total = float(np.sum(region.weights))
         for name, box in self.places.items():
@@ -238,7 +239,7 @@ def confirm(
     def constraints(extra: tuple[int, int] | None = None) -> dict[int, int]:
         pairs = set(yes.items()) | ({extra} if extra else set())
         banned = no | {(m, j) for m in parts for j in range(n_symbols)}
-        return assign(matrix, table.threshold, pairs, banned)
+        return decide(table.model, matrix, table.threshold, pairs, banned)
 
     def result() -> SymbolTable:
         """Return the table bound with the answers given so far."""
@@ -252,6 +253,7 @@ def confirm(
             answers=answers,
             like=table.like,
             merged=table.merged,
+            model=table.model,
         )
 
     def value(binding: dict[int, int]) -> float:
