@@ -47,17 +47,21 @@ def draw_ellipses(
     fill: bool = True,
     marker: str | None = ".",
     floor: float = 0.0,
+    axes: tuple[int, int] = (0, 1),
 ) -> list[Any]:
     """Draw the x–y (top view) sigma-contours of Gaussians on ax; return the patches.
 
     means (n, 3) and covs (n, 3, 3) in metres / m²; the default draws 2-sigma ellipses.
     With weights, fill opacity grows with the weight (relative to the largest). The
-    variances are clipped at floor (m²) first, as in :func:`ellipse_shape`.
+    variances are clipped at floor (m²) first, as in :func:`ellipse_shape`. ``axes``
+    picks the two coordinates drawn: (0, 1) the top view, (0, 2) a side view along y.
     """
     from matplotlib.patches import Ellipse
 
-    m = np.asarray(means, dtype=float).reshape(-1, 3)
-    c = np.asarray(covs, dtype=float).reshape(-1, 3, 3)
+    pick = list(axes)
+    m = np.asarray(means, dtype=float).reshape(-1, 3)[:, pick]
+    m = np.column_stack([m, np.zeros(len(m))])
+    c = np.asarray(covs, dtype=float).reshape(-1, 3, 3)[:, pick][:, :, pick]
     if weights is None:
         share = np.ones(len(m))
     else:
@@ -195,78 +199,183 @@ def plot_memory(
     return target
 
 
+def _label_boxes_overlap(a: Any, b: Any, pad: float = 2.0) -> bool:
+    return not (a.x1 + pad < b.x0 or b.x1 + pad < a.x0 or a.y1 + pad < b.y0 or b.y1 + pad < a.y0)
+
+
+#: Where a label may go relative to its anchor (offset points), tried in this order.
+_LABEL_OFFSETS = [
+    (dx, dy)
+    for r in (10, 24, 40, 58, 80)
+    for dx, dy in ((0, r), (0, -r), (r, 0), (-r, 0), (r, r), (-r, r), (r, -r), (-r, -r))
+]
+
+
+def place_labels(ax: Any, labels: Sequence[tuple[float, float, str, Any]]) -> list[Any]:
+    """Annotate (x, y, text, colour) on ax so that no two labels overlap; return the texts.
+
+    Each label tries offsets around its anchor, nearest first, keeping the first whose
+    box meets no label placed before it (nor the axes' edge); a label drawn away from its
+    anchor gets a thin leader line. The last offset is kept when none is free.
+    """
+    from matplotlib.text import Text
+
+    figure = ax.figure
+    renderer = figure.canvas.get_renderer()
+    frame = ax.get_window_extent(renderer)
+    placed: list[Any] = []
+    texts = []
+    for x, y, text, colour in labels:
+        chosen = None
+        for dx, dy in _LABEL_OFFSETS:
+            note = ax.annotate(
+                text,
+                (x, y),
+                xytext=(dx, dy),
+                textcoords="offset points",
+                ha="center",
+                va="center",
+                fontsize=7,
+                color=colour,
+                weight="bold",
+                arrowprops={"arrowstyle": "-", "color": colour, "linewidth": 0.5},
+            )
+            note.update_positions(renderer)
+            box = Text.get_window_extent(note, renderer)  # the text, not its leader line
+            inside = (
+                box.x0 >= frame.x0 and box.x1 <= frame.x1 and box.y0 >= frame.y0
+            ) and box.y1 <= frame.y1
+            if inside and not any(_label_boxes_overlap(box, other) for other in placed):
+                chosen = note
+                placed.append(box)
+                break
+            note.remove()
+        if chosen is None:  # nowhere free: the nearest spot above it
+            chosen = ax.annotate(
+                text, (x, y), xytext=(0, 10), textcoords="offset points", ha="center",
+                fontsize=7, color=colour, weight="bold",
+            )  # fmt: skip
+            chosen.update_positions(renderer)
+            placed.append(Text.get_window_extent(chosen, renderer))
+        texts.append(chosen)
+    return texts
+
+
+def _draw_regions(
+    ax: Any,
+    table: SymbolTable,
+    axes: tuple[int, int],
+    limit: float,
+    highlight: str | None = None,
+) -> list[tuple[float, float, str, Any]]:
+    """Draw every region of the table on ax in the view axes; return the label anchors."""
+    import matplotlib.pyplot as plt
+
+    colours = plt.get_cmap("tab10")
+    anchors = []
+    for k, region in enumerate(table.regions()):
+        named = isinstance(region, LocationSymbol)
+        colour: Any = colours(k % 10) if named else "0.45"
+        width = 1.5
+        if highlight is not None:
+            colour, width = ("red", 2.5) if region.cluster == highlight else ("0.6", 1.0)
+        draw_ellipses(
+            ax, region.means, region.covs, color=colour, linewidth=0.8 * width / 1.5,
+            fill=False, marker=None, floor=1e-12, axes=axes,
+        )  # fmt: skip
+        widened = region.cov + REGION_TOLERANCE**2 * np.eye(3)
+        draw_ellipses(
+            ax, region.mean[None], widened[None], color=colour, sigma=limit, linewidth=width,
+            linestyle="--", fill=False, marker=None, floor=1e-12, axes=axes,
+        )  # fmt: skip
+        name = region.name if isinstance(region, LocationSymbol) else "?"
+        text = f"{name} ({region.cluster}) P={region.probability:.2f}"
+        anchors.append((float(region.mean[axes[0]]), float(region.mean[axes[1]]), text, colour))
+    return anchors
+
+
+def _frame_views(top: Any, side: Any, table: SymbolTable) -> None:
+    """Set equal-aspect limits around every region on the top and the side view."""
+    regions = table.regions()
+    if not regions:
+        return
+    points = np.vstack([r.means for r in regions])
+    low, high = points.min(axis=0), points.max(axis=0)
+    pad = 0.4 + 0.1 * float(np.max(high - low))
+    top.set_xlim(low[0] - pad, high[0] + pad)
+    top.set_ylim(low[1] - pad, high[1] + pad)
+    side.set_xlim(low[0] - pad, high[0] + pad)
+    side.set_ylim(min(0.0, low[2] - 0.2), max(2.0, high[2] + 0.3))
+    for ax, (a, b) in ((top, ("x", "y")), (side, ("x", "z (height)"))):
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{a} (m)")
+        ax.set_ylabel(f"{b} (m)")
+        ax.grid(True, linewidth=0.3)
+
+
+def _save(fig: Any, path: str | Path) -> None:
+    import matplotlib.pyplot as plt
+
+    try:
+        with atomic_output(path, suffix=".png") as temporary:
+            fig.savefig(temporary, dpi=110, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+
+
 def plot_table(
     table: SymbolTable,
     path: str | Path,
     title: str | None = None,
     quantile: float | None = None,
 ) -> None:
-    """Write a top view (x-y) of the table's regions to a PNG at path, atomically.
+    """Write a top view (x-y) and a side view (x-z) of the table's regions to a PNG, atomically.
 
-    Each cluster's components are drawn as 2-sigma ellipses and its merged Gaussian as a
-    dashed ellipse at the membership quantile, labelled with its name and P.
+    Each region's components are drawn as 2-sigma ellipses and its merged Gaussian as a
+    dashed ellipse at the membership quantile; labels (name, cluster id, P) are placed
+    where they overlap no other label, with a leader line to their region. Unnamed
+    clusters are grey and labelled "?".
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    # the x-y shadow of the 3-D membership ellipsoid: the marginal ellipse at the same radius
+    # the shadow of the 3-D membership ellipsoid: the marginal ellipse at the same radius
     limit = float(np.sqrt(chi2_quantile(quantile or MEMBERSHIP_QUANTILE, 3)))
-    fig, ax = plt.subplots(figsize=(7, 6))
-    colours = plt.get_cmap("tab10")
-    points = []
-    for k, region in enumerate(table.regions()):
-        colour = colours(k % 10) if isinstance(region, LocationSymbol) else "0.5"
-        draw_ellipses(
-            ax,
-            region.means,
-            region.covs,
-            color=colour,
-            linewidth=0.8,
-            fill=False,
-            marker=None,
-            floor=1e-12,
-        )
-        widened = region.cov + REGION_TOLERANCE**2 * np.eye(3)
-        draw_ellipses(
-            ax,
-            region.mean[None],
-            widened[None],
-            color=colour,
-            sigma=limit,
-            linewidth=1.5,
-            linestyle="--",
-            fill=False,
-            marker=None,
-            floor=1e-12,
-        )
-        name = region.name if isinstance(region, LocationSymbol) else "(unnamed)"
-        top = region.mean[1] + limit * float(np.sqrt(widened[1, 1])) + 0.02
-        ax.annotate(
-            f"{region.cluster} {name} P={region.probability:.2f} (z {region.mean[2]:.2f} m)",
-            (region.mean[0], top),
-            ha="center",
-            va="bottom",
-            fontsize=8,
-            color=colour,
-            weight="bold",
-        )
-        points.append(region.means[:, :2])
-        points.append(np.array([[region.mean[0], top + 0.15]]))
-    if points:
-        stacked = np.vstack(points)
-        low, high = stacked.min(axis=0), stacked.max(axis=0)
-        pad = 0.3 + 0.1 * float(np.max(high - low))
-        ax.set_xlim(low[0] - pad, high[0] + pad)
-        ax.set_ylim(low[1] - pad, high[1] + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(title or "grounded location symbols (top view)")
-    ax.grid(True, linewidth=0.3)
-    try:
-        with atomic_output(path, suffix=".png") as temporary:
-            fig.savefig(temporary, dpi=110, bbox_inches="tight")
-    finally:
-        plt.close(fig)
+    fig, (top, side) = plt.subplots(1, 2, figsize=(13, 6))
+    _frame_views(top, side, table)
+    place_labels(top, _draw_regions(top, table, (0, 1), limit))
+    place_labels(side, _draw_regions(side, table, (0, 2), limit))
+    top.set_title("top view")
+    side.set_title("side view (heights)")
+    fig.suptitle(title or "grounded location symbols")
+    _save(fig, path)
+
+
+def plot_question(
+    table: SymbolTable,
+    cluster: str,
+    symbol: str,
+    path: str | Path,
+    quantile: float | None = None,
+) -> None:
+    """Write the picture of a teacher's question: the cluster (red) among the others.
+
+    A top and a side view, as :func:`plot_table`, titled "is this the SYMBOL?".
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    limit = float(np.sqrt(chi2_quantile(quantile or MEMBERSHIP_QUANTILE, 3)))
+    fig, (top, side) = plt.subplots(1, 2, figsize=(13, 6))
+    _frame_views(top, side, table)
+    for ax, axes in ((top, (0, 1)), (side, (0, 2))):
+        anchors = _draw_regions(ax, table, axes, limit, highlight=cluster)
+        place_labels(ax, anchors)
+    top.set_title("top view")
+    side.set_title("side view (heights)")
+    fig.suptitle(f"cluster {cluster} (red): is this the {symbol}?")
+    _save(fig, path)

@@ -176,6 +176,11 @@ def register(subparsers: Any) -> None:
     )
     q.add_argument("--all", action="store_true", help="ask about every cluster")
     q.add_argument(
+        "--pictures",
+        metavar="DIR",
+        help="draw a PNG per question here (the cluster in red, top and side view)",
+    )
+    q.add_argument(
         "--no-merge",
         action="store_true",
         help="do not ask whether a cluster is another part of a place bound elsewhere",
@@ -409,7 +414,13 @@ def confirm_command(args: argparse.Namespace) -> int:
         oracle.check_names(table.locations, args.oracle)
         teacher = oracle
     else:
-        teacher = TerminalTeacher(sys.stdin, sys.stdout)
+        pictures = None
+        if args.pictures:
+            pictures = Path(args.pictures)
+            if pictures.exists() and not pictures.is_dir():
+                raise InputError(f"--pictures {pictures}: not a folder")
+            pictures.mkdir(parents=True, exist_ok=True)
+        teacher = TerminalTeacher(sys.stdin, sys.stdout, table, pictures)
     target = args.output or args.symbols
     try:
         done = confirm(

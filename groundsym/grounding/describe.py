@@ -8,7 +8,10 @@ import numpy as np
 
 from groundsym.grounding.assignment import CONFIRM_MARGIN, margins
 from groundsym.grounding.binding import table_binding
-from groundsym.symbols import SymbolTable
+from groundsym.symbols import LocationSymbol, Region, SymbolTable
+
+#: Regions whose centres are this close horizontally (m) are one above the other.
+_OVER: float = 0.4
 
 
 def members_text(members: Mapping[str, float], most: int) -> str:
@@ -63,4 +66,66 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
     yes = sum(1 for a in table.answers if a.answer)
     lines.append("")
     lines.append(f"teacher: {len(table.answers)} questions answered ({yes} yes)")
+    return "\n".join(lines)
+
+
+def _called(region: Region) -> str:
+    if isinstance(region, LocationSymbol):
+        return f"the {region.name} ({region.cluster})"
+    return f"unnamed cluster {region.cluster}"
+
+
+def neighbours(region: Region, table: SymbolTable, most: int = 3) -> list[str]:
+    """Return how the nearest other regions of the table lie, nearest first (at most most)."""
+    found = []
+    for other in table.regions():
+        if other.cluster == region.cluster:
+            continue
+        offset = other.mean - region.mean
+        across = float(np.hypot(offset[0], offset[1]))
+        rise = float(offset[2])
+        if across < _OVER:
+            where = "under" if rise > 0 else "over"
+            text = f"{abs(rise):.2f} m {where} {_called(other)}"
+        else:
+            height = f", {abs(rise):.2f} m {'lower' if rise > 0 else 'higher'}"
+            text = f"{across:.1f} m from {_called(other)}" + (height if abs(rise) > 0.1 else "")
+        found.append((float(np.linalg.norm(offset)), text))
+    return [text for _, text in sorted(found)[:most]]
+
+
+def describe_region(region: Region, table: SymbolTable | None = None) -> str:
+    """Return what a person needs to answer about a cluster, over a few lines.
+
+    Its id and parts, where it is (centre, height, extent of its components), what it
+    holds, whether the robot had to open a door or a drawer to reach it, and (given the
+    table) its neighbouring places.
+    """
+    parts = [
+        k for k in (table.merged if table else {}) if table and table.root(k) == region.cluster
+    ]
+    x, y, z = region.mean.tolist()
+    low, high = region.means.min(axis=0), region.means.max(axis=0)
+    size = high - low
+    name = f"cluster {region.cluster}" + (f" (with {', '.join(sorted(parts))})" if parts else "")
+    lines = [
+        f"{name}: centre x {x:.2f} m, y {y:.2f} m; height {z:.2f} m "
+        f"(objects from {low[2]:.2f} to {high[2]:.2f} m); spread {size[0]:.2f} x {size[1]:.2f} m, "
+        f"{len(region.weights)} components",
+        f"  holds: {members_text(region.members, 6) or 'nothing known'}",
+    ]
+    if region.known > 0:
+        share = min(1.0, region.enclosed / region.known)
+        reached = (
+            "behind a door or in a drawer"
+            if share > 0.5
+            else "on an open surface (no door or drawer opened)"
+        )
+        lines.append(f"  reached: {reached}, {share:.0%} of its observations opened one")
+    else:
+        lines.append("  reached: not known whether a door or drawer was opened")
+    if table is not None:
+        near = neighbours(region, table)
+        if near:
+            lines.append(f"  near: {'; '.join(near)}")
     return "\n".join(lines)

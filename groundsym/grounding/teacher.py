@@ -34,7 +34,7 @@ from groundsym.files import decode_text, parse_json
 from groundsym.gaussian import Cluster
 from groundsym.grounding.assignment import CONFIRM_MARGIN, decide, margins
 from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
-from groundsym.grounding.describe import members_text
+from groundsym.grounding.describe import describe_region
 from groundsym.region import Box
 from groundsym.symbols import Answer, Region, SymbolTable
 
@@ -71,28 +71,39 @@ class Teacher(Protocol):
         ...
 
 
-def describe(region: Region) -> str:
-    """Return a one-line description of a cluster for a person: id, centre, members."""
-    x, y, z = region.mean.tolist()
-    shown = members_text(region.members, 6)
-    return (
-        f"cluster {region.cluster} at ({x:.2f}, {y:.2f}, {z:.2f}) m, "
-        f"{len(region.weights)} components, holding {shown or 'nothing known'}"
-    )
-
-
 class TerminalTeacher:
-    """A person at the terminal: prints the cluster, asks "is this cluster the X? [y/n]"."""
+    """A person at the terminal: shows the cluster, asks "is this cluster the X? [y/n]".
 
-    def __init__(self, stdin: TextIO | None = None, stdout: TextIO | None = None) -> None:
+    Given the ``table`` the cluster comes from, it shows where the cluster is, what it
+    holds, how it was reached and its neighbouring places
+    (:func:`~groundsym.grounding.describe.describe_region`); with ``pictures`` (a folder)
+    also a PNG per question, the cluster in red among the others from the top and the
+    side (:func:`groundsym.plotting.plot_question`).
+    """
+
+    def __init__(
+        self,
+        stdin: TextIO | None = None,
+        stdout: TextIO | None = None,
+        table: SymbolTable | None = None,
+        pictures: str | Path | None = None,
+    ) -> None:
         self.stdin = stdin if stdin is not None else sys.stdin
         self.stdout = stdout if stdout is not None else sys.stdout
+        self.table = table
+        self.pictures = None if pictures is None else Path(pictures)
         self.questions = 0
 
     def ask(self, region: Region, symbol: str) -> bool:
         """Return the person's answer, asking again until it is y(es) or n(o)."""
         self.questions += 1
-        print(describe(region), file=self.stdout)
+        print(describe_region(region, self.table), file=self.stdout)
+        if self.pictures is not None and self.table is not None:
+            from groundsym.plotting import plot_question
+
+            picture = self.pictures / f"question-{self.questions:02d}-{region.cluster}-{symbol}.png"
+            plot_question(self.table, region.cluster, symbol, picture)
+            print(f"  picture: {picture}", file=self.stdout)
         while True:
             print(f"is this cluster the {symbol}? [y/n] ", end="", file=self.stdout, flush=True)
             line = self.stdin.readline()

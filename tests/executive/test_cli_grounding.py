@@ -190,6 +190,25 @@ def test_symbols_confirm_asks_the_person_at_the_terminal(
     assert SymbolTable.load(out).question_count() == 0  # nothing written on failure
 
 
+def test_symbols_confirm_draws_a_picture_per_question(
+    memory: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    out = tmp_path / "s.json"
+    ground(memory, out, "--locations", "fridge,table")
+    monkeypatch.setattr("sys.stdin", io.StringIO("y\n"))
+    folder = tmp_path / "pictures"
+    command = ["symbols", "confirm", "-s", str(out), "--all", "--max-questions", "1"]
+    assert main([*command, "--pictures", str(folder)]) == 0
+    assert [p.suffix for p in folder.iterdir()] == [".png"]
+    assert "  picture: " in capsys.readouterr().out
+    (tmp_path / "file").write_text("")
+    assert main([*command, "--pictures", str(tmp_path / "file")]) == 2
+    assert "--pictures" in capsys.readouterr().err
+
+
 def test_symbols_on_a_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     missing = tmp_path / "s.json"
     assert main(["symbols", "show", "-s", str(missing)]) == 2

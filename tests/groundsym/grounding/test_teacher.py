@@ -118,8 +118,9 @@ def test_terminal_teacher_asks_until_y_or_n() -> None:
     teacher = TerminalTeacher(io.StringIO("maybe\ny\n"), out)
     assert teacher.ask(table.region("c0"), "fridge") is True
     text = out.getvalue()
-    assert text.startswith("cluster c0 at (")
-    assert "holding milk 2, beer 1, juice 1" in text
+    assert text.startswith("cluster c0: centre x ")
+    assert "  holds: milk 2, beer 1, juice 1" in text
+    assert "  reached: not known whether a door or drawer was opened" in text
     assert text.count("is this cluster the fridge? [y/n] ") == 2
     assert "please answer y or n" in text
     with pytest.raises(TeacherError) as error:
@@ -229,3 +230,21 @@ def test_a_name_without_a_column_is_bound_by_the_teacher() -> None:
     assert done.get("pantry").cluster == shelf_cluster
     assert Answer(shelf_cluster, "pantry", True) in done.answers
     assert truth(done.region(done.get("table").cluster)) == "table"
+
+
+def test_the_terminal_teacher_shows_neighbours_and_draws_each_question(tmp_path: Path) -> None:
+    table = kitchen_table(("fridge", "table", "counter"))
+    out = io.StringIO()
+    teacher = TerminalTeacher(io.StringIO("n\ny\n"), out, table, tmp_path)
+    first, second = table.regions()[0], table.regions()[1]
+    assert teacher.ask(first, "table") is False
+    assert teacher.ask(second, "fridge") is True
+    text = out.getvalue()
+    assert "  near: " in text and " m from the " in text
+    pictures = sorted(p.name for p in tmp_path.iterdir())
+    assert pictures == [
+        f"question-01-{first.cluster}-table.png",
+        f"question-02-{second.cluster}-fridge.png",
+    ]
+    assert (tmp_path / pictures[0]).read_bytes()[:4] == b"\x89PNG"
+    assert f"  picture: {tmp_path / pictures[0]}" in text
