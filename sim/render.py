@@ -71,6 +71,30 @@ def overview(kitchen: Scenery, width: int = 1024, height: int = 640) -> View:
     return View(eye, target, fov, width, height)
 
 
+def view_of(
+    kitchen: Scenery,
+    point: tuple[float, float, float],
+    width: int = 640,
+    height: int = 480,
+    distance: float = 1.4,
+) -> View:
+    """Return a camera looking at point from distance m towards the room's middle, 0.6 m up."""
+    x0, y0, x1, y1 = kitchen.scene.room
+    middle = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
+    at = np.asarray(point[:2], dtype=np.float64)
+    towards = middle - at
+    length = float(np.linalg.norm(towards))
+    step = towards / length if length > 1e-6 else np.array([0.0, -1.0])
+    eye = at + distance * step
+    return View(
+        (float(eye[0]), float(eye[1]), float(point[2]) + 0.6),
+        (float(point[0]), float(point[1]), float(point[2])),
+        55.0,
+        width,
+        height,
+    )
+
+
 def render_rgb(kitchen: Scenery, view: View) -> NDArray[np.uint8]:
     """Return the (h, w, 3) RGB image the view sees in the kitchen."""
     c = kitchen.client

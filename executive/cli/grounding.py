@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 from typing import Any
@@ -179,6 +180,12 @@ def register(subparsers: Any) -> None:
         "--pictures",
         metavar="DIR",
         help="draw a PNG per question here (the cluster in red, top and side view)",
+    )
+    q.add_argument(
+        "--scene",
+        metavar="FILE",
+        help="with --pictures, also a camera view of each cluster in this simulated "
+        "kitchen ('shipped': the shipped one), every door and drawer open",
     )
     q.add_argument(
         "--no-merge",
@@ -394,6 +401,39 @@ def add_command(args: argparse.Namespace) -> int:
 
 def confirm_command(args: argparse.Namespace) -> int:
     """Ask a teacher about uncertain bindings and record the answers."""
+    from groundsym.symbols import SymbolTable
+
+    _check_positive(args.max_questions, "--max-questions")
+    if args.scene and not args.pictures:
+        raise InputError("--scene draws camera views into --pictures DIR: give --pictures too")
+    scene = None if args.scene in (None, "shipped") else args.scene
+    if scene is not None:
+        from .arguments import check_scene
+
+        check_scene(scene)
+    table = SymbolTable.load(args.symbols)
+    with contextlib.ExitStack() as stack:
+        camera = _camera(stack, scene) if args.scene else None
+        return _confirm(args, table, camera)
+
+
+def _camera(stack: contextlib.ExitStack, scene: str | None) -> Any:
+    """Return a camera (region, path) drawing views of the simulated kitchen, open for stack."""
+    from sim.kitchen import Kitchen
+    from sim.render import render_rgb, view_of, write_png
+
+    kitchen = stack.enter_context(Kitchen(scene, seed=0))
+    kitchen.open_all()
+
+    def camera(region: Any, path: Path) -> Path:
+        x, y, z = (float(v) for v in region.mean)
+        return write_png(render_rgb(kitchen, view_of(kitchen, (x, y, z))), path)
+
+    return camera
+
+
+def _confirm(args: argparse.Namespace, table: Any, camera: Any) -> int:
+    """Run the teacher's loop of confirm_command and write the answers."""
     import numpy as np
 
     from groundsym.grounding import describe_table
@@ -404,10 +444,7 @@ def confirm_command(args: argparse.Namespace) -> int:
         TerminalTeacher,
         confirm,
     )
-    from groundsym.symbols import SymbolTable
 
-    _check_positive(args.max_questions, "--max-questions")
-    table = SymbolTable.load(args.symbols)
     teacher: Teacher
     if args.oracle:
         oracle = OracleTeacher.load(args.oracle)
@@ -420,7 +457,7 @@ def confirm_command(args: argparse.Namespace) -> int:
             if pictures.exists() and not pictures.is_dir():
                 raise InputError(f"--pictures {pictures}: not a folder")
             pictures.mkdir(parents=True, exist_ok=True)
-        teacher = TerminalTeacher(sys.stdin, sys.stdout, table, pictures)
+        teacher = TerminalTeacher(sys.stdin, sys.stdout, table, pictures, camera)
     target = args.output or args.symbols
     try:
         done = confirm(

@@ -22,7 +22,7 @@ ground-truth regions (axis-aligned boxes), as a simulator can.
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final, Protocol, TextIO
@@ -78,7 +78,8 @@ class TerminalTeacher:
     holds, how it was reached and its neighbouring places
     (:func:`~groundsym.grounding.describe.describe_region`); with ``pictures`` (a folder)
     also a PNG per question, the cluster in red among the others from the top and the
-    side (:func:`groundsym.plotting.plot_question`).
+    side (:func:`groundsym.plotting.plot_question`), and, given a ``camera`` (region,
+    path) that draws what a camera sees there (the simulator's), that picture beside it.
     """
 
     def __init__(
@@ -87,11 +88,13 @@ class TerminalTeacher:
         stdout: TextIO | None = None,
         table: SymbolTable | None = None,
         pictures: str | Path | None = None,
+        camera: Callable[[Region, Path], object] | None = None,
     ) -> None:
         self.stdin = stdin if stdin is not None else sys.stdin
         self.stdout = stdout if stdout is not None else sys.stdout
         self.table = table
         self.pictures = None if pictures is None else Path(pictures)
+        self.camera = camera
         self.questions = 0
 
     def ask(self, region: Region, symbol: str) -> bool:
@@ -101,9 +104,14 @@ class TerminalTeacher:
         if self.pictures is not None and self.table is not None:
             from groundsym.plotting import plot_question
 
-            picture = self.pictures / f"question-{self.questions:02d}-{region.cluster}-{symbol}.png"
+            stem = f"question-{self.questions:02d}-{region.cluster}-{symbol}"
+            picture = self.pictures / f"{stem}.png"
             plot_question(self.table, region.cluster, symbol, picture)
             print(f"  picture: {picture}", file=self.stdout)
+            if self.camera is not None:
+                view = self.pictures / f"{stem}-camera.png"
+                self.camera(region, view)
+                print(f"  camera view: {view}", file=self.stdout)
         while True:
             print(f"is this cluster the {symbol}? [y/n] ", end="", file=self.stdout, flush=True)
             line = self.stdin.readline()

@@ -207,6 +207,26 @@ def test_symbols_confirm_draws_a_picture_per_question(
     (tmp_path / "file").write_text("")
     assert main([*command, "--pictures", str(tmp_path / "file")]) == 2
     assert "--pictures" in capsys.readouterr().err
+    assert main([*command, "--scene", "shipped"]) == 2
+    assert "give --pictures too" in capsys.readouterr().err
+
+
+def test_symbols_confirm_shows_a_camera_view_in_the_simulated_kitchen(
+    memory: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    out = tmp_path / "s.json"
+    ground(memory, out, "--locations", "fridge,table")
+    monkeypatch.setattr("sys.stdin", io.StringIO("y\n"))
+    folder = tmp_path / "pictures"
+    command = ["symbols", "confirm", "-s", str(out), "--all", "--max-questions", "1"]
+    assert main([*command, "--pictures", str(folder), "--scene", "shipped"]) == 0
+    names = sorted(p.name for p in folder.iterdir())
+    assert len(names) == 2 and names[0].endswith("-camera.png")
+    assert (folder / names[0]).read_bytes()[:4] == b"\x89PNG"
+    assert "  camera view: " in capsys.readouterr().out
 
 
 def test_symbols_on_a_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
