@@ -2,11 +2,13 @@
 
 Two rules, one per grounding model (:func:`decide`):
 
-* ``"evidence"`` (:func:`claim`): a cluster takes its most probable symbol when that
-  probability is at least :data:`CLAIM_PROBABILITY` and no other cluster claims the symbol
-  with a higher one; a cluster below it stays unnamed (the binding abstains rather than
-  guess). A symbol nobody claimed then goes to the unnamed cluster for which it is the
-  most probable of the symbols still free, if that probability is at least
+* ``"evidence"`` (:func:`claim`): clusters take their most probable symbol, the strongest
+  claim first, while it is at least :data:`CLAIM_PROBABILITY`; a symbol is one place, so
+  once taken it is ruled out for the clusters too far away to be part of that place
+  (:data:`PART_REACH`), whose rows are renormalised over the other symbols. A cluster
+  with no claim that strong stays unnamed (the binding abstains rather than guess). A
+  symbol nobody claimed then goes to the unnamed cluster for which it is the most
+  probable of the symbols still free, if that probability is at least
   :data:`FILL_PROBABILITY` (every location of L is assumed to be somewhere).
 * ``"pool"`` (:func:`assign`, the paper's): an optimal assignment on the matrix (one
   symbol per cluster, one cluster per symbol) maximising the summed probability
@@ -33,6 +35,8 @@ BIND_THRESHOLD: Final = 0.1
 CLAIM_PROBABILITY: Final = 0.8
 #: ... and the probability with which a symbol nobody claimed may still be given.
 FILL_PROBABILITY: Final = 0.3
+#: Clusters farther apart than this (m, horizontally) cannot be parts of one place.
+PART_REACH: Final = 1.0
 #: A bound symbol whose margin (see :func:`margins`) is below this value is uncertain, and
 #: ``symbols confirm`` asks the teacher about it.
 CONFIRM_MARGIN: Final = 0.15
@@ -107,12 +111,20 @@ def claim(
     yes: Iterable[tuple[int, int]] = (),
     no: Iterable[tuple[int, int]] = (),
     fill: float = FILL_PROBABILITY,
+    positions: NDArray[np.float64] | None = None,
 ) -> dict[int, int]:
     """Return the binding {cluster index: symbol index} of the claim rule on matrix.
 
     ``yes`` pairs (a teacher's confirmations) are always bound and their symbols taken;
     ``no`` pairs are never bound: their probability is taken out of the row, and the rest
-    of the row is renormalised before the rule is applied.
+    of the row is renormalised. Then the clusters claim symbols, the strongest claim
+    first, while one is at least ``threshold``. A symbol is one place: once a cluster has
+    taken it, every cluster farther than :data:`PART_REACH` m from it (``positions``,
+    (n, 2) horizontal centres) is conditioned on not being that symbol (its row is
+    renormalised over the others); a nearer one keeps that share (it may be an unjoined
+    part of the same place) and so claims less. Last, a symbol nobody took goes to the
+    unbound cluster for which it is the most probable of the free symbols, if that
+    probability is at least ``fill``.
     """
     probs = np.array(matrix, dtype=np.float64)
     if probs.ndim != 2:
@@ -125,26 +137,37 @@ def claim(
         probs[int(c), int(s)] = 0.0
     total = probs.sum(axis=1, keepdims=True)
     probs = np.divide(probs, total, out=np.zeros_like(probs), where=total > 0)
-    taken: set[int] = set()
+    where = None if positions is None else np.asarray(positions, dtype=np.float64)
+    owner: dict[int, int] = {}  # symbol -> the cluster that took it
     for c, s in yes:
         if int(c) not in binding:
             binding[int(c)] = int(s)
-            taken.add(int(s))
-    best: dict[int, tuple[float, int]] = {}
-    for c in range(n_clusters):
-        if c in binding:
-            continue
-        s = int(np.argmax(probs[c]))
-        p = float(probs[c, s])
-        if p >= threshold and s not in taken and (s not in best or p > best[s][0]):
-            best[s] = (p, c)
-    for s, (_, c) in best.items():
+            owner.setdefault(int(s), int(c))
+    while True:
+        best: tuple[float, int, int] | None = None
+        for c in range(n_clusters):
+            if c in binding:
+                continue
+            row = probs[c].copy()
+            for s, other in owner.items():
+                if where is None or float(np.linalg.norm(where[c] - where[other])) >= PART_REACH:
+                    row[s] = 0.0
+            mass = float(row.sum())
+            if mass <= 0:
+                continue
+            s = int(np.argmax(row))
+            p = float(row[s]) / mass
+            if s not in owner and (best is None or p > best[0]):
+                best = (p, c, s)
+        if best is None or best[0] < threshold:
+            break
+        _, c, s = best
         binding[c] = s
-        taken.add(s)
+        owner[s] = c
     for s in range(n_symbols):
-        if s in taken:
+        if s in owner:
             continue
-        free = [j for j in range(n_symbols) if j not in taken]
+        free = [j for j in range(n_symbols) if j not in owner]
         candidates = [
             c
             for c in range(n_clusters)
@@ -155,7 +178,7 @@ def claim(
         if candidates:
             c = max(candidates, key=lambda k: (float(probs[k, s]), -k))
             binding[c] = s
-            taken.add(s)
+            owner[s] = c
     return binding
 
 
@@ -165,10 +188,14 @@ def decide(
     threshold: float,
     yes: Iterable[tuple[int, int]] = (),
     no: Iterable[tuple[int, int]] = (),
+    positions: NDArray[np.float64] | None = None,
 ) -> dict[int, int]:
-    """Return the binding of a model's rule: :func:`claim` ("evidence") or :func:`assign`."""
+    """Return the binding of a model's rule: :func:`claim` ("evidence") or :func:`assign`.
+
+    ``positions`` (n, 2) are the clusters' horizontal centres, which the claim rule uses.
+    """
     if model == "evidence":
-        return claim(matrix, threshold, yes, no)
+        return claim(matrix, threshold, yes, no, positions=positions)
     if model == "pool":
         return assign(matrix, threshold, yes, no)
     raise ValueError(f"model must be 'evidence' or 'pool', got {model!r}")

@@ -228,7 +228,8 @@ def bind_matrix(
         if answer.answer and any(c == ci for c, _ in yes):
             continue  # a cluster is one place: its first yes counts
         (yes if answer.answer else no).append((ci, si))
-    binding = decide(model, matrix, threshold, yes, no)
+    positions = np.array([c.mean[:2] for c in clusters]).reshape(len(clusters), 2)
+    binding = decide(model, matrix, threshold, yes, no, positions)
     symbols = []
     unnamed = []
     for i, cluster in enumerate(clusters):

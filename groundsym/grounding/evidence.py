@@ -93,6 +93,9 @@ STACK_BELOW: Final = 0.15
 STACK_ABOVE: Final = 0.8
 #: f_s is kept this far from 0 and 1: a fridge's door may have been open already.
 CONTAINMENT_CLIP: Final = 0.05
+#: Clusters stacked in one footprint may be one place (the boards of a cabinet or a
+#: shelving unit) when at most this far apart in height (m).
+JOIN_RISE: Final = 1.2
 #: Clusters on one support side by side: heights within this (m), components this close.
 SIDE_HEIGHT: Final = 0.05
 SIDE_REACH: Final = 0.3
@@ -241,8 +244,10 @@ def group_clusters(clusters: Sequence[Cluster], scores: NDArray[np.float64]) -> 
     (both behind a door or drawer, or both not, or both unknown), and either they stand
     side by side on one support height (heights within :data:`SIDE_HEIGHT` m, components
     within :data:`SIDE_REACH` m: a long table, a worktop) or they are stacked within one
-    footprint (within :data:`STACK_REACH` m, at most :data:`STACK_ABOVE` m apart in height:
-    the boards of a fridge) and their most probable symbol is the same. The relation is
+    footprint (within :data:`STACK_REACH` m, at most :data:`JOIN_RISE` m apart in height)
+    and either both are open surfaces (the boards of a shelving unit: an open surface
+    right over another is seldom another place) or their most probable symbol is the same
+    (the boards of a fridge; a drawer under a cupboard stays apart). The relation is
     closed transitively.
     """
     n = len(clusters)
@@ -267,7 +272,8 @@ def group_clusters(clusters: Sequence[Cluster], scores: NDArray[np.float64]) -> 
             rise = abs(float(a.mean[2] - b.mean[2]))
             reach = _reach(a, b)
             side = rise < SIDE_HEIGHT and reach < SIDE_REACH
-            stack = reach < STACK_REACH and rise <= STACK_ABOVE and best[i] == best[j]
+            alike = best[i] == best[j] or reached(a) is False
+            stack = reach < STACK_REACH and rise <= JOIN_RISE and alike
             if side or stack:
                 parent[root(j)] = root(i)
     groups: dict[int, list[int]] = {}

@@ -242,6 +242,7 @@ def confirm(
     index = {cid: i for i, cid in enumerate(ids)}
     where = {s: j for j, s in enumerate(names)}
     regions = list(table.regions())
+    positions = np.array([r.mean[:2] for r in regions]).reshape(len(regions), 2)
     answers = list(table.answers)
     yes: dict[int, int] = {}  # cluster -> its confirmed symbol (one cluster per symbol)
     parts: set[int] = set()  # clusters confirmed as parts of a place bound elsewhere
@@ -258,7 +259,7 @@ def confirm(
     def constraints(extra: tuple[int, int] | None = None) -> dict[int, int]:
         pairs = set(yes.items()) | ({extra} if extra else set())
         banned = no | {(m, j) for m in parts for j in range(n_symbols)}
-        return decide(table.model, matrix, table.threshold, pairs, banned)
+        return decide(table.model, matrix, table.threshold, pairs, banned, positions)
 
     def result() -> SymbolTable:
         """Return the table bound with the answers given so far."""

@@ -123,11 +123,17 @@ def test_the_claim_rule_abstains_keeps_the_strongest_claim_and_fills_what_is_lef
             [0.60, 0.25, 0.15],  # leans to a taken symbol, too weak for a free one
         ]
     )
-    assert claim(p) == {0: 0, 2: 1}
-    assert claim(p, fill=0.6) == {0: 0}  # nothing filled below the fill probability
+    # clusters 0 and 1 stand 0.3 m apart (1 may be a part of 0's place), 2 and 3 far off
+    at = np.array([[0.0, 0.0], [0.3, 0.0], [5.0, 0.0], [10.0, 0.0]])
+    assert claim(p, positions=at) == {0: 0, 2: 1}
+    assert claim(p, fill=0.6, positions=at) == {0: 0}  # nothing filled below the fill
     # a teacher's yes is bound and takes its symbol; a no takes its mass out of the row
-    assert claim(p, yes=[(1, 0)]) == {1: 0, 2: 1}
-    assert claim(p, no=[(0, 0)]) == {0: 1, 1: 0, 2: 2}
+    assert claim(p, yes=[(1, 0)], positions=at) == {1: 0, 2: 1}
+    assert claim(p, no=[(0, 0)], positions=at) == {0: 1, 1: 0, 2: 2}
+    # all far apart: a taken symbol is ruled out for everyone else, so cluster 1, sure
+    # it is not symbol 0, is symbol 1
+    far = np.array([[0.0, 0.0], [3.0, 0.0], [6.0, 0.0], [9.0, 0.0]])
+    assert claim(p, positions=far) == {0: 0, 1: 1, 2: 2}
     assert decide("pool", p, 0.1) != decide("evidence", p, CLAIM_PROBABILITY)
     with pytest.raises(ValueError, match="model must be"):
         decide("vote", p, 0.5)
