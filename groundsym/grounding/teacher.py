@@ -32,7 +32,7 @@ import numpy as np
 from groundsym.errors import InputError, SourceError
 from groundsym.files import decode_text, parse_json
 from groundsym.gaussian import Cluster
-from groundsym.grounding.assignment import CONFIRM_MARGIN, decide, margins
+from groundsym.grounding.assignment import CONFIRM_MARGIN, PART_REACH, decide, margins
 from groundsym.grounding.binding import bind_matrix, table_clusters, table_matrix, uncertain
 from groundsym.grounding.describe import describe_region
 from groundsym.region import Box
@@ -320,7 +320,20 @@ def confirm(
             if merge
             else []
         )
-        if order == "prior":
+        if order == "prior" and table.model == "evidence":
+            # the evidence model's P(s | c) is this cluster's own posterior: most probable
+            # first; "another part of it?" only for places within PART_REACH (a symbol is
+            # one place), ranked by the same P
+            def near(s: int, c: int = c) -> bool:
+                return any(
+                    float(np.linalg.norm(positions[c] - positions[k])) < PART_REACH
+                    for k, j in yes.items()
+                    if j == s
+                )
+
+            candidates += [s for s in extras if near(s)]
+            candidates.sort(key=lambda s: (-matrix[c, s], names[s]))
+        elif order == "prior":
             # the symbol whose best joint binding (this cluster being that symbol) is the most
             # probable comes first: the assignment's own choice, then its runners-up
             def joint(s: int, c: int = c) -> float:
