@@ -14,10 +14,10 @@ of it and a uniform spot on the board; the putdown and the later pickup are obse
 :data:`DOORS`). Grounding: the default spatial memory, Runnalls reduction at M = 0.4 m
 cut into support levels, the default knowledge base restricted to the kitchen's places.
 
-**Simulated kitchens** (``--generated``, default 5): kitchens of ``groundsym sim
-generate --seed K`` (K = 1, 2, ...), whose observations are the simulated robot's own
-demonstrations there (``sim.operator.explore``, 6 episodes), the truth the simulator's
-place volumes.
+**Simulated kitchens**: ``--generated`` (default 5) kitchens of ``groundsym sim generate
+--seed K`` (K = 1, 2, ...) and the shipped kitchen with ``--shipped`` (default 3)
+demonstration seeds, whose observations are the simulated robot's own demonstrations
+there (``sim.operator.explore``, 6 episodes), the truth the simulator's place volumes.
 
 Printed for each, with no teacher, for three bindings measured in the same run: the
 evidence model with its claim rule (groundsym's default), the paper's opinion pool with a
@@ -30,13 +30,13 @@ binding of symbols to clusters):
 * **abstained**: the share of places whose symbol is bound to nothing;
 * **observed**: the share of places that got any observation (the ceiling of every method).
 
-Then, in the random kitchens, the answers ("is this cluster the fridge?") the active
-grounding loop (:func:`groundsym.grounding.teacher.confirm`, every cluster asked about)
-needs to reach a fully correct binding, asking in the order of the prior against a
+Then, in the random and the simulated kitchens, the answers ("is this cluster the
+fridge?") the active grounding loop (:func:`groundsym.grounding.teacher.confirm`, every
+cluster asked about) needs to reach a fully correct binding, asking in the order of the prior against a
 uniform order. Targets (issue "Grounding that is right before the teacher speaks"), at 100
 observations: correct ≥ 90 %, wrong ≤ 2 %, uniform / prior ≥ 2.
 
-Run: ``python benchmarks/grounding.py [--kitchens 30] [--generated 5] [--seed 0]``.
+Run: ``python benchmarks/grounding.py [--kitchens 30] [--generated 5] [--shipped 3] [--seed 0]``.
 """
 
 from __future__ import annotations
@@ -388,8 +388,12 @@ def run_random(kitchens: int, seed: int, kb: KnowledgeBase) -> None:
     )
 
 
-def run_generated(kitchens: int, seed: int, kb: KnowledgeBase) -> None:
-    """Print the binding scores in generated kitchens from the simulated robot's demonstrations."""
+def run_simulated(generated: int, shipped: int, seed: int, kb: KnowledgeBase) -> None:
+    """Print binding scores and teacher answers from the simulated robot's demonstrations.
+
+    Generated kitchens 1..generated (demonstration seed K in kitchen K) and the shipped
+    kitchen with demonstration seeds 0..shipped-1.
+    """
     from executive.cli.demo import DEMO_LOCATIONS
     from sim.generate import generate_scene
     from sim.kitchen import Kitchen as SimKitchen
@@ -397,34 +401,69 @@ def run_generated(kitchens: int, seed: int, kb: KnowledgeBase) -> None:
     from sim.scene import parse_scene
 
     guessing = np.random.default_rng([seed, 3])
-    rows: dict[object, dict[str, list[Score]]] = {"demonstrations": {m: [] for m in METHODS}}
-    observed: dict[object, list[float]] = {"demonstrations": []}
-    counts = []
+    asking = np.random.default_rng([seed, 4])
+    runs = [(f"generated {k}", k) for k in range(1, generated + 1)]
+    runs += [(f"shipped, seed {k}", k) for k in range(shipped)]
+    keys = {"generated": "generated kitchens", "shipped": "shipped kitchen"}
+    rows: dict[object, dict[str, list[Score]]] = {}
+    observed: dict[object, list[float]] = {}
+    effort: dict[str, dict[str, list[float]]] = {}
+    counts: dict[str, list[int]] = {}
     start = time.perf_counter()
-    for k in range(1, kitchens + 1):
-        scene = parse_scene(generate_scene(k), f"generated kitchen {k}")
+    for done_runs, (name, k) in enumerate(runs, 1):
+        key = keys[name.split()[0].rstrip(",")]
+        scene = None
+        if name.startswith("generated"):
+            scene = parse_scene(generate_scene(k), f"generated kitchen {k}")
         with SimKitchen(scene, seed=k) as world:
             observations = explore(world, 6, np.random.default_rng([k, 11]))
             truth_places = dict(world.truth.places)
         memory = SpatialMemory()
         memory.add_many(observations)
-        counts.append(sum(1 for o in observations if o.is_support))
+        counts.setdefault(key, []).append(sum(1 for o in observations if o.is_support))
         places = [p for p in DEMO_LOCATIONS if p in truth_places]
         oracle = OracleTeacher(truth_places)
-        scores, _, found = bind_all(memory, kb, places, oracle, guessing)
+        scores, tables, found = bind_all(memory, kb, places, oracle, guessing)
         for method, value in scores.items():
-            rows["demonstrations"][method].append(value)
+            rows.setdefault(key, {m: [] for m in METHODS})[method].append(value)
         seen = {oracle.truth(c) for c in found} - {None}
-        observed["demonstrations"].append(len(seen & set(places)) / len(places))
+        observed.setdefault(key, []).append(len(seen & set(places)) / len(places))
+        for order, model in (("prior", "evidence"), ("uniform", "evidence"), ("prior", "pool")):
+            teacher = OracleTeacher(truth_places)
+            confirm(tables[model], teacher, everything=True, order=order, rng=asking, merge=False)
+            effort.setdefault(key, {}).setdefault(f"{order} {model}", []).append(
+                float(teacher.questions)
+            )
         elapsed = time.perf_counter() - start
-        print(f"\rgenerated kitchens: {k}/{kitchens} ({elapsed:.0f} s)", end="", file=sys.stderr)
+        print(
+            f"\rsimulated kitchens: {done_runs}/{len(runs)} ({elapsed:.0f} s)",
+            end="",
+            file=sys.stderr,
+        )
     print(file=sys.stderr)
     print(
-        f"binding with no teacher in {kitchens} generated kitchens (groundsym sim generate "
-        f"--seed 1..{kitchens}), the simulated robot's demonstrations: "
-        f"{np.mean(counts):.0f} support observations on average"
+        f"binding with no teacher from the simulated robot's demonstrations (6 episodes): "
+        f"{generated} generated kitchens (groundsym sim generate --seed 1..{generated}), "
+        f"the shipped kitchen with {shipped} demonstration seeds (0..{shipped - 1}); "
+        + ", ".join(f"{k}: {np.mean(v):.0f} support observations" for k, v in counts.items())
     )
     print_scores("", rows, observed)
+    print()
+    print("teacher answers to reach a fully correct binding, simulated kitchens")
+    print_table(
+        ["kitchens", "evidence, prior order", "evidence, uniform order", "uniform / prior",
+         "pool, prior order"],
+        [
+            [
+                key,
+                cell(e["prior evidence"]),
+                cell(e["uniform evidence"]),
+                f"{np.mean(e['uniform evidence']) / np.mean(e['prior evidence']):.2f}",
+                cell(e["prior pool"]),
+            ]
+            for key, e in effort.items()
+        ],
+    )  # fmt: skip
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -434,14 +473,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--generated", type=int, default=5, help="generated kitchens simulated (5; 0: none)"
     )
+    parser.add_argument(
+        "--shipped", type=int, default=3, help="demonstration seeds in the shipped kitchen (3)"
+    )
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     kb = KnowledgeBase.default()
     if args.kitchens:
         run_random(args.kitchens, args.seed, kb)
-    if args.generated:
+    if args.generated or args.shipped:
         print()
-        run_generated(args.generated, args.seed, kb)
+        run_simulated(args.generated, args.shipped, args.seed, kb)
     return 0
 
 
