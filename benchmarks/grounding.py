@@ -32,9 +32,9 @@ binding of symbols to clusters):
 
 Then, in the random and the simulated kitchens, the answers ("is this cluster the
 fridge?") the active grounding loop (:func:`groundsym.grounding.teacher.confirm`, every
-cluster asked about) needs to reach a fully correct binding, asking in the order of the prior against a
-uniform order. Targets (issue "Grounding that is right before the teacher speaks"), at 100
-observations: correct ≥ 90 %, wrong ≤ 2 %, uniform / prior ≥ 2.
+cluster asked about) needs to reach a fully correct binding, asking in the order of the
+prior against a uniform order. Targets at 100 observations in the random kitchens:
+correct ≥ 90 %, wrong ≤ 2 %, uniform / prior ≥ 2.
 
 Run: ``python benchmarks/grounding.py [--kitchens 30] [--generated 5] [--shipped 3] [--seed 0]``.
 """
