@@ -1,8 +1,9 @@
-"""Binding: the symbol table of an optimal assignment, with the teacher's answers respected.
+"""Binding: the symbol table of a model's binding rule, with the teacher's answers respected.
 
-Clusters the teacher confirmed as one place are merged first (:func:`merge_confirmed`);
-confirmed pairs are always bound and denied ones never (see
-:func:`~groundsym.grounding.assignment.assign`).
+The rule is the evidence model's claim rule or the pool's optimal assignment
+(:func:`~groundsym.grounding.assignment.decide`). Clusters the teacher confirmed as one
+place are merged first (:func:`merge_confirmed`); confirmed pairs are always bound and
+denied ones never.
 """
 
 from __future__ import annotations
