@@ -35,10 +35,12 @@ def register(subparsers: Any) -> None:
             "scores each cluster by what it holds (the knowledge base's P_L(location | "
             "class) turned by Bayes' rule), whether the robot had to open a door or drawer "
             "to reach it, its height and what stands over it; joins the clusters that make "
-            "one place (stacked in one footprint, or side by side on one height); and "
-            "binds a symbol to a place only when P >= the threshold and no other place "
-            "claims it more strongly, leaving the rest unnamed for the teacher. --model "
-            "pool is the paper's linear opinion pool with an optimal one-to-one assignment. "
+            "one place (stacked in one footprint, or side by side on one height); then "
+            "places claim their best symbol, strongest first, while P >= the threshold (a "
+            "symbol once taken is ruled out for places more than 1 m away), the rest stay "
+            "unnamed for the teacher, and a symbol nobody claimed goes to the unnamed "
+            "place it is the likeliest free symbol for, at P >= 0.3. --model pool is the "
+            "paper's linear opinion pool with an optimal one-to-one assignment. "
             "Writes symbols.json and prints the binding and the full matrix."
         ),
     )
