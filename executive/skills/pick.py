@@ -2,7 +2,8 @@
 
 The robot reaches only where it believes the item is: the world is asked to grasp an
 object of the item's class at the freshest believed position (the mean just perceived,
-when the look saw it); an item known only by a prior is not reached for blindly. A
+when the look saw it); an item known only by a prior is not reached for blindly, but
+looked for at the other parts of its place first (:func:`search_spots`). A
 grasp that finds nothing (or something else) there lowers the belief, and the robot
 looks once more and tries again if it sees the item now. A container found closed at its
 own stand is opened; a drawer or door the domain does not model is opened to look
@@ -36,6 +37,37 @@ from .putdown import REFUSED_THERE, place_from_nearest_stand, sample_rest
 
 #: Failures of a grasp at a believed pose that say the belief there was wrong.
 MISSED = frozenset({FailureReason.NOT_FOUND, FailureReason.GRASP_FAILED})
+#: Further looks a pick takes at other parts of a place (another board, the top of a
+#: shelf) when the item is believed there by a prior alone and the first look missed it.
+SEARCH_LOOKS = 2
+#: A part of the place counts as another spot to look at when it lies this far (m) from
+#: every spot looked at already.
+SEARCH_APART = 0.2
+
+
+def search_spots(
+    symbol: Symbol, looked: NDArray[np.float64], most: int
+) -> list[NDArray[np.float64]]:
+    """Return up to most spots of the symbol's region to look at, each far from those before.
+
+    The spots are the region's component means (where things of that place were seen or
+    put down), the one farthest from every spot looked at first; a symbol without
+    components (a box) has none.
+    """
+    means = getattr(symbol, "means", None)
+    if means is None:
+        return []
+    points = np.asarray(means, dtype=np.float64).reshape(-1, 3)
+    looked_at = [np.asarray(looked, dtype=np.float64)]
+    spots: list[NDArray[np.float64]] = []
+    for _ in range(most):
+        distance = np.min([np.linalg.norm(points - q, axis=1) for q in looked_at], axis=0)
+        k = int(np.argmax(distance))
+        if float(distance[k]) < SEARCH_APART:
+            break
+        spots.append(points[k])
+        looked_at.append(points[k])
+    return spots
 
 
 def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> SkillResult:
@@ -96,6 +128,20 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             perception = look(ctx, target)
             perceptions.append(perception)
             seen = _seen(perception, item)
+        if (
+            seen is None
+            and location != ELSEWHERE
+            and memory.place_of(item) == location
+            and believed_position(ctx, item, location) is None
+        ):
+            # Believed here by a prior alone and not in sight: look at the other parts of
+            # the place (another board, the top of a shelf) before giving it up.
+            for spot in search_spots(memory.symbols.get(location), target, SEARCH_LOOKS):
+                perception = look(ctx, spot)
+                perceptions.append(perception)
+                seen = _seen(perception, item)
+                if seen is not None or memory.place_of(item) != location:
+                    break
         seen_any = seen_any or seen is not None
         if seen is None and memory.place_of(item) != location:
             # Looked where it should be and it is not there: the world memory moved it.

@@ -181,6 +181,7 @@ class ScriptedWorld:
     sizes: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # by class
     perceived: set[str] = field(default_factory=set)  # objects the robot has seen or held
     dark: bool = False  # the camera sees nothing (no views, no objects, no doors)
+    sight: float | None = None  # a look sees only objects this near (m) where it looks
     picked_at: list[tuple[str, NDArray[np.float64]]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -290,8 +291,10 @@ class ScriptedWorld:
         return View(look_at(eye, target), perspective(), depth)
 
     def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
-        """Report the objects inside the current place (none behind a closed door) and its door."""
-        del target
+        """Report the objects inside the current place (none behind a closed door) and its door.
+
+        With ``sight``, only the objects that near the looked-at target are seen.
+        """
         self.trace.append("perceive")
         view = self.view()
         here = self._here()
@@ -300,7 +303,12 @@ class ScriptedWorld:
         seen = []
         if not self._is_closed(here):
             for name, pos in sorted(self.positions.items()):
-                if name != self.hand and here.holds(pos):
+                near = (
+                    self.sight is None
+                    or target is None
+                    or float(np.linalg.norm(pos - np.asarray(target))) <= self.sight
+                )
+                if name != self.hand and here.holds(pos) and near:
                     self.perceived.add(name)
                     seen.append(
                         Observation.isotropic(

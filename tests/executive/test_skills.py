@@ -7,7 +7,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scripted_world import Failure, ScriptedWorld, at, box_symbols, world
+from scripted_world import (
+    BoxSymbol,
+    BoxSymbols,
+    Failure,
+    ScriptedWorld,
+    at,
+    box_symbols,
+    world,
+)
 
 from executive.skills import SkillContext, pick, place, room_for
 from executive.skills.putdown import believed_in_the_way, sample_rest
@@ -208,6 +216,52 @@ def test_an_item_known_by_a_prior_alone_is_not_reached_for_blindly() -> None:
     assert result.outcome.reason is FailureReason.NOT_FOUND
     assert "only a prior" in result.outcome.message
     assert w.picked_at == []
+
+
+@dataclass(frozen=True, slots=True)
+class Boards(BoxSymbol):
+    """A box symbol whose region has components at spots (two boards of a shelf).
+
+    Its middle (``mean``) is hidden from the camera, as behind a shelf's upper board: a
+    look there that misses the item proves nothing, and it stays believed there.
+    """
+
+    spots: tuple[tuple[float, float, float], ...] = ()
+
+    @property
+    def means(self) -> NDArray[np.float64]:
+        return np.array(self.spots, dtype=np.float64).reshape(-1, 3)
+
+    @property
+    def mean(self) -> NDArray[np.float64]:
+        return np.array([8.0, 0.2, 40.0])  # out of every view of the scripted kitchen
+
+
+def test_an_item_known_by_a_prior_alone_is_looked_for_at_the_other_parts_of_its_place() -> None:
+    # The camera sees only 0.2 m around where it looks; the cup stands on the shelf's
+    # upper board, 0.25 m from the place's middle, where cups were put before.
+    w = world({}, sight=0.2)
+    w.positions["cup-1"] = np.array([8.2, 0.3, 1.25])
+    w.labels["cup-1"] = "cup"
+    boxes = box_symbols(w.places)
+    shelf = next(b for b in boxes.symbols if b.name == "shelf")
+    boards = Boards(
+        shelf.name, shelf.function, shelf.lo, shelf.hi, spots=((7.9, 0.1, 1.05), (8.2, 0.3, 1.25))
+    )
+    symbols = BoxSymbols(tuple(boards if b.name == "shelf" else b for b in boxes.symbols))
+    for table, found in ((symbols, True), (boxes, False)):
+        w.stand, w.hand, w.picked_at = None, None, []
+        memory = WorldMemory(table)
+        memory.tie_doors(w.articulations())
+        ctx = SkillContext(w, memory, np.random.default_rng(0))
+        memory.add_object("cup-1", "cup", at="shelf")  # believed there by a prior alone
+        result = pick(ctx, "cup-1", "shelf", "hand")
+        assert result.success is found
+        if found:  # seen at a further look, at the upper board, and grasped there
+            assert w.hand == "cup-1" and len(result.perceptions) >= 2
+            assert np.allclose(w.picked_at[-1][1], w.positions["cup-1"], atol=0.02)
+        else:  # a box has no parts to look at: one look, the cup not seen, not reached for
+            assert len(result.perceptions) == 1 and w.picked_at == []
 
 
 def test_another_object_grasped_at_the_believed_pose_is_held_and_the_pick_fails() -> None:
