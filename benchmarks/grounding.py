@@ -228,10 +228,7 @@ def score(
 
 def table_binding(table: SymbolTable) -> dict[str, list[str]]:
     """Return {symbol: the ids of every cluster it is made of} of a table."""
-    return {
-        s.name: [s.cluster, *(k for k in table.merged if table.root(k) == s.cluster)]
-        for s in table.symbols
-    }
+    return {s.name: [s.cluster, *table.parts(s.cluster)] for s in table.symbols}
 
 
 def chance_binding(

@@ -327,6 +327,10 @@ class SymbolTable:
         """Return the id of the cluster that cluster cid was merged into (cid if none)."""
         return root_of(self.merged, cid)
 
+    def parts(self, cid: str) -> tuple[str, ...]:
+        """Return the sorted ids of the clusters merged into region cid (not cid itself)."""
+        return tuple(sorted(k for k in self.merged if self.root(k) == cid))
+
     def names(self) -> tuple[str, ...]:
         """Return the names of the bound symbols, in table order."""
         return tuple(s.name for s in self.symbols)

@@ -27,9 +27,6 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
     index = {cid: i for i, cid in enumerate(ids)}
     margin_of = margins(matrix, binding)
     confirmed = {(a.cluster, a.symbol) for a in table.answers if a.answer}
-    parts: dict[str, list[str]] = {}
-    for part in table.merged:
-        parts.setdefault(table.root(part), []).append(part)
     lines = ["symbol        cluster  P      margin  function  state      members"]
     for symbol in table.symbols:
         c = index[symbol.cluster]
@@ -40,7 +37,7 @@ def describe_table(table: SymbolTable, margin: float = CONFIRM_MARGIN) -> str:
             state = "uncertain"
         else:
             state = "prior"
-        cid = "+".join([symbol.cluster, *sorted(parts.get(symbol.cluster, []))])
+        cid = "+".join([symbol.cluster, *table.parts(symbol.cluster)])
         lines.append(
             f"{symbol.name:<13} {cid:<8} {symbol.probability:<6.3f} "
             f"{value:<7.3f} {symbol.function:<9} {state:<10} {members_text(symbol.members, 5)}"
@@ -101,13 +98,11 @@ def describe_region(region: Region, table: SymbolTable | None = None) -> str:
     holds, whether the robot had to open a door or a drawer to reach it, and (given the
     table) its neighbouring places.
     """
-    parts = [
-        k for k in (table.merged if table else {}) if table and table.root(k) == region.cluster
-    ]
+    parts = table.parts(region.cluster) if table is not None else ()
     x, y, z = region.mean.tolist()
     low, high = region.means.min(axis=0), region.means.max(axis=0)
     size = high - low
-    name = f"cluster {region.cluster}" + (f" (with {', '.join(sorted(parts))})" if parts else "")
+    name = f"cluster {region.cluster}" + (f" (with {', '.join(parts)})" if parts else "")
     lines = [
         f"{name}: centre x {x:.2f} m, y {y:.2f} m; height {z:.2f} m "
         f"(objects from {low[2]:.2f} to {high[2]:.2f} m); spread {size[0]:.2f} x {size[1]:.2f} m, "

@@ -62,16 +62,18 @@ def test_the_knowledge_bases_in_share_says_which_places_are_containers() -> None
     assert kb_containment(KB, ["attic"])["attic"] == 0.5  # nothing known: no opinion
 
 
-def test_a_cluster_holding_what_a_fridge_holds_is_the_fridge_where_the_pool_says_table() -> None:
+def test_a_cluster_holding_what_a_fridge_holds_is_surely_the_fridge_not_partly_the_table() -> None:
     cups = cluster(0.0, 0.80, {"cup": 4.0, "cereal": 2.0, "bread": 2.0}, enclosed=0.0)
     food = cluster(3.0, 1.00, {"milk": 3.0, "juice": 3.0, "beer": 3.0}, enclosed=1.0)
     p = posterior([cups, food])
     assert L[int(np.argmax(p[1]))] == "fridge" and p[1].max() > 0.95
     assert L[int(np.argmax(p[0]))] == "table"
-    # the pool gives every surface to the table, the fridge included
+    # the pool leaves a third of the food cluster to the table ("on the table" is the
+    # commonest context of milk, juice and beer); the evidence model almost nothing
     rows = kb_rows(KB, {"milk", "juice", "beer", "cup", "cereal", "bread"}, L)
     pooled = probability_matrix([cups, food], rows, L)
-    assert pooled[0].argmax() == pooled[1].argmax() == L.index("table") or pooled[1, 1] > 0.25
+    assert pooled[1].argmax() == L.index("fridge")
+    assert pooled[1, L.index("table")] > 0.25 > 0.05 > p[1, L.index("table")]
 
 
 def test_containment_separates_a_drawer_from_the_counter_top_above_it() -> None:
@@ -177,7 +179,7 @@ def test_ground_binds_a_place_of_several_clusters_and_keeps_its_parts(tmp_path: 
     assert set(table.names()) == set(locations)
     for symbol in table.symbols:
         assert oracle.truth(symbol) == symbol.name
-    parts = {s.name: [k for k in table.merged if table.root(k) == s.cluster] for s in table}
+    parts = {s.name: table.parts(s.cluster) for s in table}
     assert parts["table"] and parts["fridge"]  # the long table and the two boards
     path = tmp_path / "symbols.json"
     table.save(path)
