@@ -4,19 +4,24 @@ Generates gzip files in the Google Books syntactic n-gram format (default 4 mill
 each; 1-40 year entries per line; noun-prep-noun, adjective, verb and compound arcs with
 determiners), with --candidates (default 5 %) of the lines candidates (the prep shape and a
 word of interest), in two vocabularies: random letters (few nouns end like a word of
-interest, so the pre-filter rarely fires on other lines) and English words with their
-frequencies (the `wordfreq` package, in the `bench` extra; left out with a message when it
-is absent), where it fires on many lines that are no candidates. Then prints:
+interest) and English words with their frequencies (the `wordfreq` package, in the
+`bench` extra; left out with a message when it is absent), where many nouns end like one
+and many lines that are no candidates look like them. Then prints:
 
-1. counting one file of each vocabulary in this process (ISA-L inflate + whole-buffer
-   pre-filter + parsing the candidates) as a ratio to `zcat FILE > /dev/null` on the same
-   file, measured in the same run, alternating the two (target <= 0.75); wall and CPU
-   time both, since on a shared machine wall time follows the load;
+1. counting one file of each vocabulary in this process (ISA-L inflate in a thread of its
+   own + every line through the compiled fast path + the exact check of the candidates it
+   does not take) as a ratio to `zcat FILE > /dev/null` on the same file, measured in the
+   same run, alternating the two (target <= 0.75, moonshot <= 0.4); wall and CPU time
+   both, since on a shared machine wall time follows the load;
 2. the candidate throughput: a plain file of candidate lines only, counted with total
-   counts and with --years (lines/s; target >= 500,000 for total counts);
-3. counting four random-letter files on a local Dask cluster of 2 workers against 1
-   worker (target speed-up >= 1.7; the cluster start-up is shown separately and included
-   in "total").
+   counts and with --years (lines/s; target >= 500,000 for total counts), and the first
+   count of a small file in a new process, which loads the compiled code from its disk
+   cache (or compiles it, about 5 s, when there is none yet);
+3. counting four random-letter files one after the other in this process, then on a local
+   Dask cluster of 1 and of 2 workers (the cluster start-up is shown separately and
+   included in "total"). A count keeps two cores busy (inflate and count in two threads),
+   so on a two-core machine the cluster cannot beat counting in turn; it pays off with
+   more cores or machines.
 
     python -m benchmarks.corpus [--lines 4000000] [--candidates 0.05] [--files 4]
         [--candidate-lines 200000] [--dir DIR] [--repeat 3] [--skip-cluster]
@@ -78,7 +83,7 @@ def random_words(rng: np.random.Generator, n: int) -> list[str]:
 
 
 def random_vocabulary(rng: np.random.Generator) -> Vocabulary:
-    """Return random-letter words, all equally likely (the pre-filter's easy case)."""
+    """Return random-letter words, all equally likely (few end like a word of interest)."""
     nouns = random_words(rng, 20000)
     return Vocabulary(
         "random letters", nouns, np.full(len(nouns), 1 / len(nouns)),
@@ -137,7 +142,7 @@ def generate(
     Lines are noun-prep-noun (share prep_share, half with a determiner), adjective-noun,
     verb-plural and noun-noun compounds; a word of interest stands in the lines at the rate
     that makes ``candidates`` of all lines candidates (prep shape and a word of interest),
-    and at the same rate in the other shapes, where the pre-filter finds it but the line
+    and at the same rate in the other shapes, where it looks like a candidate but the line
     cannot match.
     """
     if not 0 <= candidates <= prep_share:
@@ -236,6 +241,21 @@ def interleaved(path: Path, spec: CountSpec, repeat: int) -> tuple[list[float], 
             wall, cpu = run()
             best[0], best[1] = min(best[0], wall), min(best[1], cpu)
     return zcat, ours
+
+
+_IMPORT = "from groundsym.corpus import CountSpec, count_file\n"
+_COUNT_SMALL = "count_file('tests/data/corpus/arcs-a.txt', CountSpec.build(['milk'], ['fridge']))\n"
+
+
+def new_process_seconds(code: str) -> float:
+    """Return the best wall seconds of three runs of `python -c CODE` from the repository."""
+    root = Path(__file__).resolve().parents[1]
+    best = math.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], cwd=root, check=True)
+        best = min(best, time.perf_counter() - start)
+    return best
 
 
 def cluster_seconds(paths: list[Path], spec: CountSpec, workers: int) -> tuple[float, float, float]:
@@ -343,7 +363,7 @@ def main(argv: list[str] | None = None) -> int:
                 [
                     f"{vocab.name}: groundsym count_file", f"{args.candidates:.0%} candidates",
                     ours[0], ours[1], ours[0] / zcat[0], ours[1] / zcat[1],
-                    f"{os.getloadavg()[0]:.2f}", "<= 0.75",
+                    f"{os.getloadavg()[0]:.2f}", "<= 0.75 (moonshot <= 0.4)",
                 ]
             )  # fmt: skip
         print(
@@ -375,45 +395,50 @@ def main(argv: list[str] | None = None) -> int:
                 ["--years 1900-2008", best_years, f"{args.candidate_lines / best_years:,.0f}", ""],
             ],
         )
+        print()
+        print_table(
+            ["in a new process", "wall s"],
+            [
+                ["python -c pass", new_process_seconds("pass")],
+                ["import groundsym.corpus", new_process_seconds(_IMPORT)],
+                ["import + count a 28-line file (compiled code from the cache)",
+                 new_process_seconds(_IMPORT + _COUNT_SMALL)],
+            ],
+        )  # fmt: skip
 
         paths = [
             corpus_file(workdir, "random", args.lines, i, vocabularies[0][1], kb, args.candidates)
             for i in range(max(1, args.files))
         ] if not args.skip_cluster else []  # fmt: skip
         if len(paths) > 1:
+            start, cpu = time.perf_counter(), time.process_time()
+            for path in paths:
+                count_file(path, spec)
+            serial, serial_cpu = time.perf_counter() - start, time.process_time() - cpu
             up1, run1, busy1 = cluster_seconds(paths, spec, 1)
             up2, run2, busy2 = cluster_seconds(paths, spec, 2)
             print()
             print(
-                f"{len(paths)} files on a local Dask cluster; load average "
-                f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
+                f"{len(paths)} files: one after the other in this process, and on a local Dask "
+                f"cluster; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
             )
             print_table(
+                ["run", "start-up s", "counting s", "total s", "speed-up (counting)",
+                 "speed-up (total)", "parallelism"],
                 [
-                    "workers",
-                    "start-up s",
-                    "counting s",
-                    "total s",
-                    "speed-up (counting)",
-                    "speed-up (total)",
-                    "parallelism",
-                    "target",
+                    ["this process, in turn", 0.0, serial, serial, 1.0, 1.0, serial_cpu / serial],
+                    ["1 worker", up1, run1, up1 + run1, serial / run1, serial / (up1 + run1),
+                     busy1 / run1],
+                    ["2 workers", up2, run2, up2 + run2, serial / run2, serial / (up2 + run2),
+                     busy2 / run2],
                 ],
-                [
-                    [1, up1, run1, up1 + run1, 1.0, 1.0, busy1 / run1, ""],
-                    [
-                        2,
-                        up2,
-                        run2,
-                        up2 + run2,
-                        run1 / run2,
-                        (up1 + run1) / (up2 + run2),
-                        busy2 / run2,
-                        ">= 1.7",
-                    ],
-                ],
+            )  # fmt: skip
+            print(
+                "(speed-ups over counting in turn in this process; parallelism: CPU seconds over "
+                "wall seconds in this process, the tasks' compute seconds over the counting "
+                "seconds on the cluster. One count already keeps two cores busy, inflating in "
+                "a thread of its own, so on two cores two workers cannot count twice as fast.)"
             )
-            print("(parallelism: the tasks' compute seconds over the counting seconds)")
     finally:
         if args.dir is None:
             shutil.rmtree(workdir, ignore_errors=True)

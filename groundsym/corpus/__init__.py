@@ -3,14 +3,14 @@
 - :mod:`~groundsym.corpus.reader`: gzip (magic bytes, multi-member, ISA-L inflate) or plain
   text, in blocks of whole lines;
 - :mod:`~groundsym.corpus.ngrams`: tokens, lines and pattern (7);
-- :mod:`~groundsym.corpus.counting`: one file's counts (a whole-buffer pre-filter, then
-  exact parsing of candidate lines), merged into a :class:`~groundsym.knowledge.KnowledgeBase`;
+- :mod:`~groundsym.corpus.counting`: one file's counts (every line through the compiled
+  fast path of :mod:`~groundsym.corpus.compiled`, the candidate lines it does not take
+  parsed exactly), merged into a :class:`~groundsym.knowledge.KnowledgeBase`;
 - :mod:`~groundsym.corpus.distributed`: one task per file on a Dask cluster.
 """
 
 from groundsym.corpus.counting import (
     MAX_EXAMPLES,
-    WHOLE_SHARE,
     CountSpec,
     CountSpecError,
     Tally,
@@ -23,7 +23,6 @@ from groundsym.corpus.counting import (
 
 __all__ = [
     "MAX_EXAMPLES",
-    "WHOLE_SHARE",
     "CountSpec",
     "CountSpecError",
     "Tally",

@@ -9,46 +9,39 @@ For every line matching pattern (7) (see :mod:`groundsym.corpus.ngrams`) with we
   location's surface word is tallied for that location (whatever the first word), and for
   the object-location pair when the first word is an object.
 
-Candidates: a scanner (a regular expression with the literal prefix ``NN/`` and
-look-behinds) finds every surface word of interest right before ``/NN/`` (``/NNS/`` for a
-plural, when plurals are admitted); of the lines it finds, those holding a ``/prep/`` label
-are the candidates (a superset of the matching lines). Any other line cannot match the
-pattern, so it is counted in ``lines`` but never parsed: malformed lines are detected (and
-counted, the first few reported as ``file:line``) among the candidate lines; with
-``CountSpec(every_line=True)`` (``--check-every-line``) every line is a candidate and every
-malformed line is counted.
+Candidates: a line is a candidate when it holds a ``/prep/`` label and a surface word of
+interest right before ``/NN/`` (``/NNS/`` for a plural, when plurals are admitted), ASCII
+case-insensitive, where the word may end a longer one. The candidates are a superset of
+the matching lines: any other line cannot match the pattern, so it is counted in
+``lines`` but never reported. Malformed lines are detected (and counted, the first few
+reported as ``file:line``) among the candidate lines; with ``CountSpec(every_line=True)``
+(``--check-every-line``) every line is a candidate and every malformed line is counted.
 
-The file is inflated in a second thread while the blocks before it are scanned (ISA-L
-lets go of the GIL), so on two cores a count takes about the time of its scanning.
+The file is inflated in a second thread while the blocks before it are counted (ISA-L
+lets go of the GIL), so on two cores a count takes about the time of its counting.
 
-The fast path: the candidate lines of a block are joined and one full-line expression
-(compiled once per file) takes, with ``findall``, every well-formed line of the exact
+The fast path: every line of a block goes through compiled code
+(:mod:`groundsym.corpus.compiled`, numba), which takes each well-formed line of the exact
 pattern-(7) shape (markers interleaved anywhere, words without '/', a total count of at
-most MAX_COUNT_DIGITS digits, trailing ``\r`` allowed), giving (the first word when it
-is an object word, its POS, the preposition, the third word when it is a location word,
-its POS, the total count, the year fields). Weights are summed per distinct such key over
-the whole file, and only then are words lower-cased and mapped to symbols. With years,
-the year fields of a line that names an object or a location are checked by one
-expression and the entries inside the span summed by another. A candidate line the
-expression does not take (malformed, another shape, a word holding '/', ...) gets the
-exact check, a split-and-parse of the line as :func:`count_file_reference` does it. A line
-the expression takes counts the same whether or not it is a candidate, so when more than
-``WHOLE_SHARE`` of a block's lines were taken, the next block goes through the expression
-whole, without the scanner; its other lines get the exact check only when candidates.
-:func:`count_file_reference` parses every line, the slow and plain version of the same
-count, and the tests hold them equal.
+most MAX_COUNT_DIGITS digits, trailing ``\r`` allowed), maps its first and third words to
+an object and a location and sums its weight (the total count, or the year entries
+inside a span, checked) per (object, location, preposition) over the whole file, exactly,
+without creating a Python object per line. A candidate line it does not take (malformed,
+another shape, a word holding '/', ...) gets the exact check, a split-and-parse of the
+line as :func:`count_file_reference` does it. :func:`count_file_reference` parses every
+line, the slow and plain version of the same count, and the tests hold them equal.
 """
 
 from __future__ import annotations
 
 import functools
-import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from groundsym.corpus import compiled
 from groundsym.corpus.ngrams import (
     MARKER_LABELS,
     NOUN,
@@ -71,7 +64,6 @@ from groundsym.knowledge import (
 
 __all__ = [
     "MAX_EXAMPLES",
-    "WHOLE_SHARE",
     "CountSpec",
     "CountSpecError",
     "Tally",
@@ -84,10 +76,6 @@ __all__ = [
 
 #: How many malformed lines are kept as ``file:line: reason`` examples.
 MAX_EXAMPLES = 5
-
-#: Above this share of a block's lines taken by the fast expression, the next block goes
-#: through it whole (the candidates are so many that finding them costs more than it saves).
-WHOLE_SHARE = 0.5
 
 Progress = Callable[[int], None]
 
@@ -236,47 +224,6 @@ class CountSpec:
                 out[o].append(text)
         return {o: tuple(ws) for o, ws in out.items()}
 
-    def scanner(self) -> re.Pattern[bytes]:
-        """Return the regular expression that finds candidate lines in a whole buffer.
-
-        It matches ``NN/`` (or ``NNS/``) right after any surface word of interest (ASCII
-        case-insensitive), then the rest of the field (the n-gram's other words): the
-        literal prefix makes the scan fast, a look-behind on the words' last three letters
-        rejects most nouns, and look-behinds grouped by word length (a look-behind must
-        have a fixed width) check the word.
-        """
-        if self.every_line:
-            return re.compile(b"(?m)^[^\n]*")  # every line
-        words = set(self.object_words) | set(self.location_words)
-        plural = set(self.plural_objects) | set(self.plural_locations)
-        singular = _last_letters(words, b"/NN/") + _lookbehinds(words, b"/NN/")
-        if not plural:
-            return re.compile(b"NN/" + singular + b"[^\t\n]*")
-        plural_part = _last_letters(plural, b"/NNS/") + _lookbehinds(plural, b"/NNS/")
-        return re.compile(b"NN(?:/" + singular + b"|S/" + plural_part + b")[^\t\n]*")
-
-
-def _last_letters(words: Iterable[bytes], suffix: bytes) -> bytes:
-    # A look-behind on the words' last three letters (fewer when a word is shorter), each
-    # a set of bytes, rejects most nouns at once.
-    width = min(3, *(len(w) for w in words))
-    sets = b""
-    for k in range(width, 0, -1):
-        letters = sorted({w[-k : len(w) - k + 1] for w in words})
-        sets += b"[" + b"".join(re.escape(c) for c in letters) + b"]"
-    return b"(?<=(?i:" + sets + b")" + re.escape(suffix) + b")"
-
-
-def _lookbehinds(words: Iterable[bytes], suffix: bytes) -> bytes:
-    by_length: dict[int, list[bytes]] = {}
-    for w in sorted(words):
-        by_length.setdefault(len(w), []).append(re.escape(w))
-    branches = [
-        b"(?<=(?i:" + b"|".join(ws) + b")" + re.escape(suffix) + b")"
-        for _, ws in sorted(by_length.items())
-    ]
-    return b"(?:" + b"|".join(branches) + b")"
-
 
 @dataclass(slots=True)
 class Tally:
@@ -380,27 +327,22 @@ def count_file(
     spec: CountSpec,
     on_progress: Progress | None = None,
     read_size: int = READ_SIZE,
-    whole_share: float = WHOLE_SHARE,
 ) -> Tally:
-    """Return the Tally of one corpus file (gzip or plain), scanning whole buffers.
+    """Return the Tally of one corpus file (gzip or plain), every line through the fast path.
 
-    The file is read and inflated in a thread of its own, ahead of the scanning
-    (:func:`groundsym.corpus.reader.iter_blocks_ahead`). When the fast expression took
-    more than whole_share of a block's lines, the next block goes through it whole,
-    without the scanner (0: every block; above 1: none).
+    The file is read and inflated in a thread of its own, ahead of the counting
+    (:func:`groundsym.corpus.reader.iter_blocks_ahead`); each block of lines goes through
+    the compiled fast path (:mod:`groundsym.corpus.compiled`), and the candidate lines it
+    does not take get the exact check.
     Raises CorpusError on an unreadable file or a truncated or corrupt gzip stream.
     """
-    scanner = spec.scanner()
     fast = _FastLines(spec)
     tally = Tally()
     name = str(path)
     lines = 0
-    whole = whole_share <= 0
     for block in iter_blocks_ahead(path, on_progress, read_size):
         _refuse_binary(block, name, lines)
-        before = lines
-        lines, taken = _scan_block(block, scanner, fast, spec, tally, name, lines, whole)
-        whole = whole_share <= 0 or taken > whole_share * (lines - before)
+        lines = fast.count_block(block, spec, tally, name, lines)
     fast.flush(spec, tally)
     tally.lines = lines
     tally.sources.append(Source(name, lines))
@@ -418,219 +360,172 @@ def _refuse_binary(block: Block, name: str, base: int) -> None:
         )
 
 
-def _scan_block(
-    block: Block,
-    scanner: re.Pattern[bytes],
-    fast: _FastLines,
-    spec: CountSpec,
-    tally: Tally,
-    name: str,
-    base: int,
-    whole: bool,
-) -> tuple[int, int]:
-    """Count the candidate lines of one block; return (line count after it, lines taken).
+# -- the fast path: the compiled parse of every line ---------------------------------------
 
-    With ``whole`` (or every_line) every line of the block goes through the fast
-    expression, else only the candidate lines the scanner finds. Lines taken are those the
-    fast expression took.
-    """
-    data, start, end = block.data, block.start, block.end
-    lines = base + _count_newlines(data, start, end)
-    if end > start and data[end - 1] != 0x0A:
-        lines += 1  # the last line of the file, without its newline
-    if end == start:
-        return lines, 0
-    if whole or spec.every_line:
-        stop = end - 1 if data[end - 1] == 0x0A else end
-
-        def where(i: int) -> str:
-            return f"{name}:{base + i + 1}"
-
-        results = fast.pattern.findall(b"\n" + data[start:stop])
-        check = None if spec.every_line else scanner
-        return lines, fast.count(results, spec, tally, where, check)
-    # Line numbers are needed only for malformed lines; the newlines are counted from the
-    # last one reported, not from the block's start, so many bad lines stay linear.
-    counted_to, counted = start, base
-    starts: list[int] = []
-
-    def where_found(i: int) -> str:
-        nonlocal counted_to, counted
-        counted += data.count(b"\n", counted_to, starts[i])
-        counted_to = starts[i]
-        return f"{name}:{counted + 1}"
-
-    find, rfind = data.find, data.rfind
-    found = [b""]  # joined, each candidate line follows a newline
-    next_line = start
-    for m in scanner.finditer(data, start, end):
-        hit = m.start()
-        if hit < next_line:
-            continue  # another word of a line already found
-        line_start = rfind(b"\n", start, hit) + 1 or start
-        next_line = find(b"\n", m.end(), end) + 1 or end
-        if find(b"/prep/", line_start, next_line) >= 0:
-            starts.append(line_start)
-            found.append(data[line_start : next_line - (data[next_line - 1] == 0x0A)])
-    if len(found) == 1:
-        return lines, 0
-    return lines, fast.count(fast.pattern.findall(b"\n".join(found)), spec, tally, where_found)
+_BYTES = np.dtype(np.uint8)
+_ID = np.dtype(np.int64)
 
 
-# -- the fast path: one expression for whole candidate lines ----------------------------
-
-_MARKERS = b"(?:" + b"|".join(re.escape(m) for m in sorted(MARKER_LABELS)) + b")"
-#: A token's word, POS and label as the fast expression takes them: without '/' (a word
-#: holding '/' is left to the exact check), so each token splits one way only, the way of
-#: ``rsplit(b"/", 3)``, without backtracking.
-_WORD = rb"[^/ \t\n]+"
-_FIELD = rb"[^/ \t\n]*"
-_MARKER_TOKEN = _WORD + b"/" + _FIELD + b"/" + _MARKERS + rb"/[0-9]+"
-_CONTENT_LABEL = rb"(?!" + _MARKERS + rb"/)" + _FIELD
-_MARKERS_AFTER = rb"(?: " + _MARKER_TOKEN + rb")*+"
+def _word_table(words: Iterable[bytes]) -> tuple[np.ndarray, np.ndarray]:
+    """Return (bytes, offsets) of the words, in order, as the compiled lookups read them."""
+    listed = list(words)
+    chars = np.frombuffer(b"".join(listed), _BYTES).copy()
+    offsets = np.zeros(len(listed) + 1, _ID)
+    np.cumsum([len(w) for w in listed], out=offsets[1:])
+    return chars, offsets
 
 
-def _content_token(words: Iterable[bytes], nouns: bytes) -> bytes:
-    # The word is captured only when it is one of the words (ASCII case-insensitive), so
-    # that the results hold few distinct keys; any other word leaves the group empty.
-    usable = sorted((w for w in words if b"/" not in w), key=lambda w: (-len(w), w))
-    captured = b"(?i:(" + b"|".join(re.escape(w) for w in usable) + b"))|" if usable else b"()"
-    return rb"(?:" + captured + _WORD + rb")/(" + nouns + rb")/" + _CONTENT_LABEL + rb"/[0-9]+"
+def _indexed_table(words: Iterable[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return (bytes, offsets, hash index) of words in lower case, for compiled lookups."""
+    chars, offsets = _word_table(words)
+    return chars, offsets, compiled.index_words(chars, offsets)
 
 
-def _number_range(low: int, high: int) -> bytes:
-    """Return an expression for the decimal numbers from low to high, leading zeros allowed."""
-    parts: list[str] = []
-    for digits in range(len(str(low)), len(str(high)) + 1):
-        a = max(low, 10 ** (digits - 1) if digits > 1 else 0)
-        b = min(high, 10**digits - 1)
-        if a <= b:
-            parts.extend(_same_length_range(str(a), str(b)))
-    return ("0*(?:" + "|".join(parts) + ")").encode("ascii")
-
-
-def _same_length_range(a: str, b: str) -> list[str]:
-    # Alternatives matching exactly the strings s of len(a) digits with a <= s <= b.
-    if a == b:
-        return [a]
-    if len(a) == 1:
-        return [f"[{a}-{b}]"]
-    if a[0] == b[0]:
-        return [a[0] + "(?:" + "|".join(_same_length_range(a[1:], b[1:])) + ")"]
-    rest = len(a) - 1
-    out = [a[0] + "(?:" + "|".join(_same_length_range(a[1:], "9" * rest)) + ")"]
-    if int(a[0]) + 1 <= int(b[0]) - 1:
-        out.append(f"[{int(a[0]) + 1}-{int(b[0]) - 1}][0-9]{{{rest}}}")
-    out.append(b[0] + "(?:" + "|".join(_same_length_range("0" * rest, b[1:])) + ")")
-    return out
+def _symbol_table(
+    words: Mapping[bytes, str], ids: Mapping[str, int]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return (bytes, offsets, hash index, symbol ids) of a surface-word table."""
+    return *_indexed_table(words), np.array([ids[s] for s in words.values()], _ID)
 
 
 class _FastLines:
-    """The full-line expression of a spec, and the counting of what it finds.
+    """The compiled fast path of a spec: its word tables and the weights summed so far.
 
-    ``pattern`` matches every line (``findall`` gives one tuple per line): a well-formed
-    line of the exact pattern-(7) shape gives (first word if an object word else b"",
-    first POS, preposition, third word if a location word else b"", third POS, total
-    count, the year fields); any other line gives empty groups and its text in the last
-    group, for the exact check.
+    Weights are summed per (object, location, preposition) over the whole file, in the
+    compiled code's table (``keys``, ``highs``, ``lows``) and, for what it hands back and
+    what is drained from the table, in ``sums`` (Python integers); :meth:`flush` adds them
+    to a tally.
     """
 
-    __slots__ = ("in_span", "pattern", "roles", "weights", "years_ok")
+    __slots__ = ("highs", "keys", "locations", "lows", "objects", "prep_ids", "prep_table",
+                 "preps", "sums", "tables", "used")  # fmt: skip
 
     def __init__(self, spec: CountSpec) -> None:
-        nouns = b"NNS?" if spec.admits_plurals else b"NN"
-        first = _content_token({*spec.object_words, *spec.plural_objects}, nouns)
-        third = _content_token({*spec.location_words, *spec.plural_locations}, nouns)
-        middle = b"(" + _WORD + b")/" + _FIELD + b"/" + re.escape(PREP) + rb"/[0-9]+"
-        # The total count ends its field; the year fields are taken only with years.
-        end = rb"(\t[^\n]*|\r*)$" if spec.years else rb"(?=\t|\r*$)()"
-        line = (
-            rb"[^\t\n]*\t(?:" + _MARKER_TOKEN + rb" )*+" + first + _MARKERS_AFTER + b" "
-            + middle + _MARKERS_AFTER + b" " + third + _MARKERS_AFTER
-            + rb"\t([0-9]{1,%d})" % MAX_COUNT_DIGITS + end
-        )  # fmt: skip
-        # Each line is searched from the newline before it (a literal, found fast).
-        self.pattern = re.compile(rb"(?m)\n(?:" + line + rb"|([^\n]*))")
-        self.years_ok = re.compile(rb"(?:\t[0-9]+,[0-9]{1,%d})*" % MAX_COUNT_DIGITS)
+        self.objects = list(spec.objects)
+        self.locations = list(spec.locations)
+        if max(len(self.objects), len(self.locations)) > compiled.MAX_IDS:
+            raise CountSpecError(f"expected at most {compiled.MAX_IDS:,} objects and locations")
+        oid = {o: i for i, o in enumerate(self.objects)}
+        lid = {loc: i for i, loc in enumerate(self.locations)}
+        words = {*spec.object_words, *spec.location_words}
+        plural_words = {*spec.plural_objects, *spec.plural_locations}
+        self.tables = (
+            *_symbol_table(spec.object_words, oid),
+            *_symbol_table(spec.plural_objects, oid),
+            *_symbol_table(spec.location_words, lid),
+            *_symbol_table(spec.plural_locations, lid),
+            *_word_table(sorted(words)),
+            *_word_table(sorted(plural_words)),
+            *_word_table(sorted(MARKER_LABELS)),
+        )
+        #: Prepositions (lower case) met so far, in the order met; their ids index this.
+        self.preps: list[bytes] = []
+        self.prep_ids: dict[bytes, int] = {}
+        self.prep_table = _indexed_table([])
+        self._new_table(_TABLE_SLOTS)
+        self.used = np.zeros(1, _ID)
+        #: (object id, location id, preposition id) -> weight; -1 for none
+        self.sums: dict[tuple[int, int, int], int] = {}
+
+    def _new_table(self, slots: int) -> None:
+        """Start an empty compiled sums table of slots (a power of two) slots."""
+        self.keys = np.full(slots, -1, _ID)
+        self.highs = np.zeros(slots, _ID)
+        self.lows = np.zeros(slots, _ID)
+
+    def count_block(self, block: Block, spec: CountSpec, tally: Tally, name: str, base: int) -> int:
+        """Count the lines of one block (line numbers after base); return base + its lines."""
+        data, start, end = block.data, block.start, block.end
+        if end == start:
+            return base
+        view = np.frombuffer(data, _BYTES)
+        newlines = np.flatnonzero(view[start:end] == 0x0A)
+        newlines += start
+        n = newlines.size + (data[end - 1] != 0x0A)
+        starts = np.empty(n, _ID)
+        starts[0] = start
+        starts[1:] = newlines[: n - 1] + 1
+        ends = np.empty(n, _ID)
+        ends[: newlines.size] = newlines
+        if n > newlines.size:
+            ends[-1] = end
+        exact = np.empty(n, _ID)
+        bad = np.empty(n, _ID)
+        unknown = np.empty(n, _ID)
+        unknown_what = np.empty((n, 6), _ID)
+        if self.used[0] + n > self.keys.size // 2:
+            # every line of the block may bring a key: keep the table at most half full
+            self.drain()
+            if n > self.keys.size // 2:
+                self._new_table(1 << (2 * n - 1).bit_length())
         span = spec.years or (0, 0)
-        self.in_span = re.compile(rb"\t" + _number_range(*span) + rb",([0-9]+)")
-        self.roles: dict[tuple[bytes, bytes, bytes, bytes], tuple[str | None, str | None]] = {}
-        #: (first word, first POS, preposition, third word, third POS) -> summed weight
-        self.weights: dict[tuple[bytes, bytes, bytes, bytes, bytes], int] = {}
+        _taken, n_exact, n_bad, n_unknown, overflow = compiled.count_lines(
+            view, starts, ends, *self.tables, *self.prep_table, _PREP_LABEL,
+            spec.admits_plurals, spec.every_line, spec.years is not None,
+            min(span[0], _SPAN_CAP), min(span[1], _SPAN_CAP), MAX_COUNT_DIGITS,
+            self.keys, self.highs, self.lows, self.used, exact, bad, unknown, unknown_what,
+        )  # fmt: skip
+        if n_exact or n_bad:
+            # the exact check, in the order of the lines (for the malformed examples)
+            for i in np.sort(np.concatenate((exact[:n_exact], bad[:n_bad]))).tolist():
+                where = functools.partial("{}:{}".format, name, base + i + 1)
+                _count_line(data[starts[i] : ends[i]], spec, tally, where)
+        if n_unknown:
+            self._add_unknown(data, unknown_what[:n_unknown].tolist())
+        if overflow:
+            self.drain()
+        return base + n
 
-    def role(
-        self, spec: CountSpec, w1: bytes, p1: bytes, w3: bytes, p3: bytes
-    ) -> tuple[str | None, str | None]:
-        """Return (object, location) of the first and third words and POS tags (cached)."""
-        key = (w1, p1, w3, p3)
-        found = self.roles.get(key)
-        if found is None:
-            found = self.roles[key] = _roles(
-                [w1, p1], [w3, p3], spec.object_words, spec.location_words, spec,
-                spec.admits_plurals,
-            )  # fmt: skip
-        return found
+    def _add_unknown(self, data: bytes, what: list[list[int]]) -> None:
+        # Lines whose preposition the table did not hold yet: summed here, the words added.
+        for obj, loc, ps, pe, hi, lo in what:
+            prep = data[ps:pe].lower()
+            pid = self.prep_ids.get(prep)
+            if pid is None:
+                pid = self.prep_ids[prep] = len(self.preps)
+                self.preps.append(prep)
+            key = (obj, loc, pid)
+            self.sums[key] = self.sums.get(key, 0) + (hi << compiled.LOW_BITS) + lo
+        # Past MAX_IDS prepositions, the further ones are summed here, line by line.
+        self.prep_table = _indexed_table(self.preps[: compiled.MAX_IDS])
 
-    def year_weight(self, rest: bytes, span: tuple[int, int]) -> int:
-        """Return the sum of the year entries inside span (raises LineFormatError)."""
-        fields = rest.rstrip(b"\r")
-        if self.years_ok.fullmatch(fields):
-            return sum(map(int, self.in_span.findall(fields)))
-        return line_weight(0, fields[1:].split(b"\t") if fields else [], span)
-
-    def count(
-        self,
-        results: list[tuple[bytes, ...]],
-        spec: CountSpec,
-        tally: Tally,
-        where: Callable[[int], str],
-        scanner: re.Pattern[bytes] | None = None,
-    ) -> int:
-        """Count the results of ``pattern.findall`` on lines; return how many it took.
-
-        where(i) names line i. A line the expression does not take gets the exact check,
-        when it is a candidate: always without a scanner (the lines are candidates), else
-        when it holds ``/prep/`` and the scanner finds a word of interest in it.
-        """
-        weights = self.weights
-        years = spec.years
-        taken = len(results)
-        for i, (w1, p1, w2, w3, p3, total, rest, other) in enumerate(results):
-            if not total:
-                taken -= 1
-                if scanner is None or (b"/prep/" in other and scanner.search(other)):
-                    _count_line(other, spec, tally, functools.partial(where, i))
-                continue
-            if not (w1 or w3):
-                continue  # neither an object word first nor a location word third
-            key = (w1, p1, w2, w3, p3)
-            if years is None:
-                weights[key] = weights.get(key, 0) + int(total)
-                continue
-            if self.role(spec, w1, p1, w3, p3) == (None, None):
-                continue
-            try:
-                weight = self.year_weight(rest, years)
-            except LineFormatError as exc:
-                tally.add_malformed(where(i), str(exc))
-                continue
-            weights[key] = weights.get(key, 0) + weight
-        return taken
+    def drain(self) -> None:
+        """Move the compiled sums into Python integers (before a high half can overflow)."""
+        sums = self.sums
+        taken = np.flatnonzero(self.keys >= 0)
+        for key, hi, lo in zip(
+            self.keys[taken].tolist(),
+            self.highs[taken].tolist(),
+            self.lows[taken].tolist(),
+            strict=True,
+        ):
+            k = compiled.unpack(key)
+            sums[k] = sums.get(k, 0) + (hi << compiled.LOW_BITS) + lo
+        self.keys[taken] = -1
+        self.highs[taken] = 0
+        self.lows[taken] = 0
+        self.used[0] = 0
 
     def flush(self, spec: CountSpec, tally: Tally) -> None:
         """Add the weights summed so far to the tally, and start again from none."""
-        for (w1, p1, w2, w3, p3), weight in self.weights.items():
-            obj, loc = self.role(spec, w1, p1, w3, p3)
-            if obj is not None or loc is not None:
-                tally.add_match(obj, loc, w2.lower(), weight)
-        self.weights = {}
+        self.drain()
+        for (obj, loc, prep), weight in self.sums.items():
+            tally.add_match(
+                self.objects[obj] if obj >= 0 else None,
+                self.locations[loc] if loc >= 0 else None,
+                self.preps[prep] if prep >= 0 else b"",
+                weight,
+            )
+        self.sums = {}
 
 
-def _count_newlines(data: bytes, start: int, end: int) -> int:
-    # numpy counts a big block several times faster than bytes.count
-    if end - start < 1 << 14:
-        return data.count(b"\n", start, end)
-    return int(np.count_nonzero(np.frombuffer(data, np.uint8, end - start, start) == 0x0A))
+#: Slots of the compiled sums table (a power of two; distinct keys are few in practice).
+_TABLE_SLOTS = 1 << 16
+#: The middle token's label, slashes included (also what a candidate line must hold).
+_PREP_LABEL = np.frombuffer(b"/" + PREP + b"/", _BYTES).copy()
+#: Span bounds are handed to the compiled code capped to fit an int64 (years past 10^17
+#: are summed in Python when the span reaches that far).
+_SPAN_CAP = 1 << 62
 
 
 def _roles(

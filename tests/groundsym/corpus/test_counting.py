@@ -58,7 +58,6 @@ from hypothesis import strategies as st
 
 from groundsym.corpus import (
     MAX_EXAMPLES,
-    WHOLE_SHARE,
     CountSpec,
     CountSpecError,
     Tally,
@@ -232,13 +231,28 @@ def test_merging_is_order_independent_for_counts() -> None:
     assert forward.prepositions == backward.prepositions
 
 
-def test_scanner_is_ascii_case_insensitive_and_needs_nn() -> None:
-    rx = spec().scanner()
-    assert rx.search(b"x\tMiLk/NN/dobj/0 in/IN/prep/1 y/JJ/pobj/2")
-    assert rx.search(b"x\ty/JJ/dobj/0 in/IN/prep/1 REFRIGERATOR/NN/pobj/2")
-    assert not rx.search(b"x\tmilk/NNP/dobj/0 in/IN/prep/1 fridg/NN/pobj/2")
-    assert not rx.search(b"x\tknives/NNS/dobj/0")
-    assert spec(plurals={"knives": "knife"}).scanner().search(b"x\tKnives/NNS/dobj/0")
+@pytest.mark.parametrize(
+    ("line", "plurals", "candidate"),
+    [
+        ("x\tMiLk/NN/dobj/0 in/IN/prep/1 y/JJ/pobj/2\tten", False, True),
+        ("x\ty/JJ/dobj/0 in/IN/prep/1 REFRIGERATOR/NN/pobj/2\tten", False, True),
+        ("x\tbuttermilk/NN/dobj/0 in/IN/prep/1 y/JJ/pobj/2\tten", False, True),  # ends so
+        ("x\tmilk/NNP/dobj/0 in/IN/prep/1 fridg/NN/pobj/2\tten", False, False),
+        ("x\tmilk/NN/dobj/0 in/IN/advmod/1 fridge/NN/pobj/2\tten", False, False),  # no prep
+        ("x\tKnives/NNS/dobj/0 in/IN/prep/1 y/JJ/pobj/2\tten", False, False),
+        ("x\tKnives/NNS/dobj/0 in/IN/prep/1 y/JJ/pobj/2\tten", True, True),
+    ],
+)
+def test_only_candidate_lines_are_checked(
+    tmp_path: Path, line: str, plurals: bool, candidate: bool
+) -> None:
+    # A candidate: /prep/ and a word of interest right before /NN/ (a plural before /NNS/),
+    # ASCII case-insensitive; a malformed line is counted only when it is one.
+    path = tmp_path / "one.txt"
+    path.write_text(line + "\n")
+    t = count_file(path, spec(plurals={"knives": "knife"} if plurals else None))
+    assert t.malformed == int(candidate)
+    assert count_file(path, spec(every_line=True)).malformed == 1
 
 
 @pytest.mark.parametrize(
@@ -420,8 +434,6 @@ def test_quadratic_corpus_path_many_malformed_lines_in_gzip_keep_their_numbers(
 # /NN/, or /NNS/ for a plural when plurals are admitted, and /prep/ in the line), with its
 # line numbers mapped back: it must give the same Tally, malformed lines and examples too.
 
-WHOLE_SHARES = [0.0, WHOLE_SHARE, 2.0]  # every block whole, the default, never whole
-
 
 def _is_candidate(line: bytes, s: CountSpec) -> bool:
     singular = {*s.object_words, *s.location_words}
@@ -551,7 +563,6 @@ def _mixed_spec(
     years=st.sampled_from([None, (1900, 2000), (1950, 1950)]),
     plurals=st.booleans(),
     read_size=st.sampled_from([16, 1 << 18]),
-    whole_share=st.sampled_from(WHOLE_SHARES),
     cut=st.booleans(),
 )
 def test_fast_expression_counts_what_the_exact_check_counts(
@@ -559,7 +570,6 @@ def test_fast_expression_counts_what_the_exact_check_counts(
     years: tuple[int, int] | None,
     plurals: bool,
     read_size: int,
-    whole_share: float,
     cut: bool,
 ) -> None:
     s = _mixed_spec(plurals, years)
@@ -567,9 +577,9 @@ def test_fast_expression_counts_what_the_exact_check_counts(
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "lines.txt"
         path.write_bytes(("\n".join(lines) + ("" if cut else "\n")).encode())
-        fast = count_file(path, s, read_size=read_size, whole_share=whole_share)
+        fast = count_file(path, s, read_size=read_size)
         _same(fast, _oracle(path, s))
-        every = count_file(path, strict, read_size=read_size, whole_share=whole_share)
+        every = count_file(path, strict, read_size=read_size)
         _same(every, count_file_reference(path, s))
 
 
@@ -601,16 +611,15 @@ HANDED_OVER = [
 ]
 
 
-@pytest.mark.parametrize("whole_share", WHOLE_SHARES)
 @pytest.mark.parametrize("years", [None, (1900, 2000)])
 @pytest.mark.parametrize("plurals", [False, True])
 def test_lines_the_fast_expression_hands_over_are_counted_exactly(
-    tmp_path: Path, whole_share: float, years: tuple[int, int] | None, plurals: bool
+    tmp_path: Path, years: tuple[int, int] | None, plurals: bool
 ) -> None:
     s = _mixed_spec(plurals, years)
     path = tmp_path / "handed.txt"
     path.write_bytes("\n".join(HANDED_OVER).encode())
-    fast = count_file(path, s, whole_share=whole_share)
+    fast = count_file(path, s)
     _same(fast, _oracle(path, s))
     assert fast.lines == len(HANDED_OVER)
     # the cases that count are counted: the '/' words, the markers, \r\r, upper case
@@ -622,26 +631,65 @@ def test_lines_the_fast_expression_hands_over_are_counted_exactly(
     for i, line in enumerate(HANDED_OVER):
         one = tmp_path / f"line{i}.txt"
         one.write_bytes(line.encode() + b"\n")
-        t = count_file(one, s, whole_share=whole_share)
+        t = count_file(one, s)
         _same(t, _oracle(one, s))
         each_alone.merge(t)
     assert (each_alone.pairs, each_alone.totals) == (fast.pairs, fast.totals)
 
 
-def test_the_span_expression_takes_exactly_the_years_inside() -> None:
-    from groundsym.corpus.counting import _number_range
-
-    for low, high in [(0, 0), (0, 9), (7, 1234), (1900, 2008), (1950, 1950), (99, 1000)]:
-        rx = re.compile(_number_range(low, high) + b"$")
-        for n in range(0, 2100):
-            for text in (str(n), "0" + str(n), "00" + str(n)):
-                assert bool(rx.match(text.encode())) == (low <= n <= high), (low, high, text)
-
-
 @settings(max_examples=200, deadline=None)
-@given(low=st.integers(0, 10**7), width=st.integers(0, 10**7), n=st.integers(0, 3 * 10**7))
-def test_the_span_expression_on_big_numbers(low: int, width: int, n: int) -> None:
-    from groundsym.corpus.counting import _number_range
+@given(
+    low=st.one_of(st.integers(0, 3000), st.integers(0, 10**20)),
+    width=st.one_of(st.integers(0, 3000), st.integers(0, 10**20)),
+    entries=st.lists(
+        st.tuples(
+            st.one_of(st.integers(0, 3000), st.integers(0, 10**21)),
+            st.integers(0, 10**18 - 1),
+            st.integers(0, 2),
+        ),
+        max_size=6,
+    ),
+)
+def test_year_entries_inside_the_span_are_summed_exactly(
+    low: int, width: int, entries: list[tuple[int, int, int]]
+) -> None:
+    # Years past what an int64 holds, spans reaching that far, leading zeros, counts near
+    # 10^18: the compiled sums agree with the reference's Python integers.
+    s = _mixed_spec(False, (low, low + width))
+    years = "".join(f"\t{'0' * zeros}{year},{count}" for year, count, zeros in entries)
+    line = f"milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t3{years}\n"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "years.txt"
+        path.write_text(line * 3)
+        t = count_file(path, s)
+        _same(t, count_file_reference(path, s))
+    inside = sum(c for y, c, _ in entries if low <= y <= low + width)
+    assert t.totals.get("milk", 0) == 3 * inside
 
-    rx = re.compile(_number_range(low, low + width) + b"$")
-    assert bool(rx.match(str(n).encode())) == (low <= n <= low + width)
+
+def test_sums_past_an_int64_are_exact(tmp_path: Path) -> None:
+    # 40 lines of the largest count: 4 * 10^19 is past 2^63, and stays exact.
+    path = tmp_path / "big.txt"
+    big = 10**18 - 1
+    path.write_text(f"milk\tmilk/NN/dobj/0 in/IN/prep/1 fridge/NN/pobj/2\t{big}\n" * 40)
+    t = count_file(path, spec())
+    assert t.pairs[("milk", "fridge")] == 40 * big > 2**63
+    assert t.prepositions["fridge"] == {b"in": 40 * big}
+
+
+def test_many_prepositions_and_more_keys_than_the_table_holds(tmp_path: Path) -> None:
+    # 40,000 prepositions, each first met (handed back, summed in Python), then met again
+    # once known: more distinct keys than half the compiled table, so it is drained
+    # midway; the counts are the reference's.
+    lines = [
+        f"milk\tmilk/NN/dobj/0 p{i}/IN/prep/1 fridge/NN/pobj/2\t{i + 1}" for i in range(40_000)
+    ]
+    path = tmp_path / "preps.txt"
+    path.write_text("\n".join(lines + lines) + "\n")
+    s = spec()
+    t = count_file(path, s)
+    _same(t, count_file_reference(path, s))
+    assert len(t.prepositions["fridge"]) == 40_000
+    assert t.prepositions["fridge"][b"p39999"] == 2 * 40_000
+    # the whole file in one block of 80,000 lines: a bigger table for it
+    _same(count_file(path, s, read_size=1 << 23), t)
