@@ -11,7 +11,8 @@ This module is the one definition of what a region is used for:
   table. :func:`locate` names the region holding a position (the nearest when several
   do), and :func:`locate_near` also takes the nearest region whose mean lies within a
   floor distance when none holds it (a region often covers only part of its place: the
-  lower board of a fridge). :func:`rests_at` is the putdown's acceptance: a resting
+  lower board of a fridge, the one spot of a drawer seen used), nearest by height first
+  (:func:`floor_distance`). :func:`rests_at` is the putdown's acceptance: a resting
   position inside the region, or one the robot will perceive at this symbol at the
   region's own height.
 - **Putdown candidates.** :func:`region_draws` draws from the region's components and
@@ -48,6 +49,10 @@ REGION_TOLERANCE: Final = 0.03
 SPREADS: Final = ("components", "merged")
 #: The name :func:`locate` returns for a position no region contains.
 UNKNOWN: Final = "unknown"
+#: Standard deviation (m) along the floor that :func:`locate_near` allows a place beyond
+#: its region when no region holds a position: about half a drawer's or a shelf board's
+#: width, for a region learned from a few spots of its place.
+PLACE_SPREAD: Final = 0.2
 #: Floor distance (m) from a region's mean within which :func:`locate_near` takes the
 #: nearest region for a position no region contains.
 NEAR: Final = 0.6
@@ -99,14 +104,6 @@ class Symbol(Protocol):
     def sample(self, rng: np.random.Generator, n: int = 1) -> NDArray[np.float64]:
         """Return n positions (n, 3) drawn from the region's components."""
         ...
-
-
-def distance(symbol: Symbol, position: NDArray[np.float64]) -> float:
-    """Return the symbol's Mahalanobis distance to position, or the Euclidean one to its mean."""
-    measure = getattr(symbol, "mahalanobis", None)
-    if callable(measure):
-        return float(measure(position))
-    return float(np.linalg.norm(position - np.asarray(symbol.mean, dtype=np.float64)))
 
 
 class GaussianSymbol(Symbol, Protocol):
@@ -250,8 +247,11 @@ def locate(
 def locate_near(symbols: Symbols, position: ArrayLike, near: float = NEAR) -> str:
     """Return the symbol whose region holds position, else the nearest one, else UNKNOWN.
 
-    The nearest (by Mahalanobis distance) of the symbols whose region mean lies within
-    ``near`` m of position in the floor plane.
+    The nearest of the symbols whose region mean lies within ``near`` m of position in
+    the floor plane, by :func:`floor_distance`: a height off the region's counts as in
+    membership, while an offset along the floor is allowed :data:`PLACE_SPREAD` more,
+    since a place is wider than the spots seen on it. A knife 0.3 m to the side of the
+    one spot a drawer was seen used at is in the drawer, not on the worktop 0.3 m above.
     """
     point = np.asarray(position, dtype=np.float64)
     found = str(symbols.locate(point))
@@ -263,10 +263,27 @@ def locate_near(symbols: Symbols, position: ArrayLike, near: float = NEAR) -> st
         mean = np.asarray(symbol.mean, dtype=np.float64)
         if float(np.linalg.norm(point[:2] - mean[:2])) > near:
             continue
-        measured = distance(symbol, point)
+        measured = floor_distance(symbol, point)
         if measured < best_distance:
             best, best_distance = name, measured
     return best
+
+
+def floor_distance(symbol: Symbol, position: NDArray[np.float64]) -> float:
+    """Return the Mahalanobis distance of position to a symbol, widened along the floor.
+
+    The region's merged covariance gets :data:`PLACE_SPREAD`² on the floor axes and
+    :data:`REGION_TOLERANCE`² on the height; a symbol without a covariance gives the
+    Euclidean distance to its mean.
+    """
+    cov = getattr(symbol, "cov", None)
+    diff = position - np.asarray(symbol.mean, dtype=np.float64)
+    if cov is None:
+        return float(np.linalg.norm(diff))
+    widened = np.asarray(cov, dtype=np.float64) + np.diag(
+        [PLACE_SPREAD**2, PLACE_SPREAD**2, REGION_TOLERANCE**2]
+    )
+    return float(math.sqrt(max(float(diff @ np.linalg.solve(widened, diff)), 0.0)))
 
 
 def rests_at(

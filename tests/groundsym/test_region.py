@@ -37,6 +37,29 @@ def test_locate_near_falls_back_to_the_nearest_region_within_reach() -> None:
     assert locate_near(table, [1.3, 0.0, 0.4]) == UNKNOWN  # 0.7 m from both
 
 
+def test_locate_near_takes_the_place_at_the_height_before_one_beside_it() -> None:
+    # A drawer seen used at one spot, under a long worktop seen used at many: a knife
+    # 0.3 m to the side of the drawer's spot, at its height, is in the drawer; at the
+    # worktop's height it is on the worktop.
+    one = np.array([[0.0, 0.0, 0.7]])
+    drawer = LocationSymbol(
+        "drawer", 0.9, "in", np.ones(1), one, (np.eye(3) * 0.005**2)[None], {"knife": 1.0},
+        "drawer",
+    )  # fmt: skip
+    spots = [[x, y, z] for x in (-0.4, -0.1, 0.2, 0.5) for y, z in ((0.1, 0.93), (0.4, 1.03))]
+    covs = np.repeat((np.eye(3) * SIGMA**2)[None], len(spots), axis=0)
+    worktop = LocationSymbol(
+        "counter", 0.9, "on", np.ones(len(spots)), np.array(spots), covs, {"pot": 8.0}, "c"
+    )
+    table = table_of([drawer, worktop])
+    in_drawer = np.array([-0.3, 0.0, 0.7])
+    assert table.locate(in_drawer) == UNKNOWN
+    # by the plain Mahalanobis distance the worktop, 0.28 m higher, would be the nearer
+    assert worktop.mahalanobis(in_drawer) < drawer.mahalanobis(in_drawer)
+    assert locate_near(table, in_drawer) == "drawer"
+    assert locate_near(table, [-0.3, 0.0, 0.97]) == "counter"
+
+
 @dataclass
 class Nearest:
     """A symbol table whose locate also takes the nearest region (as the executive's does)."""
