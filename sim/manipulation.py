@@ -103,8 +103,9 @@ class Manipulation:
         """Pick thing from where it is, from stand (the operator may name what it picks).
 
         carry_out (the robot's picks at a pose) plans the way home with the object in
-        the hand, so that it is not swept through a neighbour; the operator's
-        teleoperated picks are the person's own.
+        the hand, so that it is not swept through a neighbour, and lets the hand hold a
+        long thin object off its centre when the centre cannot be reached
+        (:func:`sim.reach.slides`); the operator's teleoperated picks are the person's own.
         """
         bodies = self._parts.bodies
         robot = bodies.robot
@@ -125,7 +126,7 @@ class Manipulation:
                 FailureReason.CLOSED, f"cannot pick {name}: {place} is closed ({articulation})"
             )
         reach, _ = self._parts.reacher.plan(
-            thing.cls, centre, quat, stand, thing.body, carry_out=carry_out
+            thing.cls, centre, quat, stand, thing.body, carry_out=carry_out, slide=carry_out
         )
         if not reach.ok:
             assert reach.reason is not None

@@ -2,7 +2,10 @@
 
 :func:`grasp_point` says where the hand holds an object; :class:`Reacher` tries the grasp
 modes ("front", "top", either way up) from a stand and returns the best :class:`Reach`
-and the object's pose in the hand. It leaves the robot as it found it.
+and the object's pose in the hand. A long thin object (a knife) may also be held
+``SLIDE`` m off its grasp point along its length (:func:`slides`), for the robot's own
+picks: the end of a knife that lies under a worktop is out of the hand's way, the end
+nearer the robot is not. It leaves the robot as it found it.
 """
 
 from __future__ import annotations
@@ -23,6 +26,35 @@ from sim.robot import Lifted, Reach
 
 #: An object's pose relative to the hand: position (3,) and quaternion.
 Carry = tuple[tuple[float, ...], tuple[float, ...]]
+#: How far (m) the hand may hold a long thin object off its grasp point, along its length.
+SLIDE = 0.04
+#: A footprint this many times longer than wide is long and thin (a knife, 0.17 by 0.022 m).
+ELONGATED = 4.0
+
+
+def slides(
+    cls: ObjectClass, quat: Sequence[float], towards: NDArray[np.float64]
+) -> list[NDArray[np.float64]]:
+    """Return the shifts (3,) of the grasp point to try: none first, then along the length.
+
+    Only a long thin box (footprint at least ``ELONGATED`` times longer than wide, and
+    ``SLIDE`` m or more from either end, so the fingers stay on it) slides: ``SLIDE`` m
+    along its long axis, the way whose end is nearer ``towards`` (the robot) first.
+    """
+    fx, fy = cls.size[0], cls.size[1]
+    long_side, short_side = max(fx, fy), min(fx, fy)
+    none = [np.zeros(3)]
+    if cls.shape != "box" or long_side < ELONGATED * short_side or long_side < 4 * SLIDE:
+        return none
+    rotation = np.asarray(p.getMatrixFromQuaternion(list(quat))).reshape(3, 3)
+    axis = rotation[:, 0] if fx >= fy else rotation[:, 1]
+    axis = np.array([axis[0], axis[1], 0.0])
+    if float(np.linalg.norm(axis)) < 1e-6:
+        return none  # standing on end: no length in the floor plane
+    axis /= float(np.linalg.norm(axis))
+    if float(np.dot(axis[:2], np.asarray(towards, dtype=np.float64)[:2])) < 0:
+        axis = -axis
+    return [*none, SLIDE * axis, -SLIDE * axis]
 
 
 def grasp_point(
@@ -92,6 +124,7 @@ class Reacher:
         extra: Sequence[int] = (),
         load: int | None = None,
         carry_out: bool = False,
+        slide: bool = False,
     ) -> tuple[Reach, Carry | None]:
         """Return the best reach plan for an object at (centre, quat) from stand, and its carry.
 
@@ -100,7 +133,9 @@ class Reacher:
         ignore, the way back home is checked with the object in the hand against the
         other objects (it is put back where it lay afterwards). load is the body carried
         along the path when the hand holds nothing at planning time (a put-down planned
-        again after the re-grip): it is checked for collisions, too.
+        again after the re-grip): it is checked for collisions, too. slide (the robot's
+        own picks) also tries the grasp points of :func:`slides` once every mode has
+        failed at the object's own grasp point.
         """
         piece = self._bodies.pieces[stand]
         robot = self._bodies.robot
@@ -133,8 +168,10 @@ class Reacher:
                 if modes is None
                 else list(modes)
             )
-            for mode, flip in options:
-                g = grasp_point(cls, centre, quat, mode, piece.stand.yaw)
+            towards = np.asarray(piece.stand.position, dtype=np.float64) - centre
+            shifts = slides(cls, quat, towards) if slide else [np.zeros(3)]
+            for shift, (mode, flip) in ((s, o) for s in shifts for o in options):
+                g = grasp_point(cls, centre, quat, mode, piece.stand.yaw) + shift
                 hand = hand_orientation(piece.stand.yaw, mode, cls.pinch, flip)
                 inv = p.invertTransform(g.tolist(), hand)
                 carry = p.multiplyTransforms(inv[0], inv[1], centre.tolist(), list(quat))

@@ -235,6 +235,30 @@ def test_what_is_in_the_drawer_moves_with_it_and_stays_in_its_place() -> None:
         assert np.allclose(after.places["drawer"].lo, before.places["drawer"].lo, atol=1e-6)
 
 
+def test_a_knife_deep_in_the_drawer_is_held_by_its_near_end() -> None:
+    # Layout seed 15 leaves the knife 6 cm in front of the worktop's edge with the drawer
+    # open, its far end under the worktop: grasped at its centre, the hand meets the
+    # counter; the robot's pick holds it 4 cm nearer its own end instead.
+    with Kitchen(seed=15) as k:
+        assert k.move_to("counter").success
+        assert k.open("drawer").success
+        knife = k.truth.position("knife-1")
+        assert knife[1] > 1.33  # the counter's front is at y = 1.40
+        from sim.reach import SLIDE
+
+        reacher = k._placement._reacher
+        thing = k._bodies.things["knife-1"]
+        centre, quat = k._bodies.pose(thing)
+        at_centre, _ = reacher.plan(thing.cls, np.asarray(centre), quat, "counter", thing.body)
+        assert at_centre.reason == FailureReason.COLLISION
+        assert "counter" in at_centre.message
+        picked = k.pick("knife", knife)
+        assert picked.success, picked.message
+        assert k.holding() == "knife-1"
+        held = np.asarray(k._bodies.robot.grasp[0])  # the knife's centre in the hand frame
+        assert float(np.linalg.norm(held)) == pytest.approx(SLIDE, abs=0.01)
+
+
 def test_gui_without_a_display_is_a_clear_world_error(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: object
 ) -> None:
