@@ -189,6 +189,9 @@ class WorldMemory:
     place_failures: dict[str, int] = field(default_factory=dict)  # putdowns without a pose
     #: item -> (symbol, rest): a pose a room check found, tried first by the next putdown
     reserved: dict[str, tuple[str, NDArray[np.float64]]] = field(default_factory=dict)
+    #: object -> (place, item): set down on another place to clear the hand's way to item
+    #: at place; the episode puts it back once item is gone from there
+    set_aside: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for hand in self.hands:

@@ -240,6 +240,9 @@ class Executive:
         state.discrepancies.append(discrepancy)
         self.log.add("discrepancy", plan=state.plans, **discrepancy.to_json())
         self._search_again(state)
+        returned = self._rehomer.return_set_aside(state)
+        if returned is not None:
+            state.goals = returned
         moved = self._rehomer.rehome(self.backend, task, state)
         if moved is not None:
             state.goals = moved

@@ -7,7 +7,9 @@ goal moves to the most likely one where a pose can be sampled now, by the map an
 robot's belief (a home that is full without the robot knowing it is found out there,
 and left in turn). When none has room, a neighbour at the full place that has another
 home with room goes there first, and the item's goal waits for it (see
-:meth:`Rehomer.make_room_at`).
+:meth:`Rehomer.make_room_at`). An object the pick skill set down on another place to
+clear the way to an item is put back where it came from once the item is gone
+(:meth:`Rehomer.return_set_aside`).
 """
 
 from __future__ import annotations
@@ -76,6 +78,20 @@ class Rehomer:
         full[failed] = full.get(failed, 0) + 1
         item, place = failed
         old = Goal((self.names.at, item, place))
+        aside = state.put_backs.pop(old, None)
+        if aside is not None and old in goals:
+            # Putting a set-aside object back is no goal of the task: with no room at its
+            # place, it stays where it was set aside.
+            self.log.add(
+                "set-aside",
+                object=item,
+                place=aside,
+                item=None,
+                text=f"{item} stays at {aside}: {place} has no room for it",
+                time=self.senses.world.time(),
+            )
+            new = Goal((self.names.at, item, aside))
+            return tuple(new if g == old else g for g in goals)
         if full[failed] < self.settings.full_after or old not in goals:
             return None
         avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
@@ -133,6 +149,40 @@ class Rehomer:
             "rehome", object=item, old=old, new=new, text=text, time=self.senses.world.time()
         )
         self.say(f"  rehome: {text}")
+
+    def return_set_aside(self, state: EpisodeState) -> tuple[Goal, ...] | None:
+        """Return the goals with one more for each object set aside, or None if none was.
+
+        An object the pick skill set down on another place to clear the way to an item
+        (:attr:`WorldMemory.set_aside`) goes back to the place it came from: the goal
+        ``(at object place)`` is added unless the task has a goal for it already, and it
+        waits for the item's own goal (the item must be gone from there first). It is
+        no goal of the task: when a putdown there finds no room, :meth:`rehome` moves
+        it to where the object was set aside.
+        """
+        at, goals = self.names.at, state.goals
+        added: list[Goal] = []
+        for other, (place, item) in sorted(self.memory.set_aside.items()):
+            del self.memory.set_aside[other]
+            if any(g.positive and g.fact[0] == at and g.fact[1] == other for g in goals):
+                continue
+            back = Goal((at, other, place))
+            waits = next(
+                (g for g in goals if g.positive and g.fact[0] == at and g.fact[1] == item), None
+            )
+            if waits is not None:
+                state.deferred[back] = waits
+            state.put_backs[back] = self.memory.place_of(other) or place
+            added.append(back)
+            self.log.add(
+                "set-aside",
+                object=other,
+                place=place,
+                item=item,
+                text=f"{other} goes back to {place} once {item} is gone from there",
+                time=self.senses.world.time(),
+            )
+        return (*goals, *added) if added else None
 
     def active(self, state: EpisodeState) -> tuple[Goal, ...]:
         """Return the goals to plan for now: all but those waiting for a goal not yet met."""

@@ -20,8 +20,10 @@ class EpisodeState:
     at best); ``full`` counts the putdowns that found no pose per (item, place) and
     ``searches`` the picks that did not find their item where it was believed;
     ``deferred`` maps a goal to the goal it waits for (an item's, until a neighbour
-    made room for it). ``failed`` and ``lost`` are what the last step found: the
-    (item, place) of a putdown with no pose, the item a pick did not find.
+    made room for it). ``put_backs`` maps the goal that puts a set-aside object back
+    to the place it was set down at (where it stays when its own place has no room).
+    ``failed`` and ``lost`` are what the last step found: the (item, place) of a
+    putdown with no pose, the item a pick did not find.
     """
 
     task: str
@@ -39,6 +41,7 @@ class EpisodeState:
     full: dict[tuple[str, str], int] = field(default_factory=dict)
     searches: dict[str, int] = field(default_factory=dict)
     deferred: dict[Goal, Goal] = field(default_factory=dict)
+    put_backs: dict[Goal, str] = field(default_factory=dict)
     failed: tuple[str, str] | None = None
     lost: str | None = None
     status: EpisodeStatus = EpisodeStatus.REACHED

@@ -311,8 +311,10 @@ def make_room(
     to the item (within ctx.clearance of that path, in the floor plane) or next to it,
     and the one nearest the stand is chosen (a world that names no obstacle leaves the
     robot these). It is grasped at its believed pose (what comes up is what is moved)
-    and put down elsewhere on the same place (away from the item). Nothing is done when
-    there is no such object.
+    and put down elsewhere on the same place (away from the item), or, with no room
+    there, on the nearest other open place: then the world memory notes it as set aside
+    (``set_aside``), and the episode puts it back once the item is gone. Nothing is done
+    when there is no such object.
     """
     memory = ctx.memory
     belief = memory.objects.get(item)
@@ -382,6 +384,8 @@ def make_room(
                 memory.released(
                     blocker, put.position if put.position is not None else rest, ctx.world.time()
                 )
+                if target != location:
+                    memory.set_aside[blocker] = (location, item)
                 return observations
             if ctx.world.holding() != blocker:
                 memory.released(blocker, None, ctx.world.time())

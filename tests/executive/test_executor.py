@@ -448,6 +448,33 @@ def test_a_neighbour_with_no_room_left_on_its_place_is_set_aside_on_the_nearest_
     # believes it there.
     assert w.truth() == {"cup-1": "table", "milk-1": "counter"}
     assert ex.memory.place_of("milk-1") == "counter" and ex.memory.confirmed("milk-1")
+    # It was to go back once the cup was gone, but the shelf stays full: it stays.
+    assert [r["text"] for r in ex.log.events("set-aside")] == [
+        "milk-1 goes back to shelf once cup-1 is gone from there",
+        "milk-1 stays at counter: shelf has no room for it",
+    ]
+    assert not ex.log.events("rehome")  # no goal of the task moved
+
+
+def test_a_neighbour_set_aside_on_another_place_goes_back_once_the_item_is_gone(
+    planner: Planner,
+) -> None:
+    # The shelf takes a putdown only when it holds nothing: with the cup still on it,
+    # the milk has no room elsewhere there and is set aside on the counter; once the cup
+    # is on the table, there is room again and the milk goes back.
+    w = world(
+        {"cup-1": "shelf", "milk-1": "shelf"}, blocked_by={"cup-1": "milk-1"}, capacity={"shelf": 1}
+    )
+    w.positions["milk-1"] = w.positions["cup-1"] + np.array([0.0, 0.13, 0.0])
+    ex = executive(w, planner)
+    report = ex.run([Goal(("at", "cup-1", "table"))])
+    assert report.success, report.message
+    assert w.truth() == {"cup-1": "table", "milk-1": "shelf"}
+    assert [r["text"] for r in ex.log.events("set-aside")] == [
+        "milk-1 goes back to shelf once cup-1 is gone from there"
+    ]
+    picks = [t for t in w.trace if t.startswith("pick")]
+    assert picks[-1] == "pick milk-1" and picks.count("pick milk-1") == 2  # aside, then back
 
 
 class FixedHomes(PddlBackend):
