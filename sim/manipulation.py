@@ -1,7 +1,9 @@
 """Picking and putting down objects from the current stand, and a load slipping out of the hand.
 
 A pick is asked for a class at a position (what the robot believes): the nearest object
-of that class within :data:`groundsym.world.GRASP_TOLERANCE` of it is grasped. The pick
+of that class within :data:`groundsym.world.GRASP_TOLERANCE` of it is grasped (of a
+long thin object's length, :func:`sim.reach.grasp_distance`: a knife is held wherever
+the fingers close on it). The pick
 runs the planned approach, closes the fingers and lifts the object; a put-down checks
 the spot, re-grips the load for the planned hand pose (a real hand regrasps between a
 top and a side grasp), lowers it, releases it and lets it settle. Each returns the
@@ -23,6 +25,7 @@ from sim.bullet import p
 from sim.fault_injection import FaultInjector
 from sim.motion import run
 from sim.parts import KitchenParts
+from sim.reach import grasp_distance
 from sim.robot import HOME, Waypoint
 
 
@@ -84,7 +87,8 @@ class Manipulation:
             return Outcome.fail(FailureReason.NOT_AT_STAND, "the base is at no stand")
         near = []
         for thing in bodies.things.values():
-            distance = float(np.linalg.norm(bodies.pose(thing)[0] - position))
+            centre, quat = bodies.pose(thing)
+            distance = grasp_distance(thing.cls, centre, quat, position)
             if distance <= GRASP_TOLERANCE:
                 near.append((distance, thing.name, thing))
         at = f"({position[0]:.2f}, {position[1]:.2f}, {position[2]:.2f})"

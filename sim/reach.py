@@ -32,29 +32,60 @@ SLIDE = 0.04
 ELONGATED = 4.0
 
 
+def long_axis(cls: ObjectClass, quat: Sequence[float]) -> NDArray[np.float64] | None:
+    """Return the unit floor-plane axis (3,) of a long thin object's length, else None.
+
+    Long and thin: a box whose footprint is at least ``ELONGATED`` times longer than
+    wide and 4 ``SLIDE`` long or more (a knife), lying flat enough to have a length in
+    the floor plane.
+    """
+    fx, fy = cls.size[0], cls.size[1]
+    long_side, short_side = max(fx, fy), min(fx, fy)
+    if cls.shape != "box" or long_side < ELONGATED * short_side or long_side < 4 * SLIDE:
+        return None
+    rotation = np.asarray(p.getMatrixFromQuaternion(list(quat))).reshape(3, 3)
+    axis = rotation[:, 0] if fx >= fy else rotation[:, 1]
+    axis = np.array([axis[0], axis[1], 0.0])
+    norm = float(np.linalg.norm(axis))
+    return None if norm < 1e-6 else axis / norm
+
+
 def slides(
     cls: ObjectClass, quat: Sequence[float], towards: NDArray[np.float64]
 ) -> list[NDArray[np.float64]]:
     """Return the shifts (3,) of the grasp point to try: none first, then along the length.
 
-    Only a long thin box (footprint at least ``ELONGATED`` times longer than wide, and
-    ``SLIDE`` m or more from either end, so the fingers stay on it) slides: ``SLIDE`` m
-    along its long axis, the way whose end is nearer ``towards`` (the robot) first.
+    Only a long thin object (:func:`long_axis`) slides, ``SLIDE`` m along its length
+    (the fingers stay on it), the way whose end is nearer ``towards`` (the robot) first.
     """
-    fx, fy = cls.size[0], cls.size[1]
-    long_side, short_side = max(fx, fy), min(fx, fy)
+    axis = long_axis(cls, quat)
     none = [np.zeros(3)]
-    if cls.shape != "box" or long_side < ELONGATED * short_side or long_side < 4 * SLIDE:
+    if axis is None:
         return none
-    rotation = np.asarray(p.getMatrixFromQuaternion(list(quat))).reshape(3, 3)
-    axis = rotation[:, 0] if fx >= fy else rotation[:, 1]
-    axis = np.array([axis[0], axis[1], 0.0])
-    if float(np.linalg.norm(axis)) < 1e-6:
-        return none  # standing on end: no length in the floor plane
-    axis /= float(np.linalg.norm(axis))
     if float(np.dot(axis[:2], np.asarray(towards, dtype=np.float64)[:2])) < 0:
         axis = -axis
     return [*none, SLIDE * axis, -SLIDE * axis]
+
+
+def grasp_distance(
+    cls: ObjectClass,
+    centre: NDArray[np.float64],
+    quat: Sequence[float],
+    position: NDArray[np.float64],
+) -> float:
+    """Return how far (m) a hand sent to position is from holding the object at (centre, quat).
+
+    The distance to the centre; for a long thin object (:func:`long_axis`) to the line
+    along its length, between the points a finger's width in from either end: fingers
+    closing anywhere on a knife's blade or handle hold the knife.
+    """
+    offset = np.asarray(position, dtype=np.float64) - np.asarray(centre, dtype=np.float64)
+    axis = long_axis(cls, quat)
+    if axis is None:
+        return float(np.linalg.norm(offset))
+    half = 0.5 * (max(cls.size[0], cls.size[1]) - min(cls.size[0], cls.size[1]))
+    along = float(np.clip(np.dot(offset, axis), -half, half))
+    return float(np.linalg.norm(offset - along * axis))
 
 
 def grasp_point(

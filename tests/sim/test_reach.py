@@ -7,7 +7,7 @@ import pytest
 
 from sim.objects import object_class
 from sim.orientation import yaw_quaternion
-from sim.reach import SLIDE, slides
+from sim.reach import SLIDE, grasp_distance, slides
 
 
 def test_a_knife_slides_along_its_length_nearer_end_first() -> None:
@@ -31,3 +31,17 @@ def test_a_turned_knife_slides_along_its_turned_length() -> None:
 def test_other_objects_are_held_only_at_their_grasp_point(label: str) -> None:
     shifts = slides(object_class(label), (0.0, 0.0, 0.0, 1.0), np.array([0.0, -1.0, 0.0]))
     assert len(shifts) == 1 and np.allclose(shifts[0], 0.0)
+
+
+def test_a_hand_sent_anywhere_along_a_knife_holds_it() -> None:
+    knife = object_class("knife")  # 0.17 m long along its y axis
+    centre, quat = np.array([0.2, -0.27, 0.76]), (0.0, 0.0, 0.0, 1.0)
+    along = grasp_distance(knife, centre, quat, centre + np.array([0.0, 0.07, 0.0]))
+    beside = grasp_distance(knife, centre, quat, centre + np.array([0.03, 0.0, 0.0]))
+    past = grasp_distance(knife, centre, quat, centre + np.array([0.0, 0.10, 0.0]))
+    assert along == pytest.approx(0.0)  # 7 cm along its length: on the blade
+    assert beside == pytest.approx(0.03)
+    assert past == pytest.approx(0.10 - 0.074)  # past the point a finger's width in
+    cup = object_class("cup")
+    off = grasp_distance(cup, centre, quat, centre + np.array([0.0, 0.07, 0.0]))
+    assert off == pytest.approx(0.07)
