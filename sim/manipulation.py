@@ -3,14 +3,14 @@
 A pick is asked for a class at a position (what the robot believes): the nearest object
 of that class within :data:`groundsym.world.GRASP_TOLERANCE` of it is grasped (of a
 long thin object's length, :func:`sim.reach.grasp_distance`: a knife is held wherever
-the fingers close on it). The pick
-runs the planned approach, closes the fingers and lifts the object; a put-down checks
-the spot, re-grips the load for the planned hand pose (a real hand regrasps between a
-top and a side grasp), lowers it, releases it and lets it settle. Each returns the
-robot's own ``pickup``/``putdown`` observation, whose mean is drawn from the isotropic
-covariance it states (σ = :attr:`KitchenSettings.action_sigma`): the arm's kinematics
-know where the hand was only that well. The outcome's ``position`` is that observed
-mean; the checks (did it stay where it was put?) use the true pose.
+the fingers close on it). The pick runs the planned approach, closes the fingers and
+lifts the object; a put-down checks the spot, re-grips the load for the planned hand
+pose (a real hand regrasps between a top and a side grasp), lowers it, releases it and
+lets it settle. Each returns the robot's own ``pickup``/``putdown`` observation, whose
+mean is drawn from the isotropic covariance it states (σ =
+:attr:`KitchenSettings.action_sigma`): the arm's kinematics know where the hand was only
+that well. The outcome's ``position`` is that observed mean; the checks (did it stay
+where it was put?) use the true pose.
 """
 
 from __future__ import annotations

@@ -82,13 +82,8 @@ class Rehomer:
         if aside is not None and old in goals:
             # Putting a set-aside object back is no goal of the task: with no room at its
             # place, it stays where it was set aside.
-            self.log.add(
-                "set-aside",
-                object=item,
-                place=aside,
-                item=None,
-                text=f"{item} stays at {aside}: {place} has no room for it",
-                time=self.senses.world.time(),
+            self._log_set_aside(
+                item, aside, None, f"{item} stays at {aside}: {place} has no room for it"
             )
             new = Goal((self.names.at, item, aside))
             return tuple(new if g == old else g for g in goals)
@@ -161,28 +156,35 @@ class Rehomer:
         it to where the object was set aside.
         """
         at, goals = self.names.at, state.goals
+        goal_of: dict[str, Goal] = {}
+        for g in goals:
+            if g.positive and g.fact[0] == at:
+                goal_of.setdefault(g.fact[1], g)  # the first at-goal of each object
         added: list[Goal] = []
         for other, (place, item) in sorted(self.memory.set_aside.items()):
             del self.memory.set_aside[other]
-            if any(g.positive and g.fact[0] == at and g.fact[1] == other for g in goals):
+            if other in goal_of:
                 continue
             back = Goal((at, other, place))
-            waits = next(
-                (g for g in goals if g.positive and g.fact[0] == at and g.fact[1] == item), None
-            )
-            if waits is not None:
-                state.deferred[back] = waits
+            if item in goal_of:
+                state.deferred[back] = goal_of[item]
             state.put_backs[back] = self.memory.place_of(other) or place
             added.append(back)
-            self.log.add(
-                "set-aside",
-                object=other,
-                place=place,
-                item=item,
-                text=f"{other} goes back to {place} once {item} is gone from there",
-                time=self.senses.world.time(),
+            self._log_set_aside(
+                other, place, item, f"{other} goes back to {place} once {item} is gone from there"
             )
         return (*goals, *added) if added else None
+
+    def _log_set_aside(self, obj: str, place: str, item: str | None, text: str) -> None:
+        """Log a set-aside object's way back (item: the one it cleared the way to) or its stay."""
+        self.log.add(
+            "set-aside",
+            object=obj,
+            place=place,
+            item=item,
+            text=text,
+            time=self.senses.world.time(),
+        )
 
     def active(self, state: EpisodeState) -> tuple[Goal, ...]:
         """Return the goals to plan for now: all but those waiting for a goal not yet met."""

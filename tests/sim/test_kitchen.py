@@ -9,6 +9,7 @@ import pytest
 
 from groundsym.world import FailureReason, Outcome, World
 from sim.kitchen import Kitchen
+from sim.reach import SLIDE
 
 pytestmark = pytest.mark.physics
 
@@ -244,8 +245,6 @@ def test_a_knife_deep_in_the_drawer_is_held_by_its_near_end() -> None:
         assert k.open("drawer").success
         knife = k.truth.position("knife-1")
         assert knife[1] > 1.33  # the counter's front is at y = 1.40
-        from sim.reach import SLIDE
-
         reacher = k._placement._reacher
         thing = k._bodies.things["knife-1"]
         centre, quat = k._bodies.pose(thing)
