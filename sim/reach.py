@@ -5,7 +5,11 @@ modes ("front", "top", either way up) from a stand and returns the best :class:`
 and the object's pose in the hand. A long thin object (a knife) may also be held
 ``SLIDE`` m off its grasp point along its length (:func:`slides`), for the robot's own
 picks: the end of a knife that lies under a worktop is out of the hand's way, the end
-nearer the robot is not. It leaves the robot as it found it.
+nearer the robot is not. The robot's own picks also try, once every other way failed, a
+grasp from the top under less than ``TOP_CLEAR`` m of headroom (a loaf flat under the
+cupboard's top) and one from the front near the object's top (``HIGH_GRIP``: the hand's
+underside clear of the board's edge), the arm's whole path checked as always. It leaves
+the robot as it found it.
 """
 
 from __future__ import annotations
@@ -28,6 +32,11 @@ from sim.robot import Lifted, Reach
 Carry = tuple[tuple[float, ...], tuple[float, ...]]
 #: How far (m) the hand may hold a long thin object off its grasp point, along its length.
 SLIDE = 0.04
+#: Headroom (m) above an object that lets a grasp from the top be tried at all (the
+#: robot's own picks try one under less, last).
+TOP_CLEAR = 0.5
+#: The robot's own last front grasp holds an object this far (m) below its top.
+HIGH_GRIP = 0.02
 #: A footprint this many times longer than wide is long and thin (a knife, 0.17 by 0.022 m).
 ELONGATED = 4.0
 
@@ -120,11 +129,11 @@ class Reacher:
         self._bodies = bodies
 
     def modes(self, cls: ObjectClass, centre: NDArray[np.float64]) -> list[str]:
-        """Return the grasp modes to try: "front" if side-graspable, "top" if 0.5 m is clear."""
+        """Return the grasp modes to try: "front" if side-graspable, "top" if TOP_CLEAR is clear."""
         robot = self._bodies.robot
         ours = {robot.arm, robot.base, robot.held}
         z = centre[2] + cls.half_height + 0.01
-        end = centre[2] + cls.half_height + 0.5
+        end = centre[2] + cls.half_height + TOP_CLEAR
         clear = True
         for _ in range(4):  # look past the robot itself: it will move out of the way
             hit = p.rayTest(
@@ -142,6 +151,30 @@ class Reacher:
         if clear:
             modes.append("top")
         return modes
+
+    @staticmethod
+    def _last_tries(
+        cls: ObjectClass,
+        centre: NDArray[np.float64],
+        quat: Sequence[float],
+        yaw: float,
+        options: Sequence[tuple[str, bool]],
+    ) -> list[tuple[NDArray[np.float64], tuple[str, bool]]]:
+        """Return the robot's own last tries: from the top under little headroom, then high.
+
+        A grasp from the top when :meth:`modes` left it out for want of ``TOP_CLEAR``;
+        then from the front ``HIGH_GRIP`` m below the object's top instead of at its
+        grasp height (a loaf low on a board, the hand's underside at the board's edge).
+        """
+        tries: list[tuple[NDArray[np.float64], tuple[str, bool]]] = []
+        if not any(m == "top" for m, _ in options):
+            tries += [(np.zeros(3), ("top", f)) for f in (False, True)]
+        if any(m == "front" for m, _ in options):
+            low = grasp_point(cls, centre, quat, "front", yaw)[2]
+            rise = float(centre[2]) + cls.half_height - HIGH_GRIP - float(low)
+            if rise > 0.005:
+                tries += [(np.array([0.0, 0.0, rise]), ("front", f)) for f in (False, True)]
+        return tries
 
     def plan(
         self,
@@ -166,7 +199,7 @@ class Reacher:
         along the path when the hand holds nothing at planning time (a put-down planned
         again after the re-grip): it is checked for collisions, too. slide (the robot's
         own picks) also tries the grasp points of :func:`slides` once every mode has
-        failed at the object's own grasp point.
+        failed at the object's own grasp point, and then :meth:`_last_tries`.
         """
         piece = self._bodies.pieces[stand]
         robot = self._bodies.robot
@@ -201,7 +234,10 @@ class Reacher:
             )
             towards = np.asarray(piece.stand.position, dtype=np.float64) - centre
             shifts = slides(cls, quat, towards) if slide else [np.zeros(3)]
-            for shift, (mode, flip) in ((s, o) for s in shifts for o in options):
+            tries = [(s, o) for s in shifts for o in options]
+            if slide and modes is None:
+                tries += self._last_tries(cls, centre, quat, piece.stand.yaw, options)
+            for shift, (mode, flip) in tries:
                 g = grasp_point(cls, centre, quat, mode, piece.stand.yaw) + shift
                 hand = hand_orientation(piece.stand.yaw, mode, cls.pinch, flip)
                 inv = p.invertTransform(g.tolist(), hand)

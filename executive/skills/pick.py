@@ -253,6 +253,8 @@ def _reach(
         extra += cleared
         if not cleared:
             return outcome
+        if ctx.world.current_stand() != stand:
+            go(ctx, stand)  # it was set aside on another place
         position = believed_position(ctx, item, location)
         if position is None:
             return _not_seen_again(item, location, outcome)

@@ -258,6 +258,30 @@ def test_a_knife_deep_in_the_drawer_is_held_by_its_near_end() -> None:
         assert float(np.linalg.norm(held)) == pytest.approx(SLIDE, abs=0.01)
 
 
+@pytest.mark.parametrize(("seed", "mode"), [(37, "top"), (60, "front")])
+def test_a_loaf_low_under_the_cupboards_top_is_picked_by_a_last_grasp(seed: int, mode: str) -> None:
+    # Layout seeds 37 and 60 leave the bread flat on the cupboard's board, under its
+    # top: a grasp at its height touches the board's edge and the top is too close above
+    # for the usual grasp from the top. The robot's own pick tries the top anyway
+    # (seed 37) and then holds it near its top from the front (seed 60).
+    with Kitchen(seed=seed) as k:
+        assert k.move_to("cupboard").success
+        assert k.open("cupboard-door").success
+        reacher = k._placement._reacher
+        thing = k._bodies.things["bread-1"]
+        centre, quat = k._bodies.pose(thing)
+        assert reacher.modes(thing.cls, np.asarray(centre)) == ["front"]
+        usual, _ = reacher.plan(thing.cls, np.asarray(centre), quat, "cupboard", thing.body)
+        assert usual.reason == FailureReason.COLLISION and "cupboard" in usual.message
+        last, _ = reacher.plan(
+            thing.cls, np.asarray(centre), quat, "cupboard", thing.body, slide=True
+        )
+        assert last.ok and last.mode == mode, last.message
+        picked = k.pick("bread", k.truth.position("bread-1"))
+        assert picked.success, picked.message
+        assert k.holding() == "bread-1"
+
+
 def test_gui_without_a_display_is_a_clear_world_error(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: object
 ) -> None:
