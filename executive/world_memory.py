@@ -3,7 +3,9 @@
 Each object carries a *belief*: a distribution over the location symbols it may be at.
 Perception sets it (an object seen inside a symbol's region is at that symbol); search
 lowers it (an object not seen where it was believed lowers that belief, but only when
-the place was really in view: a closed door proves nothing); the prior that refills it
+the place was really in view: a closed door proves nothing, and neither does a spot
+mostly hidden behind something nearer the camera, see :meth:`WorldMemory.in_sight`); the
+prior that refills it
 comes from the spatial memory (where objects of the class were put down before) and the
 knowledge base (where text says they are). Bottom-up the world memory becomes the PDDL
 state (:meth:`WorldMemory.facts`, :meth:`WorldMemory.to_world_state`).
@@ -61,6 +63,16 @@ PRIOR_FLOOR = 0.05
 FROM_SHARE = 0.6
 #: The location of an object seen at a spot no symbol's region holds (see the module doc).
 ELSEWHERE = "elsewhere"
+#: An object's last known position was in view when at least this share of the points
+#: sampled over its shape model there was (:meth:`WorldMemory.in_sight`). Perception
+#: detects an object with 15 % of it in view; a spot less than half in view may hold an
+#: object that perception missed behind a nearer one.
+IN_SIGHT_SHARE = 0.5
+#: A sighting this many standard deviations from an object's last known position is the
+#: same resting object, seen again (:func:`fused`); farther, it moved.
+FUSE_GATE = 3.0
+#: The smallest spread (m) a position fused from several sightings keeps.
+FUSED_FLOOR = 0.005
 #: The name of the robot's hand in the kitchen domain.
 DEFAULT_HANDS = ("hand",)
 
@@ -149,6 +161,30 @@ class BeliefChange:
         return {"object": self.object, "before": self.before, "after": self.after, "why": self.why}
 
 
+def fused(old: ObjectBelief | None, observation: Observation) -> tuple[NDArray[np.float64], float]:
+    """Return the position (3,) and spread (m) of an object after seeing it once more.
+
+    Decision: a sighting within ``FUSE_GATE`` standard deviations (the two spreads
+    together, in the floor plane) of the last known position is taken as the same
+    resting object seen again, and the two are averaged by their inverse variances
+    (a plate mostly hidden behind a box is seen 10 cm off with a 10 cm spread: the
+    robot's own put-down 5 mm from the truth keeps it where it is). Farther off, the
+    object moved (a person, a slip): the sighting replaces the position. The spread
+    never falls below ``FUSED_FLOOR``.
+    """
+    mean = np.asarray(observation.mean, dtype=np.float64)
+    spread = spread_of(observation.cov)
+    if old is None or old.position is None or old.spread <= 0 or spread <= 0:
+        return mean, spread
+    last = np.asarray(old.position, dtype=np.float64)
+    gap = float(np.linalg.norm(mean[:2] - last[:2]))
+    if gap > FUSE_GATE * math.hypot(old.spread, spread):
+        return mean, spread
+    w_old, w_new = old.spread**-2, spread**-2
+    position = (w_old * last + w_new * mean) / (w_old + w_new)
+    return position, max(FUSED_FLOOR, (w_old + w_new) ** -0.5)
+
+
 def spread_of(cov: ArrayLike) -> float:
     """Return the standard deviation (m) of a (3, 3) covariance along its widest floor axis."""
     block = np.asarray(cov, dtype=np.float64)[:2, :2]
@@ -184,6 +220,7 @@ class WorldMemory:
     door_stands: dict[str, str] = field(default_factory=dict)  # articulation -> its stand
     door_handles: dict[str, NDArray[np.float64]] = field(default_factory=dict)  # closed handle
     sizes: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    no_size: set[str] = field(default_factory=set)  # classes the world has no model of
     held: dict[str, str | None] = field(default_factory=dict)
     opened_extra: set[str] = field(default_factory=set)  # opened by skills, outside the plan
     place_failures: dict[str, int] = field(default_factory=dict)  # putdowns without a pose
@@ -400,13 +437,8 @@ class WorldMemory:
         old = self.objects.get(name)
         before = None if old is None else old.place
         cls = old.cls if old is not None else observation.label
-        entry = self.add_object(
-            name,
-            cls,
-            position=observation.mean,
-            time=observation.time,
-            spread=spread_of(observation.cov),
-        )
+        position, spread = fused(old, observation)
+        entry = self.add_object(name, cls, position=position, time=observation.time, spread=spread)
         if before == entry.place and old is not None and old.belief.get(before or "", 0) > 0.999:
             return None
         return BeliefChange(name, before, entry.place, "seen")
@@ -444,12 +476,34 @@ class WorldMemory:
     def spot_in_view(self, name: str, perception: Perception) -> bool:
         """Return True when the named object is at a spot of its own and that spot was in view."""
         entry = self.objects.get(name)
-        return (
-            entry is not None
-            and entry.spot
-            and entry.position is not None
-            and perception.covers(entry.position)
-        )
+        return entry is not None and entry.spot and self.in_sight(entry, perception)
+
+    def in_sight(self, entry: ObjectBelief, perception: Perception) -> bool:
+        """Return True when the object's last known position was really in view.
+
+        Decision: points are sampled over its class's shape model at that position (its
+        orientation is not known, so a ring of four points at 0.35 of the smaller floor
+        extent around the centre, and the centre, at the model's middle and 0.4 of its
+        height above), and at least ``IN_SIGHT_SHARE`` of them must have been in view. A
+        plate lying behind a cereal box shows its centre, not the rest: not seeing it there
+        says nothing. Without a known size (``sizes``) the centre alone decides.
+        """
+        if entry.position is None:
+            return False
+        centre = np.asarray(entry.position, dtype=np.float64)
+        size = self.sizes.get(entry.cls)
+        if size is None:
+            return perception.covers(centre)
+        radius = 0.35 * float(min(size[0], size[1]))
+        ring = [(0.0, 0.0)] + [
+            (radius * math.cos(a), radius * math.sin(a))
+            for a in (0, math.pi / 2, math.pi, 1.5 * math.pi)
+        ]
+        points = [
+            centre + np.array([dx, dy, dz]) for dz in (0.0, 0.4 * float(size[2])) for dx, dy in ring
+        ]
+        covered = sum(1 for point in points if perception.covers(point))
+        return covered >= IN_SIGHT_SHARE * len(points)
 
     def _hidden(self, place: str) -> bool:
         return self.is_container(place) and place in self.doors and not self.open.get(place, False)
@@ -503,7 +557,7 @@ class WorldMemory:
                 if spot is None:
                     if self.place_in_view(candidate, perception):
                         looked.append(candidate)
-                elif not self._hidden(candidate) and perception.covers(spot):
+                elif not self._hidden(candidate) and self.in_sight(entry, perception):
                     looked.append(candidate)
             if looked:
                 changes.append(self.missed(name, *looked))

@@ -134,6 +134,10 @@ class Executive:
         while True:
             believed = self._facts()
             if not goals_unmet(believed, state.goals):
+                returned = self._rehomer.return_set_aside(state)
+                if returned is not None:  # set aside during the last plan: back it goes
+                    state.goals = returned
+                    continue
                 if self._look_again(state):
                     continue
                 break

@@ -19,7 +19,7 @@ from groundsym.observation import Observation
 from groundsym.world import Perception, World
 
 from ..episode import EpisodeLog
-from ..skills import SkillContext, articulate, searched_from_here, stands_near
+from ..skills import SkillContext, articulate, know_sizes, searched_from_here, stands_near
 from ..world_memory import ELSEWHERE, WorldMemory
 from .settings import ExecutiveSettings
 
@@ -75,6 +75,7 @@ class Senses:
                 "    seen "
                 + ", ".join(f"{d} {'open' if o else 'closed'}" for d, o in sorted(doors.items()))
             )
+        know_sizes(self.world, self.memory)
         self.memory.perceived(perception, searched_from_here(self.world, self.memory))
         return perception
 
@@ -139,12 +140,16 @@ class Senses:
                 perceived=perception_summary(perception, self.memory),
                 time=self.world.time(),
             )
-        # Whatever was believed at a place looked at from its own stand, and not seen
-        # there, is probably elsewhere (a closed door proves nothing).
+        # Whatever was believed at a place looked at from its own stand by a prior alone,
+        # and not seen there, is probably elsewhere (a closed door proves nothing). An
+        # object with a last known position was judged by each look (was that position
+        # really in view?): one hidden behind a nearer object keeps its place.
         for name in list(self.memory.objects):
             place = self.memory.place_of(name)
             if name in seen or place in (None, ELSEWHERE):
                 continue  # a spot of its own was judged by what came into view
+            if self.memory.objects[name].position is not None:
+                continue
             if not self.memory.place_in_view_possible(place):
                 continue
             mean = np.asarray(self.memory.symbols.get(place).mean, dtype=np.float64)

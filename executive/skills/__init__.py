@@ -19,6 +19,7 @@ from .context import (
     Candidate,
     SkillContext,
     SkillResult,
+    know_sizes,
     searched_from_here,
     stands_near,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "SkillMapError",
     "SkillResult",
     "articulate",
+    "know_sizes",
     "pick",
     "place",
     "room_for",

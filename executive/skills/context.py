@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from groundsym.errors import GroundsymError
 from groundsym.observation import Observation
 from groundsym.world import FailureReason, Outcome, Perception, World
 
@@ -107,8 +108,25 @@ def searched_from_here(world: World, memory: WorldMemory) -> Callable[[str], boo
     return test
 
 
+def know_sizes(world: World, memory: WorldMemory) -> None:
+    """Ask the world once for the shape model's size of every class the memory holds.
+
+    The memory needs them to judge whether an object's last known position was in view
+    (:meth:`executive.world_memory.WorldMemory.in_sight`). A class the world has no model
+    of is left out (its centre alone decides).
+    """
+    for entry in memory.objects.values():
+        if entry.cls in memory.sizes or entry.cls in memory.no_size:
+            continue
+        try:
+            memory.sizes[entry.cls] = np.asarray(world.model_size(entry.cls), dtype=np.float64)
+        except (GroundsymError, KeyError, ValueError):
+            memory.no_size.add(entry.cls)
+
+
 def look(ctx: SkillContext, target: NDArray[np.float64] | None) -> Perception:
     perception = ctx.world.perceive(target)
+    know_sizes(ctx.world, ctx.memory)
     ctx.memory.perceived(perception, searched_from_here(ctx.world, ctx.memory))
     if ctx.perceived is not None:
         ctx.perceived(perception)

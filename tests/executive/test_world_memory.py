@@ -5,7 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import KITCHEN
-from scripted_world import DoorMove, at, box_symbols, kitchen_places, world
+from scripted_world import (
+    CAMERA_HEIGHT,
+    DoorMove,
+    at,
+    box_symbols,
+    kitchen_places,
+    look_at,
+    perspective,
+    world,
+)
 
 from executive.signature import kitchen_signature
 from executive.skills import SkillContext, articulate, pick
@@ -16,13 +25,14 @@ from executive.world_memory import (
     ObjectBelief,
     WorldMemory,
     class_of,
+    fused,
     memory_prior,
     spread_of,
 )
 from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
-from groundsym.world import Perception
+from groundsym.world import Perception, View
 
 SIGNATURE = kitchen_signature(load_domain(KITCHEN))
 
@@ -244,3 +254,68 @@ def test_a_seen_objects_position_keeps_the_spread_of_its_observation() -> None:
         ObjectBelief("cup-1", "cup", {"table": 1.0}, spread=-0.1)
     with pytest.raises(ValueError, match="spread of cup-1 must be a number"):
         ObjectBelief("cup-1", "cup", {"table": 1.0}, spread=float("nan"))
+
+
+def _table_view(plate: np.ndarray, hidden: bool) -> Perception:
+    """A look at the table from its stand; hidden: only the plate's centre pixel is in view."""
+    eye = np.array([plate[0], plate[1] - 0.8, CAMERA_HEIGHT])
+    view = View(look_at(eye, plate), perspective(), np.full((64, 64), 50.0))
+    if hidden:
+        # Something nearer the camera covers all but the pixel the plate's centre is at.
+        cam = view.view @ np.append(plate, 1.0)
+        ndc = (view.projection @ cam)[:3] / (view.projection @ cam)[3]
+        row, col = int((1 - ndc[1]) / 2 * 64), int((ndc[0] + 1) / 2 * 64)
+        depth = np.full((64, 64), 0.3)
+        depth[row, col] = 50.0
+        view = View(view.view, view.projection, depth)
+    return Perception((), views=(view,))
+
+
+@pytest.mark.parametrize(
+    ("hidden", "size_known", "lowered"),
+    [(False, True, True), (True, True, False), (True, False, True)],
+)
+def test_a_spot_mostly_hidden_behind_a_nearer_object_proves_nothing(
+    hidden: bool, size_known: bool, lowered: bool
+) -> None:
+    # The robot put the plate down behind a cereal box: from the table's stand its centre
+    # shows between the box and the milk, the rest of it does not, and perception misses
+    # it. Its last known position was not really in view.
+    places = kitchen_places()
+    wm = WorldMemory(box_symbols(places), prior=milk_prior)
+    plate = at(places, "table")
+    wm.add_object("plate-1", position=plate, spread=0.005)
+    if size_known:
+        wm.sizes["plate"] = np.array([0.24, 0.24, 0.022])
+    entry = wm.objects["plate-1"]
+    perception = _table_view(plate, hidden)
+    assert perception.covers(plate)  # the centre alone was in view either way
+    assert wm.in_sight(entry, perception) is lowered
+    wm.perceived(perception)
+    assert (wm.place_of("plate-1") == "table") is not lowered
+    assert wm.confirmed("plate-1") is not lowered
+
+
+def test_a_vague_sighting_near_a_known_position_is_averaged_a_far_one_replaces_it() -> None:
+    places = kitchen_places()
+    put = at(places, "table")
+    wm = WorldMemory(box_symbols(places))
+    wm.add_object("plate-1", position=put, spread=0.005)
+    old = wm.objects["plate-1"]
+    # Mostly hidden, the plate is seen 10 cm off with a 10 cm spread: it stays put.
+    vague = Observation.isotropic("plate", put + np.array([-0.1, 0.0, 0.0]), 0.1, object="plate-1")
+    position, spread = fused(old, vague)
+    assert float(np.linalg.norm(position - put)) < 0.001
+    assert spread == pytest.approx(0.005)
+    wm.saw(vague)
+    assert float(np.linalg.norm(wm.objects["plate-1"].position - put)) < 0.001
+    # Seen sharply 20 cm off, it has moved: the sighting replaces the position.
+    moved = Observation.isotropic("plate", put + np.array([0.2, 0.0, 0.0]), 0.01, object="plate-1")
+    position, spread = fused(wm.objects["plate-1"], moved)
+    assert np.allclose(position, put + np.array([0.2, 0.0, 0.0])) and spread == pytest.approx(0.01)
+    # Two sharp sightings 1 cm apart are averaged by their variances.
+    again = Observation.isotropic("plate", put + np.array([0.21, 0.0, 0.0]), 0.01, object="plate-1")
+    wm.saw(moved)
+    position, spread = fused(wm.objects["plate-1"], again)
+    assert position[0] == pytest.approx(put[0] + 0.205)
+    assert spread == pytest.approx(0.01 / np.sqrt(2))
