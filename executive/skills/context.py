@@ -80,7 +80,7 @@ class SkillContext:
     grid_points: int = 600  # at most this many grid points (0: no sweep)
     height_tolerance: float = 0.08  # m: a rest outside the region stays this near its height
     stands_tried: int = 3  # on an unreachable target, try this many stands nearest to it
-    place_retries: int = 2  # a putdown refused at the place: look, resample, try this often more
+    place_retries: int = 4  # a putdown refused at the place: look, resample, try this often more
     perceived: Callable[[Perception], None] | None = field(default=None)
 
 
