@@ -34,7 +34,7 @@ from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
 from groundsym.pddl.plan import Goal
-from groundsym.world import FailureReason, WorldOnly
+from groundsym.world import FailureReason, Perception, View, WorldOnly
 
 DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
 SIGNATURE = kitchen_signature(load_domain(DOMAIN))
@@ -417,6 +417,36 @@ def test_an_object_seen_where_no_symbol_is_is_fetched_from_its_spot(planner: Pla
     picks = [s["args"][1] for s in ex.log.events("step") if s["action"] == "pickup"]
     assert picks == [ELSEWHERE]
     assert "(at cup-1 elsewhere)" in ex.log.events("plan")[0]["state"]
+
+
+class HiddenPlate(ScriptedWorld):
+    """A world whose camera never sees the plate: something nearer hides it from every look."""
+
+    def perceive(self, target: Any = None) -> Perception:
+        seen = super().perceive(target)
+        views = tuple(View(v.view, v.projection, np.full_like(v.depth, 0.3)) for v in seen.views)
+        kept = tuple(o for o in seen.observations if o.object != "plate-1")
+        return Perception(kept, views, seen.articulations)
+
+
+@pytest.mark.parametrize("known", [True, False])
+def test_the_survey_lowers_only_what_a_look_could_have_seen(planner: Planner, known: bool) -> None:
+    # The robot put the plate on the table (known position), and every look at the table
+    # has something nearer the camera in front of it: not seeing the plate proves nothing.
+    # Believed there by a prior alone, the survey still takes it to be elsewhere.
+    w = HiddenPlate(kitchen_places(), {"plate-1": at(kitchen_places(), "table")})
+    symbols = box_symbols(w.places)
+    wm = WorldMemory(symbols, prior=prior)
+    if known:
+        wm.add_object("plate-1", position=w.positions["plate-1"], spread=0.005)
+    else:
+        wm.add_object("plate-1", at="table")
+    wm.tie_doors(w.articulations())
+    backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
+    ex = Executive(w, wm, backend, SIGNATURE, settings=ExecutiveSettings(survey=True))
+    ex._senses.survey()
+    assert (wm.place_of("plate-1") == "table") is known
+    assert wm.confirmed("plate-1") is known
 
 
 def test_the_neighbour_the_world_names_as_in_the_way_is_moved_aside(planner: Planner) -> None:
