@@ -1,13 +1,13 @@
 """The executive's world memory: where each object probably is, which doors are open, the hand.
 
 Each object carries a *belief*: a distribution over the location symbols it may be at.
-Perception sets it (an object seen inside a symbol's region is at that symbol); search
-lowers it (an object not seen where it was believed lowers that belief, but only when
-the place was really in view: a closed door proves nothing, and neither does a spot
-mostly hidden behind something nearer the camera, see :meth:`WorldMemory.in_sight`); the
-prior that refills it
-comes from the spatial memory (where objects of the class were put down before) and the
-knowledge base (where text says they are). Bottom-up the world memory becomes the PDDL
+Perception sets it (an object seen inside a symbol's region is at that symbol; seen again
+near where it was, the two positions are averaged, :func:`fused`); search lowers it (an
+object not seen where it was believed lowers that belief, but only when the place was
+really in view: a closed door proves nothing, and neither does a spot mostly hidden
+behind something nearer the camera, :meth:`WorldMemory.in_sight`); the prior that refills
+it comes from the spatial memory (where objects of the class were put down before) and
+the knowledge base (where text says they are). Bottom-up the world memory becomes the PDDL
 state (:meth:`WorldMemory.facts`, :meth:`WorldMemory.to_world_state`).
 
 An object seen where no symbol's region is (a shelf or drawer nobody named yet) is at
