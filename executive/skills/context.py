@@ -108,6 +108,15 @@ def searched_from_here(world: World, memory: WorldMemory) -> Callable[[str], boo
     return test
 
 
+def size_of(world: World, memory: WorldMemory, label: str) -> NDArray[np.float64]:
+    """Return the full size (3,) in m of the class's shape model (asked once, then kept)."""
+    size = memory.sizes.get(label)
+    if size is None:
+        size = np.asarray(world.model_size(label), dtype=np.float64)
+        memory.sizes[label] = size
+    return size
+
+
 def know_sizes(world: World, memory: WorldMemory) -> None:
     """Ask the world once for the shape model's size of every class the memory holds.
 
@@ -116,10 +125,10 @@ def know_sizes(world: World, memory: WorldMemory) -> None:
     of is left out (its centre alone decides).
     """
     for entry in memory.objects.values():
-        if entry.cls in memory.sizes or entry.cls in memory.no_size:
+        if entry.cls in memory.no_size:
             continue
         try:
-            memory.sizes[entry.cls] = np.asarray(world.model_size(entry.cls), dtype=np.float64)
+            size_of(world, memory, entry.cls)
         except (GroundsymError, KeyError, ValueError):
             memory.no_size.add(entry.cls)
 

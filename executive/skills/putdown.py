@@ -35,6 +35,7 @@ from .context import (
     go,
     look,
     off_path,
+    size_of,
     stands_near,
 )
 
@@ -83,11 +84,7 @@ def _closed_off_compartment(
 
 def model_size(ctx: SkillContext, label: str) -> NDArray[np.float64]:
     """Return the full size (3,) in m of the class's shape model (asked once, then kept)."""
-    size = ctx.memory.sizes.get(label)
-    if size is None:
-        size = np.asarray(ctx.world.model_size(label), dtype=np.float64)
-        ctx.memory.sizes[label] = size
-    return size
+    return size_of(ctx.world, ctx.memory, label)
 
 
 def believed_in_the_way(
