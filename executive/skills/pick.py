@@ -3,7 +3,8 @@
 The robot reaches only where it believes the item is: the world is asked to grasp an
 object of the item's class at the freshest believed position (the mean just perceived,
 when the look saw it); an item known only by a prior is not reached for blindly, but
-looked for at the other parts of its place first (:func:`search_spots`). A
+looked for at the other parts of its place first (:func:`search_spots`: where things
+were seen there, then the boards the map has above and below, :func:`map_levels`). A
 grasp that finds nothing (or something else) there lowers the belief, and the robot
 looks once more and tries again if it sees the item now. A container found closed at its
 own stand is opened; a drawer or door the domain does not model is opened to look
@@ -18,7 +19,7 @@ from numpy.typing import NDArray
 
 from groundsym.observation import Observation
 from groundsym.region import Symbol
-from groundsym.world import FailureReason, Outcome, Perception
+from groundsym.world import FailureReason, Outcome, Perception, World
 
 from ..world_memory import ELSEWHERE, class_of, spread_of
 from .context import (
@@ -43,6 +44,15 @@ SEARCH_LOOKS = 2
 #: A part of the place counts as another spot to look at when it lies this far (m) from
 #: every spot looked at already.
 SEARCH_APART = 0.2
+#: Heights (m) above and below a place's centre at which the map is asked for a board
+#: to rest on (its support test looks 0.3 m down from each), highest first.
+LEVEL_PROBES = (1.0, 0.75, 0.5, 0.25, 0.0, -0.25, -0.5, -0.75)
+#: A board of the map counts as not looked at when its height differs by this much (m)
+#: from every spot looked at and every part of the place where things were seen.
+LEVEL_APART = 0.1
+#: Further looks a pick takes at boards of the map where nothing of the place was seen
+#: (the top of a shelf), after the parts of the place where things were.
+SEARCH_LEVELS = 2
 
 
 def search_spots(
@@ -67,6 +77,47 @@ def search_spots(
             break
         spots.append(points[k])
         looked_at.append(points[k])
+    return spots
+
+
+def map_levels(world: World, label: str, centre: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    """Return where an object of class label would rest on each board above or below centre.
+
+    The map is asked (:meth:`~groundsym.world.World.check_on_map`: the furniture alone)
+    at :data:`LEVEL_PROBES` over the same floor position; each board the arm reaches
+    counts once, highest first. A shelf's top, where nothing was ever demonstrated, is
+    one of them.
+    """
+    levels: list[NDArray[np.float64]] = []
+    for rise in LEVEL_PROBES:
+        point = np.asarray(centre, dtype=np.float64) + np.array([0.0, 0.0, rise])
+        check = world.check_on_map(label, point)
+        if check.position is None or not (check.supported and check.reachable):
+            continue
+        rest = np.asarray(check.position, dtype=np.float64)
+        if all(abs(float(rest[2] - level[2])) > LEVEL_APART for level in levels):
+            levels.append(rest)
+    return levels
+
+
+def search_levels(
+    symbol: Symbol,
+    levels: list[NDArray[np.float64]],
+    looked: list[NDArray[np.float64]],
+    most: int,
+) -> list[NDArray[np.float64]]:
+    """Return up to most of the map's levels at another height than any spot seen or looked at."""
+    means = getattr(symbol, "means", None)
+    heights = [float(q[2]) for q in looked]
+    if means is not None:
+        heights += [float(m[2]) for m in np.asarray(means, dtype=np.float64).reshape(-1, 3)]
+    spots: list[NDArray[np.float64]] = []
+    for level in levels:
+        if len(spots) == most:
+            break
+        if all(abs(float(level[2]) - h) > LEVEL_APART for h in heights):
+            spots.append(level)
+            heights.append(float(level[2]))
     return spots
 
 
@@ -106,6 +157,11 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             if moved.reason in BASE_BLOCKED:
                 continue  # this stand cannot be used: try the next one
             break
+        by_prior = (
+            location != ELSEWHERE
+            and memory.place_of(item) == location
+            and believed_position(ctx, item, location) is None
+        )
         perception = look(ctx, target)
         perceptions.append(perception)
         seen = _seen(perception, item)
@@ -128,20 +184,12 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
             perception = look(ctx, target)
             perceptions.append(perception)
             seen = _seen(perception, item)
-        if (
-            seen is None
-            and location != ELSEWHERE
-            and memory.place_of(item) == location
-            and believed_position(ctx, item, location) is None
-        ):
+        if seen is None and by_prior and believed_position(ctx, item, location) is None:
             # Believed here by a prior alone and not in sight: look at the other parts of
-            # the place (another board, the top of a shelf) before giving it up.
-            for spot in search_spots(memory.symbols.get(location), target, SEARCH_LOOKS):
-                perception = look(ctx, spot)
-                perceptions.append(perception)
-                seen = _seen(perception, item)
-                if seen is not None or memory.place_of(item) != location:
-                    break
+            # the place where things were seen, then at the map's other boards here (the
+            # top of a shelf), before giving it up. (The first look has lowered the
+            # belief here already when the place's centre was in view.)
+            seen = _search(ctx, item, cls, location, target, perceptions)
         seen_any = seen_any or seen is not None
         if seen is None and memory.place_of(item) != location:
             # Looked where it should be and it is not there: the world memory moved it.
@@ -181,6 +229,40 @@ def pick(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skill
         memory.missed(item, location)
     observations = tuple(extra) + tuple(outcome.observations)
     return SkillResult(outcome, observations, tuple(perceptions), (), stand)
+
+
+def _search(
+    ctx: SkillContext,
+    item: str,
+    cls: str,
+    location: str,
+    target: NDArray[np.float64],
+    perceptions: list[Perception],
+) -> Observation | None:
+    """Look for the item at the other parts of location; return its sighting, or None.
+
+    First where things of the place were seen (:func:`search_spots`), then the map's
+    boards at other heights (:func:`search_levels`); it stops once the item is seen.
+    """
+    memory = ctx.memory
+    symbol = memory.symbols.get(location)
+    looked = [np.asarray(target, dtype=np.float64)]
+
+    def look_at(spots: list[NDArray[np.float64]]) -> tuple[bool, Observation | None]:
+        for spot in spots:
+            looked.append(spot)
+            perception = look(ctx, spot)
+            perceptions.append(perception)
+            seen = _seen(perception, item)
+            if seen is not None:
+                return True, seen
+        return False, None
+
+    done, seen = look_at(search_spots(symbol, target, SEARCH_LOOKS))
+    if done:
+        return seen
+    levels = map_levels(ctx.world, cls, np.asarray(symbol.mean, dtype=np.float64))
+    return look_at(search_levels(symbol, levels, looked, SEARCH_LEVELS))[1]
 
 
 def _seen(perception: Perception, item: str) -> Observation | None:

@@ -264,6 +264,56 @@ def test_an_item_known_by_a_prior_alone_is_looked_for_at_the_other_parts_of_its_
             assert len(result.perceptions) == 1 and w.picked_at == []
 
 
+@dataclass(frozen=True, slots=True)
+class LowerBoard(Boards):
+    """A shelf's symbol learned from its lower board only: its middle is there, in view."""
+
+    @property
+    def mean(self) -> NDArray[np.float64]:
+        return np.array([8.0, 0.2, 1.05])
+
+
+@dataclass
+class ShelfWithTop(ScriptedWorld):
+    """The scripted kitchen whose map knows a second board over the shelf, at 1.2 m."""
+
+    boards: tuple[float, ...] = (1.0, 1.2)
+
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        p = np.asarray(position, dtype=np.float64)
+        shelf = self.place_named("shelf")
+        over = np.all(p[:2] >= shelf.lo[:2]) and np.all(p[:2] <= shelf.hi[:2])
+        below = [b for b in self.boards if p[2] - 0.35 <= b <= p[2] + 0.05]
+        if not over or not below:
+            return super().check_on_map(label, position)
+        return PlacementCheck(True, True, True, np.array([p[0], p[1], max(below) + 0.05]))
+
+
+def test_a_search_looks_at_the_boards_of_the_map_where_nothing_was_seen() -> None:
+    # Cups were only ever seen on the shelf's lower board; this one stands on the board
+    # above it, out of sight of every look at the lower one (the camera sees 0.2 m).
+    # The first look had the place's middle in view and lowered the belief there: the
+    # search goes on all the same.
+    cup = np.array([8.1, 0.25, 1.25])
+    spots = ((7.75, 0.05, 1.05), (7.75, 0.38, 1.05))
+    for kind, found in ((ShelfWithTop, True), (ScriptedWorld, False)):
+        w = kind(world({}).places, {"cup-1": cup.copy()}, sight=0.2)
+        boxes = box_symbols(w.places)
+        shelf = next(b for b in boxes.symbols if b.name == "shelf")
+        lower = LowerBoard(shelf.name, shelf.function, shelf.lo, shelf.hi, spots=spots)
+        memory = WorldMemory(BoxSymbols(tuple(lower if b is shelf else b for b in boxes.symbols)))
+        memory.tie_doors(w.articulations())
+        ctx = SkillContext(w, memory, np.random.default_rng(0))
+        memory.add_object("cup-1", "cup", at="shelf")  # believed there by a prior alone
+        result = pick(ctx, "cup-1", "shelf", "hand")
+        assert result.success is found, result.outcome.message
+        if found:  # the middle, the two spots, then the upper board of the map
+            assert len(result.perceptions) == 4 and w.hand == "cup-1"
+            assert np.allclose(w.picked_at[-1][1], cup, atol=0.02)
+        else:  # the map has no other board: the middle and the two spots, not reached for
+            assert len(result.perceptions) == 3 and w.picked_at == []
+
+
 def test_another_object_grasped_at_the_believed_pose_is_held_and_the_pick_fails() -> None:
     w = world({"cup-2": "table"}, dark=True)
     ctx = scripted(w)
