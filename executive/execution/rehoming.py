@@ -68,16 +68,27 @@ class Rehomer:
         pose is kept for the next putdown there, which tries it first). When the new
         home is closed, the item, still in the hand, is first put back where it was
         picked up from, so the new plan starts with the hand free (not parking it
-        somewhere at random to open the door).
+        somewhere at random to open the door). A putdown that found no room at a place
+        that is no goal of the item (a set-down on the way, with any backend) puts the
+        held item back where it was picked up from instead, and no goal moves.
         """
         failed, state.failed = state.failed, None
-        if failed is None or not isinstance(backend, Rehoming):
+        if failed is None:
+            return None
+        item, place = failed
+        old = Goal((self.names.at, item, place))
+        if old not in state.goals:
+            # A set-down on the way (to free the hand for a door) found no room: the
+            # item goes back where it was picked up from, and the plan starts again
+            # with the hand free, not with the same set-down.
+            if self.senses.world.holding() == item:
+                self.put_back(self._context(), item)
+            return None
+        if not isinstance(backend, Rehoming):
             return None
         homes = backend.homes
         full, goals = state.full, state.goals
         full[failed] = full.get(failed, 0) + 1
-        item, place = failed
-        old = Goal((self.names.at, item, place))
         aside = state.put_backs.pop(old, None)
         if aside is not None and old in goals:
             # Putting a set-aside object back is no goal of the task: with no room at its
@@ -87,7 +98,7 @@ class Rehomer:
             )
             new = Goal((self.names.at, item, aside))
             return tuple(new if g == old else g for g in goals)
-        if full[failed] < self.settings.full_after or old not in goals:
+        if full[failed] < self.settings.full_after:
             return None
         avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
         ctx = self._context()

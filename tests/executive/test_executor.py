@@ -392,6 +392,30 @@ def test_no_home_with_room_ends_the_episode_with_a_report(planner: Planner) -> N
     assert w.truth()["cup-1"] is None  # still in the hand: it was never put down anywhere
 
 
+def test_a_set_down_on_the_way_with_no_room_puts_the_item_back_where_it_came_from() -> None:
+    # To free the hand for the fridge's door, the plan sets the cup down on the counter,
+    # which is full: the cup goes back on the table, and the next plan starts with the
+    # hand free (not with the same set-down, over and over).
+    w = world({"cup-1": "table"}, full=frozenset({"counter"}))
+    plans: list[list[str] | None] = [
+        [
+            "(pickup cup-1 table hand)",
+            "(putdown cup-1 counter hand)",
+            "(open fridge hand)",
+            "(pickup cup-1 counter hand)",
+            "(putdown cup-1 fridge hand)",
+        ],
+        ["(open fridge hand)", "(pickup cup-1 table hand)", "(putdown cup-1 fridge hand)"],
+    ]
+    ex = executive(w, None, plans=plans)
+    report = ex.run([Goal(("at", "cup-1", "fridge"))])
+    assert report.success, report.message
+    assert w.truth()["cup-1"] == "fridge"
+    (back,) = ex.log.events("put-back")
+    assert (back["object"], back["place"], back["success"]) == ("cup-1", "table", True)
+    assert report.goals == (Goal(("at", "cup-1", "fridge")),) and not ex.log.events("rehome")
+
+
 def test_a_set_table_goal_never_moves_when_the_table_is_full(planner: Planner) -> None:
     w = world({"cup-1": "shelf"}, full=frozenset({"table"}))
     ex = executive(w, planner)
