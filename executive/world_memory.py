@@ -537,31 +537,54 @@ class WorldMemory:
             change = self.saw(observation)
             if change is not None:
                 changes.append(change)
-        for name, entry in list(self.objects.items()):
-            if name in seen or name in self.held.values():
+        for name in list(self.objects):
+            if name in seen:
                 continue
-            place = entry.place
-            if place is None:
-                continue
-            if place == ELSEWHERE:
-                if self.spot_in_view(name, perception):
-                    changes.append(self.missed(name, ELSEWHERE))
-                continue
-            looked = []
-            for candidate, p in entry.belief.items():
-                if p < SEARCHED_ABOVE and candidate != place:
-                    continue
-                if searched is not None and not searched(candidate):
-                    continue
-                spot = entry.position if candidate == place else None
-                if spot is None:
-                    if self.place_in_view(candidate, perception):
-                        looked.append(candidate)
-                elif not self._hidden(candidate) and self.in_sight(entry, perception):
-                    looked.append(candidate)
+            looked = self._looked_for(name, perception, searched)
             if looked:
                 changes.append(self.missed(name, *looked))
         return changes
+
+    def _looked_for(
+        self, name: str, perception: Perception, searched: Callable[[str], bool] | None
+    ) -> list[str]:
+        """Return the places where the perception should have shown the named object."""
+        entry = self.objects[name]
+        place = entry.place
+        if place is None or name in self.held.values():
+            return []
+        if place == ELSEWHERE:
+            return [ELSEWHERE] if self.spot_in_view(name, perception) else []
+        looked = []
+        for candidate, p in entry.belief.items():
+            if p < SEARCHED_ABOVE and candidate != place:
+                continue
+            if searched is not None and not searched(candidate):
+                continue
+            spot = entry.position if candidate == place else None
+            if spot is None:
+                if self.place_in_view(candidate, perception):
+                    looked.append(candidate)
+            elif not self._hidden(candidate) and self.in_sight(entry, perception):
+                looked.append(candidate)
+        return looked
+
+    def unseen_in_view(
+        self, perception: Perception, searched: Callable[[str], bool] | None = None
+    ) -> list[str]:
+        """Return the objects with a known position that was in view, that the look missed.
+
+        These are what :meth:`perceived` would move; a detector misses things now and
+        then, so the executive looks once more before it believes them gone.
+        """
+        seen = {o.object for o in perception.observations}
+        return [
+            name
+            for name, entry in self.objects.items()
+            if name not in seen
+            and entry.position is not None
+            and self._looked_for(name, perception, searched)
+        ]
 
     # -- towards the planner -------------------------------------------------------------
 

@@ -19,7 +19,7 @@ from groundsym.observation import Observation
 from groundsym.world import Perception, World
 
 from ..episode import EpisodeLog
-from ..skills import SkillContext, articulate, know_sizes, searched_from_here, stands_near
+from ..skills import SkillContext, articulate, perceive, stands_near
 from ..world_memory import ELSEWHERE, WorldMemory
 from .settings import ExecutiveSettings
 
@@ -67,16 +67,13 @@ class Senses:
 
     def look(self, target: np.ndarray | None) -> Perception:
         """Return what the robot sees towards target (ahead when None); the memory follows it."""
-        perception = self.world.perceive(target)
-        doors = self.memory.saw_doors(perception)
+        perception, doors = perceive(self.world, self.memory, target)
         if doors:
             self.log.add("doors", seen=dict(sorted(doors.items())), time=self.world.time())
             self.say(
                 "    seen "
                 + ", ".join(f"{d} {'open' if o else 'closed'}" for d, o in sorted(doors.items()))
             )
-        know_sizes(self.world, self.memory)
-        self.memory.perceived(perception, searched_from_here(self.world, self.memory))
         return perception
 
     def verify(self, pending: Sequence[tuple[str, str]]) -> int:

@@ -20,6 +20,7 @@ from .context import (
     SkillContext,
     SkillResult,
     know_sizes,
+    perceive,
     searched_from_here,
     stands_near,
 )
@@ -41,6 +42,7 @@ __all__ = [
     "SkillResult",
     "articulate",
     "know_sizes",
+    "perceive",
     "pick",
     "place",
     "room_for",

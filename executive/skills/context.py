@@ -133,10 +133,36 @@ def know_sizes(world: World, memory: WorldMemory) -> None:
             memory.no_size.add(entry.cls)
 
 
+def perceive(
+    world: World, memory: WorldMemory, target: NDArray[np.float64] | None
+) -> tuple[Perception, dict[str, bool]]:
+    """Look at target and update the memory; return the perception and the doors seen.
+
+    A detector misses things now and then: when the look missed an object whose known
+    position was in view (:meth:`~executive.world_memory.WorldMemory.unseen_in_view`),
+    the robot looks once more from the same pose, and what the second look sees of
+    the objects the first one missed is added. Only an object neither look showed is
+    believed gone from there.
+    """
+    perception = world.perceive(target)
+    doors = memory.saw_doors(perception)
+    know_sizes(world, memory)
+    searched = searched_from_here(world, memory)
+    if memory.unseen_in_view(perception, searched):
+        again = world.perceive(target)
+        doors |= memory.saw_doors(again)
+        first = {o.object for o in perception.observations}
+        perception = Perception(
+            perception.observations + tuple(o for o in again.observations if o.object not in first),
+            perception.views,
+            perception.articulations,
+        )
+    memory.perceived(perception, searched)
+    return perception, doors
+
+
 def look(ctx: SkillContext, target: NDArray[np.float64] | None) -> Perception:
-    perception = ctx.world.perceive(target)
-    know_sizes(ctx.world, ctx.memory)
-    ctx.memory.perceived(perception, searched_from_here(ctx.world, ctx.memory))
+    perception, _doors = perceive(ctx.world, ctx.memory, target)
     if ctx.perceived is not None:
         ctx.perceived(perception)
     return perception

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import pytest
 from numpy.typing import NDArray
 from scripted_world import (
     BoxSymbol,
@@ -18,10 +19,11 @@ from scripted_world import (
 )
 
 from executive.skills import SkillContext, pick, place, room_for
+from executive.skills.context import look
 from executive.skills.putdown import believed_in_the_way, sample_rest
 from executive.world_memory import WorldMemory
 from groundsym.region import region_draws, region_grid
-from groundsym.world import Articulation, FailureReason, PlacementCheck, StandPose
+from groundsym.world import Articulation, FailureReason, Perception, PlacementCheck, StandPose
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -312,6 +314,40 @@ def test_a_search_looks_at_the_boards_of_the_map_where_nothing_was_seen() -> Non
             assert np.allclose(w.picked_at[-1][1], cup, atol=0.02)
         else:  # the map has no other board: the middle and the two spots, not reached for
             assert len(result.perceptions) == 3 and w.picked_at == []
+
+
+@dataclass
+class Blinking(ScriptedWorld):
+    """The scripted kitchen whose detector misses the named objects in the first looks."""
+
+    blind: tuple[str, ...] = ()
+    blind_looks: int = 1
+    looks: int = 0
+
+    def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
+        perception = super().perceive(target)
+        self.looks += 1
+        if self.looks > self.blind_looks:
+            return perception
+        kept = tuple(o for o in perception.observations if o.object not in self.blind)
+        return Perception(kept, perception.views, perception.articulations)
+
+
+@pytest.mark.parametrize(("blind_looks", "kept"), [(0, True), (1, True), (2, False)])
+def test_a_look_that_misses_a_known_object_is_taken_once_more(blind_looks: int, kept: bool) -> None:
+    # The cup stands where the robot put it; the detector misses it in the first look
+    # (or in both): one miss is a look more, two are proof it is gone from there.
+    w = world({"cup-1": "table", "plate-1": "table"})
+    w = Blinking(w.places, w.positions, blind=("cup-1",), blind_looks=blind_looks)
+    ctx = scripted(w)
+    for name, position in w.positions.items():
+        ctx.memory.add_object(name, name.split("-")[0], position=position)
+    w.move_to("table-stand")
+    perception = look(ctx, w.positions["cup-1"])
+    assert w.looks == (1 if blind_looks == 0 else 2)
+    assert ("cup-1" in {o.object for o in perception.observations}) is kept
+    assert (ctx.memory.place_of("cup-1") == "table") is kept
+    assert ctx.memory.place_of("plate-1") == "table"
 
 
 def test_another_object_grasped_at_the_believed_pose_is_held_and_the_pick_fails() -> None:
