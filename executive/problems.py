@@ -166,6 +166,12 @@ def _missing_item(state: WorldState, item: str) -> str:
     return text + "; add it to memory or choose another item"
 
 
+#: How many observations the knowledge base's P(place | class) counts for when a home is
+#: chosen: memory's weights (about one per observation) decide, and the common sense
+#: breaks near ties (one cup found in a drawer does not make the drawer its home).
+HOME_PRIOR = 1.0
+
+
 def home_of(
     cls: str,
     candidates: Sequence[str],
@@ -175,12 +181,14 @@ def home_of(
     kb: KnowledgeLike | None = None,
     members: Mapping[str, Mapping[str, float]] | None = None,
 ) -> tuple[str, str]:
-    """Return (home, why) for a class: where memory holds it most, else the KB's best guess.
+    """Return (home, why) for a class: the candidate memory and common sense favour most.
 
-    Memory's answer is the candidate symbol whose region holds the most weight of the
-    class's support mixture (each component counts for the symbol locating its mean);
-    without a memory, the symbols' ``members`` weights stand in for it. The knowledge
-    base's answer is its most probable location among the candidates.
+    Memory's weight for a candidate is that of the class's support mixture in its region
+    (each component counts for the symbol locating its mean; about one per
+    observation, aged); without a memory, the symbols' ``members`` weights stand in for
+    it. The knowledge base's probability of the candidate among the candidates is added
+    as :data:`HOME_PRIOR` observations' worth, so memory decides and the knowledge base
+    breaks near ties, and alone answers for a class memory never saw.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
@@ -198,17 +206,27 @@ def home_of(
     elif members is not None:
         for place in candidates:
             weight[place] += float(members.get(place, {}).get(cls, 0.0))
-    best = max(candidates, key=lambda place: (weight[place], -candidates.index(place)))
-    if weight[best] > 0:
-        return best, f"memory holds {cls} most at {best}"
+    probabilities: Mapping[str, float] = {}
     if kb is not None:
         try:
             probabilities = kb.p_restricted(cls, list(candidates))
         except (InputError, KeyError):
             probabilities = {}
-        if probabilities and max(probabilities.values()) > 0:
-            guess = max(candidates, key=lambda p: (probabilities.get(p, 0.0), -candidates.index(p)))
-            return guess, f"the knowledge base puts {cls} most likely at {guess}"
+
+    def score(place: str) -> tuple[float, int]:
+        return weight[place] + HOME_PRIOR * probabilities.get(place, 0.0), -candidates.index(place)
+
+    best = max(candidates, key=score)
+    if weight[best] > 0:
+        by_memory = max(candidates, key=lambda place: (weight[place], -candidates.index(place)))
+        if by_memory == best:
+            return best, f"memory holds {cls} most at {best}"
+        return best, (
+            f"memory and the knowledge base put {cls} most likely at {best} "
+            f"(memory alone: {by_memory})"
+        )
+    if probabilities and max(probabilities.values()) > 0:
+        return best, f"the knowledge base puts {cls} most likely at {best}"
     raise ProblemError(
         f"no home for {cls!r}: memory holds none at {', '.join(candidates)} and the knowledge "
         "base knows nothing of it; give a spatial memory and a knowledge base, or name the goals"

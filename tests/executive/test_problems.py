@@ -202,6 +202,27 @@ def test_home_is_where_memory_holds_the_class_most_else_the_knowledge_base() -> 
     )
 
 
+def test_one_cup_found_in_a_drawer_does_not_make_the_drawer_its_home() -> None:
+    # A cup was put on the shelf once; later one was found in the drawer (the newer, so
+    # the heavier by memory alone). The knowledge base, worth one observation, keeps
+    # the shelf; two cups found in the drawer outweigh it.
+    symbols = kitchen_symbols()
+    kb = KnowledgeBase.default()
+    places = ["drawer", "shelf", "fridge"]
+    for found, home in ((1, "shelf"), (2, "drawer")):
+        memory = SpatialMemory()
+        memory.add(Observation.isotropic("cup", centre("shelf"), 0.01, "putdown", object="c-0"))
+        for i in range(found):
+            position = centre("drawer") + np.array([0.1 * i, 0.0, 0.0])
+            memory.add(Observation.isotropic("cup", position, 0.01, "pickup", object=f"c-{i + 1}"))
+        chosen, why = home_of("cup", places, memory=memory, symbols=symbols, kb=kb)
+        assert chosen == home, why
+        if home == "shelf":
+            assert why == "memory and the knowledge base put cup most likely at shelf " + (
+                "(memory alone: drawer)"
+            )
+
+
 def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domain) -> None:
     symbols = kitchen_symbols()
     extended = parse_domain(write_domain(extend_domain(domain, symbols)))
