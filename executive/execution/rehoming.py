@@ -70,7 +70,10 @@ class Rehomer:
         picked up from, so the new plan starts with the hand free (not parking it
         somewhere at random to open the door). A putdown that found no room at a place
         that is no goal of the item (a set-down on the way, with any backend) puts the
-        held item back where it was picked up from instead, and no goal moves.
+        held item back where it was picked up from instead, and no goal moves. When an
+        object believed at the full place has an unmet goal elsewhere, the item's goal
+        waits for that one (``state.deferred``; a ``wait`` record in the log), the item
+        goes back where it was picked up from, and no goal moves.
         """
         failed, state.failed = state.failed, None
         if failed is None:
@@ -81,6 +84,22 @@ class Rehomer:
             # A set-down on the way (to free the hand for a door) found no room: the
             # item goes back where it was picked up from, and the plan starts again
             # with the hand free, not with the same set-down.
+            if self.senses.world.holding() == item:
+                self.put_back(self._context(), item)
+            return None
+        leaving = self._leaving(item, place, state.goals)
+        if leaving is not None:
+            # Something at the full place has a goal elsewhere: the item waits for it
+            # (back where it was picked up from, the hand free) instead of moving home.
+            state.deferred[old] = leaving
+            self.log.add(
+                "wait",
+                object=item,
+                place=place,
+                goal=str(leaving),
+                text=f"{item} waits for {leaving.fact[1]} to leave {place}: {place} has no room",
+                time=self.senses.world.time(),
+            )
             if self.senses.world.holding() == item:
                 self.put_back(self._context(), item)
             return None
@@ -129,6 +148,20 @@ class Rehomer:
             time=self.senses.world.time(),
         )
         return self.make_room_at(ctx, task, state, item, place, homes)
+
+    def _leaving(self, item: str, place: str, goals: Sequence[Goal]) -> Goal | None:
+        """Return the unmet goal of another object believed at place that takes it elsewhere."""
+        at = self.names.at
+        believed = self.memory.facts(self.names)
+        for goal in goals:
+            if not goal.positive or goal.fact[0] != at or len(goal.fact) != 3:
+                continue
+            other, where = goal.fact[1], goal.fact[2]
+            if other == item or where == place or self.memory.place_of(other) != place:
+                continue
+            if goals_unmet(believed, [goal]):
+                return goal
+        return None
 
     def home_with_room(
         self, ctx: SkillContext, item: str, cls: str, homes: Sequence[tuple[str, str]]

@@ -416,6 +416,32 @@ def test_a_set_down_on_the_way_with_no_room_puts_the_item_back_where_it_came_fro
     assert report.goals == (Goal(("at", "cup-1", "fridge")),) and not ex.log.events("rehome")
 
 
+def test_an_item_whose_place_is_full_waits_for_what_has_to_leave_it() -> None:
+    # The shelf holds one object, the plate, which has to go to the table: the cup for
+    # the shelf goes back on the table and waits for the plate to leave, no goal moves.
+    w = world({"cup-1": "table", "plate-1": "shelf"}, capacity={"shelf": 1})
+    plans: list[list[str] | None] = [
+        [
+            "(pickup cup-1 table hand)",
+            "(putdown cup-1 shelf hand)",
+            "(pickup plate-1 shelf hand)",
+            "(putdown plate-1 table hand)",
+        ],
+        ["(pickup plate-1 shelf hand)", "(putdown plate-1 table hand)"],
+        ["(pickup cup-1 table hand)", "(putdown cup-1 shelf hand)"],
+    ]
+    ex = executive(w, None, plans=plans)
+    goals = (Goal(("at", "cup-1", "shelf")), Goal(("at", "plate-1", "table")))
+    report = ex.run(list(goals))
+    assert report.success, report.message
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "table"}
+    (wait,) = ex.log.events("wait")
+    assert (wait["object"], wait["place"], wait["goal"]) == ("cup-1", "shelf", str(goals[1]))
+    (back,) = ex.log.events("put-back")
+    assert (back["object"], back["place"]) == ("cup-1", "table")
+    assert report.goals == goals and not ex.log.events("rehome")
+
+
 def test_a_set_table_goal_never_moves_when_the_table_is_full(planner: Planner) -> None:
     w = world({"cup-1": "shelf"}, full=frozenset({"table"}))
     ex = executive(w, planner)
