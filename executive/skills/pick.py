@@ -244,25 +244,24 @@ def _search(
     First where things of the place were seen (:func:`search_spots`), then the map's
     boards at other heights (:func:`search_levels`); it stops once the item is seen.
     """
-    memory = ctx.memory
-    symbol = memory.symbols.get(location)
+    symbol = ctx.memory.symbols.get(location)
     looked = [np.asarray(target, dtype=np.float64)]
 
-    def look_at(spots: list[NDArray[np.float64]]) -> tuple[bool, Observation | None]:
+    def look_at(spots: list[NDArray[np.float64]]) -> Observation | None:
         for spot in spots:
             looked.append(spot)
             perception = look(ctx, spot)
             perceptions.append(perception)
             seen = _seen(perception, item)
             if seen is not None:
-                return True, seen
-        return False, None
+                return seen
+        return None
 
-    done, seen = look_at(search_spots(symbol, target, SEARCH_LOOKS))
-    if done:
+    seen = look_at(search_spots(symbol, target, SEARCH_LOOKS))
+    if seen is not None:
         return seen
     levels = map_levels(ctx.world, cls, np.asarray(symbol.mean, dtype=np.float64))
-    return look_at(search_levels(symbol, levels, looked, SEARCH_LEVELS))[1]
+    return look_at(search_levels(symbol, levels, looked, SEARCH_LEVELS))
 
 
 def _seen(perception: Perception, item: str) -> Observation | None:
