@@ -353,16 +353,21 @@ def run_jobs(
         return described, outcomes
     from dask.distributed import as_completed
 
+    # The tasks name this module's functions by their import path. Run as a script, they
+    # would be functions of __main__, pickled by value with a fresh copy of this module's
+    # caches for every task: each job would prepare its robot and start a planner again.
+    from benchmarks import episodes as module
     from groundsym.corpus.distributed import connect, local_cluster
 
     context = connect(scheduler) if scheduler is not None else local_cluster(workers or 1)
     with context as client:
         robot_futures = [
-            client.submit(describe_robot, seed, kitchen, pure=False) for seed, kitchen in robots
+            client.submit(module.describe_robot, seed, kitchen, pure=False)
+            for seed, kitchen in robots
         ]
         described = client.gather(robot_futures)
         print(f"    {len(described)} robot(s) prepared", flush=True)
-        futures = [client.submit(run_job, job, pure=False) for job in jobs]
+        futures = [client.submit(module.run_job, job, pure=False) for job in jobs]
         done: list[Outcome] = []
         for n, future in enumerate(as_completed(futures), 1):
             done.extend(future.result())
