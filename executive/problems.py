@@ -68,7 +68,7 @@ class MemoryLike(Protocol):
     """What the stow-away task needs of a spatial memory."""
 
     def mixture(self, label: str, kind: str = "support") -> _Mixture:
-        """Return a mixture of a class, support or seen (UnknownNameError if never observed)."""
+        """Return the support mixture of a class (UnknownNameError if never observed)."""
         ...
 
 
@@ -170,11 +170,6 @@ def _missing_item(state: WorldState, item: str) -> str:
 #: chosen: memory's weights (about one per observation) decide, and the common sense
 #: breaks near ties (one cup found in a drawer does not make the drawer its home).
 HOME_PRIOR = 1.0
-#: The mixtures of a class that say where it is kept: where objects of it were picked up
-#: and put down (support), and where they were seen standing (seen). A place things are
-#: only unpacked at gets two support observations a visit and few sightings; the place
-#: they stay at is seen at every visit.
-HOME_KINDS = ("support", "seen")
 
 
 def home_of(
@@ -188,23 +183,22 @@ def home_of(
 ) -> tuple[str, str]:
     """Return (home, why) for a class: the candidate memory and common sense favour most.
 
-    Memory's weight for a candidate is that of the class's support and seen mixtures
-    (:data:`HOME_KINDS`) in its region (each component counts for the symbol locating
-    its mean; about one per observation, aged); without a memory, the symbols'
-    ``members`` weights stand in for it. The knowledge base's probability of the
-    candidate among the candidates is added as :data:`HOME_PRIOR` observations' worth,
-    so memory decides and the knowledge base breaks near ties, and alone answers for a
-    class memory never saw.
+    Memory's weight for a candidate is that of the class's support mixture in its region
+    (each component counts for the symbol locating its mean; about one per
+    observation, aged); without a memory, the symbols' ``members`` weights stand in for
+    it. The knowledge base's probability of the candidate among the candidates is added
+    as :data:`HOME_PRIOR` observations' worth, so memory decides and the knowledge base
+    breaks near ties, and alone answers for a class memory never saw.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
     weight = dict.fromkeys(candidates, 0.0)
     if memory is not None and symbols is not None:
-        for kind in HOME_KINDS:
-            try:
-                mixture = memory.mixture(cls, kind)
-            except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
-                continue
+        try:
+            mixture = memory.mixture(cls)
+        except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
+            mixture = None
+        if mixture is not None:
             for w, mean in zip(np.asarray(mixture.weights), np.asarray(mixture.means), strict=True):
                 place = symbols.locate(mean)
                 if place in weight:

@@ -223,25 +223,6 @@ def test_one_cup_found_in_a_drawer_does_not_make_the_drawer_its_home() -> None:
             )
 
 
-def test_a_place_things_are_only_unpacked_at_is_not_their_home() -> None:
-    # The wine was put down on the counter and picked up again there (unpacked), then put
-    # on the shelf, where it was seen standing three times: its home is the shelf.
-    symbols = kitchen_symbols()
-    memory = SpatialMemory()
-    for action in ("putdown", "pickup"):
-        memory.add(Observation.isotropic("wine", centre("counter"), 0.01, action, object="w-1"))
-    memory.add(Observation.isotropic("wine", centre("shelf"), 0.01, "putdown", object="w-1"))
-    places = ["counter", "shelf", "cupboard"]
-    assert home_of("wine", places, memory=memory, symbols=symbols)[0] == "counter"
-    for i in range(3):
-        shelf = centre("shelf") + np.array([0.002 * i, 0.0, 0.0])
-        memory.add(Observation.isotropic("wine", shelf, 0.01, "seen", object="w-1"))
-    assert home_of("wine", places, memory=memory, symbols=symbols) == (
-        "shelf",
-        "memory holds wine most at shelf",
-    )
-
-
 def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domain) -> None:
     symbols = kitchen_symbols()
     extended = parse_domain(write_domain(extend_domain(domain, symbols)))
