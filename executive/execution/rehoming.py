@@ -84,8 +84,7 @@ class Rehomer:
             # A set-down on the way (to free the hand for a door) found no room: the
             # item goes back where it was picked up from, and the plan starts again
             # with the hand free, not with the same set-down.
-            if self.senses.world.holding() == item:
-                self.put_back(self._context(), item)
+            self.put_back(self._context(), item)
             return None
         leaving = self._leaving(item, place, state.goals)
         if leaving is not None:
@@ -100,8 +99,7 @@ class Rehomer:
                 text=f"{item} waits for {leaving.fact[1]} to leave {place}: {place} has no room",
                 time=self.senses.world.time(),
             )
-            if self.senses.world.holding() == item:
-                self.put_back(self._context(), item)
+            self.put_back(self._context(), item)
             return None
         if not isinstance(backend, Rehoming):
             return None
