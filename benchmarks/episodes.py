@@ -13,8 +13,9 @@ scripted teacher), run ``--kitchen-seeds`` layout seeds each, without faults.
 The household judges every episode from the simulator's ground truth, against goals it
 fixes when the task starts, whatever the executive chose (executive.evaluation):
 set-table wants one object of each of cup, plate, knife, milk and cereal in the true
-table; stow-away every object truly in the table at its start in its household home (the
-scene's [homes]) and every door and drawer closed. An episode is a ``success``, ``placed
+table; stow-away every object truly in the table at its start at one of its household
+homes (the scene's [homes] but the table: where the household itself puts the class
+away) and every door and drawer closed. An episode is a ``success``, ``placed
 elsewhere`` (an object the executive re-homed because its home had no room rests in
 another place: not a success) or a ``failure``. A *false success* is an episode the
 executive reported as reaching its goal while the household calls it a failure (a
@@ -22,9 +23,10 @@ defect; should be 0).
 
 Targets: a Wilson lower bound of 95 % nominally, a success rate of 90 % under each fault
 and in the generated kitchens. Printed per task and condition: episodes, success with
-its pooled Wilson 95 % interval,
-placed elsewhere, failures, the spread of the success rate over the robots (lowest,
-highest), mean replans and wall time, false successes; and per robot its symbols and
+its pooled Wilson 95 % interval, how many of the successes have an object at a lighter
+home than its class's heaviest (a coffee in the cupboard, not on the shelf: a stricter
+judge's failures), placed elsewhere, failures, the spread of the success rate over the
+robots (lowest, highest), mean replans and wall time, false successes; and per robot its symbols and
 teacher answers. Episodes run serially, on local Dask workers (``--workers N``) or on a
 running Dask scheduler (``--scheduler tcp://HOST:PORT``); each episode is one Dask task,
 and the results are the same as a serial run of the same seeds.
@@ -140,7 +142,8 @@ def prepare(seed: int = 0, episodes: int = 6, kitchen: int | None = None) -> Pre
 class Outcome:
     """One episode: task, condition, robot, layout seed, the household's outcome and cause.
 
-    ``believed`` is whether the executive reported reaching its goal.
+    ``believed`` is whether the executive reported reaching its goal; ``other_home`` the
+    stowed objects at home at a lighter home of their class (the household's verdict).
     """
 
     task: str
@@ -152,6 +155,7 @@ class Outcome:
     replans: int
     wall: float
     cause: str
+    other_home: tuple[str, ...] = ()
 
     @property
     def success(self) -> bool:
@@ -320,6 +324,7 @@ def run_seed(prepared: Prepared, seed: int, condition: str, planner: Planner) ->
                     result.report.replans,
                     time.monotonic() - started,
                     cause,
+                    () if result.household is None else result.household.other_home,
                 )
             )
     return out
@@ -390,6 +395,7 @@ def table_rows(conditions: Sequence[str], outcomes: Sequence[Outcome]) -> list[t
             k = sum(o.success for o in done)
             low, high = wilson(k, n)
             elsewhere = sum(o.outcome == "placed elsewhere" for o in done)
+            other_home = sum(o.success and bool(o.other_home) for o in done)
             rates = []
             for robot in sorted({o.robot for o in done}):
                 own = [o for o in done if o.robot == robot]
@@ -404,6 +410,7 @@ def table_rows(conditions: Sequence[str], outcomes: Sequence[Outcome]) -> list[t
                     n,
                     f"{k / n:.1%}",
                     f"[{low:.1%}, {high:.1%}]",
+                    other_home,
                     elsewhere,
                     n - k - elsewhere,
                     f"{min(rates):.0%}–{max(rates):.0%} ({len(rates)})",
@@ -423,6 +430,7 @@ HEADERS = (
     "episodes",
     "success",
     "Wilson 95%",
+    "of which at another home",
     "placed elsewhere",
     "failure",
     "robots' spread",
@@ -436,7 +444,11 @@ HEADERS = (
 def _line(o: Outcome) -> str:
     """Return one episode as a line: task, condition, robot, seed, outcome and cause."""
     text = f"{o.task} {o.condition} robot {o.robot} seed {o.seed}: {o.outcome}"
-    return text + (f": {o.cause}" if o.cause else f" ({o.wall:.0f} s)")
+    if o.cause:
+        return f"{text}: {o.cause}"
+    if o.other_home:
+        return f"{text} ({o.wall:.0f} s; at another home: {'; '.join(o.other_home)})"
+    return f"{text} ({o.wall:.0f} s)"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -478,7 +490,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="run the episodes on N local Dask workers")
     where.add_argument("--scheduler", metavar="ADDRESS", help="run them on this Dask scheduler")
-    parser.add_argument("--verbose", action="store_true", help="print every episode not a success")
+    parser.add_argument(
+        "--verbose",
+        action="store_true",
+        help="print every episode as it ends, and at the end those not a success or a success "
+        "at another home",
+    )
     args = parser.parse_args(argv)
     if args.robots < 1 or min(args.seeds, args.fault_seeds, args.kitchens, args.kitchen_seeds) < 0:
         parser.error("--robots must be ≥ 1, the other counts ≥ 0")
@@ -554,7 +571,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print_table(HEADERS, table_rows(names, outcomes))
     if args.verbose:
         for o in outcomes:
-            if not o.success:
+            if not o.success or o.other_home:
                 print(_line(o))
     print(f"\ntotal {time.monotonic() - started:.0f} s")
     return 0

@@ -7,9 +7,11 @@ really are, against goals it fixes from the ground truth when a task starts
 ``set-table``
     one object of each item (default: cup, plate, knife, milk, cereal) in the true table;
 ``stow-away``
-    every object truly in the table when the task starts in its household home (the
-    scene's ``[homes]``: the heaviest home other than the table), and every door and
-    drawer closed.
+    every object truly in the table when the task starts at one of its household homes
+    (the scene's ``[homes]`` but the table: the places the household itself puts the
+    class away in, :meth:`sim.scene.Scene.stow_homes`), and every door and drawer closed.
+    An object at a home other than its heaviest is at home; the verdict lists it
+    (``other_home``), so a stricter count can be made.
 
 :func:`judge_household` gives one of three outcomes:
 
@@ -205,14 +207,15 @@ class HouseholdGoals:
     """What the household wants of a task, fixed from the ground truth when it starts.
 
     ``items``: classes of which one object must be in ``table`` (set-table);
-    ``homes``: object -> its home, None for a class with no home in this kitchen (it must
-    only leave the table) (stow-away); ``closed``: articulations to be closed at the end.
+    ``homes``: object -> its class's homes, heaviest first, empty for a class with no home
+    in this kitchen (it must only leave the table) (stow-away); ``closed``: articulations
+    to be closed at the end.
     """
 
     task: str
     table: str
     items: tuple[str, ...] = ()
-    homes: Mapping[str, str | None] = field(default_factory=dict)
+    homes: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     closed: tuple[str, ...] = ()
 
     def to_json(self) -> dict[str, Any]:
@@ -221,40 +224,46 @@ class HouseholdGoals:
             "task": self.task,
             "table": self.table,
             "items": list(self.items),
-            "homes": dict(self.homes),
+            "homes": {name: list(homes) for name, homes in self.homes.items()},
             "closed": list(self.closed),
         }
 
 
 def household_goals(
     truth: Truth,
-    home: Callable[[str], str | None],
+    homes: Callable[[str], Sequence[str]],
     task: str,
     items: Sequence[str] | None = None,
     table: str = "table",
 ) -> HouseholdGoals:
     """Return the household's goals of a task from the truth at its start.
 
-    ``home`` gives a class's household home (the scene's, :meth:`sim.scene.Scene.home`);
-    ``items`` the set-table classes (default :data:`TABLE_ITEMS`). Raises ValueError for a
-    task other than set-table and stow-away.
+    ``homes`` gives a class's household homes but the table, heaviest first (the scene's,
+    :meth:`sim.scene.Scene.stow_homes`); ``items`` the set-table classes (default
+    :data:`TABLE_ITEMS`). Raises ValueError for a task other than set-table and stow-away.
     """
     if task == "set-table":
         return HouseholdGoals(task, table, items=tuple(items or TABLE_ITEMS))
     if task == "stow-away":
         there = [n for n in sorted(truth.objects) if truth.place_of(n) == table]
-        homes = {n: home(str(truth.objects[n].label)) for n in there}
-        return HouseholdGoals(task, table, homes=homes, closed=tuple(sorted(truth.open)))
+        wanted = {n: tuple(homes(str(truth.objects[n].label))) for n in there}
+        return HouseholdGoals(task, table, homes=wanted, closed=tuple(sorted(truth.open)))
     raise ValueError(f"the household judges set-table and stow-away, not {task!r}")
 
 
 @dataclass(frozen=True, slots=True)
 class HouseholdVerdict:
-    """The household's verdict: outcome, the unmet goals, the objects placed elsewhere."""
+    """The household's verdict: outcome, the unmet goals, the objects placed elsewhere.
+
+    ``other_home``: the stowed objects at home at one of their class's lighter homes (a
+    coffee in the cupboard, whose heaviest home is the shelf); they do not change the
+    outcome.
+    """
 
     outcome: str
     failures: tuple[str, ...] = ()
     elsewhere: tuple[str, ...] = ()
+    other_home: tuple[str, ...] = ()
 
     @property
     def success(self) -> bool:
@@ -273,6 +282,7 @@ class HouseholdVerdict:
             "success": self.success,
             "failures": list(self.failures),
             "elsewhere": list(self.elsewhere),
+            "other_home": list(self.other_home),
         }
 
 
@@ -288,20 +298,23 @@ def judge_household(
     rehomed = rehomed or {}
     failures: list[str] = []
     elsewhere: list[str] = []
+    other_home: list[str] = []
     for cls in goals.items:
         if not any(
             truth.objects[n].label == cls and truth.place_of(n) == goals.table
             for n in truth.objects
         ):
             failures.append(f"no {cls} is in the {goals.table}")
-    for name, home in goals.homes.items():
+    for name, homes in goals.homes.items():
         found = None if truth.held == name else truth.place_of(name)
         where = "held" if truth.held == name else f"in {found}"
-        if home is not None and found == home:
+        if found is not None and found in homes:
+            if found != homes[0]:
+                other_home.append(f"{name} is in {found}, a home of its class (not {homes[0]})")
             continue
-        if home is None and found not in (None, goals.table):
+        if not homes and found not in (None, goals.table):
             continue
-        wanted = f"its home {home}" if home is not None else f"off the {goals.table}"
+        wanted = f"its home {' or '.join(homes)}" if homes else f"off the {goals.table}"
         if name in rehomed and found not in (None, goals.table):
             elsewhere.append(f"{name} is {where} (re-homed), not at {wanted}")
         else:
@@ -310,7 +323,7 @@ def judge_household(
         if truth.open.get(articulation, False):
             failures.append(f"{articulation} is open")
     if failures:
-        return HouseholdVerdict(FAILURE, tuple(failures), tuple(elsewhere))
+        return HouseholdVerdict(FAILURE, tuple(failures), tuple(elsewhere), tuple(other_home))
     if elsewhere:
-        return HouseholdVerdict(PLACED_ELSEWHERE, (), tuple(elsewhere))
-    return HouseholdVerdict(SUCCESS)
+        return HouseholdVerdict(PLACED_ELSEWHERE, (), tuple(elsewhere), tuple(other_home))
+    return HouseholdVerdict(SUCCESS, other_home=tuple(other_home))

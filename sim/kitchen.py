@@ -382,9 +382,9 @@ class Kitchen:
         """Return where the household keeps each class (the scene's ``[homes]``)."""
         return self.scene.homes
 
-    def home(self, label: str) -> str | None:
-        """Return the household home of a class (:meth:`sim.scene.Scene.home`), or None."""
-        return self.scene.home(label)
+    def stow_homes(self, label: str) -> tuple[str, ...]:
+        """Return the household's homes of a class but the table, heaviest first."""
+        return self.scene.stow_homes(label)
 
     @property
     def truth(self) -> GroundTruth:

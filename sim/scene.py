@@ -34,8 +34,9 @@ A scene file has a ``[kitchen]`` table (name, room size, the robot's start stand
 
 The ``[homes]`` table is where the household keeps each class: the scripted operator
 puts things away there (drawing among several homes by their weights), and the judge of
-an episode expects a stowed object at its *home*, the heaviest of its homes other than
-the table (:meth:`Scene.home`). A scene without ``[homes]`` has the shipped kitchen's.
+an episode expects a stowed object at one of its homes other than the table
+(:meth:`Scene.stow_homes`; the heaviest of them is its *home*, :meth:`Scene.home`). A
+scene without ``[homes]`` has the shipped kitchen's.
 
 Kinds: a ``table`` (top on four legs), a ``counter`` (a block with a worktop, perhaps a
 drawer), a ``cabinet`` (walls, boards, perhaps a hinged door: fridge, cupboard) and a
@@ -240,16 +241,25 @@ class Scene:
 
         Ties go to the home listed first; None when the class has no such home here.
         """
+        homes = self.stow_homes(cls)
+        return homes[0] if homes else None
+
+    def stow_homes(self, cls: str) -> tuple[str, ...]:
+        """Return every home of a class in this kitchen but the table, heaviest first.
+
+        These are the places the household itself puts the class away in (the operator
+        draws among them by weight, and its tidying leaves an object at any of them), so
+        a stowed object is at home at any one. Ties keep the order listed; empty when the
+        class has no such home here.
+        """
         places = set(self.places())
         options = [
             (place, weight)
             for place, weight in self.homes.get(cls, {}).items()
             if place in places and place != TABLE
         ]
-        if not options:
-            return None
-        best = max(weight for _, weight in options)
-        return next(place for place, weight in options if weight == best)
+        order = sorted(range(len(options)), key=lambda i: (-options[i][1], i))
+        return tuple(options[i][0] for i in order)
 
     def places(self) -> tuple[str, ...]:
         """Return the names of the places objects can be at (furniture and drawers)."""

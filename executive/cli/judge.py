@@ -46,8 +46,8 @@ class JudgedWorld(World, Protocol):
         """Return the true state of the world."""
         ...
 
-    def home(self, label: str) -> str | None:
-        """Return the household home of a class (None: it has none in this kitchen)."""
+    def stow_homes(self, label: str) -> tuple[str, ...]:
+        """Return the household's homes of a class but the table, heaviest first."""
         ...
 
 
@@ -126,7 +126,7 @@ def judged_task(
     """
     goals = None
     if isinstance(task, str):
-        goals = household_goals(kitchen.truth, kitchen.home, task, options.get("items"))
+        goals = household_goals(kitchen.truth, kitchen.stow_homes, task, options.get("items"))
     run = run_task(WorldOnly(kitchen), domain, symbols, task, **options)
     truth = kitchen.truth
     verdict = judge(truth, symbols, run.report.goals, run.doors)

@@ -138,7 +138,16 @@ class Household:
         return None
 
 
-HOMES = {"cup": "shelf", "knife": "drawer", "milk": "fridge"}
+HOMES = {
+    "cup": ("shelf",),
+    "knife": ("drawer",),
+    "milk": ("fridge",),
+    "coffee": ("shelf", "cupboard"),
+}
+
+
+def homes(cls: str) -> tuple[str, ...]:
+    return HOMES.get(cls, ())
 
 
 def test_the_household_fixes_the_stow_away_goals_from_the_truth_at_the_start() -> None:
@@ -146,18 +155,18 @@ def test_the_household_fixes_the_stow_away_goals_from_the_truth_at_the_start() -
         {"cup-1": "table", "knife-1": "table", "milk-1": "fridge", "pot-1": "table"},
         open={"fridge-door": False, "drawer": True},
     )
-    goals = household_goals(truth, HOMES.get, "stow-away")
+    goals = household_goals(truth, homes, "stow-away")
     # every object in the table, whichever the executive saw; the pot has no home here
-    assert dict(goals.homes) == {"cup-1": "shelf", "knife-1": "drawer", "pot-1": None}
+    assert dict(goals.homes) == {"cup-1": ("shelf",), "knife-1": ("drawer",), "pot-1": ()}
     assert goals.closed == ("drawer", "fridge-door")
-    assert household_goals(truth, HOMES.get, "set-table").items == TABLE_ITEMS
+    assert household_goals(truth, homes, "set-table").items == TABLE_ITEMS
     with pytest.raises(ValueError, match="not 'dance'"):
-        household_goals(truth, HOMES.get, "dance")
+        household_goals(truth, homes, "dance")
 
 
 def test_the_household_tells_success_placed_elsewhere_and_failure_apart() -> None:
     start = Household({"cup-1": "table", "knife-1": "table", "pot-1": "table"}, {"drawer": True})
-    goals = household_goals(start, HOMES.get, "stow-away")
+    goals = household_goals(start, homes, "stow-away")
     done = Household({"cup-1": "shelf", "knife-1": "drawer", "pot-1": "counter"}, {"drawer": False})
     assert judge_household(done, goals).outcome == SUCCESS
     # the shelf was full: the executive re-homed the cup to the cupboard, and said so
@@ -177,9 +186,25 @@ def test_the_household_tells_success_placed_elsewhere_and_failure_apart() -> Non
 
 
 def test_set_table_needs_one_object_of_every_item_in_the_true_table() -> None:
-    goals = household_goals(Household({}), HOMES.get, "set-table", ("cup", "knife"))
+    goals = household_goals(Household({}), homes, "set-table", ("cup", "knife"))
     truth = Household({"cup-1": "table", "cup-2": "shelf", "knife-1": "drawer"})
     verdict = judge_household(truth, goals)
     assert verdict.outcome == FAILURE and verdict.failures == ("no knife is in the table",)
     truth.where["knife-1"] = "table"
     assert judge_household(truth, goals).success
+
+
+def test_a_stowed_object_is_at_home_at_any_household_home_and_the_lighter_ones_are_listed() -> None:
+    start = Household({"coffee-1": "table", "coffee-2": "table", "cup-1": "table"})
+    goals = household_goals(start, homes, "stow-away")
+    assert goals.homes["coffee-1"] == ("shelf", "cupboard")
+    done = Household({"coffee-1": "shelf", "coffee-2": "cupboard", "cup-1": "shelf"})
+    verdict = judge_household(done, goals)
+    assert verdict.outcome == SUCCESS
+    assert verdict.other_home == ("coffee-2 is in cupboard, a home of its class (not shelf)",)
+    assert verdict.to_json()["other_home"] == list(verdict.other_home)
+    # a place that is no home of the class stays a failure, naming every home
+    done.where["coffee-2"] = "counter"
+    verdict = judge_household(done, goals)
+    assert verdict.outcome == FAILURE and verdict.other_home == ()
+    assert verdict.failures == ("coffee-2 is in counter, not at its home shelf or cupboard",)

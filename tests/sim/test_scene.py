@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -199,8 +200,15 @@ def test_the_household_homes_are_read_from_the_scene_and_shared_with_the_operato
     assert dict(scene.homes["cup"]) == {"shelf": 2.0, "table": 1.0}
     assert scene.home("cup") == "shelf"  # the heaviest home other than the table
     assert scene.home("knife") == "drawer" and scene.home("milk") == "fridge"
+    # the judge's homes: all but the table, heaviest first, ties in the order listed
+    assert scene.stow_homes("cup") == ("shelf",)
+    assert scene.stow_homes("coffee") == ("shelf", "cupboard")
+    assert scene.stow_homes("plate") == ("counter", "shelf")
+    tied = dataclasses.replace(scene, homes={"cup": {"table": 3, "shelf": 1, "counter": 1}})
+    assert tied.stow_homes("cup") == ("shelf", "counter")
     own = parse_scene(MINIMAL + '\n[homes]\ncup = "table"\nplate = { table = 1 }\n')
-    assert own.home("cup") is None and dict(own.homes) == {
+    assert own.home("cup") is None and own.stow_homes("cup") == ()
+    assert dict(own.homes) == {
         "cup": {"table": 1.0},
         "plate": {"table": 1.0},
     }
