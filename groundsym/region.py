@@ -17,7 +17,7 @@ This module is the one definition of what a region is used for:
   region's own height.
 - **Putdown candidates.** :func:`region_draws` draws from the region's components and
   from its widened merged Gaussian; :func:`region_grid` sweeps a grid over it, most
-  typical spots first.
+  typical spots first, and :func:`surface_grid` one over the surface around it.
 - **Protocols.** :class:`Symbol` and :class:`Symbols` are what the rest of the code needs
   of a location symbol and of a symbol table (``groundsym.symbols`` implements both).
 - **Boxes.** :class:`Box` is an axis-aligned volume (a place's true extent).
@@ -332,6 +332,17 @@ def region_draws(
     return out
 
 
+def _put_heights(symbol: Symbol) -> list[float]:
+    """Return the heights of a region's components, 5 cm apart or more (lowest first)."""
+    mean = np.asarray(symbol.mean, dtype=np.float64)
+    means = np.asarray(getattr(symbol, "means", mean[None, :]), dtype=np.float64).reshape(-1, 3)
+    heights: list[float] = []
+    for z in sorted(means[:, 2]):
+        if not heights or z - heights[-1] >= 0.05:
+            heights.append(float(z))
+    return heights
+
+
 def region_grid(
     symbol: Symbol, step: float = 0.03, limit: int = 600, extent: float = 2.5
 ) -> NDArray[np.float64]:
@@ -349,11 +360,7 @@ def region_grid(
         return np.empty((0, 3))
     plane = np.asarray(cov, dtype=np.float64)[:2, :2]
     sx, sy = (float(np.sqrt(max(plane[i, i], 1e-8))) for i in (0, 1))
-    means = np.asarray(getattr(symbol, "means", mean[None, :]), dtype=np.float64).reshape(-1, 3)
-    heights: list[float] = []
-    for z in sorted(means[:, 2]):
-        if not heights or z - heights[-1] >= 0.05:
-            heights.append(float(z))
+    heights = _put_heights(symbol)
     per_height = max(1, limit // len(heights))
     area = (2 * extent * sx) * (2 * extent * sy)
     step = max(step, float(np.sqrt(area / per_height)))
@@ -363,6 +370,42 @@ def region_grid(
     flat = np.column_stack([gx.ravel(), gy.ravel()])
     offset = flat - mean[:2]
     distance = np.einsum("ni,ij,nj->n", offset, np.linalg.inv(plane), offset)
+    points = np.concatenate([np.column_stack([flat, np.full(len(flat), z)]) for z in heights])
+    order = np.argsort(np.tile(distance, len(heights)), kind="stable")
+    return np.asarray(points[order][:limit])
+
+
+def surface_grid(
+    symbol: Symbol,
+    radius: float,
+    step: float = 0.03,
+    limit: int = 600,
+    extent: float = 2.5,
+) -> NDArray[np.float64]:
+    """Return candidate positions (n, 3) on a disc around a region, nearest its mean first.
+
+    The rest of the place's surface that a narrow region (things always put at one
+    spot) leaves out: a grid ``step`` m apart (wider when that would give more than
+    ``limit`` points) on the disc of ``radius`` m around the region's mean in the floor
+    plane, at the heights of :func:`region_grid`, without the points :func:`region_grid`
+    with the same ``extent`` already covers. Ordered by distance from the mean.
+    """
+    mean = np.asarray(symbol.mean, dtype=np.float64)
+    cov = getattr(symbol, "cov", None)
+    if cov is None or radius <= 0:
+        return np.empty((0, 3))
+    plane = np.asarray(cov, dtype=np.float64)[:2, :2]
+    half = extent * np.sqrt(np.maximum(np.diag(plane), 1e-8))
+    heights = _put_heights(symbol)
+    per_height = max(1, limit // len(heights))
+    step = max(step, float(np.sqrt(np.pi * radius**2 / per_height)))
+    ticks = np.arange(-radius, radius + 1e-9, step)
+    gx, gy = np.meshgrid(ticks, ticks)
+    offset = np.column_stack([gx.ravel(), gy.ravel()])
+    keep = (np.hypot(offset[:, 0], offset[:, 1]) <= radius) & np.any(np.abs(offset) > half, axis=1)
+    offset = offset[keep]
+    flat = offset + mean[:2]
+    distance = np.hypot(offset[:, 0], offset[:, 1])
     points = np.concatenate([np.column_stack([flat, np.full(len(flat), z)]) for z in heights])
     order = np.argsort(np.tile(distance, len(heights)), kind="stable")
     return np.asarray(points[order][:limit])

@@ -1,7 +1,8 @@
 """The putdown skill: sample a pose from the location symbol's region, check it, put down.
 
 Candidate positions come from the region (:func:`groundsym.region.region_draws`, in
-ever wider rounds, then a grid sweep, :func:`groundsym.region.region_grid`). The map
+ever wider rounds, then a grid sweep over it, :func:`groundsym.region.region_grid`, and
+over the surface around it, :func:`groundsym.region.surface_grid`). The map
 (:meth:`groundsym.world.World.check_on_map`) moves each onto the support below and
 refuses those that float, meet furniture or cannot be reached; the robot's belief
 refuses those too near an object it believes there (:func:`believed_in_the_way`); a
@@ -22,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from groundsym.region import Symbol, region_draws, region_grid, rests_at
+from groundsym.region import Symbol, region_draws, region_grid, rests_at, surface_grid
 from groundsym.world import FailureReason, Outcome
 
 from ..world_memory import spread_of
@@ -258,8 +259,14 @@ def sample_rest(
                 break
     if not accepted and ctx.grid_points > 0:
         # A crowded place leaves narrow gaps that random draws seldom hit: sweep a grid
-        # over the region, most typical spots first, until one is accepted.
-        for draw in region_grid(symbol, ctx.grid_step, ctx.grid_points):
+        # over the region, most typical spots first, then over the rest of the surface
+        # around it (a region learned from a few putdowns at one spot is narrower than
+        # its place), nearest first, until one is accepted.
+        sweeps = (
+            region_grid(symbol, ctx.grid_step, ctx.grid_points),
+            surface_grid(symbol, ctx.reach_around, ctx.grid_step, ctx.grid_points),
+        )
+        for draw in (d for sweep in sweeps for d in sweep):
             rest = accept(draw)
             if rest is not None:
                 accepted.append(rest)

@@ -22,7 +22,7 @@ from executive.skills import SkillContext, pick, place, room_for
 from executive.skills.context import look
 from executive.skills.putdown import believed_in_the_way, sample_rest
 from executive.world_memory import WorldMemory
-from groundsym.region import region_draws, region_grid
+from groundsym.region import region_draws, region_grid, surface_grid
 from groundsym.world import Articulation, FailureReason, Perception, PlacementCheck, StandPose
 
 
@@ -129,6 +129,30 @@ def test_a_narrow_gap_random_draws_miss_is_found_by_the_grid_sweep() -> None:
     assert 60 < world.asked <= 60 + 600
     # Nothing but the asking: no place the symbol does not stand for has room.
     assert room_for(context(OneGap(gap)), "cup-1", "cup", "drawer") is None
+
+
+def test_the_surface_grid_sweeps_the_disc_around_a_region_beyond_its_own_grid() -> None:
+    symbol = TwoBoards()
+    around = surface_grid(symbol, radius=0.45, step=0.03, limit=600)
+    assert 0 < len(around) <= 600
+    offset = around[:, :2] - symbol.mean[:2]
+    distance = np.hypot(offset[:, 0], offset[:, 1])
+    assert distance.max() <= 0.45 + 1e-9 and np.all(np.diff(distance) >= -1e-12)
+    # none of the points the region's own grid covers (± 2.5 standard deviations)
+    assert np.all((np.abs(offset[:, 0]) > 0.25) | (np.abs(offset[:, 1]) > 0.125))
+    assert sorted({round(float(z), 2) for z in around[:, 2]}) == [0.4, 0.9]
+
+
+def test_a_free_spot_beyond_a_narrow_region_is_found_by_the_surface_sweep() -> None:
+    gap = np.array([1.0, 2.16, 0.9])  # at the symbol (3.2 sd) but off the region's grid
+    assert not np.any(np.all(np.abs(region_grid(TwoBoards())[:, :2] - gap[:2]) < 0.025, axis=1))
+    without = OneGap(gap)
+    ctx = context(without, grid=0)
+    assert room_for(ctx, "cup-1", "cup", "shelf") is None
+    world = OneGap(gap)
+    rest = room_for(context(world), "cup-1", "cup", "shelf")
+    assert rest is not None and np.linalg.norm(rest[:2] - gap[:2]) < 0.025
+    assert world.asked > 60 + len(region_grid(TwoBoards()))
 
 
 def test_a_pose_a_room_check_kept_is_tried_first_and_only_once() -> None:
