@@ -62,6 +62,8 @@ class _Mixture(Protocol):
     def weights(self) -> NDArray[np.float64]: ...
     @property
     def means(self) -> NDArray[np.float64]: ...
+    @property
+    def sources(self) -> Sequence[Mapping[int, float]]: ...
 
 
 class MemoryLike(Protocol):
@@ -69,6 +71,10 @@ class MemoryLike(Protocol):
 
     def mixture(self, label: str, kind: str = "support") -> _Mixture:
         """Return the support mixture of a class (UnknownNameError if never observed)."""
+        ...
+
+    def resting_share(self, sources: Mapping[int, float]) -> float:
+        """Return the share of a component's sources that are not stops in transit."""
         ...
 
 
@@ -185,10 +191,13 @@ def home_of(
 
     Memory's weight for a candidate is that of the class's support mixture in its region
     (each component counts for the symbol locating its mean; about one per
-    observation, aged); without a memory, the symbols' ``members`` weights stand in for
-    it. The knowledge base's probability of the candidate among the candidates is added
-    as :data:`HOME_PRIOR` observations' worth, so memory decides and the knowledge base
-    breaks near ties, and alone answers for a class memory never saw.
+    observation, aged), but for the stops in transit (:meth:`SpatialMemory.transit
+    <groundsym.memory.SpatialMemory.transit>`: the shopping put down on the counter and
+    picked up again on its way to the fridge is not where it is kept); without a
+    memory, the symbols' ``members`` weights stand in for it. The knowledge base's
+    probability of the candidate among the candidates is added as :data:`HOME_PRIOR`
+    observations' worth, so memory decides and the knowledge base breaks near ties, and
+    alone answers for a class memory never saw.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
@@ -199,10 +208,12 @@ def home_of(
         except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
             mixture = None
         if mixture is not None:
-            for w, mean in zip(np.asarray(mixture.weights), np.asarray(mixture.means), strict=True):
+            for w, mean, sources in zip(
+                np.asarray(mixture.weights), np.asarray(mixture.means), mixture.sources, strict=True
+            ):
                 place = symbols.locate(mean)
                 if place in weight:
-                    weight[place] += float(w)
+                    weight[place] += float(w) * memory.resting_share(sources)
     elif members is not None:
         for place in candidates:
             weight[place] += float(members.get(place, {}).get(cls, 0.0))

@@ -12,7 +12,14 @@ only the mixture of its class and kind, in this order:
    is replaced by its moment-preserving merge (Williams & Maybeck) in the lower slot.
 
 Each component remembers the observations it absorbed (ids, with weights aged like
-the component), so a cluster can tell which classes and objects it holds. Queries
+the component), so a cluster can tell which classes and objects it holds.
+
+*Stops in transit* (:meth:`SpatialMemory.transit`): a putdown of an object whose next
+support observation is its pickup in the same run of a task (consecutive observations
+with one task label) — the shopping unpacked on the counter on its way to the fridge,
+an object set aside to clear the way — is a stop, not a rest. Both observations are
+kept in the mixtures like any other; :meth:`SpatialMemory.resting_share` says how much
+of a component is such stops, for rules that ask where a class is *kept*. Queries
 (Section III-A.3) combine spatial generalization (:func:`groundsym.reduction.reduce_mixture`)
 with ontological generalization (:class:`groundsym.ontology.Ontology`).
 """
@@ -111,6 +118,12 @@ class SpatialMemory:
         self._objects: list[str] = []
         self._enclosed: list[bool | None] = []
         self._latest: dict[str, Observation] = {}
+        # Stops in transit: the task run of each observation, each object's last support
+        # observation (id, action, run), and the ids found to be stops.
+        self._run = 0
+        self._task: str | None = None
+        self._last_support: dict[str, tuple[int, str, int]] = {}
+        self._transit: set[int] = set()
 
     @classmethod
     def restore(
@@ -120,10 +133,13 @@ class SpatialMemory:
         objects: list[str],
         latest: dict[str, Observation],
         enclosed: list[bool | None] | None = None,
+        steps: Sequence[tuple[str, str | None]] | None = None,
     ) -> SpatialMemory:
         """Return a memory holding exactly this state ((kind, label) → buffer; ids 1..n).
 
-        ``enclosed`` holds each observation's containment (default: none known).
+        ``enclosed`` holds each observation's containment (default: none known);
+        ``steps`` each observation's (action, task), from which the stops in transit are
+        found again (default: none known, so none is a stop).
         """
         memory = cls(settings)
         memory._buffers = dict(buffers)
@@ -135,17 +151,28 @@ class SpatialMemory:
                 f"got {len(memory._enclosed)}"
             )
         memory._latest = dict(latest)
+        if steps is not None:
+            if len(steps) != len(memory._objects):
+                raise ValueError(
+                    f"expected the action and task of {len(objects)} observations, got {len(steps)}"
+                )
+            for obs_id, (action, task) in enumerate(steps, start=1):
+                memory._follow(obs_id, memory._objects[obs_id - 1], action, task)
         return memory
 
     def copy(self) -> SpatialMemory:
         """Return an independent copy of this memory."""
-        return SpatialMemory.restore(
+        memory = SpatialMemory.restore(
             self.settings,
             {key: b.copy() for key, b in self._buffers.items()},
             self._objects,
             self._latest,
             self._enclosed,
         )
+        memory._run, memory._task = self._run, self._task
+        memory._last_support = dict(self._last_support)
+        memory._transit = set(self._transit)
+        return memory
 
     def add(self, observation: Observation) -> int:
         """Add one observation (age, prune, add, merge) and return its id (1, 2, ...)."""
@@ -169,7 +196,42 @@ class SpatialMemory:
             s.merge_below,
         )
         self._latest[observation.object] = observation
+        self._follow(obs_id, observation.object, observation.action, observation.task)
         return obs_id
+
+    def _follow(self, obs_id: int, name: str, action: str, task: str | None) -> None:
+        """Track task runs and mark a putdown and the pickup after it in one run as a stop."""
+        if obs_id > 1 and task != self._task:
+            self._run += 1
+        self._task = task
+        if action not in ("pickup", "putdown"):
+            return
+        before = self._last_support.get(name)
+        if (
+            action == "pickup"
+            and before is not None
+            and before[1] == "putdown"
+            and before[2] == self._run
+            and task is not None
+        ):
+            self._transit.update((before[0], obs_id))
+        self._last_support[name] = (obs_id, action, self._run)
+
+    def transit(self) -> frozenset[int]:
+        """Return the ids of the support observations that are stops in transit.
+
+        A stop is a putdown and the pickup of the same object that is its next support
+        observation, in the same run of a task (module doc). Observations without a task
+        are never stops.
+        """
+        return frozenset(self._transit)
+
+    def resting_share(self, sources: Mapping[int, float]) -> float:
+        """Return the share of a component's source weight {id: weight} not in transit (0–1)."""
+        total = sum(sources.values())
+        if total <= 0:
+            return 1.0
+        return sum(w for i, w in sources.items() if i not in self._transit) / total
 
     def add_many(self, observations: Iterable[Observation]) -> int:
         """Add observations in order and return how many were added."""

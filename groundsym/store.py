@@ -182,10 +182,11 @@ class LongTermMemory:
         count = int(meta.get("observations", "-1"))
         self._schema = int(self._db.execute("PRAGMA user_version").fetchone()[0])
         rows = self._db.execute(
-            f"SELECT object, {self._enclosed} FROM observations ORDER BY id"
+            f"SELECT object, {self._enclosed}, action, task FROM observations ORDER BY id"
         ).fetchall()
         objects = [row[0] for row in rows]
         enclosed = [None if row[1] is None else bool(row[1]) for row in rows]
+        steps = [(str(row[2]), None if row[3] is None else str(row[3])) for row in rows]
         last = self._db.execute("SELECT COALESCE(MAX(id), 0) FROM observations")
         if count != len(objects) or last.fetchone()[0] != count:
             raise MemoryFileError(
@@ -207,7 +208,7 @@ class LongTermMemory:
             latest[obs.object] = obs
         # Changes whenever another connection commits: tells a writer to read again.
         self._version = self._db.execute("PRAGMA data_version").fetchone()[0]
-        return settings, SpatialMemory.restore(settings, buffers, objects, latest, enclosed)
+        return settings, SpatialMemory.restore(settings, buffers, objects, latest, enclosed, steps)
 
     def _reset(self, memory: SpatialMemory) -> None:
         """Make self.memory hold memory's state, keeping the object (callers hold it)."""

@@ -223,6 +223,34 @@ def test_one_cup_found_in_a_drawer_does_not_make_the_drawer_its_home() -> None:
             )
 
 
+def test_the_shopping_unpacked_on_the_counter_does_not_make_the_counter_its_home() -> None:
+    # Three times the milk was taken from the fridge, put down on the counter twice (the
+    # shopping unpacked, then moved aside) and put back: the counter holds twice the
+    # fridge's support observations, all of them stops in the same task run, so the
+    # fridge is the home.
+    symbols = kitchen_symbols()
+    memory = SpatialMemory()
+    for i in range(3):
+        for place, action in (
+            ("fridge", "pickup"),
+            ("counter", "putdown"),
+            ("counter", "pickup"),
+            ("counter", "putdown"),
+            ("counter", "pickup"),
+            ("fridge", "putdown"),
+        ):
+            position = centre(place) + np.array([0.02 * i, 0.0, 0.0])
+            memory.add(
+                Observation.isotropic(
+                    "milk", position, 0.01, action, object="milk-1", task="shopping"
+                )
+            )
+        memory.add(Observation.isotropic("cup", centre("shelf"), 0.01, "seen", task="breakfast"))
+    assert len(memory.transit()) == 12
+    chosen, why = home_of("milk", ["counter", "fridge", "shelf"], memory=memory, symbols=symbols)
+    assert chosen == "fridge" and why == "memory holds milk most at fridge"
+
+
 def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domain) -> None:
     symbols = kitchen_symbols()
     extended = parse_domain(write_domain(extend_domain(domain, symbols)))

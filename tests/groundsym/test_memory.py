@@ -255,3 +255,45 @@ def test_clusters_carry_the_weight_of_their_enclosed_observations() -> None:
     assert table.enclosed_share == pytest.approx(0.0)
     assert table.known < table.weight  # the pickup's containment is not known
     assert SpatialMemory().copy().observation_count() == 0
+
+
+def shopping_then_breakfast() -> list[Observation]:
+    """Milk taken from the fridge, unpacked on the counter, put back; then set on the table."""
+    return [
+        obs("milk", 0.0, action="pickup", object="milk-1", task="shopping"),
+        obs("milk", 1.0, action="putdown", object="milk-1", task="shopping"),
+        obs("plate", 1.2, action="seen", object="plate-1", task="shopping"),
+        obs("milk", 1.0, action="pickup", object="milk-1", task="shopping"),
+        obs("milk", 0.0, action="putdown", object="milk-1", task="shopping"),
+        obs("milk", 0.0, action="pickup", object="milk-1", task="breakfast"),
+        obs("milk", 2.0, action="putdown", object="milk-1", task="breakfast"),
+        obs("milk", 2.0, action="pickup", object="milk-1", task="tidying"),
+        obs("milk", 0.0, action="putdown", object="milk-1", task="tidying"),
+    ]
+
+
+def test_a_putdown_picked_up_again_in_the_same_task_run_is_a_stop_in_transit() -> None:
+    memory = SpatialMemory(MemorySettings(1.0, 0.0, 0.0))
+    memory.add_many(shopping_then_breakfast())
+    # the counter (ids 2 and 4); the table's putdown and pickup are in two task runs
+    assert memory.transit() == frozenset({2, 4})
+    mixture = memory.mixture("milk")
+    shares = [memory.resting_share(source) for source in mixture.sources]
+    assert shares == [1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+    assert memory.resting_share({2: 0.5, 5: 1.5}) == 0.75
+    # the same task label again after another task is another run
+    again = SpatialMemory()
+    again.add_many(
+        [
+            obs("cup", 0.0, action="putdown", object="cup-1", task="tidying"),
+            obs("cup", 1.0, action="seen", object="cup-2", task="breakfast"),
+            obs("cup", 0.0, action="pickup", object="cup-1", task="tidying"),
+            obs("cup", 3.0, action="putdown", object="cup-1"),
+            obs("cup", 3.0, action="pickup", object="cup-1"),
+        ]
+    )
+    assert again.transit() == frozenset()  # no task: never a stop
+    copied = memory.copy()
+    copied.add(obs("milk", 1.0, action="putdown", object="milk-1", task="tidying"))
+    copied.add(obs("milk", 1.0, action="pickup", object="milk-1", task="tidying"))
+    assert copied.transit() == frozenset({2, 4, 10, 11}) and memory.transit() == {2, 4}

@@ -486,3 +486,22 @@ def _sources(memory: Any) -> list[Any]:
         for kind, label in memory.memory.buffers()
         for s in memory.memory.mixture(label, kind).sources
     ]
+
+
+def test_the_stops_in_transit_are_found_again_when_the_memory_is_reopened(tmp_path: Path) -> None:
+    stops = [
+        Observation.isotropic("milk", [x, 0.0, 0.8], 0.02, action, object="milk-1", task=task)
+        for x, action, task in (
+            (0.0, "pickup", "shopping"),
+            (1.0, "putdown", "shopping"),
+            (1.0, "pickup", "shopping"),
+            (0.0, "putdown", "shopping"),
+            (0.0, "pickup", "breakfast"),
+        )
+    ]
+    path = tmp_path / "m.db"
+    with open_memory(path, create=True) as memory:
+        memory.add(stops)
+        assert memory.memory.transit() == frozenset({2, 3})
+    with open_memory(path) as memory:
+        assert memory.memory.transit() == frozenset({2, 3})
