@@ -133,27 +133,36 @@ def know_sizes(world: World, memory: WorldMemory) -> None:
             memory.no_size.add(entry.cls)
 
 
+#: How many looks from one pose before an object whose known position was in view is
+#: believed gone: a detector that misses one object in ten misses it three times running
+#: once in a thousand.
+LOOKS = 3
+
+
 def perceive(
     world: World, memory: WorldMemory, target: NDArray[np.float64] | None
 ) -> tuple[Perception, dict[str, bool]]:
     """Look at target and update the memory; return the perception and the doors seen.
 
-    A detector misses things now and then: when the look missed an object whose known
+    A detector misses things now and then: while the looks missed an object whose known
     position was in view (:meth:`~executive.world_memory.WorldMemory.unseen_in_view`),
-    the robot looks once more from the same pose, and what the second look sees of
-    the objects the first one missed is added. Only an object neither look showed is
-    believed gone from there.
+    the robot looks again from the same pose, up to :data:`LOOKS` looks in all, and what
+    a later look sees of the objects the earlier ones missed is added. Only an object
+    no look showed is believed gone from there.
     """
     perception = world.perceive(target)
     doors = memory.saw_doors(perception)
     know_sizes(world, memory)
     searched = searched_from_here(world, memory)
-    if memory.unseen_in_view(perception, searched):
+    for _ in range(LOOKS - 1):
+        if not memory.unseen_in_view(perception, searched):
+            break
         again = world.perceive(target)
         doors |= memory.saw_doors(again)
-        first = {o.object for o in perception.observations}
+        before = {o.object for o in perception.observations}
         perception = Perception(
-            perception.observations + tuple(o for o in again.observations if o.object not in first),
+            perception.observations
+            + tuple(o for o in again.observations if o.object not in before),
             perception.views,
             perception.articulations,
         )

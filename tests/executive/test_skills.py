@@ -357,10 +357,10 @@ class Blinking(ScriptedWorld):
         return Perception(kept, perception.views, perception.articulations)
 
 
-@pytest.mark.parametrize(("blind_looks", "kept"), [(0, True), (1, True), (2, False)])
-def test_a_look_that_misses_a_known_object_is_taken_once_more(blind_looks: int, kept: bool) -> None:
-    # The cup stands where the robot put it; the detector misses it in the first look
-    # (or in both): one miss is a look more, two are proof it is gone from there.
+@pytest.mark.parametrize(("blind_looks", "kept"), [(0, True), (1, True), (2, True), (3, False)])
+def test_a_look_that_misses_a_known_object_is_taken_again(blind_looks: int, kept: bool) -> None:
+    # The cup stands where the robot put it; the detector misses it in the first looks
+    # (or in all three): each miss is a look more, three are proof it is gone from there.
     w = world({"cup-1": "table", "plate-1": "table"})
     w = Blinking(w.places, w.positions, blind=("cup-1",), blind_looks=blind_looks)
     ctx = scripted(w)
@@ -368,7 +368,7 @@ def test_a_look_that_misses_a_known_object_is_taken_once_more(blind_looks: int, 
         ctx.memory.add_object(name, name.split("-")[0], position=position)
     w.move_to("table-stand")
     perception = look(ctx, w.positions["cup-1"])
-    assert w.looks == (1 if blind_looks == 0 else 2)
+    assert w.looks == min(blind_looks + 1, 3)
     assert ("cup-1" in {o.object for o in perception.observations}) is kept
     assert (ctx.memory.place_of("cup-1") == "table") is kept
     assert ctx.memory.place_of("plate-1") == "table"
