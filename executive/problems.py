@@ -196,24 +196,31 @@ def home_of(
     picked up again on its way to the fridge is not where it is kept); without a
     memory, the symbols' ``members`` weights stand in for it. The knowledge base's
     probability of the candidate among the candidates is added as :data:`HOME_PRIOR`
-    observations' worth, so memory decides and the knowledge base breaks near ties, and
-    alone answers for a class memory never saw.
+    observations' worth, so memory decides and the knowledge base breaks near ties. A
+    class never picked up or put down at any candidate counts its *seen* mixture instead
+    (where objects of it were seen standing: the wine the robot never handled, seen on
+    the shelf), and the knowledge base alone answers for a class memory holds nowhere.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
     weight = dict.fromkeys(candidates, 0.0)
+    held = "holds"
     if memory is not None and symbols is not None:
-        try:
-            mixture = memory.mixture(cls)
-        except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
-            mixture = None
-        if mixture is not None:
+        for kind in ("support", "seen"):
+            try:
+                mixture = memory.mixture(cls, kind)
+            except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
+                break
             for w, mean, sources in zip(
                 np.asarray(mixture.weights), np.asarray(mixture.means), mixture.sources, strict=True
             ):
                 place = symbols.locate(mean)
                 if place in weight:
-                    weight[place] += float(w) * memory.resting_share(sources)
+                    share = memory.resting_share(sources) if kind == "support" else 1.0
+                    weight[place] += float(w) * share
+            if any(weight.values()):
+                break
+            held = "saw"  # never handled at any candidate: where it was seen standing
     elif members is not None:
         for place in candidates:
             weight[place] += float(members.get(place, {}).get(cls, 0.0))
@@ -231,7 +238,7 @@ def home_of(
     if weight[best] > 0:
         by_memory = max(candidates, key=lambda place: (weight[place], -candidates.index(place)))
         if by_memory == best:
-            return best, f"memory holds {cls} most at {best}"
+            return best, f"memory {held} {cls} most at {best}"
         return best, (
             f"memory and the knowledge base put {cls} most likely at {best} "
             f"(memory alone: {by_memory})"

@@ -251,6 +251,26 @@ def test_the_shopping_unpacked_on_the_counter_does_not_make_the_counter_its_home
     assert chosen == "fridge" and why == "memory holds milk most at fridge"
 
 
+def test_a_class_never_handled_goes_where_it_was_seen_standing() -> None:
+    # The wine was never picked up or put down; it was seen on the shelf twice. The
+    # knowledge base alone would put it in the fridge.
+    symbols = kitchen_symbols()
+    kb = KnowledgeBase.default()
+    places = ["fridge", "cupboard", "shelf"]
+    assert home_of("wine", places, kb=kb)[0] == "fridge"
+    memory = SpatialMemory()
+    for i in range(2):
+        position = centre("shelf") + np.array([0.05 * i, 0.0, 0.0])
+        memory.add(Observation.isotropic("wine", position, 0.01, "seen", object="wine-1"))
+    assert home_of("wine", places, memory=memory, symbols=symbols, kb=kb) == (
+        "shelf",
+        "memory saw wine most at shelf",
+    )
+    # One putdown anywhere among the candidates and the support mixture decides.
+    memory.add(Observation.isotropic("wine", centre("cupboard"), 0.01, "putdown", object="w-2"))
+    assert home_of("wine", places, memory=memory, symbols=symbols, kb=kb)[0] == "cupboard"
+
+
 def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domain) -> None:
     symbols = kitchen_symbols()
     extended = parse_domain(write_domain(extend_domain(domain, symbols)))
