@@ -9,7 +9,9 @@ the plan from the believed state (the look-ahead), so a displaced object is noti
 before the robot reaches for it. A discrepancy regenerates the problem from the world
 memory and replans, with the goals fixed when the episode started — except that a
 stow-away item whose home has no room left (its putdown found no pose there twice) is
-given its next most likely home (:mod:`.rehoming`; a ``rehome`` record in the log).
+given its next most likely home (:mod:`.rehoming`; a ``rehome`` record in the log), and
+that the last sweep of a stow-away looks at the table too: an object seen there only
+now (hidden behind another at the start) gets its goal then (a ``found`` record).
 Replanning is bounded, and the same discrepancy coming back without any goal gained
 ends the episode (no progress), so an episode never loops. An episode that cannot
 reach its goal ends with a report of what failed and why. Every pickup and putdown the
@@ -21,7 +23,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 
@@ -32,6 +34,7 @@ from groundsym.world import FailureReason, World
 
 from ..episode import EpisodeLog
 from ..planning.planner import Status
+from ..problems import TABLE, ProblemError
 from ..signature import KitchenSignature
 from ..skills import KITCHEN_SKILLS, SkillContext, SkillKind, SkillMap, run_skill
 from ..world_memory import OntologyKnowledge, WorldMemory, memory_prior, spread_of
@@ -54,6 +57,9 @@ from .state import EpisodeState
 if TYPE_CHECKING:
     from groundsym.memory import SpatialMemory
 
+#: The tasks that clear a place, and the place: the last sweep looks there too, and an
+#: object seen there that has no goal yet gets one.
+CLEARS: Final = {"stow-away": TABLE}
 #: Failures that happen by chance: coming back is no sign of a dead end (the replan
 #: bound still holds).
 CHANCE = ("slipped", "grasp-failed")
@@ -138,7 +144,7 @@ class Executive:
                 if returned is not None:  # set aside during the last plan: back it goes
                     state.goals = returned
                     continue
-                if self._look_again(state):
+                if self._look_again(task, state):
                     continue
                 break
             if state.plans > 0 and not self._replan(state):
@@ -177,10 +183,11 @@ class Executive:
     def _steps_so_far(self, state: EpisodeState) -> int:
         return sum(1 for r in self.log.records[state.first_record :] if r["event"] == "step")
 
-    def _look_again(self, state: EpisodeState) -> bool:
+    def _look_again(self, task: str | Sequence[Goal], state: EpisodeState) -> bool:
         """Return True after a look at goals believed met but not confirmed, or a last sweep.
 
-        False when there is nothing left to look at, or the step bound is reached.
+        False when there is nothing left to look at, or the step bound is reached. The
+        sweep of a task that clears a place (:data:`CLEARS`) looks at that place too.
         """
         pending = self._unconfirmed(state.goals)
         if not pending and state.swept:
@@ -196,8 +203,30 @@ class Executive:
         else:
             # A last look at every goal place: a person may have moved things.
             state.swept = True
-            state.looks += self._senses.sweep(self._goal_places(state.goals))
+            places = self._goal_places(state.goals)
+            cleared = CLEARS.get(task) if isinstance(task, str) else None
+            if cleared is not None and cleared not in places:
+                places.append(cleared)
+            state.looks += self._senses.sweep(places)
+            if isinstance(task, str) and cleared is not None:
+                self._found(task, state)
         return True
+
+    def _found(self, task: str, state: EpisodeState) -> None:
+        """Give every object now seen at the cleared place that has no goal yet its goal."""
+        try:
+            fresh = self.backend.goals(task, self.memory)
+        except ProblemError:  # nothing is at the place any more
+            return
+        have = {g.fact[1] for g in self._at_goals(state.goals)}
+        new = tuple(g for g in self._at_goals(fresh) if g.fact[1] not in have)
+        if not new:
+            return
+        state.goals = state.goals + new
+        state.swept = False  # once they are away, a last look again
+        state.best_unmet = len(goals_unmet(self._facts(), state.goals))
+        self.log.add("found", goals=[str(g) for g in new], time=self.world.time())
+        self._say("  found: " + " ".join(str(g) for g in new))
 
     def _replan(self, state: EpisodeState) -> bool:
         """Return True when one more plan is allowed (and log why); False at the replan bound."""

@@ -142,6 +142,33 @@ def test_stow_away_puts_things_home_and_closes_the_doors(planner: Planner) -> No
     assert ("open", "fridge") in {g.fact for g in report.goals if not g.positive}
 
 
+class MilkBehindTheCup(ScriptedWorld):
+    """A world whose camera sees the milk only once the cup has left the table."""
+
+    def perceive(self, target: Any = None) -> Perception:
+        seen = super().perceive(target)
+        if self.truth().get("cup-1") != "table":
+            return seen
+        kept = tuple(o for o in seen.observations if o.object != "milk-1")
+        return Perception(kept, seen.views, seen.articulations)
+
+
+def test_an_object_seen_on_the_table_only_once_it_is_cleared_is_stowed_too(
+    planner: Planner,
+) -> None:
+    # The robot knows only the cup; the milk behind it shows in the last sweep's look
+    # at the table, gets its goal then, and goes home before the episode ends.
+    start = world({"cup-1": "table", "milk-1": "table"})
+    w = MilkBehindTheCup(start.places, start.positions)
+    ex = executive(w, planner)
+    del ex.memory.objects["milk-1"]
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    assert [r["goals"] for r in ex.log.events("found")] == [["(at milk-1 fridge)"]]
+    assert w.truth()["milk-1"] == "fridge" and w.truth()["cup-1"] != "table"
+    assert not any(w.doors_open.values())
+
+
 def test_a_missing_effect_triggers_a_replan() -> None:
     # The first putdown reports success, but the cup comes to rest on the counter.
     w = world(
