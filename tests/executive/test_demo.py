@@ -50,7 +50,7 @@ def test_the_demo_runs_the_whole_pipeline(
     assert verdict["event"] == "verdict" and verdict["outcome"] == "success"
     assert verdict["failures"] == [] and verdict["grounding"] == {}
     stow = EpisodeLog.load(out / "stow-away.jsonl").events("household")[0]
-    assert stow["homes"]["knife-1"] == "drawer" and "drawer" in stow["closed"]
+    assert stow["homes"]["knife-1"] == ["drawer"] and "drawer" in stow["closed"]
     # The extended domain declares the symbols once, as constants of their kind.
     domain = load_domain(out / "kitchen-extended.pddl")
     kinds = {c.name: c.type for c in domain.constants}
