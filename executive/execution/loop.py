@@ -281,12 +281,44 @@ class Executive:
             state.goals = moved
             state.signatures.clear()
             state.best_unmet = len(goals_unmet(self._facts(), state.goals)) + 1
+        self._wait_for_obstacle(state)
         if self._no_progress(state, discrepancy):
             return False
         if state.steps >= self.settings.max_steps:
             state.end(EpisodeStatus.STEP_BOUND, f"gave up after {state.steps} steps (the bound)")
             return False
         return True
+
+    def _wait_for_obstacle(self, state: EpisodeState) -> None:
+        """Defer the goal of an item whose pick would hit an object that has a goal of its own.
+
+        The world refused the pick because the hand, or the item in it, would hit the
+        object it named; when that object has an unmet goal elsewhere, the item's goal
+        waits until it is met (a ``wait`` record), so the plan moves the obstacle first
+        (the bread behind the wine on the table: the wine goes home, then the bread).
+        """
+        blocked, state.blocked = state.blocked, None
+        if blocked is None:
+            return
+        item, obstacle = blocked
+        believed = self._facts()
+        goal_of = {g.fact[1]: g for g in self._at_goals(state.goals)}
+        mine, theirs = goal_of.get(item), goal_of.get(obstacle)
+        if mine is None or theirs is None or mine in state.deferred:
+            return
+        if not goals_unmet(believed, [mine]) or not goals_unmet(believed, [theirs]):
+            return
+        if state.deferred.get(theirs) == mine:
+            return  # each blocks the other: waiting would deadlock
+        state.deferred[mine] = theirs
+        self.log.add(
+            "wait",
+            object=item,
+            goal=str(theirs),
+            text=f"{item} waits for {obstacle} to go first: picking it would hit {obstacle}",
+            time=self.world.time(),
+        )
+        self._say(f"  {item} waits for {obstacle}")
 
     def _search_again(self, state: EpisodeState) -> None:
         """Look around from every stand once, when a pick searched in vain survey_after times."""
@@ -478,6 +510,15 @@ class Executive:
                 and result.outcome.reason is FailureReason.NOT_FOUND
             ):
                 state.lost = skill.arg("item", step.args)
+            if (
+                not result.success
+                and skill.kind is SkillKind.PICK
+                and result.outcome.reason is FailureReason.COLLISION
+                and result.outcome.obstacle is not None
+            ):
+                item = skill.arg("item", step.args)
+                if item is not None and item != result.outcome.obstacle:
+                    state.blocked = (item, result.outcome.obstacle)
             outcome = "ok" if result.success else f"failed: {record['reason']}: {record['message']}"
             self._say(f"    {index + 1}. {step} {outcome}")
             if not result.success:

@@ -22,8 +22,9 @@ class EpisodeState:
     ``deferred`` maps a goal to the goal it waits for (an item's, until a neighbour
     made room for it). ``put_backs`` maps the goal that puts a set-aside object back
     to the place it was set down at (where it stays when its own place has no room).
-    ``failed`` and ``lost`` are what the last step found: the (item, place) of a
-    putdown with no pose, the item a pick did not find.
+    ``failed``, ``lost`` and ``blocked`` are what the last step found: the (item, place)
+    of a putdown with no pose, the item a pick did not find, the (item, obstacle) of a
+    pick the world refused because it would hit the object named.
     """
 
     task: str
@@ -44,6 +45,7 @@ class EpisodeState:
     put_backs: dict[Goal, str] = field(default_factory=dict)
     failed: tuple[str, str] | None = None
     lost: str | None = None
+    blocked: tuple[str, str] | None = None
     status: EpisodeStatus = EpisodeStatus.REACHED
     message: str = ""
 

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 from scripted_backend import ScriptedBackend
 from scripted_world import (
     Displacement,
@@ -34,7 +35,7 @@ from groundsym.knowledge import KnowledgeBase
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
 from groundsym.pddl.plan import Goal
-from groundsym.world import FailureReason, Perception, View, WorldOnly
+from groundsym.world import FailureReason, Outcome, Perception, View, WorldOnly
 
 DOMAIN = Path(__file__).parents[2] / "domains" / "kitchen.pddl"
 SIGNATURE = kitchen_signature(load_domain(DOMAIN))
@@ -167,6 +168,33 @@ def test_an_object_seen_on_the_table_only_once_it_is_cleared_is_stowed_too(
     assert [r["goals"] for r in ex.log.events("found")] == [["(at milk-1 fridge)"]]
     assert w.truth()["milk-1"] == "fridge" and w.truth()["cup-1"] != "table"
     assert not any(w.doors_open.values())
+
+
+class CupBehindTheMilk(ScriptedWorld):
+    """A world that refuses to lift the cup while the milk stands on the table: it would hit it."""
+
+    def pick(self, label: str, position: NDArray[np.float64]) -> Outcome:
+        if label == "cup" and self.truth().get("milk-1") == "table":
+            self.trace.append("pick cup")
+            return Outcome.fail(
+                FailureReason.COLLISION,
+                "cannot pick cup-1: the object in the hand would knock milk-1",
+                obstacle="milk-1",
+            )
+        return super().pick(label, position)
+
+
+def test_an_item_whose_pick_would_hit_another_goal_object_waits_for_it(planner: Planner) -> None:
+    start = world({"cup-1": "table", "milk-1": "table"})
+    w = CupBehindTheMilk(start.places, start.positions)
+    ex = executive(w, planner)
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    waits = ex.log.events("wait")
+    assert [(r["object"], r["goal"]) for r in waits] == [("cup-1", "(at milk-1 fridge)")]
+    assert w.truth()["milk-1"] == "fridge" and w.truth()["cup-1"] not in (None, "table")
+    picks = [t for t in w.trace if t.startswith("pick")]
+    assert picks.index("pick milk-1") < len(picks) - 1 - picks[::-1].index("pick cup-1")
 
 
 def test_a_missing_effect_triggers_a_replan() -> None:
