@@ -197,7 +197,9 @@ def home_of(
     memory, the symbols' ``members`` weights stand in for it. The knowledge base's
     probability of the candidate among the candidates is added as :data:`HOME_PRIOR`
     observations' worth, so memory decides and the knowledge base breaks near ties. A
-    class never picked up or put down at any candidate counts its *seen* mixture instead
+    class whose every pickup and putdown at the candidates was a stop in transit counts
+    those stops; a class never picked up or put down at any candidate counts its *seen*
+    mixture instead
     (where objects of it were seen standing: the wine the robot never handled, seen on
     the shelf), and the knowledge base alone answers for a class memory holds nowhere.
     """
@@ -206,7 +208,8 @@ def home_of(
     weight = dict.fromkeys(candidates, 0.0)
     held = "holds"
     if memory is not None and symbols is not None:
-        for kind in ("support", "seen"):
+        # Resting support first; only stops in transit: those; never handled: where seen.
+        for kind, resting in (("support", True), ("support", False), ("seen", False)):
             try:
                 mixture = memory.mixture(cls, kind)
             except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
@@ -216,11 +219,10 @@ def home_of(
             ):
                 place = symbols.locate(mean)
                 if place in weight:
-                    share = memory.resting_share(sources) if kind == "support" else 1.0
-                    weight[place] += float(w) * share
+                    weight[place] += float(w) * (memory.resting_share(sources) if resting else 1.0)
             if any(weight.values()):
                 break
-            held = "saw"  # never handled at any candidate: where it was seen standing
+            held = "saw" if not resting else held
     elif members is not None:
         for place in candidates:
             weight[place] += float(members.get(place, {}).get(cls, 0.0))

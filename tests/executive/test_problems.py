@@ -249,6 +249,17 @@ def test_the_shopping_unpacked_on_the_counter_does_not_make_the_counter_its_home
     assert len(memory.transit()) == 12
     chosen, why = home_of("milk", ["counter", "fridge", "shelf"], memory=memory, symbols=symbols)
     assert chosen == "fridge" and why == "memory holds milk most at fridge"
+    # A class only ever stopped with on the counter: the stops are all memory has.
+    for action in ("putdown", "pickup"):
+        memory.add(
+            Observation.isotropic(
+                "juice", centre("counter"), 0.01, action, object="juice-1", task="shopping"
+            )
+        )
+    assert home_of("juice", ["counter", "fridge", "shelf"], memory=memory, symbols=symbols) == (
+        "counter",
+        "memory holds juice most at counter",
+    )
 
 
 def test_a_class_never_handled_goes_where_it_was_seen_standing() -> None:
