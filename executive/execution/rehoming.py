@@ -73,7 +73,9 @@ class Rehomer:
         held item back where it was picked up from instead, and no goal moves. When an
         object believed at the full place has an unmet goal elsewhere, the item's goal
         waits for that one (``state.deferred``; a ``wait`` record in the log), the item
-        goes back where it was picked up from, and no goal moves.
+        goes back where it was picked up from, and no goal moves. Before the item gets
+        another home, an object out of place at the full place is sent home
+        (:meth:`_send_misplaced_home`).
         """
         failed, state.failed = state.failed, None
         if failed is None:
@@ -117,8 +119,11 @@ class Rehomer:
             return tuple(new if g == old else g for g in goals)
         if full[failed] < self.settings.full_after:
             return None
-        avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
         ctx = self._context()
+        misplaced = self._send_misplaced_home(ctx, task, state, item, place, homes)
+        if misplaced is not None:
+            return misplaced
+        avoid = sorted({p for (i, p), n in full.items() if i == item and n > 0})
         cls = self.memory.objects[item].cls if item in self.memory.objects else class_of(item)
         others = homes(task, item, avoid, self.memory)
         found, tried = self.home_with_room(ctx, item, cls, others)
@@ -146,6 +151,54 @@ class Rehomer:
             time=self.senses.world.time(),
         )
         return self.make_room_at(ctx, task, state, item, place, homes)
+
+    def _send_misplaced_home(
+        self,
+        ctx: SkillContext,
+        task: str | Sequence[Goal],
+        state: EpisodeState,
+        item: str,
+        place: str,
+        homes: Homes,
+    ) -> tuple[Goal, ...] | None:
+        """Return the goals with a misplaced object at the full place sent home, or None.
+
+        An object seen at the full place that the task has no goal for, whose own home
+        (the most likely by memory and the knowledge base, :meth:`Rehoming.homes`) is
+        another place with room now, is out of place there (the bread a person put in
+        the drawer): it gets the goal of going home, the item goes back where it was
+        picked up from and its goal waits for that one, before the item is given
+        another home. None when no such object is there.
+        """
+        at, goals = self.names.at, state.goals
+        with_goal = {g.fact[1] for g in goals if g.positive and g.fact[0] == at}
+        for other, entry in sorted(self.memory.objects.items()):
+            if other == item or other in with_goal or entry.position is None:
+                continue
+            if self.memory.place_of(other) != place or not self.memory.confirmed(other):
+                continue
+            ranked = homes(task, other, [], self.memory)
+            if not ranked or ranked[0][0] == place:
+                continue  # at home there, or no home known
+            found, _ = self.home_with_room(ctx, other, entry.cls, ranked[:1])
+            if found is None:
+                continue
+            home, why = found
+            new = Goal((at, other, home))
+            state.deferred[Goal((at, item, place))] = new
+            self.log.add(
+                "wait",
+                object=item,
+                place=place,
+                goal=str(new),
+                text=f"{item} waits for {other} to go home to {home}: {place} has no room, "
+                f"and {other} is out of place there ({why})",
+                time=self.senses.world.time(),
+            )
+            self.say(f"  {other} is out of place at {place}: it goes home to {home} first")
+            self.put_back(ctx, item)
+            return (*goals, new)
+        return None
 
     def _leaving(self, item: str, place: str, goals: Sequence[Goal]) -> Goal | None:
         """Return the unmet goal of another object believed at place that takes it elsewhere."""

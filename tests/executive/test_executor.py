@@ -637,14 +637,20 @@ def crowded_counter(planner: Planner, goals: tuple[Any, ...]) -> tuple[ScriptedW
         sizes={"pot": (0.7, 0.5, 0.2)},
     )
     w.positions["pot-1"] = at(w.places, "fridge")
+    return w, fixed_homes(w, planner, goals, {"plate-1": "fridge", "cup-1": "shelf"})
+
+
+def fixed_homes(
+    w: ScriptedWorld, planner: Planner, goals: tuple[Any, ...], others: dict[str, str]
+) -> Executive:
+    """The executive seeing everything where it is, with given goals and other homes."""
     symbols = box_symbols(w.places)
     wm = WorldMemory(symbols, prior=prior)
     for name, pos in w.positions.items():
         wm.add_object(name, position=pos)
     wm.tie_doors(w.articulations())
-    others = {"plate-1": "fridge", "cup-1": "shelf"}
     backend = FixedHomes(load_domain(DOMAIN), symbols, planner=planner, goals=goals, others=others)
-    return w, Executive(w, wm, backend, SIGNATURE, rng=np.random.default_rng(3))
+    return Executive(w, wm, backend, SIGNATURE, rng=np.random.default_rng(3))
 
 
 def test_a_neighbour_goes_to_its_next_home_to_make_room_for_an_item_with_no_other(
@@ -740,3 +746,20 @@ def test_statuses_and_discrepancy_kinds_keep_their_log_values() -> None:
         "precondition",
         "goal",
     ]
+
+
+def test_an_object_out_of_place_at_a_full_home_goes_home_before_the_item_is_rehomed(
+    planner: Planner,
+) -> None:
+    # The counter holds one object: a cup, whose home is the shelf. The plate's other
+    # home, the fridge, has room; still the cup goes home and the plate to the counter.
+    w = world({"cup-1": "counter", "plate-1": "table"}, capacity={"counter": 1})
+    goals = (Goal(("at", "plate-1", "counter")),)
+    ex = fixed_homes(w, planner, goals, {"plate-1": "fridge", "cup-1": "shelf"})
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    assert w.truth() == {"cup-1": "shelf", "plate-1": "counter"}
+    assert not [r for r in ex.log.events("rehome") if r["object"] == "plate-1"]
+    waits = ex.log.events("wait")
+    assert [(r["object"], r["goal"]) for r in waits] == [("plate-1", "(at cup-1 shelf)")]
+    assert "cup-1 is out of place there (given)" in waits[0]["text"]
