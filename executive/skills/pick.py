@@ -340,6 +340,13 @@ def _reach(
         if position is None:
             return _not_seen_again(item, location, outcome)
         outcome = ctx.world.pick(cls, position)
+    if outcome.reason is FailureReason.NOT_FOUND:
+        # Nothing at the seen pose: a glimpse of part of the item (its top cut off by the
+        # board above) puts its middle too low or high. Where the map rests a model of
+        # its class under that point is where it can only be; try there once.
+        rest = _resting_pose(ctx, cls, position)
+        if rest is not None:
+            outcome = ctx.world.pick(cls, rest)
     if outcome.reason in MISSED:
         # The belief at that pose was wrong (or the grasp slid off): lower it, look
         # again from here, and try once more if the item is seen now.
@@ -353,6 +360,29 @@ def _reach(
             return outcome
         outcome = ctx.world.pick(cls, position)
     return outcome
+
+
+#: A resting pose nearer the believed one than this (m) is not worth another grasp.
+REST_APART = 0.01
+
+
+def _resting_pose(
+    ctx: SkillContext, cls: str, position: NDArray[np.float64]
+) -> NDArray[np.float64] | None:
+    """Return where the map rests the class's model under position, when it differs; else None.
+
+    Asked from ``ctx.lift`` above the believed pose, so the support found is the one
+    the item stands on, not the board above it.
+    """
+    raised = np.asarray(position, dtype=np.float64) + np.array([0.0, 0.0, ctx.lift])
+    check = ctx.world.check_on_map(cls, raised)
+    rest = check.position
+    if not check.supported or rest is None:
+        return None
+    rest = np.asarray(rest, dtype=np.float64)
+    if float(np.linalg.norm(rest - position)) < REST_APART:
+        return None
+    return rest
 
 
 def _not_seen_again(item: str, location: str, before: Outcome) -> Outcome:

@@ -3,6 +3,7 @@ and from belief), picks at the believed pose, put-downs checked at the place."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -372,6 +373,34 @@ def test_a_look_that_misses_a_known_object_is_taken_again(blind_looks: int, kept
     assert ("cup-1" in {o.object for o in perception.observations}) is kept
     assert (ctx.memory.place_of("cup-1") == "table") is kept
     assert ctx.memory.place_of("plate-1") == "table"
+
+
+class GlimpsedHigh(ScriptedWorld):
+    """A camera that sees only the cup's top: every sighting puts its middle 8 cm too high."""
+
+    def perceive(self, target: NDArray[np.float64] | None = None) -> Perception:
+        seen = super().perceive(target)
+        lifted = tuple(
+            dataclasses.replace(o, mean=o.mean + np.array([0.0, 0.0, 0.08]))
+            if o.object == "cup-1"
+            else o
+            for o in seen.observations
+        )
+        return Perception(lifted, seen.views, seen.articulations)
+
+
+def test_an_item_not_at_its_seen_pose_is_grasped_where_the_map_rests_it() -> None:
+    w = world({"cup-1": "shelf"})
+    w = GlimpsedHigh(w.places, w.positions)
+    ctx = scripted(w)
+    ctx.memory.add_object("cup-1", "cup", position=w.positions["cup-1"] + [0.0, 0.0, 0.08])
+    w.move_to("shelf-stand")
+    result = pick(ctx, "cup-1", "shelf", "hand")
+    assert result.success, result.outcome.message
+    assert w.hand == "cup-1"
+    # the second grasp went to the rest on the shelf's floor, not to the seen pose
+    assert len(w.picked_at) == 2
+    assert np.allclose(w.picked_at[1][1], w.positions["cup-1"], atol=1e-6)
 
 
 def test_another_object_grasped_at_the_believed_pose_is_held_and_the_pick_fails() -> None:
