@@ -70,7 +70,7 @@ class MemoryLike(Protocol):
     """What the stow-away task needs of a spatial memory."""
 
     def mixture(self, label: str, kind: str = "support") -> _Mixture:
-        """Return the support mixture of a class (UnknownNameError if never observed)."""
+        """Return a mixture of a class, support or seen (UnknownNameError if never observed)."""
         ...
 
     def resting_share(self, sources: Mapping[int, float]) -> float:
@@ -199,9 +199,9 @@ def home_of(
     observations' worth, so memory decides and the knowledge base breaks near ties. A
     class whose every pickup and putdown at the candidates was a stop in transit counts
     those stops; a class never picked up or put down at any candidate counts its *seen*
-    mixture instead
-    (where objects of it were seen standing: the wine the robot never handled, seen on
-    the shelf), and the knowledge base alone answers for a class memory holds nowhere.
+    mixture instead (where objects of it were seen standing: the wine the robot never
+    handled, seen on the shelf), and the knowledge base alone answers for a class memory
+    holds nowhere.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
@@ -209,7 +209,9 @@ def home_of(
     held = "holds"
     if memory is not None and symbols is not None:
         # Resting support first; only stops in transit: those; never handled: where seen.
-        for kind, resting in (("support", True), ("support", False), ("seen", False)):
+        passes = (("support", True, "holds"), ("support", False, "holds"), ("seen", False, "saw"))
+        for kind, resting, verb in passes:
+            held = verb
             try:
                 mixture = memory.mixture(cls, kind)
             except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
@@ -222,7 +224,6 @@ def home_of(
                     weight[place] += float(w) * (memory.resting_share(sources) if resting else 1.0)
             if any(weight.values()):
                 break
-            held = "saw" if not resting else held
     elif members is not None:
         for place in candidates:
             weight[place] += float(members.get(place, {}).get(cls, 0.0))

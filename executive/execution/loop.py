@@ -208,8 +208,8 @@ class Executive:
             if cleared is not None and cleared not in places:
                 places.append(cleared)
             state.looks += self._senses.sweep(places)
-            if isinstance(task, str) and cleared is not None:
-                self._found(task, state)
+            if cleared is not None:
+                self._found(str(task), state)
         return True
 
     def _found(self, task: str, state: EpisodeState) -> None:
