@@ -72,14 +72,11 @@ from sim.placement import Placement
 from sim.places import Places
 from sim.reach import Reacher
 from sim.render import render_kitchen
-from sim.robot import HOME, Robot
+from sim.robot import BASE_SPEED, HOME, Robot
 from sim.scene import Scene, load_scene
 from sim.settings import KitchenSettings
 from sim.sight import Sight, redact
 from sim.truth import GroundTruth, ObjectTruth
-
-#: Speed (m/s) at which base travel is counted on the clock.
-BASE_SPEED = 0.5
 
 
 class Kitchen:

@@ -19,14 +19,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from groundsym.observation import Observation
-from groundsym.world import GRASP_TOLERANCE, FailureReason, Outcome
+from groundsym.world import GRASP_TOLERANCE, FailureReason, Outcome, StandPose
 from sim.bodies import Thing
 from sim.bullet import p
 from sim.fault_injection import FaultInjector
 from sim.motion import run
 from sim.parts import KitchenParts
 from sim.reach import grasp_distance
-from sim.robot import HOME, Waypoint
+from sim.robot import BASE_SPEED, HOME, Waypoint
 
 
 class Manipulation:
@@ -130,7 +130,14 @@ class Manipulation:
                 FailureReason.CLOSED, f"cannot pick {name}: {place} is closed ({articulation})"
             )
         reach, _ = self._parts.reacher.plan(
-            thing.cls, centre, quat, stand, thing.body, carry_out=carry_out, slide=carry_out
+            thing.cls,
+            centre,
+            quat,
+            stand,
+            thing.body,
+            carry_out=carry_out,
+            slide=carry_out,
+            sidestep=carry_out,
         )
         if not reach.ok:
             assert reach.reason is not None
@@ -141,6 +148,7 @@ class Manipulation:
                 reach.reason, f"cannot pick {name}: {reach.message}", obstacle=blocker
             )
         self._touch(thing, False)  # the fingers close around it, not through it
+        self._step_aside(reach.base)
         self._run(reach.approach, carry=False)
         robot.set_fingers(thing.cls.grasp_width / 2)
         self._parts.clock.step(2)
@@ -148,10 +156,12 @@ class Manipulation:
         if float(np.linalg.norm(now - centre)) > 0.02:
             robot.set_fingers(0.04)
             self._run(reach.retreat, carry=False)
+            self._step_back(stand, reach.base)
             self._touch(thing, True)
             return Outcome.fail(FailureReason.GRASP_FAILED, f"{name} moved before the grasp")
         robot.attach(thing.body)
         self._run(reach.retreat, carry=True)
+        self._step_back(stand, reach.base)
         observation = self.observation(thing, centre, "pickup")
         self._picked_from = (centre, quat)
         self.slip_pending = self._faults.slips()
@@ -196,7 +206,7 @@ class Manipulation:
         thing = bodies.thing_of(robot.held)
         cleared = self._parts.placement.cleared(thing.cls.label, position)
         assessment = self._parts.placement.assess(
-            thing.cls.label, position, stand, thing.body, guard=not cleared
+            thing.cls.label, position, stand, thing.body, guard=not cleared, sidestep=True
         )
         check = assessment.check
         if not check.ok or assessment.reach is None or assessment.pose is None:
@@ -211,13 +221,22 @@ class Manipulation:
         # Planned again with the load in the hand, so that what it carries is checked
         # along the path that is run (not only along the assessment's).
         reach, carry = self._parts.reacher.plan(
-            thing.cls, centre, quat, stand, thing.body, modes, lift=False, load=thing.body
+            thing.cls,
+            centre,
+            quat,
+            stand,
+            thing.body,
+            modes,
+            lift=False,
+            load=thing.body,
+            sidestep=True,
         )
         if not reach.ok or carry is None:
             bodies.teleport(thing, (tuple(centre.tolist()), quat))
             robot.attach(thing.body)
             assert reach.reason is not None
             return Outcome.fail(reach.reason, reach.message)
+        self._step_aside(reach.base)
         at, hand = robot.hand_pose()
         pos, orn = p.multiplyTransforms(at.tolist(), hand, carry[0], carry[1])
         p.resetBasePositionAndOrientation(thing.body, pos, orn, physicsClientId=bodies.client)
@@ -226,6 +245,7 @@ class Manipulation:
         robot.release()
         self._parts.clock.step(self._parts.settings.settle_steps)
         self._run(reach.retreat, carry=False)
+        self._step_back(stand, reach.base)
         self._touch(thing, True)
         rest, _ = bodies.pose(thing)
         self._picked_from = None
@@ -240,6 +260,32 @@ class Manipulation:
             )
         return Outcome.ok(
             f"put {thing.name} down", observations=(observation,), position=observation.mean
+        )
+
+    def _step_aside(self, base: StandPose | None) -> None:
+        """Move the base to base (a sidestep a reach plan asked for), the load along."""
+        if base is None:
+            return
+        robot = self._parts.bodies.robot
+        before = robot.stand
+        robot.place_base(base)
+        if robot.held is not None and robot.grasp is not None:
+            robot.carry(robot.held, robot.grasp)
+        if before is not None:
+            step = float(np.linalg.norm(base.position[:2] - before.position[:2]))
+            self._parts.clock.travel += step / BASE_SPEED
+
+    def _step_back(self, stand: str, base: StandPose | None) -> None:
+        """Return the base from a sidestep to its stand (arm home), the load along."""
+        if base is None:
+            return
+        robot = self._parts.bodies.robot
+        home = self._parts.bodies.pieces[stand].stand
+        robot.place_base(home)
+        if robot.held is not None and robot.grasp is not None:
+            robot.carry(robot.held, robot.grasp)
+        self._parts.clock.travel += (
+            float(np.linalg.norm(base.position[:2] - home.position[:2])) / BASE_SPEED
         )
 
     def _touch(self, thing: Thing, collide: bool) -> None:

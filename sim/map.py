@@ -62,14 +62,18 @@ class KitchenMap:
         """Return whether the map lets an object of class label rest at position (3,).
 
         Support below, clearance of the furniture, and a reach from the stand of the
-        place the point is in or the nearest other stand (the message names it).
+        place the point is in or the nearest other stand, the base stepping sideways
+        along its furniture where the stand itself does not reach (the message names
+        the stand, and the step).
         """
         point = np.asarray(position, dtype=np.float64)
         if point.shape != (3,) or not np.all(np.isfinite(point)):
             return PlacementCheck(
                 False, False, False, None, FailureReason.UNKNOWN, f"bad position {position!r}"
             )
-        return self._placement.assess(label, point, None, None, closed_ok=True, guard=False).check
+        return self._placement.assess(
+            label, point, None, None, closed_ok=True, guard=False, sidestep=True
+        ).check
 
     def close(self) -> None:
         """Disconnect the map's physics client."""

@@ -88,12 +88,15 @@ class Placement:
         closed_ok: bool = False,
         guard: bool = True,
         lift: bool = False,
+        sidestep: bool = False,
     ) -> Assessment:
         """Return the placement check of label at position (from stand, or the serving stand).
 
         guard also refuses a spot where the object would keep the hand from a neighbour
         it can pick now (the layout checks that afterwards, for all objects at once);
-        lift asks that the object can be picked up from there again, not only put down.
+        lift asks that the object can be picked up from there again, not only put down;
+        sidestep lets the base step sideways along the stand's furniture to reach it
+        (:meth:`sim.reach.Reacher.sidesteps`, the robot's own put-downs).
         """
         pieces = self._bodies.pieces
         cls = object_class(label)
@@ -141,15 +144,18 @@ class Placement:
             candidates += others[:1]
         first: Reach | None = None
         for name in candidates:
-            reach, _ = self._reacher.plan(cls, centre, quat, name, ignore, lift=lift)
+            reach, _ = self._reacher.plan(
+                cls, centre, quat, name, ignore, lift=lift, sidestep=sidestep
+            )
             if reach.ok:
                 blocked = self._blocks(cls, centre, quat, ignore) if guard else ""
                 if blocked:
                     return Assessment(
                         PlacementCheck(True, False, True, centre, FailureReason.OCCUPIED, blocked)
                     )
+                aside = "" if reach.base is None else ", a step to the side"
                 return Assessment(
-                    PlacementCheck(True, True, True, centre, None, f"reachable from {name}"),
+                    PlacementCheck(True, True, True, centre, None, f"reachable from {name}{aside}"),
                     reach,
                     name,
                     (tuple(centre.tolist()), tuple(quat)),

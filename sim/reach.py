@@ -8,23 +8,28 @@ picks: the end of a knife that lies under a worktop is out of the hand's way, th
 nearer the robot is not. The robot's own picks also try, once every other way failed, a
 grasp from the top under less than ``TOP_CLEAR`` m of headroom (a loaf flat under the
 cupboard's top) and one from the front near the object's top (``HIGH_GRIP``: the hand's
-underside clear of the board's edge), the arm's whole path checked as always. It leaves
-the robot as it found it.
+underside clear of the board's edge), the arm's whole path checked as always. With
+sidestep (the robot's own picks and put-downs), a spot the arm cannot reach from the
+stand is tried again from the base stepped sideways along the furniture's front
+(:meth:`Reacher.sidesteps`): a stand is where the base stops, not a point it is nailed
+to, and the ends of a long counter or table are out of the arm's reach from its middle.
+The plan names the step (:attr:`sim.robot.Reach.base`). It leaves the robot as it found it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from groundsym.world import FailureReason
-from sim.bodies import Bodies
+from groundsym.world import FailureReason, StandPose
+from sim.bodies import Bodies, Piece
 from sim.bullet import p
 from sim.objects import ObjectClass
-from sim.orientation import hand_orientation
+from sim.orientation import hand_orientation, heading_vectors
 from sim.orientation import yaw_quaternion as yaw_quat
 from sim.robot import Lifted, Reach
 
@@ -39,6 +44,11 @@ TOP_CLEAR = 0.5
 HIGH_GRIP = 0.02
 #: A footprint this many times longer than wide is long and thin (a knife, 0.17 by 0.022 m).
 ELONGATED = 4.0
+#: A sidestep keeps the base's centre this far (m) in from either end of the furniture's
+#: front (half the base's width: the base stays in front of it).
+SIDESTEP_INSET = 0.25
+#: Sidesteps shorter than this (m) are not tried: the stand itself is as good.
+SIDESTEP_MIN = 0.1
 
 
 def long_axis(cls: ObjectClass, quat: Sequence[float]) -> NDArray[np.float64] | None:
@@ -176,6 +186,33 @@ class Reacher:
                 tries += [(np.array([0.0, 0.0, rise]), ("front", f)) for f in (False, True)]
         return tries
 
+    def sidesteps(self, piece: Piece, centre: NDArray[np.float64]) -> list[StandPose]:
+        """Return the base poses beside piece's stand to reach centre from, best first.
+
+        Along the front, towards centre: the step that puts centre straight ahead of the
+        base, then half of it, each kept ``SIDESTEP_INSET`` m in from the front's ends
+        and at least ``SIDESTEP_MIN`` m long. None for furniture too narrow to step along.
+        """
+        stand = piece.stand
+        _, left = heading_vectors(stand.yaw)
+        bound = 0.5 * float(piece.furniture.size[0]) - SIDESTEP_INSET
+        offset = float(np.dot(np.asarray(centre) - stand.position, left))
+        step = float(np.clip(offset, -bound, bound)) if bound > 0 else 0.0
+        poses = []
+        for length in (step, 0.5 * step):
+            if abs(length) >= SIDESTEP_MIN:
+                poses.append(StandPose(stand.name, stand.position + length * left, stand.yaw))
+        return poses
+
+    def _base_free(self, held: int | None) -> bool:
+        """Return whether the base where it stands now is clear of furniture and objects."""
+        robot = self._bodies.robot
+        client = self._bodies.client
+        others = self._bodies.obstacles(*(() if held is None else (held,)))
+        return not any(
+            p.getClosestPoints(robot.base, body, -0.005, physicsClientId=client) for body in others
+        )
+
     def plan(
         self,
         cls: ObjectClass,
@@ -189,6 +226,7 @@ class Reacher:
         load: int | None = None,
         carry_out: bool = False,
         slide: bool = False,
+        sidestep: bool = False,
     ) -> tuple[Reach, Carry | None]:
         """Return the best reach plan for an object at (centre, quat) from stand, and its carry.
 
@@ -199,7 +237,10 @@ class Reacher:
         along the path when the hand holds nothing at planning time (a put-down planned
         again after the re-grip): it is checked for collisions, too. slide (the robot's
         own picks) also tries the grasp points of :func:`slides` once every mode has
-        failed at the object's own grasp point, and then :meth:`_last_tries`.
+        failed at the object's own grasp point, and then :meth:`_last_tries`. sidestep
+        tries all of that again from each of :meth:`sidesteps` (a base clear of
+        everything) when the stand itself reaches it no way; the plan's ``base`` then
+        names the pose its paths are from.
         """
         piece = self._bodies.pieces[stand]
         robot = self._bodies.robot
@@ -226,44 +267,55 @@ class Reacher:
             extra
         )
         failure: Reach | None = None
+        stepped = False
         try:
             options = (
                 [(m, f) for m in self.modes(cls, centre) for f in (False, True)]
                 if modes is None
                 else list(modes)
             )
-            towards = np.asarray(piece.stand.position, dtype=np.float64) - centre
-            shifts = slides(cls, quat, towards) if slide else [np.zeros(3)]
-            tries = [(s, o) for s in shifts for o in options]
-            if slide and modes is None:
-                tries += self._last_tries(cls, centre, quat, piece.stand.yaw, options)
-            for shift, (mode, flip) in tries:
-                g = grasp_point(cls, centre, quat, mode, piece.stand.yaw) + shift
-                hand = hand_orientation(piece.stand.yaw, mode, cls.pinch, flip)
-                inv = p.invertTransform(g.tolist(), hand)
-                carry = p.multiplyTransforms(inv[0], inv[1], centre.tolist(), list(quat))
-                carry_t = (tuple(carry[0]), tuple(carry[1]))
-                reach = robot.plan(
-                    g,
-                    mode,
-                    cls.pinch,
-                    flip,
-                    obstacles,
-                    piece.front,
-                    held,
-                    carry_t if held is not None else None,
-                    lift,
-                    None if lifting is None else Lifted(lifting, carry_t, neighbours),
-                )
-                if reach.ok:
-                    return reach, carry_t
-                if failure is None or (
-                    failure.reason == FailureReason.UNREACHABLE
-                    and reach.reason == FailureReason.COLLISION
-                ):
-                    failure = reach
+            bases = [piece.stand, *(self.sidesteps(piece, centre) if sidestep else [])]
+            for base in bases:
+                if base is not piece.stand:
+                    stepped = True
+                    robot.place_base(base)
+                    if not self._base_free(held):
+                        continue
+                towards = np.asarray(base.position, dtype=np.float64) - centre
+                shifts = slides(cls, quat, towards) if slide else [np.zeros(3)]
+                tries = [(s, o) for s in shifts for o in options]
+                if slide and modes is None:
+                    tries += self._last_tries(cls, centre, quat, base.yaw, options)
+                for shift, (mode, flip) in tries:
+                    g = grasp_point(cls, centre, quat, mode, base.yaw) + shift
+                    hand = hand_orientation(base.yaw, mode, cls.pinch, flip)
+                    inv = p.invertTransform(g.tolist(), hand)
+                    carry = p.multiplyTransforms(inv[0], inv[1], centre.tolist(), list(quat))
+                    carry_t = (tuple(carry[0]), tuple(carry[1]))
+                    reach = robot.plan(
+                        g,
+                        mode,
+                        cls.pinch,
+                        flip,
+                        obstacles,
+                        piece.front,
+                        held,
+                        carry_t if held is not None else None,
+                        lift,
+                        None if lifting is None else Lifted(lifting, carry_t, neighbours),
+                    )
+                    if reach.ok:
+                        aside = base is not piece.stand
+                        return (replace(reach, base=base) if aside else reach), carry_t
+                    if failure is None or (
+                        failure.reason == FailureReason.UNREACHABLE
+                        and reach.reason == FailureReason.COLLISION
+                    ):
+                        failure = reach
         finally:
-            if moved and saved_stand is not None:
+            if stepped and saved_stand is None:
+                robot.place_base(piece.stand)
+            if (moved or stepped) and saved_stand is not None:
                 robot.place_base(saved_stand)
             robot.set_arm(saved_joints)
             if held is not None and robot.grasp is not None:

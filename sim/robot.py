@@ -48,6 +48,8 @@ READY = (0.0, -1.76, 0.0, -3.0, 0.0, 1.3, math.pi / 4)
 READY_HIGH = (0.0, -1.63, 0.0, -2.54, 0.0, 2.46, math.pi / 4)
 #: Extents (m) of the mobile base box; the arm stands on its top.
 BASE_SIZE = (0.5, 0.5, 0.45)
+#: Speed (m/s) at which base travel is counted on the clock.
+BASE_SPEED = 0.5
 #: Where the arm's base sits in the base frame (m; x forward).
 MOUNT = (0.2, 0.0, BASE_SIZE[2])
 LOWER = (-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973)
@@ -126,6 +128,7 @@ class Reach:
     reason: FailureReason | None = None
     message: str = ""
     obstacle: int | None = None  # the body a collision was found with
+    base: StandPose | None = None  # a step to the side of the stand the paths are from
 
 
 class Robot:

@@ -329,3 +329,31 @@ def test_a_plate_carried_home_does_not_sweep_its_neighbour_off_the_table() -> No
         k.clock.step(100)
         assert outcome.success and k.holding() == "plate-1"
         assert float(np.linalg.norm(bodies.pose(milk)[0] - before)) < 0.01
+
+
+def test_the_base_steps_along_the_counter_to_reach_its_far_end_and_back() -> None:
+    # The counter is 1.2 m long; from its stand in the middle the arm does not reach
+    # 0.45 m to the side. The robot's own put-down and pick step the base sideways along
+    # the front, and it stands at its stand again afterwards.
+    with Kitchen(seed=0) as k:
+        assert k.move_to("counter").success
+        bowl = k.truth.position("bowl-1")
+        assert k.pick("bowl", bowl).success
+        far = np.array([-0.25, 1.56, 1.0])  # the counter spans x from -1.3 to -0.1
+        truth_check = k.check_placement("bowl", far)  # the stand alone
+        assert truth_check.reason == FailureReason.UNREACHABLE, truth_check.message
+        mapped = k.check_on_map("bowl", far)
+        assert mapped.ok, mapped.message
+        assert mapped.message == "reachable from counter, a step to the side"
+        assert mapped.position is not None
+        before = k.time()
+        placed = k.place(mapped.position)
+        assert placed.success, placed.message
+        assert k.truth.place_of("bowl-1") == "counter"
+        assert np.linalg.norm(k.truth.position("bowl-1")[:2] - far[:2]) < 0.02
+        stand = next(s for s in k.stands() if s.name == "counter")
+        assert k._bodies.robot.stand == stand  # back at its stand
+        assert k.time() - before > 2 * 0.3 / 0.5  # the step there and back is on the clock
+        again = k.pick("bowl", k.truth.position("bowl-1"))
+        assert again.success, again.message
+        assert k._bodies.robot.stand == stand
