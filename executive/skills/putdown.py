@@ -53,6 +53,9 @@ REFUSED_THERE = frozenset(
 GAP = 0.01
 #: How many standard deviations of a believed position a footprint is widened by.
 SIGMAS = 2.0
+#: A class whose shape model is this many times longer than wide is long and thin (a
+#: knife): its footprint is its rectangle, not the disc around it.
+LONG_THIN = 4.0
 
 
 def _closed_off_compartment(
@@ -98,22 +101,53 @@ def believed_in_the_way(
     box's corners, which the physical check at the place catches). A believed object
     (confirmed, with a position, not in the hand) is in the way when the two discs,
     each widened by ``GAP`` and the other's ``SIGMAS`` standard deviations of belief,
-    overlap in the floor plane and the two bodies overlap in height.
+    overlap in the floor plane and the two bodies overlap in height. When one of the
+    two is long and thin (``LONG_THIN``: a knife), overlapping discs are looked at
+    again as rectangles, widened the same way, in the frame of the stand nearest
+    rest: a put-down lays an object along that stand's heading (a knife pointing away
+    from the robot), so two knives lie side by side where their discs would not. An
+    object lying otherwise (a person moved it) is found at the place, which refuses.
     """
     memory = ctx.memory
     size = model_size(ctx, label)
     radius, height = 0.5 * float(max(size[0], size[1])), float(size[2])
     held = set(memory.held.values())
+    heading: NDArray[np.float64] | None = None
     for other, belief in sorted(memory.objects.items()):
         if other == item or other in held or belief.position is None or not belief.confirmed:
             continue
         theirs = model_size(ctx, belief.cls)
-        apart = radius + 0.5 * float(max(theirs[0], theirs[1])) + GAP + SIGMAS * belief.spread
-        if float(np.linalg.norm(belief.position[:2] - rest[:2])) >= apart:
+        margin = GAP + SIGMAS * belief.spread
+        apart = radius + 0.5 * float(max(theirs[0], theirs[1])) + margin
+        offset = belief.position[:2] - rest[:2]
+        if float(np.linalg.norm(offset)) >= apart:
             continue
-        if abs(float(belief.position[2] - rest[2])) < 0.5 * (height + float(theirs[2])) + GAP:
-            return other
+        if abs(float(belief.position[2] - rest[2])) >= 0.5 * (height + float(theirs[2])) + GAP:
+            continue
+        if _long_thin(size) or _long_thin(theirs):
+            if heading is None:
+                heading = _stand_heading(ctx, rest)
+            along = abs(float(np.dot(offset, heading)))
+            across = abs(float(heading[0] * offset[1] - heading[1] * offset[0]))
+            if along >= 0.5 * float(size[1] + theirs[1]) + margin:
+                continue
+            if across >= 0.5 * float(size[0] + theirs[0]) + margin:
+                continue
+        return other
     return None
+
+
+def _long_thin(size: NDArray[np.float64]) -> bool:
+    """Return whether a shape model's floor extents are ``LONG_THIN`` times apart or more."""
+    long_side, short_side = float(max(size[0], size[1])), float(min(size[0], size[1]))
+    return long_side >= LONG_THIN * short_side
+
+
+def _stand_heading(ctx: SkillContext, point: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the unit floor-plane heading (2,) of the stand nearest point."""
+    nearest = stands_near(ctx.world, point)[0]
+    yaw = next(s.yaw for s in ctx.world.stands() if s.name == nearest)
+    return np.array([np.cos(yaw), np.sin(yaw)])
 
 
 def place_from_nearest_stand(ctx: SkillContext, rest: NDArray[np.float64]) -> Outcome:

@@ -181,6 +181,27 @@ def scripted(w: ScriptedWorld) -> SkillContext:
     return SkillContext(w, memory, np.random.default_rng(0))
 
 
+def test_two_knives_lie_side_by_side_where_their_discs_would_overlap() -> None:
+    # A knife is 17 cm long and 2 cm wide; put down, it points along its stand's heading
+    # (+y here). 6 cm across, the rectangles are apart; 6 cm along, they overlap.
+    w = world({}, sizes={"knife": (0.022, 0.17, 0.02)})
+    ctx = scripted(w)
+    spot = at(w.places, "table")
+    ctx.memory.add_object("knife-2", "knife", position=spot)
+    assert believed_in_the_way(ctx, "knife-1", "knife", spot + np.array([0.06, 0.0, 0.0])) is None
+    assert (
+        believed_in_the_way(ctx, "knife-1", "knife", spot + np.array([0.0, 0.06, 0.0])) == "knife-2"
+    )
+    # Beside a cup (8 cm across), the knife's rectangle meets the cup's square.
+    ctx.memory.add_object("cup-1", "cup", position=spot + np.array([0.3, 0.0, 0.0]))
+    beside_cup = spot + np.array([0.3 - 0.04, 0.05, 0.0])
+    assert believed_in_the_way(ctx, "knife-1", "knife", beside_cup) == "cup-1"
+    assert (
+        believed_in_the_way(ctx, "knife-1", "knife", spot + np.array([0.3 - 0.065, 0.0, 0.0]))
+        is None
+    )
+
+
 def test_room_at_an_unseen_place_is_judged_from_belief_not_truth() -> None:
     # A pot the robot never saw takes the whole shelf: the belief has room there.
     w = world({"pot-1": "shelf"}, sizes={"pot": (0.7, 0.5, 0.2)})
