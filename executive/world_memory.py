@@ -229,6 +229,10 @@ class WorldMemory:
     #: object -> (place, item): set down on another place to clear the hand's way to item
     #: at place; the episode puts it back once item is gone from there
     set_aside: dict[str, tuple[str, str]] = field(default_factory=dict)
+    #: objects whose position comes from the long-term memory, not seen nor handled since
+    #: the task began: a goal they seem to meet is looked at before it counts (see
+    #: :meth:`confirmed_now`)
+    remembered: set[str] = field(default_factory=set)
 
     def __post_init__(self) -> None:
         for hand in self.hands:
@@ -263,6 +267,14 @@ class WorldMemory:
         """Return True when the object's believed place comes from seeing or placing it."""
         entry = self.objects.get(name)
         return entry is not None and entry.confirmed
+
+    def confirmed_now(self, name: str) -> bool:
+        """Return True when the object's place is confirmed by this task's own looks or hands.
+
+        A place remembered from before the task (:attr:`remembered`) is not: the
+        household may have moved the object since.
+        """
+        return self.confirmed(name) and name not in self.remembered
 
     def require(self, name: str) -> ObjectBelief:
         """Return the belief of the named object; raise UnknownNameError if it is not known."""
@@ -321,6 +333,7 @@ class WorldMemory:
             name, cls, belief, pos, time, confirmed=confirmed, spot=spot, spread=spread
         )
         self.objects[name] = entry
+        self.remembered.discard(name)
         return entry
 
     def tie_doors(self, articulations: Iterable[Articulation], *, reach: float = 1.5) -> None:
@@ -392,6 +405,7 @@ class WorldMemory:
         if name not in self.objects:
             self.add_object(name)
         self.held[hand] = name
+        self.remembered.discard(name)
         return BeliefChange(name, before, None, "held")
 
     def released(
@@ -467,6 +481,7 @@ class WorldMemory:
             belief = {k: (1 - sum(keep.values())) * v / total for k, v in prior.items()}
             belief.update(keep)
         self.objects[name] = ObjectBelief(name, old.cls, belief, None, old.seen_at, confirmed=False)
+        self.remembered.discard(name)
         return BeliefChange(name, old.place, self.objects[name].place, "not-seen")
 
     def place_in_view_possible(self, place: str) -> bool:

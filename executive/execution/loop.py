@@ -403,11 +403,12 @@ class Executive:
         return sorted({g.fact[2] for g in self._at_goals(goals)})
 
     def _unconfirmed(self, goals: Sequence[Goal]) -> list[tuple[str, str]]:
-        """Return the (object, place) at-goals believed but not seen or placed there."""
+        """Return the (object, place) at-goals believed, not seen or placed there in this task."""
         return [
             (g.fact[1], g.fact[2])
             for g in self._at_goals(goals)
-            if self.memory.place_of(g.fact[1]) == g.fact[2] and not self.memory.confirmed(g.fact[1])
+            if self.memory.place_of(g.fact[1]) == g.fact[2]
+            and not self.memory.confirmed_now(g.fact[1])
         ]
 
     def _close_extra(self) -> None:
@@ -555,7 +556,8 @@ def initial_memory(
 ) -> WorldMemory:
     """Return the world memory at the start of an episode.
 
-    Each object of the spatial memory is where its latest observation puts it; the
+    Each object of the spatial memory is where its latest observation puts it, a place
+    remembered, not yet confirmed in this task (:attr:`WorldMemory.remembered`); the
     prior over places comes from the spatial memory and the knowledge base; container
     symbols are tied to the map's nearest articulations by geometry, every door and
     drawer believed closed until the robot sees it or operates it.
@@ -570,6 +572,7 @@ def initial_memory(
                 time=observation.time,
                 spread=spread_of(observation.cov),
             )
+            memory.remembered.add(name)
     memory.tie_doors(world.articulations())
     held = world.holding()
     if held is not None:

@@ -81,7 +81,7 @@ class Senses:
         ctx = SkillContext(self.world, self.memory, self.rng, self.settings.place_attempts)
         looks = 0
         for name, place in pending:
-            if self.memory.place_of(name) != place or self.memory.confirmed(name):
+            if self.memory.place_of(name) != place or self.memory.confirmed_now(name):
                 continue
             looks += 1
             opened = None
@@ -92,7 +92,7 @@ class Senses:
             moved = self.world.move_to(stand) if self.world.current_stand() != stand else None
             self.sync()
             perception = self.look(target)
-            if self.memory.place_of(name) == place and not self.memory.confirmed(name):
+            if self.memory.place_of(name) == place and not self.memory.confirmed_now(name):
                 # Looked at the place and did not see it there.
                 self.memory.missed(name, place)
             self.log.add(
@@ -104,14 +104,14 @@ class Senses:
                 moved=None if moved is None else moved.success,
                 perceived=perception_summary(perception, self.memory),
                 now=self.memory.place_of(name),
-                confirmed=self.memory.confirmed(name),
+                confirmed=self.memory.confirmed_now(name),
                 time=self.world.time(),
             )
             self.say(
                 f"    look for {name} at {place}: "
                 + (
                     "seen"
-                    if self.memory.confirmed(name)
+                    if self.memory.confirmed_now(name)
                     else f"not there, now {self.memory.place_of(name)}"
                 )
             )

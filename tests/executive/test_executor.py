@@ -554,6 +554,45 @@ def test_the_survey_lowers_only_what_a_look_could_have_seen(planner: Planner, kn
     assert wm.confirmed("plate-1") is known
 
 
+class CrowdedTable(ScriptedWorld):
+    """A world whose every look at the table has something nearer the camera: it sees nothing."""
+
+    def perceive(self, target: Any = None) -> Perception:
+        seen = super().perceive(target)
+        here = self._here()
+        if here is None or here.name != "table":
+            return seen
+        views = tuple(View(v.view, v.projection, np.full_like(v.depth, 0.3)) for v in seen.views)
+        return Perception((), views, seen.articulations)
+
+
+@pytest.mark.parametrize("remembered", [True, False])
+def test_a_goal_met_only_by_a_place_remembered_from_before_the_task_is_looked_at(
+    planner: Planner, remembered: bool
+) -> None:
+    # The long-term memory puts the plate on the table, where the household has since
+    # taken it away to the shelf; no look at the crowded table can tell. Remembered from
+    # before the task, the goal does not count until it is seen: the robot looks, lowers
+    # the belief and fetches the plate. Put down in this task, the plate counts at once.
+    places = kitchen_places()
+    w = CrowdedTable(places, {"plate-1": at(places, "shelf")})
+    symbols = box_symbols(w.places)
+    wm = WorldMemory(symbols, prior=prior)
+    wm.add_object("plate-1", position=at(places, "table"), spread=0.005)
+    if remembered:
+        wm.remembered.add("plate-1")
+    wm.tie_doors(w.articulations())
+    backend = PddlBackend(load_domain(DOMAIN), symbols, kb=KnowledgeBase.default(), planner=planner)
+    ex = Executive(w, wm, backend, SIGNATURE, settings=ExecutiveSettings(survey=False))
+    report = ex.run([Goal((SIGNATURE.at, "plate-1", "table"))])
+    if remembered:
+        assert report.success, report.message
+        assert w.truth()["plate-1"] == "table"
+        assert [r["object"] for r in ex.log.events("look") if r.get("object")] == ["plate-1"]
+    else:
+        assert report.success and w.truth()["plate-1"] == "shelf"  # what a belief is worth
+
+
 def test_the_neighbour_the_world_names_as_in_the_way_is_moved_aside(planner: Planner) -> None:
     # The milk stands 13 cm behind the cup (off the hand's way in the floor plane, so
     # only the world's word tells that the arm would hit it).

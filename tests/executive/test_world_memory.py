@@ -16,6 +16,7 @@ from scripted_world import (
     world,
 )
 
+from executive.execution.loop import initial_memory
 from executive.signature import kitchen_signature
 from executive.skills import SkillContext, articulate, pick
 from executive.world_memory import (
@@ -30,6 +31,7 @@ from executive.world_memory import (
     spread_of,
 )
 from groundsym.knowledge import KnowledgeBase
+from groundsym.memory import SpatialMemory
 from groundsym.observation import Observation
 from groundsym.pddl import load_domain
 from groundsym.world import Perception, View
@@ -319,3 +321,23 @@ def test_a_vague_sighting_near_a_known_position_is_averaged_a_far_one_replaces_i
     position, spread = fused(wm.objects["plate-1"], again)
     assert position[0] == pytest.approx(put[0] + 0.205)
     assert spread == pytest.approx(0.01 / np.sqrt(2))
+
+
+def test_places_from_the_long_term_memory_are_remembered_until_seen_or_handled() -> None:
+    w = world({"cup-1": "shelf", "milk-1": "fridge"})
+    places = w.places
+    spatial = SpatialMemory()
+    for name, where in (("cup-1", "table"), ("milk-1", "fridge")):
+        spatial.add(
+            Observation.isotropic(class_of(name), at(places, where), 0.01, "putdown", object=name)
+        )
+    wm = initial_memory(w, box_symbols(places), spatial=spatial)
+    assert wm.place_of("cup-1") == "table" and wm.confirmed("cup-1")
+    assert wm.remembered == {"cup-1", "milk-1"}
+    assert not wm.confirmed_now("cup-1")
+    wm.perceived(
+        Perception((Observation.isotropic("cup", at(places, "shelf"), 0.01, object="cup-1"),))
+    )
+    assert wm.confirmed_now("cup-1") and wm.remembered == {"milk-1"}
+    wm.picked("milk-1")
+    assert wm.remembered == set()
