@@ -204,6 +204,21 @@ class Reacher:
                 poses.append(StandPose(stand.name, stand.position + length * left, stand.yaw))
         return poses
 
+    def _says_more(self, reach: Reach, than: Reach) -> bool:
+        """Return whether a failed reach tells more than an earlier one of the same plan.
+
+        A collision says more than out of reach; a collision with an object says more
+        than one with the furniture: an object can be moved out of the way.
+        """
+        things = {t.body for t in self._bodies.things.values()}
+        if than.reason == FailureReason.UNREACHABLE:
+            return reach.reason == FailureReason.COLLISION
+        return (
+            reach.reason == FailureReason.COLLISION
+            and reach.obstacle in things
+            and than.obstacle not in things
+        )
+
     def _base_free(self, held: int | None) -> bool:
         """Return whether the base where it stands now is clear of furniture and objects."""
         robot = self._bodies.robot
@@ -307,10 +322,7 @@ class Reacher:
                     if reach.ok:
                         aside = base is not piece.stand
                         return (replace(reach, base=base) if aside else reach), carry_t
-                    if failure is None or (
-                        failure.reason == FailureReason.UNREACHABLE
-                        and reach.reason == FailureReason.COLLISION
-                    ):
+                    if failure is None or self._says_more(reach, failure):
                         failure = reach
         finally:
             if stepped and saved_stand is None:

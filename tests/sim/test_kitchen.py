@@ -357,3 +357,24 @@ def test_the_base_steps_along_the_counter_to_reach_its_far_end_and_back() -> Non
         again = k.pick("bowl", k.truth.position("bowl-1"))
         assert again.success, again.message
         assert k._bodies.robot.stand == stand
+
+
+def test_a_pick_blocked_by_an_object_names_the_object_not_the_furniture() -> None:
+    # A milk carton set down 13 cm beside a knife on the table: every way to the knife
+    # fails, one grasp meeting the table's edge and another the milk. The world names the
+    # milk, which the robot can take away first; the table it cannot.
+    with Kitchen(seed=21) as k:
+        bodies = k._bodies
+        knife, milk = bodies.things["knife-1"], bodies.things["milk-1"]
+        bodies.teleport(knife, ((-0.082, -0.392, 0.761), (0.0, 0.0, 0.0, 1.0)))
+        bodies.teleport(milk, ((-0.209, -0.430, 0.849), (0.0, 0.0, 0.0, 1.0)))
+        k.clock.step(60)
+        assert k.move_to("table").success
+        k.perceive()  # the world names only what the robot has seen
+        blocked = k.pick("knife", k.truth.position("knife-1"))
+        assert blocked.reason == FailureReason.COLLISION, blocked.message
+        assert blocked.obstacle == "milk-1"
+        assert "milk-1" in blocked.message
+        bodies.teleport(milk, ((0.4, -0.3, 0.849), (0.0, 0.0, 0.0, 1.0)))
+        k.clock.step(60)
+        assert k.pick("knife", k.truth.position("knife-1")).success
