@@ -56,6 +56,10 @@ PLACE_SPREAD: Final = 0.2
 #: Floor distance (m) from a region's mean within which :func:`locate_near` takes the
 #: nearest region for a position no region contains.
 NEAR: Final = 0.6
+#: A region farther than ``NEAR`` is still a candidate for :func:`locate_near` when the
+#: position is within this many of its widened standard deviations (:func:`floor_distance`):
+#: the far end of a long counter whose region was learned along its middle.
+NEAR_SIGMAS: Final = 3.0
 
 
 def chi2_quantile(quantile: float, dof: int = 3) -> float:
@@ -244,14 +248,19 @@ def locate(
     return hits[0] if hits else UNKNOWN
 
 
-def locate_near(symbols: Symbols, position: ArrayLike, near: float = NEAR) -> str:
+def locate_near(
+    symbols: Symbols, position: ArrayLike, near: float = NEAR, sigmas: float = NEAR_SIGMAS
+) -> str:
     """Return the symbol whose region holds position, else the nearest one, else UNKNOWN.
 
     The nearest of the symbols whose region mean lies within ``near`` m of position in
-    the floor plane, by :func:`floor_distance`: a height off the region's counts as in
-    membership, while an offset along the floor is allowed :data:`PLACE_SPREAD` more,
-    since a place is wider than the spots seen on it. A knife 0.3 m to the side of the
-    one spot a drawer was seen used at is in the drawer, not on the worktop 0.3 m above.
+    the floor plane, or whose :func:`floor_distance` is at most ``sigmas``, by
+    :func:`floor_distance`: a height off the region's counts as in membership, while an
+    offset along the floor is allowed :data:`PLACE_SPREAD` more, since a place is wider
+    than the spots seen on it. A knife 0.3 m to the side of the one spot a drawer was
+    seen used at is in the drawer, not on the worktop 0.3 m above; a pot at the far end
+    of a counter, 0.7 m from its region's mean and 0.26 m above the drawer's, is on the
+    counter, not in the drawer below.
     """
     point = np.asarray(position, dtype=np.float64)
     found = str(symbols.locate(point))
@@ -261,9 +270,9 @@ def locate_near(symbols: Symbols, position: ArrayLike, near: float = NEAR) -> st
     for name in symbols.names():
         symbol = symbols.get(name)
         mean = np.asarray(symbol.mean, dtype=np.float64)
-        if float(np.linalg.norm(point[:2] - mean[:2])) > near:
-            continue
         measured = floor_distance(symbol, point)
+        if float(np.linalg.norm(point[:2] - mean[:2])) > near and measured > sigmas:
+            continue
         if measured < best_distance:
             best, best_distance = name, measured
     return best

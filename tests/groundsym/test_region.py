@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.typing import ArrayLike
 
-from groundsym.region import UNKNOWN, Box, locate, locate_near, rests_at
+from groundsym.region import NEAR, UNKNOWN, Box, locate, locate_near, rests_at
 from groundsym.symbols import LocationSymbol, SymbolTable, table_of
 
 SIGMA = 0.01
@@ -33,7 +33,8 @@ def test_locate_near_falls_back_to_the_nearest_region_within_reach() -> None:
     outside = np.array([0.45, 0.0, 0.4])  # beyond the low board's region, 0.45 m from its mean
     assert table.locate(outside) == UNKNOWN
     assert locate_near(table, outside) == "low"
-    assert locate_near(table, outside, near=0.3) == UNKNOWN
+    assert locate_near(table, outside, near=0.3, sigmas=0.0) == UNKNOWN
+    assert locate_near(table, outside, near=0.3) == "low"  # 2.1 widened deviations off
     assert locate_near(table, [1.3, 0.0, 0.4]) == UNKNOWN  # 0.7 m from both
 
 
@@ -58,6 +59,27 @@ def test_locate_near_takes_the_place_at_the_height_before_one_beside_it() -> Non
     assert worktop.mahalanobis(in_drawer) < drawer.mahalanobis(in_drawer)
     assert locate_near(table, in_drawer) == "drawer"
     assert locate_near(table, [-0.3, 0.0, 0.97]) == "counter"
+
+
+def test_locate_near_takes_a_wide_region_beyond_near_before_one_at_another_height() -> None:
+    # A counter used along its middle (spread 0.2 m along it) above a drawer seen used at
+    # one spot: a pot at the counter's far end, 0.68 m from its region's mean and 0.55 m
+    # from the drawer's, is on the counter, 26 cm above the drawer.
+    drawer = LocationSymbol(
+        "drawer", 0.9, "in", np.ones(1), np.array([[-0.63, 1.27, 0.70]]),
+        (np.eye(3) * 0.007**2)[None], {"knife": 1.0}, "drawer",
+    )  # fmt: skip
+    spots = np.array([[x, 1.62, 1.0] for x in (-0.67, -0.52, -0.37, -0.22, -0.07)])
+    covs = np.repeat((np.eye(3) * SIGMA**2)[None], len(spots), axis=0)
+    counter = LocationSymbol(
+        "counter", 0.9, "on", np.ones(len(spots)), spots, covs, {"plate": 5.0}, "c"
+    )
+    table = table_of([drawer, counter])
+    pot = np.array([-1.05, 1.63, 0.96])
+    assert table.locate(pot) == UNKNOWN
+    assert float(np.linalg.norm(pot[:2] - np.asarray(counter.mean)[:2])) > NEAR
+    assert locate_near(table, pot) == "counter"
+    assert locate_near(table, [-0.63, 1.27, 0.70]) == "drawer"
 
 
 @dataclass
