@@ -186,6 +186,7 @@ def home_of(
     symbols: Symbols | None = None,
     kb: KnowledgeLike | None = None,
     members: Mapping[str, Mapping[str, float]] | None = None,
+    standing: Mapping[str, int] | None = None,
 ) -> tuple[str, str]:
     """Return (home, why) for a class: the candidate memory and common sense favour most.
 
@@ -200,8 +201,10 @@ def home_of(
     class whose every pickup and putdown at the candidates was a stop in transit counts
     those stops; a class never picked up or put down at any candidate counts its *seen*
     mixture instead (where objects of it were seen standing: the wine the robot never
-    handled, seen on the shelf), and the knowledge base alone answers for a class memory
-    holds nowhere.
+    handled, seen on the shelf). A class memory holds nowhere goes where ``standing``
+    (candidate -> how many objects of the class the robot sees standing there now) has
+    the most: the second pot goes where the first pot stands. Only with none of these
+    does the knowledge base alone answer.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
@@ -227,6 +230,10 @@ def home_of(
     elif members is not None:
         for place in candidates:
             weight[place] += float(members.get(place, {}).get(cls, 0.0))
+    if not any(weight.values()) and standing:
+        held = "standing"
+        for place in candidates:
+            weight[place] += float(standing.get(place, 0))
     probabilities: Mapping[str, float] = {}
     if kb is not None:
         try:
@@ -240,11 +247,14 @@ def home_of(
     best = max(candidates, key=score)
     if weight[best] > 0:
         by_memory = max(candidates, key=lambda place: (weight[place], -candidates.index(place)))
+        if held == "standing" and by_memory == best:
+            return best, f"memory holds no {cls}; most of them stand at {best} now"
         if by_memory == best:
             return best, f"memory {held} {cls} most at {best}"
+        alone = "most stand at" if held == "standing" else "memory alone:"
         return best, (
             f"memory and the knowledge base put {cls} most likely at {best} "
-            f"(memory alone: {by_memory})"
+            f"({alone} {by_memory})"
         )
     if probabilities and max(probabilities.values()) > 0:
         return best, f"the knowledge base puts {cls} most likely at {best}"
@@ -252,6 +262,14 @@ def home_of(
         f"no home for {cls!r}: memory holds none at {', '.join(candidates)} and the knowledge "
         "base knows nothing of it; give a spatial memory and a knowledge base, or name the goals"
     )
+
+
+def standing_now(state: WorldState, cls: str, places: Iterable[str]) -> dict[str, int]:
+    """Return how many objects of cls are seen standing at each place (with a position)."""
+    return {
+        place: sum(1 for obj in state.at(place) if obj.cls == cls and obj.position is not None)
+        for place in places
+    }
 
 
 def stow_away_goals(
@@ -285,7 +303,13 @@ def stow_away_goals(
     seen = tuple(obj for obj in there if obj.position is not None)
     for obj in seen or there:
         home, _why = home_of(
-            obj.cls, candidates, memory=memory, symbols=symbols, kb=kb, members=members
+            obj.cls,
+            candidates,
+            memory=memory,
+            symbols=symbols,
+            kb=kb,
+            members=members,
+            standing=standing_now(state, obj.cls, candidates),
         )
         goals.append(Atom(at, (obj.name, home)))
     if not goals:

@@ -162,7 +162,7 @@ class PddlBackend:
         than the table and the places found full, ranked as :func:`home_of` ranks them
         (by memory, then by the knowledge base). Other tasks get an empty list.
         """
-        from ..problems import TABLE, ProblemError, home_of
+        from ..problems import TABLE, ProblemError, home_of, standing_now
 
         if task != "stow-away":
             return []
@@ -170,10 +170,16 @@ class PddlBackend:
         entry = memory.objects.get(item)
         cls = entry.cls if entry is not None else class_of(item)
         ranked: list[tuple[str, str]] = []
+        standing = standing_now(memory.to_world_state(), cls, candidates)
         while candidates:
             try:
                 home, why = home_of(
-                    cls, candidates, memory=self.memory, symbols=self.symbols, kb=self.kb
+                    cls,
+                    candidates,
+                    memory=self.memory,
+                    symbols=self.symbols,
+                    kb=self.kb,
+                    standing=standing,
                 )
             except ProblemError:
                 break

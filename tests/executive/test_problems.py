@@ -282,6 +282,28 @@ def test_a_class_never_handled_goes_where_it_was_seen_standing() -> None:
     assert home_of("wine", places, memory=memory, symbols=symbols, kb=kb)[0] == "cupboard"
 
 
+def test_a_class_memory_holds_nowhere_goes_where_others_of_it_stand_now() -> None:
+    # Memory never held a pot, nor saw one; the knowledge base alone would say counter.
+    # The robot sees the first pot standing on the shelf now: the second goes there too.
+    symbols = kitchen_symbols()
+    kb = KnowledgeBase.default()
+    places = ["fridge", "cupboard", "shelf", "counter"]
+    memory = SpatialMemory()
+    memory.add(Observation.isotropic("cup", centre("shelf"), 0.01, "putdown", object="cup-1"))
+    assert home_of("pot", places, memory=memory, symbols=symbols, kb=kb)[0] == "counter"
+    standing = {"fridge": 0, "cupboard": 0, "shelf": 1, "counter": 0}
+    assert home_of("pot", places, memory=memory, symbols=symbols, kb=kb, standing=standing) == (
+        "shelf",
+        "memory holds no pot; most of them stand at shelf now",
+    )
+    # Where memory holds the class, what stands where now does not count.
+    memory.add(Observation.isotropic("pot", centre("cupboard"), 0.01, "putdown", object="pot-1"))
+    assert (
+        home_of("pot", places, memory=memory, symbols=symbols, kb=kb, standing=standing)[0]
+        == "cupboard"
+    )
+
+
 def test_an_extended_domain_never_has_its_constants_declared_again(domain: Domain) -> None:
     symbols = kitchen_symbols()
     extended = parse_domain(write_domain(extend_domain(domain, symbols)))
