@@ -253,8 +253,7 @@ def home_of(
             return best, f"memory {held} {cls} most at {best}"
         alone = "most stand at" if held == "standing" else "memory alone:"
         return best, (
-            f"memory and the knowledge base put {cls} most likely at {best} "
-            f"({alone} {by_memory})"
+            f"memory and the knowledge base put {cls} most likely at {best} ({alone} {by_memory})"
         )
     if probabilities and max(probabilities.values()) > 0:
         return best, f"the knowledge base puts {cls} most likely at {best}"
