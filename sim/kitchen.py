@@ -226,15 +226,11 @@ class Kitchen:
         old = self.pieces[self._stand].stand if self._stand is not None else None
         target = self.pieces[stand].stand
         self.robot.set_arm(HOME)
-        self.robot.place_base(target)
-        if self.robot.held is not None and self.robot.grasp is not None:
-            self.robot.carry(self.robot.held, self.robot.grasp)
+        self.robot.move_base(target)
         blocked = self._base_blocked()
         if blocked:
             if old is not None:
-                self.robot.place_base(old)
-                if self.robot.held is not None and self.robot.grasp is not None:
-                    self.robot.carry(self.robot.held, self.robot.grasp)
+                self.robot.move_base(old)
             return self._done(
                 Outcome.fail(FailureReason.COLLISION, f"cannot stand at {stand}: {blocked}"),
                 start,

@@ -263,30 +263,23 @@ class Manipulation:
         )
 
     def _step_aside(self, base: StandPose | None) -> None:
-        """Move the base to base (a sidestep a reach plan asked for), the load along."""
-        if base is None:
-            return
-        robot = self._parts.bodies.robot
-        before = robot.stand
-        robot.place_base(base)
-        if robot.held is not None and robot.grasp is not None:
-            robot.carry(robot.held, robot.grasp)
-        if before is not None:
-            step = float(np.linalg.norm(base.position[:2] - before.position[:2]))
-            self._parts.clock.travel += step / BASE_SPEED
+        """Move the base to base, the sidestep a reach plan asked for (None: stay)."""
+        if base is not None:
+            self._move_base(base)
 
     def _step_back(self, stand: str, base: StandPose | None) -> None:
-        """Return the base from a sidestep to its stand (arm home), the load along."""
-        if base is None:
-            return
+        """Return the base to its stand after the sidestep to base (None: it never left)."""
+        if base is not None:
+            self._move_base(self._parts.bodies.pieces[stand].stand)
+
+    def _move_base(self, to: StandPose) -> None:
+        """Move the base along the furniture's front, the load along, the travel on the clock."""
         robot = self._parts.bodies.robot
-        home = self._parts.bodies.pieces[stand].stand
-        robot.place_base(home)
-        if robot.held is not None and robot.grasp is not None:
-            robot.carry(robot.held, robot.grasp)
-        self._parts.clock.travel += (
-            float(np.linalg.norm(base.position[:2] - home.position[:2])) / BASE_SPEED
-        )
+        before = robot.stand
+        robot.move_base(to)
+        if before is not None:
+            step = float(np.linalg.norm(to.position[:2] - before.position[:2]))
+            self._parts.clock.travel += step / BASE_SPEED
 
     def _touch(self, thing: Thing, collide: bool) -> None:
         """Let the arm collide with thing or not (not while it holds or grasps it)."""

@@ -191,6 +191,12 @@ class Robot:
         )
         self.stand = stand
 
+    def move_base(self, stand: StandPose) -> None:
+        """Put the base at a stand pose, and what the hand holds along with it."""
+        self.place_base(stand)
+        if self.held is not None and self.grasp is not None:
+            self.carry(self.held, self.grasp)
+
     def set_arm(self, joints: Sequence[float]) -> None:
         """Set the arm's seven joints (rad) and hold them there."""
         p.resetJointStatesMultiDof(

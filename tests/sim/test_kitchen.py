@@ -346,14 +346,15 @@ def test_the_base_steps_along_the_counter_to_reach_its_far_end_and_back() -> Non
         assert mapped.ok, mapped.message
         assert mapped.message == "reachable from counter, a step to the side"
         assert mapped.position is not None
-        before = k.time()
+        travelled = k.clock.travel
         placed = k.place(mapped.position)
         assert placed.success, placed.message
         assert k.truth.place_of("bowl-1") == "counter"
         assert np.linalg.norm(k.truth.position("bowl-1")[:2] - far[:2]) < 0.02
         stand = next(s for s in k.stands() if s.name == "counter")
         assert k._bodies.robot.stand == stand  # back at its stand
-        assert k.time() - before > 2 * 0.3 / 0.5  # the step there and back is on the clock
+        # the step there and back (0.35 m each way at 0.5 m/s) is base travel on the clock
+        assert k.clock.travel - travelled == pytest.approx(2 * 0.35 / 0.5, abs=0.01)
         again = k.pick("bowl", k.truth.position("bowl-1"))
         assert again.success, again.message
         assert k._bodies.robot.stand == stand
