@@ -137,7 +137,8 @@ class PlacementCheck:
     """Whether the held (or a given) class can be put at a position, and why not.
 
     ``position`` is the candidate moved onto the support surface found below it (the
-    centre of the object at rest), or None when there is no support.
+    centre of the object at rest), or None when there is no support. ``support`` names
+    the piece of furniture it rests on ("" when there is none, or the world does not say).
     """
 
     supported: bool
@@ -146,6 +147,7 @@ class PlacementCheck:
     position: NDArray[np.float64] | None = None
     reason: FailureReason | None = None
     message: str = ""
+    support: str = ""
 
     def __post_init__(self) -> None:
         if self.position is not None:

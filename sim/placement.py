@@ -103,7 +103,7 @@ class Placement:
         serving = stand or self._places.stand_for(position)
         yaw = pieces[serving].stand.yaw - math.pi / 2
         quat = yaw_quat(yaw)
-        z, reason, message = self._support(cls, position, yaw)
+        z, reason, message, under = self._support(cls, position, yaw)
         if z is None:
             return Assessment(
                 PlacementCheck(
@@ -111,6 +111,7 @@ class Placement:
                 )
             )
         centre = np.array([position[0], position[1], z + cls.half_height + 0.001])
+        on = next((n for n, pc in pieces.items() if pc.body == under), "")
         place = self._places.at(centre)
         if stand is None and place is not None:
             serving = self._places.piece_of(place).furniture.name
@@ -128,12 +129,13 @@ class Placement:
                     centre,
                     FailureReason.CLOSED,
                     f"{place} is closed ({articulation})",
+                    on,
                 )
             )
         busy = self._free(cls, centre, quat)
         if busy:
             return Assessment(
-                PlacementCheck(True, False, False, centre, FailureReason.OCCUPIED, busy)
+                PlacementCheck(True, False, False, centre, FailureReason.OCCUPIED, busy, on)
             )
         candidates = [serving]
         if stand is None:
@@ -151,23 +153,30 @@ class Placement:
                 blocked = self._blocks(cls, centre, quat, ignore) if guard else ""
                 if blocked:
                     return Assessment(
-                        PlacementCheck(True, False, True, centre, FailureReason.OCCUPIED, blocked)
+                        PlacementCheck(
+                            True, False, True, centre, FailureReason.OCCUPIED, blocked, on
+                        )
                     )
                 aside = "" if reach.base is None else ", a step to the side"
                 return Assessment(
-                    PlacementCheck(True, True, True, centre, None, f"reachable from {name}{aside}"),
+                    PlacementCheck(
+                        True, True, True, centre, None, f"reachable from {name}{aside}", on
+                    ),
                     reach,
                     name,
                     (tuple(centre.tolist()), tuple(quat)),
                 )
             first = first or reach
         assert first is not None
-        return Assessment(PlacementCheck(True, True, False, centre, first.reason, first.message))
+        return Assessment(
+            PlacementCheck(True, True, False, centre, first.reason, first.message, on)
+        )
 
     def _support(
         self, cls: ObjectClass, point: NDArray[np.float64], yaw: float
-    ) -> tuple[float | None, FailureReason | None, str]:
-        """Return the height of the level support under the footprint, or why there is none."""
+    ) -> tuple[float | None, FailureReason | None, str, int]:
+        """Return the height of the level support under the footprint (or why there is
+        none), and the body below its centre (-1 for none)."""
         bodies = self._bodies
         fx, fy = cls.footprint
         c, s = math.cos(yaw), math.sin(yaw)
@@ -184,27 +193,34 @@ class Placement:
         things = {t.body for t in bodies.things.values()}
         held = bodies.robot.held
         first = hits[0]
-        if first[0] < 0:
-            return None, FailureReason.NOT_SUPPORTED, "nothing below to rest on"
-        if first[0] in things and first[0] != held:
-            return None, FailureReason.OCCUPIED, f"{bodies.thing_of(first[0]).name} is there"
-        if first[0] == bodies.room:
-            return None, FailureReason.NOT_SUPPORTED, "only the floor is below"
-        if first[0] in (bodies.robot.arm, bodies.robot.base, held):
-            return None, FailureReason.OCCUPIED, "the robot is there"
+        below = int(first[0])
+        if below < 0:
+            return None, FailureReason.NOT_SUPPORTED, "nothing below to rest on", below
+        if below in things and below != held:
+            return None, FailureReason.OCCUPIED, f"{bodies.thing_of(below).name} is there", below
+        if below == bodies.room:
+            return None, FailureReason.NOT_SUPPORTED, "only the floor is below", below
+        if below in (bodies.robot.arm, bodies.robot.base, held):
+            return None, FailureReason.OCCUPIED, "the robot is there", below
         z = float(first[3][2])
         if first[4][2] < 0.9:
-            return None, FailureReason.NOT_SUPPORTED, "the surface below is not level"
+            return None, FailureReason.NOT_SUPPORTED, "the surface below is not level", below
         for hit in hits[1:]:
             if hit[0] in things and hit[0] != held:
                 return (
                     None,
                     FailureReason.OCCUPIED,
                     f"{bodies.thing_of(hit[0]).name} is in the way",
+                    below,
                 )
             if hit[0] != first[0] or hit[1] != first[1] or abs(hit[3][2] - z) > 0.01:
-                return None, FailureReason.NOT_SUPPORTED, "the footprint overhangs its support"
-        return z, None, ""
+                return (
+                    None,
+                    FailureReason.NOT_SUPPORTED,
+                    "the footprint overhangs its support",
+                    below,
+                )
+        return z, None, "", below
 
     def _free(self, cls: ObjectClass, centre: NDArray[np.float64], quat: Sequence[float]) -> str:
         """Return what an object at (centre, quat) would touch (objects 1 cm, furniture), or ""."""

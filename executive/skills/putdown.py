@@ -4,7 +4,9 @@ Candidate positions come from the region (:func:`groundsym.region.region_draws`,
 ever wider rounds, then a grid sweep over it, :func:`groundsym.region.region_grid`, and
 over the surface around it, :func:`groundsym.region.surface_grid`). The map
 (:meth:`groundsym.world.World.check_on_map`) moves each onto the support below and
-refuses those that float, meet furniture or cannot be reached; the robot's belief
+refuses those that float, meet furniture, cannot be reached or rest on another piece of
+furniture than the one under the region's mean (a wide region may reach over the next
+shelf along the wall); the robot's belief
 refuses those too near an object it believes there (:func:`believed_in_the_way`); a
 rest must be at the symbol (:func:`groundsym.region.rests_at`), keep the hand's way
 clear and leave room beside the objects the robot knows of. The item goes down at the
@@ -198,6 +200,15 @@ def sample_rest(
             return "occupied", f"{believed} is believed there"
         return None
 
+    furniture: list[str] = []
+
+    def region_furniture() -> str:
+        """Return the furniture the map finds under the region's mean ("" for none)."""
+        if not furniture:
+            centre = np.asarray(symbol.mean, dtype=np.float64) + np.array([0.0, 0.0, lift])
+            furniture.append(ctx.world.check_on_map(label, centre).support)
+        return furniture[0]
+
     def accept(sample: NDArray[np.float64]) -> NDArray[np.float64] | None:
         """Return where the sample comes to rest when it is accepted, else None."""
         raised = np.asarray(sample, dtype=np.float64) + np.array([0.0, 0.0, lift])
@@ -218,6 +229,14 @@ def sample_rest(
             elif not check.reachable:
                 why = "unreachable"
             candidates.append(Candidate(raised, rest, False, why, check.message))
+            return None
+        # A wide region may reach over the next piece of furniture: a rest counts only
+        # on the furniture the region stands for (the one under its mean, on the map).
+        home = region_furniture() if check.support else ""
+        if home and check.support != home:
+            candidates.append(
+                Candidate(raised, rest, False, "elsewhere", f"on {check.support}, not {home}")
+            )
             return None
         for start, end in keep_away:
             if off_path(start[:2], end[:2], np.asarray(rest[:2])) < ctx.clearance:

@@ -202,6 +202,38 @@ def test_two_knives_lie_side_by_side_where_their_discs_would_overlap() -> None:
     )
 
 
+@dataclass
+class TwoPieces(ScriptedWorld):
+    """The scripted kitchen whose map says the shelf's right part is another piece, shelf2."""
+
+    cut: float = 0.0
+
+    def check_on_map(self, label: str, position: NDArray[np.float64]) -> PlacementCheck:
+        check = super().check_on_map(label, position)
+        if check.position is None:
+            return check
+        piece = "shelf2" if float(check.position[0]) > self.cut else "shelf"
+        return dataclasses.replace(check, support=piece)
+
+
+def test_a_rest_counts_only_on_the_furniture_under_the_region_mean() -> None:
+    # A wide shelf region reaches over the next piece along the wall: a spot there is
+    # supported and reachable, but not on the shelf the region was learned on.
+    w = world({})
+    mean = np.asarray(box_symbols(w.places).get("shelf").mean, dtype=np.float64)
+    w = TwoPieces(w.places, w.positions, cut=float(mean[0]) + 0.02)
+    ctx = scripted(w)
+    for _ in range(5):
+        rest, candidates = sample_rest(
+            ctx, "shelf", "cup", ctx.memory.symbols.get("shelf"), "cup-1"
+        )
+        assert rest is not None and float(rest[0]) <= w.cut
+        accepted = [c.rest for c in candidates if c.accepted and c.rest is not None]
+        assert accepted and all(float(r[0]) <= w.cut for r in accepted)
+    elsewhere = [c for c in candidates if c.why == "elsewhere"]
+    assert elsewhere and {c.detail for c in elsewhere} == {"on shelf2, not shelf"}
+
+
 def test_room_at_an_unseen_place_is_judged_from_belief_not_truth() -> None:
     # A pot the robot never saw takes the whole shelf: the belief has room there.
     w = world({"pot-1": "shelf"}, sizes={"pot": (0.7, 0.5, 0.2)})

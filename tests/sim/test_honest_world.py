@@ -168,6 +168,7 @@ def test_the_map_ignores_objects_and_takes_every_door_open() -> None:
         on_map = k.check_on_map("juice", milk)
         assert on_map.ok, on_map.message
         assert on_map.message == "reachable from fridge"
+        assert on_map.support == "fridge"
         assert not k.check_placement("juice", milk).ok  # the truth: shut, and taken
         assert k.move_to("counter").success
         assert k.open("drawer").success
@@ -178,6 +179,7 @@ def test_the_map_ignores_objects_and_takes_every_door_open() -> None:
         inside = k.check_on_map("knife", knife)
         assert inside.ok, inside.message
         assert inside.position is not None and abs(inside.position[2] - knife[2]) < 0.01
+        assert inside.support == "counter"  # the drawer is the counter's
 
 
 def test_the_map_check_snaps_onto_the_surface_and_refuses_the_floor(kitchen: Kitchen) -> None:
@@ -185,11 +187,16 @@ def test_the_map_check_snaps_onto_the_surface_and_refuses_the_floor(kitchen: Kit
     check = kitchen.check_on_map("cup", np.array([0.0, -0.35, table.lo[2] + 0.2]))
     assert check.ok and check.position is not None
     assert check.position[2] == pytest.approx(table.lo[2] + 0.0475, abs=0.003)
+    assert check.support == "table"
     floor = kitchen.check_on_map("cup", np.array([0.0, -1.4, 0.3]))
-    assert (floor.supported, floor.reason) == (False, FailureReason.NOT_SUPPORTED)
+    assert (floor.supported, floor.reason, floor.support) == (
+        False,
+        FailureReason.NOT_SUPPORTED,
+        "",
+    )
     far = kitchen.check_on_map("cup", np.array([0.0, 0.15, table.lo[2] + 0.05]))
     assert far.supported and far.free and not far.reachable
-    assert far.reason == FailureReason.UNREACHABLE
+    assert far.reason == FailureReason.UNREACHABLE and far.support == "table"
     bad = kitchen.check_on_map("cup", np.array([0.0, np.nan, 0.8]))
     assert (bad.ok, bad.reason) == (False, FailureReason.UNKNOWN)
     assert bad.message == "bad position array([0. , nan, 0.8])"
