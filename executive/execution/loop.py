@@ -163,16 +163,41 @@ class Executive:
         return self._finish(state, started, t0)
 
     def _begin(self, task: str | Sequence[Goal], state: EpisodeState, t0: float) -> None:
-        """Look before the episode (around, or ahead) and fix its goals."""
+        """Look before the episode (around, or ahead) and fix its goals.
+
+        A task that clears a place (:data:`CLEARS`) also keeps a goal for every object the
+        memory held there before the first look that the look found nowhere: the cup
+        the robot set on the table is still to be put away when someone took it off the
+        table before the robot looked (it is searched for like any object not found
+        where believed). One seen elsewhere meanwhile is no longer the task's.
+        """
         self._senses.sync()
         start = self.log.add(
             "start", task=state.task, goals=[], memory=self.memory.to_json(), time=t0
         )
+        before: tuple[Goal, ...] = ()
+        if isinstance(task, str) and task in CLEARS:
+            try:
+                before = self.backend.goals(task, self.memory)
+            except ProblemError:  # memory holds nothing there
+                before = ()
         if self.settings.survey:
             self._senses.survey()
         elif self.world.current_stand() is not None:
             self._senses.look(None)
-        state.goals = self.backend.goals(task, self.memory)
+        try:
+            state.goals = self.backend.goals(task, self.memory)
+        except ProblemError:
+            if not before:
+                raise
+            state.goals = before  # all of it gone from there since
+        have = {g.fact[1] for g in self._at_goals(state.goals)}
+        gone = tuple(
+            g for g in self._at_goals(before) if g.fact[1] not in have and self._lost(g.fact[1])
+        )
+        if gone:
+            state.goals = state.goals + gone
+            start["not_found"] = [str(g) for g in gone]
         start["goals"] = [str(g) for g in state.goals]
         start["believed"] = self.memory.to_json()
         self._say(
@@ -394,6 +419,11 @@ class Executive:
         return report
 
     # -- goals and what is left to check ----------------------------------------------------
+
+    def _lost(self, name: str) -> bool:
+        """Return whether the memory has no position for the named object (seen nowhere)."""
+        belief = self.memory.objects.get(name)
+        return belief is not None and belief.position is None
 
     def _at_goals(self, goals: Sequence[Goal]) -> list[Goal]:
         at = self.signature.at

@@ -170,6 +170,30 @@ def test_an_object_seen_on_the_table_only_once_it_is_cleared_is_stowed_too(
     assert not any(w.doors_open.values())
 
 
+@pytest.mark.parametrize("seen_elsewhere", [False, True])
+def test_an_object_taken_off_the_table_before_the_first_look_is_still_stowed(
+    planner: Planner, seen_elsewhere: bool
+) -> None:
+    # The robot set the cup on the table; someone put it into the shut fridge before the
+    # stow-away's survey, which finds it nowhere. It keeps its goal and is searched for.
+    # Seen on the counter by the survey instead, it is not the task's any more.
+    where = "counter" if seen_elsewhere else "fridge"
+    w = world({"milk-1": "table", "cup-1": where})
+    ex = executive(w, planner, settings=ExecutiveSettings(survey=True))
+    ex.memory.add_object("cup-1", "cup", position=at(w.places, "table", 0.2))
+    report = ex.run("stow-away")
+    assert report.success, report.message
+    cup_goals = [g.fact for g in report.goals if g.positive and g.fact[1] == "cup-1"]
+    start = ex.log.events("start")[0]
+    if seen_elsewhere:
+        assert cup_goals == [] and "not_found" not in start
+        assert w.truth()["cup-1"] == "counter"
+    else:
+        assert len(cup_goals) == 1 and start["not_found"] == [f"(at cup-1 {cup_goals[0][2]})"]
+        assert w.truth()["cup-1"] == cup_goals[0][2] != "fridge"
+    assert w.truth()["milk-1"] == "fridge" and not any(w.doors_open.values())
+
+
 class CupBehindTheMilk(ScriptedWorld):
     """A world that refuses to lift the cup while the milk stands on the table: it would hit it."""
 
