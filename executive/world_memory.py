@@ -229,6 +229,9 @@ class WorldMemory:
     #: object -> (place, item): set down on another place to clear the hand's way to item
     #: at place; the episode puts it back once item is gone from there
     set_aside: dict[str, tuple[str, str]] = field(default_factory=dict)
+    #: place -> objects the world named in the arm's way of a put-down there (this task):
+    #: later put-downs there keep their way clear of them (see ``executive.skills.putdown``)
+    arm_in_the_way: dict[str, set[str]] = field(default_factory=dict)
     #: objects whose position comes from the long-term memory, not seen nor handled since
     #: the task began: a goal they seem to meet is looked at before it counts (see
     #: :meth:`confirmed_now`)

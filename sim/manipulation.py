@@ -141,11 +141,10 @@ class Manipulation:
         )
         if not reach.ok:
             assert reach.reason is not None
-            blocker = next(
-                (t.name for t in bodies.things.values() if t.body == reach.obstacle), None
-            )
             return Outcome.fail(
-                reach.reason, f"cannot pick {name}: {reach.message}", obstacle=blocker
+                reach.reason,
+                f"cannot pick {name}: {reach.message}",
+                obstacle=self._thing_named(reach.obstacle),
             )
         self._touch(thing, False)  # the fingers close around it, not through it
         self._step_aside(reach.base)
@@ -191,6 +190,11 @@ class Manipulation:
             FailureReason.SLIPPED, f"{thing.name} slipped out of the hand and fell back"
         )
 
+    def _thing_named(self, body: int | None) -> str | None:
+        """Return the name of the object with this body (None for furniture or none)."""
+        things = self._parts.bodies.things.values()
+        return next((t.name for t in things if body is not None and t.body == body), None)
+
     def place(self, position: NDArray[np.float64], stand: str | None) -> Outcome:
         """Put the held object down with its centre at position (3,) from stand."""
         bodies = self._parts.bodies
@@ -211,7 +215,11 @@ class Manipulation:
         check = assessment.check
         if not check.ok or assessment.reach is None or assessment.pose is None:
             assert check.reason is not None
-            return Outcome.fail(check.reason, f"cannot put {thing.name} down: {check.message}")
+            return Outcome.fail(
+                check.reason,
+                f"cannot put {thing.name} down: {check.message}",
+                obstacle=self._thing_named(assessment.obstacle),
+            )
         centre = np.asarray(assessment.pose[0])
         quat = assessment.pose[1]
         # Re-grip for the planned hand pose (a real hand regrasps between top and side).
@@ -235,7 +243,9 @@ class Manipulation:
             bodies.teleport(thing, (tuple(centre.tolist()), quat))
             robot.attach(thing.body)
             assert reach.reason is not None
-            return Outcome.fail(reach.reason, reach.message)
+            return Outcome.fail(
+                reach.reason, reach.message, obstacle=self._thing_named(reach.obstacle)
+            )
         self._step_aside(reach.base)
         at, hand = robot.hand_pose()
         pos, orn = p.multiplyTransforms(at.tolist(), hand, carry[0], carry[1])

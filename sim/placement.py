@@ -37,6 +37,7 @@ class Assessment:
     reach: Reach | None = None
     stand: str | None = None
     pose: tuple[tuple[float, ...], tuple[float, ...]] | None = None  # object centre, quat
+    obstacle: int | None = None  # the body the arm met when no way reached the spot
 
 
 class Placement:
@@ -169,7 +170,8 @@ class Placement:
             first = first or reach
         assert first is not None
         return Assessment(
-            PlacementCheck(True, True, False, centre, first.reason, first.message, on)
+            PlacementCheck(True, True, False, centre, first.reason, first.message, on),
+            obstacle=first.obstacle,
         )
 
     def _support(

@@ -58,6 +58,11 @@ SIGMAS = 2.0
 #: A class whose shape model is this many times longer than wide is long and thin (a
 #: knife): its footprint is its rectangle, not the disc around it.
 LONG_THIN = 4.0
+#: How far (m) past a rest the hand's way from the stand is taken to reach (the fingers
+#: and the wrist beyond the object's middle), and how far above or below it an object
+#: can be in that way: see :func:`in_the_arms_way`.
+PAST_REST = 0.1
+ARM_LEVEL = 0.2
 
 
 def _closed_off_compartment(
@@ -139,6 +144,35 @@ def believed_in_the_way(
     return None
 
 
+def in_the_arms_way(ctx: SkillContext, location: str, rest: NDArray[np.float64]) -> str | None:
+    """Return an object the world named in a put-down's way at location that is in rest's.
+
+    Decision: the arm's way to a rest is the floor-plane segment from the stand nearest
+    it to ``PAST_REST`` beyond it. An object the world once named as what the arm would
+    hit there (:attr:`WorldMemory.arm_in_the_way`, this task) is in the way of a rest
+    when its believed position is within ``ctx.clearance`` of that segment and within
+    ``ARM_LEVEL`` of the rest's height: the milk goes beside the dough or onto the board
+    above it, not behind it again. Nothing else about the arm is judged from belief.
+    """
+    named = ctx.memory.arm_in_the_way.get(location)
+    if not named:
+        return None
+    stand = next(s for s in ctx.world.stands() if s.name == stands_near(ctx.world, rest)[0])
+    start = np.asarray(stand.position[:2], dtype=np.float64)
+    way = np.asarray(rest[:2], dtype=np.float64) - start
+    length = float(np.linalg.norm(way))
+    end = start + way * (1.0 + PAST_REST / length) if length > 0 else start
+    for other in sorted(named):
+        belief = ctx.memory.objects.get(other)
+        if belief is None or belief.position is None or other in ctx.memory.held.values():
+            continue
+        if abs(float(belief.position[2] - rest[2])) >= ARM_LEVEL:
+            continue
+        if off_path(start, end, np.asarray(belief.position[:2])) < ctx.clearance:
+            return other
+    return None
+
+
 def _long_thin(size: NDArray[np.float64]) -> bool:
     """Return whether a shape model's floor extents are ``LONG_THIN`` times apart or more."""
     long_side, short_side = float(max(size[0], size[1])), float(min(size[0], size[1]))
@@ -198,6 +232,9 @@ def sample_rest(
         believed = believed_in_the_way(ctx, name_of_item, label, point)
         if believed is not None:
             return "occupied", f"{believed} is believed there"
+        blocking = in_the_arms_way(ctx, name, point)
+        if blocking is not None:
+            return "arm", f"{blocking} is in the arm's way"
         return None
 
     furniture: list[str] = []
@@ -252,6 +289,12 @@ def sample_rest(
         if believed is not None:
             candidates.append(
                 Candidate(raised, rest, False, "occupied", f"{believed} is believed there")
+            )
+            return None
+        blocking = in_the_arms_way(ctx, name, rest)
+        if blocking is not None:
+            candidates.append(
+                Candidate(raised, rest, False, "arm", f"{blocking} is in the arm's way")
             )
             return None
         compartment = _closed_off_compartment(ctx, rest, name)
@@ -386,7 +429,9 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
     The world checks the put-down physically at the place. Refused there (occupied,
     colliding, unsupported, or in a compartment found closed), the robot looks at the
     refused pose from its stand, its belief follows what it sees, and it samples again
-    away from the refused poses, up to ``ctx.place_retries`` more times. A refusal
+    away from the refused poses, up to ``ctx.place_retries`` more times; an object the
+    world names as what the arm would hit is kept out of the arm's way from then on
+    (:func:`in_the_arms_way`). A refusal
     because the location itself is closed ends the step (the plan must open it, with
     the hand free).
     """
@@ -432,6 +477,9 @@ def place(ctx: SkillContext, item: str, location: str, hand: str | None) -> Skil
         if outcome.success or ctx.world.holding() != item or outcome.reason not in REFUSED_THERE:
             break
         # Refused at the place: what the robot believed there was wrong. Look at it.
+        blocker = outcome.obstacle if outcome.reason is FailureReason.COLLISION else None
+        if blocker is not None and blocker in memory.objects:
+            memory.arm_in_the_way.setdefault(location, set()).add(blocker)
         perceptions.append(look(ctx, rest))
         refused.append(rest)
         if outcome.reason is FailureReason.CLOSED:

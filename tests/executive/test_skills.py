@@ -20,11 +20,18 @@ from scripted_world import (
 )
 
 from executive.skills import SkillContext, pick, place, room_for
-from executive.skills.context import look
+from executive.skills.context import look, off_path
 from executive.skills.putdown import believed_in_the_way, sample_rest
 from executive.world_memory import WorldMemory
 from groundsym.region import region_draws, region_grid, surface_grid
-from groundsym.world import Articulation, FailureReason, Perception, PlacementCheck, StandPose
+from groundsym.world import (
+    Articulation,
+    FailureReason,
+    Outcome,
+    Perception,
+    PlacementCheck,
+    StandPose,
+)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -232,6 +239,52 @@ def test_a_rest_counts_only_on_the_furniture_under_the_region_mean() -> None:
         assert accepted and all(float(r[0]) <= w.cut for r in accepted)
     elsewhere = [c for c in candidates if c.why == "elsewhere"]
     assert elsewhere and {c.detail for c in elsewhere} == {"on shelf2, not shelf"}
+
+
+@dataclass
+class MilkInFront(ScriptedWorld):
+    """The scripted kitchen whose arm cannot get past the milk to a spot behind it."""
+
+    refusals: int = 0
+
+    def place(self, position: NDArray[np.float64]) -> Outcome:
+        milk, p = self.positions["milk-1"], np.asarray(position)
+        stand = self.place_named("shelf").stand_position[:2]
+        if self.hand is not None and p[1] > milk[1] and off_path(stand, p[:2], milk[:2]) < 0.1:
+            self.refusals += 1
+            return Outcome.fail(
+                FailureReason.COLLISION, "the arm would collide with milk-1", obstacle="milk-1"
+            )
+        return super().place(position)
+
+
+@pytest.mark.parametrize("remember", [True, False])
+def test_an_object_named_in_the_arms_way_is_kept_out_of_it(remember: bool) -> None:
+    # The milk stands at the front middle of the shelf between two bottles. Once the world
+    # has said the arm would hit it on the way behind it, no later put-down there tries
+    # behind it again.
+    w = world({})
+    front = at(w.places, "shelf") + np.array([0.0, -0.12, 0.0])
+    shelf = {"juice-1": -0.22, "milk-1": 0.0, "beer-1": 0.22}
+    w = MilkInFront(w.places, {n: front + np.array([dx, 0.0, 0.0]) for n, dx in shelf.items()})
+    ctx = scripted(w)
+    for name in shelf:
+        ctx.memory.add_object(name, name.split("-")[0], position=w.positions[name])
+    w.move_to("shelf-stand")
+    for i in range(8):
+        w.hand, w.positions[f"cup-{i}"], w.labels[f"cup-{i}"] = f"cup-{i}", np.zeros(3), "cup"
+        ctx.memory.add_object(f"cup-{i}", "cup")
+        ctx.memory.picked(f"cup-{i}")
+        result = place(ctx, f"cup-{i}", "shelf", None)
+        assert result.success, result.outcome.message
+        ctx.memory.objects.pop(f"cup-{i}")  # out of the way of the next put-down
+        w.positions.pop(f"cup-{i}")
+        if not remember:
+            ctx.memory.arm_in_the_way.clear()
+    if remember:
+        assert w.refusals == 1 and ctx.memory.arm_in_the_way == {"shelf": {"milk-1"}}
+    else:  # each put-down is refused behind the milk once more
+        assert w.refusals > 1
 
 
 def test_room_at_an_unseen_place_is_judged_from_belief_not_truth() -> None:

@@ -379,3 +379,18 @@ def test_a_pick_blocked_by_an_object_names_the_object_not_the_furniture() -> Non
         bodies.teleport(milk, ((0.4, -0.3, 0.849), (0.0, 0.0, 0.0, 1.0)))
         k.clock.step(60)
         assert k.pick("knife", k.truth.position("knife-1")).success
+
+
+def test_a_put_down_the_arm_cannot_make_past_an_object_names_the_object() -> None:
+    # The milk stands at the front of the fridge's top board; the juice in the hand is
+    # to go 12 cm behind it. The arm would hit the milk on its way: the world says so,
+    # and names the milk (seen) as the obstacle, as a blocked pick does.
+    with Kitchen(seed=0) as k:
+        assert k.move_to("fridge").success and k.open("fridge-door").success
+        k.perceive()
+        assert k.pick("juice", k.truth.position("juice-1")).success
+        behind = k.truth.position("milk-1") + np.array([0.0, 0.12, 0.0])
+        refused = k.place(behind)
+        assert refused.reason == FailureReason.COLLISION, refused.message
+        assert refused.obstacle == "milk-1" and "milk-1" in refused.message
+        assert k.holding() == "juice-1"
