@@ -293,7 +293,8 @@ class World(Protocol):
         """Return whether the map lets an object of class label rest at position.
 
         Against the furniture alone (every door and drawer taken open; no objects): the
-        support below (``position`` of the result is the centre at rest), the furniture's
+        support below (``position`` of the result is the centre at rest, ``support`` the
+        piece of furniture it rests on), the furniture's
         clearance, the arm's reach from the place's stand or the nearest other one. Room
         among objects is the robot's to judge from what it believes.
         """
