@@ -2,10 +2,11 @@
 
 :meth:`Placement.assess` snaps a candidate onto the support found below it and answers
 whether it is supported (a level surface of furniture under the whole footprint, not the
-floor; ``support`` names the piece), free (1 cm from other objects, clear of the furniture, and — with guard — not
-keeping the hand from a neighbour it could pick), not behind a closed door (``CLOSED``)
-and reachable (from the given stand, else from the stand of its place and the nearest
-other one). :meth:`Placement.check` is the World's check and remembers the spot it cleared.
+floor; ``support`` names the piece), free (1 cm from other objects, clear of the
+furniture, and — with guard — not keeping the hand from a neighbour it could pick), not
+behind a closed door (``CLOSED``) and reachable (from the given stand, else from the
+stand of its place and the nearest other one). :meth:`Placement.check` is the World's
+check and remembers the spot it cleared.
 """
 
 from __future__ import annotations
