@@ -169,7 +169,9 @@ class Executive:
         memory held there before the first look that the look found nowhere: the cup
         the robot set on the table is still to be put away when someone took it off the
         table before the robot looked (it is searched for like any object not found
-        where believed). One seen elsewhere meanwhile is no longer the task's.
+        where believed). One seen elsewhere meanwhile is no longer the task's. Such a
+        goal is dropped (a ``dropped`` record) once its object is searched for in vain
+        ``survey_after`` + 1 times: the memory's table may be old news.
         """
         self._senses.sync()
         start = self.log.add(
@@ -197,6 +199,7 @@ class Executive:
         )
         if gone:
             state.goals = state.goals + gone
+            state.unfound = {g.fact[1]: g for g in gone}
             start["not_found"] = [str(g) for g in gone]
         start["goals"] = [str(g) for g in state.goals]
         start["believed"] = self.memory.to_json()
@@ -297,6 +300,7 @@ class Executive:
         """Return True when the episode replans after a discrepancy; False when it ends."""
         state.discrepancies.append(discrepancy)
         self.log.add("discrepancy", plan=state.plans, **discrepancy.to_json())
+        self._drop_unfound(state, discrepancy)
         self._search_again(state)
         returned = self._rehomer.return_set_aside(state)
         if returned is not None:
@@ -344,6 +348,28 @@ class Executive:
             time=self.world.time(),
         )
         self._say(f"  {item} waits for {obstacle}")
+
+    def _drop_unfound(self, state: EpisodeState, discrepancy: Discrepancy) -> None:
+        """Drop the goal of an object of :attr:`EpisodeState.unfound` searched in vain too often.
+
+        A search in vain is a pick that did not find it, or a discrepancy that misses it
+        where the plan had it; the goal goes after ``survey_after`` + 1 of them.
+        """
+        at = self.signature.at
+        missed = {f[1] for f in discrepancy.missing if len(f) == 3 and f[0] == at}
+        if state.lost is not None:
+            missed.add(state.lost)
+        for name in sorted(missed & state.unfound.keys()):
+            state.misses[name] = state.misses.get(name, 0) + 1
+            if state.misses[name] <= self.settings.survey_after:
+                continue
+            goal = state.unfound.pop(name)
+            state.goals = tuple(g for g in state.goals if g != goal)
+            state.best_unmet = len(goals_unmet(self._facts(), state.goals))
+            state.signatures.clear()
+            text = f"{name} was not found in {state.misses[name]} searches"
+            self.log.add("dropped", goal=str(goal), text=text, time=self.world.time())
+            self._say(f"  dropped {goal}: {text}")
 
     def _search_again(self, state: EpisodeState) -> None:
         """Look around from every stand once, when a pick searched in vain survey_after times."""

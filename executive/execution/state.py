@@ -24,7 +24,10 @@ class EpisodeState:
     to the place it was set down at (where it stays when its own place has no room).
     ``failed``, ``lost`` and ``blocked`` are what the last step found: the (item, place)
     of a putdown with no pose, the item a pick did not find, the (item, obstacle) of a
-    pick the world refused because it would hit the object named.
+    pick the world refused because it would hit the object named. ``unfound`` are the
+    goals of objects memory held at the cleared place that the first looks found
+    nowhere (by object): each is dropped once its object is searched for in vain too
+    often (``misses`` counts the searches).
     """
 
     task: str
@@ -43,6 +46,8 @@ class EpisodeState:
     searches: dict[str, int] = field(default_factory=dict)
     deferred: dict[Goal, Goal] = field(default_factory=dict)
     put_backs: dict[Goal, str] = field(default_factory=dict)
+    unfound: dict[str, Goal] = field(default_factory=dict)
+    misses: dict[str, int] = field(default_factory=dict)
     failed: tuple[str, str] | None = None
     lost: str | None = None
     blocked: tuple[str, str] | None = None

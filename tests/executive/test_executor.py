@@ -170,27 +170,32 @@ def test_an_object_seen_on_the_table_only_once_it_is_cleared_is_stowed_too(
     assert not any(w.doors_open.values())
 
 
-@pytest.mark.parametrize("seen_elsewhere", [False, True])
+@pytest.mark.parametrize("where", ["fridge", "counter", None])
 def test_an_object_taken_off_the_table_before_the_first_look_is_still_stowed(
-    planner: Planner, seen_elsewhere: bool
+    planner: Planner, where: str | None
 ) -> None:
     # The robot set the cup on the table; someone put it into the shut fridge before the
     # stow-away's survey, which finds it nowhere. It keeps its goal and is searched for.
-    # Seen on the counter by the survey instead, it is not the task's any more.
-    where = "counter" if seen_elsewhere else "fridge"
-    w = world({"milk-1": "table", "cup-1": where})
+    # Seen on the counter by the survey instead, it is not the task's any more. Gone
+    # from the kitchen (memory's table was old news), its goal is dropped after three
+    # searches in vain, and the rest of the table is cleared.
+    w = world({"milk-1": "table"} | ({} if where is None else {"cup-1": where}))
     ex = executive(w, planner, settings=ExecutiveSettings(survey=True))
     ex.memory.add_object("cup-1", "cup", position=at(w.places, "table", 0.2))
     report = ex.run("stow-away")
     assert report.success, report.message
     cup_goals = [g.fact for g in report.goals if g.positive and g.fact[1] == "cup-1"]
     start = ex.log.events("start")[0]
-    if seen_elsewhere:
-        assert cup_goals == [] and "not_found" not in start
+    dropped = ex.log.events("dropped")
+    if where == "counter":
+        assert cup_goals == [] and "not_found" not in start and not dropped
         assert w.truth()["cup-1"] == "counter"
-    else:
+    elif where == "fridge":
         assert len(cup_goals) == 1 and start["not_found"] == [f"(at cup-1 {cup_goals[0][2]})"]
-        assert w.truth()["cup-1"] == cup_goals[0][2] != "fridge"
+        assert w.truth()["cup-1"] == cup_goals[0][2] != "fridge" and not dropped
+    else:
+        assert cup_goals == [] and [r["goal"] for r in dropped] == start["not_found"]
+        assert dropped[0]["text"] == "cup-1 was not found in 3 searches"
     assert w.truth()["milk-1"] == "fridge" and not any(w.doors_open.values())
 
 
