@@ -176,6 +176,15 @@ def _missing_item(state: WorldState, item: str) -> str:
 #: chosen: memory's weights (about one per observation) decide, and the common sense
 #: breaks near ties (one cup found in a drawer does not make the drawer its home).
 HOME_PRIOR = 1.0
+#: How many observations the class's *sightings* count for when a home is chosen: the
+#: share of its seen mixture's weight among the candidates (where objects of the class
+#: were seen standing, over the looks memory holds). Like :data:`HOME_PRIOR`, it breaks
+#: near ties of the pickups and putdowns: a cup picked up once from the shelf and once
+#: from the counter (where somebody had left it), and seen standing on the shelf four
+#: times, is kept on the shelf. Half an observation, because one stay is seen at every
+#: look: at 1.0 the meat a teacher left on the counter through a whole demonstration
+#: would outweigh the common sense's fridge.
+SIGHTINGS_PRIOR = 0.5
 
 
 def home_of(
@@ -201,10 +210,11 @@ def home_of(
     class whose every pickup and putdown at the candidates was a stop in transit counts
     those stops; a class never picked up or put down at any candidate counts its *seen*
     mixture instead (where objects of it were seen standing: the wine the robot never
-    handled, seen on the shelf). A class memory holds nowhere goes where ``standing``
-    (candidate -> how many objects of the class the robot sees standing there now) has
-    the most: the second pot goes where the first pot stands. Only with none of these
-    does the knowledge base alone answer.
+    handled, seen on the shelf); a class it did handle adds its sightings' shares among
+    the candidates as :data:`SIGHTINGS_PRIOR` observations' worth. A class memory holds
+    nowhere goes where ``standing`` (candidate -> how many objects of the class the robot
+    sees standing there now) has the most: the second pot goes where the first pot
+    stands. Only with none of these does the knowledge base alone answer.
     """
     if not candidates:
         raise ProblemError(f"no location to stow {cls!r} in: the domain has no other symbol")
@@ -234,6 +244,9 @@ def home_of(
         held = "standing"
         for place in candidates:
             weight[place] += float(standing.get(place, 0))
+    sightings: Mapping[str, float] = {}
+    if memory is not None and symbols is not None and held == "holds" and any(weight.values()):
+        sightings = _sighting_shares(cls, candidates, memory, symbols)
     probabilities: Mapping[str, float] = {}
     if kb is not None:
         try:
@@ -242,18 +255,26 @@ def home_of(
             probabilities = {}
 
     def score(place: str) -> tuple[float, int]:
-        return weight[place] + HOME_PRIOR * probabilities.get(place, 0.0), -candidates.index(place)
+        prior = HOME_PRIOR * probabilities.get(place, 0.0)
+        prior += SIGHTINGS_PRIOR * sightings.get(place, 0.0)
+        return weight[place] + prior, -candidates.index(place)
 
     best = max(candidates, key=score)
-    if weight[best] > 0:
+    if weight[best] > 0 or sightings.get(best, 0.0) > 0:
         by_memory = max(candidates, key=lambda place: (weight[place], -candidates.index(place)))
         if held == "standing" and by_memory == best:
             return best, f"memory holds no {cls}; most of them stand at {best} now"
         if by_memory == best:
             return best, f"memory {held} {cls} most at {best}"
         alone = "most stand at" if held == "standing" else "memory alone:"
+        helped = [
+            what
+            for what, share in (("its sightings", sightings), ("the knowledge base", probabilities))
+            if share.get(best, 0.0) > share.get(by_memory, 0.0)
+        ]
         return best, (
-            f"memory and the knowledge base put {cls} most likely at {best} ({alone} {by_memory})"
+            f"memory and {' and '.join(helped)} put {cls} most likely at {best} "
+            f"({alone} {by_memory})"
         )
     if probabilities and max(probabilities.values()) > 0:
         return best, f"the knowledge base puts {cls} most likely at {best}"
@@ -261,6 +282,27 @@ def home_of(
         f"no home for {cls!r}: memory holds none at {', '.join(candidates)} and the knowledge "
         "base knows nothing of it; give a spatial memory and a knowledge base, or name the goals"
     )
+
+
+def _sighting_shares(
+    cls: str, candidates: Sequence[str], memory: MemoryLike, symbols: Symbols
+) -> dict[str, float]:
+    """Return each candidate's share of the seen weight of cls among the candidates (0–1).
+
+    Each component of the class's *seen* mixture counts for the symbol locating its mean;
+    a class never seen at a candidate gets an empty dict.
+    """
+    try:
+        mixture = memory.mixture(cls, "seen")
+    except (InputError, KeyError):
+        return {}
+    seen = dict.fromkeys(candidates, 0.0)
+    for w, mean in zip(np.asarray(mixture.weights), np.asarray(mixture.means), strict=True):
+        place = symbols.locate(mean)
+        if place in seen:
+            seen[place] += float(w)
+    total = sum(seen.values())
+    return {place: w / total for place, w in seen.items()} if total > 0 else {}
 
 
 def standing_now(state: WorldState, cls: str, places: Iterable[str]) -> dict[str, int]:

@@ -202,6 +202,13 @@ def test_home_is_where_memory_holds_the_class_most_else_the_knowledge_base() -> 
     )
 
 
+def cups_found_at(memory: SpatialMemory, place: str, count: int) -> None:
+    """Add the pickups of count cups (c-1, c-2, ...) found 10 cm apart at the place."""
+    for i in range(count):
+        position = centre(place) + np.array([0.1 * i, 0.0, 0.0])
+        memory.add(Observation.isotropic("cup", position, 0.01, "pickup", object=f"c-{i + 1}"))
+
+
 def test_one_cup_found_in_a_drawer_does_not_make_the_drawer_its_home() -> None:
     # A cup was put on the shelf once; later one was found in the drawer (the newer, so
     # the heavier by memory alone). The knowledge base, worth one observation, keeps
@@ -212,15 +219,36 @@ def test_one_cup_found_in_a_drawer_does_not_make_the_drawer_its_home() -> None:
     for found, home in ((1, "shelf"), (2, "drawer")):
         memory = SpatialMemory()
         memory.add(Observation.isotropic("cup", centre("shelf"), 0.01, "putdown", object="c-0"))
-        for i in range(found):
-            position = centre("drawer") + np.array([0.1 * i, 0.0, 0.0])
-            memory.add(Observation.isotropic("cup", position, 0.01, "pickup", object=f"c-{i + 1}"))
+        cups_found_at(memory, "drawer", found)
         chosen, why = home_of("cup", places, memory=memory, symbols=symbols, kb=kb)
         assert chosen == home, why
         if home == "shelf":
             assert why == "memory and the knowledge base put cup most likely at shelf " + (
                 "(memory alone: drawer)"
             )
+
+
+@pytest.mark.parametrize(("found", "home"), [(1, "shelf"), (2, "counter")])
+def test_where_a_class_was_seen_standing_breaks_a_tie_of_its_pickups(found: int, home: str) -> None:
+    # A cup seen on the shelf four times and picked up there, put on the table, later
+    # found on the counter (the newer pickup; the knowledge base favours the counter
+    # too). The sightings, worth half an observation, keep the shelf; two cups found on
+    # the counter outweigh them.
+    symbols = kitchen_symbols()
+    kb = KnowledgeBase.default()
+    places = ["shelf", "counter", "drawer", "fridge"]
+    memory = SpatialMemory()
+    for _ in range(4):
+        memory.add(Observation.isotropic("cup", centre("shelf"), 0.01, "seen", object="c-1"))
+    memory.add(Observation.isotropic("cup", centre("shelf"), 0.01, "pickup", object="c-1"))
+    memory.add(Observation.isotropic("cup", centre("table"), 0.01, "putdown", object="c-1"))
+    cups_found_at(memory, "counter", found)
+    chosen, why = home_of("cup", places, memory=memory, symbols=symbols, kb=kb)
+    assert chosen == home, why
+    if home == "shelf":
+        assert (
+            why == "memory and its sightings put cup most likely at shelf (memory alone: counter)"
+        )
 
 
 def test_the_shopping_unpacked_on_the_counter_does_not_make_the_counter_its_home() -> None:
