@@ -21,7 +21,7 @@ never declared again among the problem's objects.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, Final, Protocol
 
 import numpy as np
@@ -229,12 +229,9 @@ def home_of(
                 mixture = memory.mixture(cls, kind)
             except (InputError, KeyError):  # a class memory never saw: the knowledge base answers
                 break
-            for w, mean, sources in zip(
-                np.asarray(mixture.weights), np.asarray(mixture.means), mixture.sources, strict=True
-            ):
-                place = symbols.locate(mean)
-                if place in weight:
-                    weight[place] += float(w) * (memory.resting_share(sources) if resting else 1.0)
+            weight = _weight_by_place(
+                mixture, candidates, symbols, memory.resting_share if resting else None
+            )
             if any(weight.values()):
                 break
     elif members is not None:
@@ -293,16 +290,32 @@ def _sighting_shares(
     a class never seen at a candidate gets an empty dict.
     """
     try:
-        mixture = memory.mixture(cls, "seen")
+        seen = _weight_by_place(memory.mixture(cls, "seen"), candidates, symbols)
     except (InputError, KeyError):
         return {}
-    seen = dict.fromkeys(candidates, 0.0)
-    for w, mean in zip(np.asarray(mixture.weights), np.asarray(mixture.means), strict=True):
-        place = symbols.locate(mean)
-        if place in seen:
-            seen[place] += float(w)
     total = sum(seen.values())
     return {place: w / total for place, w in seen.items()} if total > 0 else {}
+
+
+def _weight_by_place(
+    mixture: _Mixture,
+    candidates: Sequence[str],
+    symbols: Symbols,
+    share: Callable[[Mapping[int, float]], float] | None = None,
+) -> dict[str, float]:
+    """Return the mixture's weight at each candidate: its components by the symbol at the mean.
+
+    ``share`` (a component's sources -> 0–1, e.g. :meth:`SpatialMemory.resting_share
+    <groundsym.memory.SpatialMemory.resting_share>`) scales each component's weight.
+    """
+    weight = dict.fromkeys(candidates, 0.0)
+    for w, mean, sources in zip(
+        np.asarray(mixture.weights), np.asarray(mixture.means), mixture.sources, strict=True
+    ):
+        place = symbols.locate(mean)
+        if place in weight:
+            weight[place] += float(w) * (share(sources) if share is not None else 1.0)
+    return weight
 
 
 def standing_now(state: WorldState, cls: str, places: Iterable[str]) -> dict[str, int]:
